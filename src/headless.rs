@@ -1,0 +1,322 @@
+//! The headless runner: a world and its step schedule, run back to back as fast as the machine
+//! allows, with no real-time pacing.
+
+use bevy_app::{App, PluginGroup};
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::body::{Creature, PointMass, Points, Segment, Segments, Travel};
+use crate::clock::SimClock;
+use crate::creature::CreatureDesc;
+use crate::friction::FrictionPlugin;
+use crate::oscillation::OscillationPlugin;
+use crate::physics::Physics;
+use crate::placement::{Occupancy, Placement, TorusBox};
+use crate::rng::SimRng;
+use crate::scenario::LoadedScenario;
+use crate::schedule::{StickyFeetPlugins, SimulationStep};
+use crate::spawn::{Pose, spawn_creature};
+use crate::species::TypeRegistry;
+use crate::torus::Torus;
+
+/// Which optional stages a world runs. Integration always runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Stages {
+    /// Needed when any segment oscillates (amplitude ≠ 0) or switches friction (m_k ≠ 0).
+    pub oscillation: bool,
+    /// Needed when k_f ≠ 0 and any segment switches friction.
+    pub friction: bool,
+}
+
+impl Stages {
+    /// Every stage.
+    pub const ALL: Stages = Stages {
+        oscillation: true,
+        friction: true,
+    };
+
+    /// Only the stages these bodies under these physics can use: a stage whose every effect is
+    /// zero is left out of the schedule.
+    pub fn needed_by<'a>(physics: &Physics, bodies: impl IntoIterator<Item = &'a CreatureDesc>) -> Stages {
+        let mut oscillates = false;
+        let mut sticks = false;
+        for s in bodies.into_iter().flat_map(|b| b.segments.iter()) {
+            oscillates |= s.amplitude != 0.0;
+            sticks |= s.friction != 0.0;
+        }
+        Stages {
+            oscillation: oscillates || sticks,
+            friction: sticks && physics.friction != 0.0,
+        }
+    }
+
+    /// Names of the stages that run, in step order.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        if self.oscillation {
+            names.push("oscillation");
+        }
+        if self.friction {
+            names.push("friction_accumulation");
+        }
+        names.push("integration");
+        names
+    }
+}
+
+/// One world, stepped headless.
+pub struct Simulation {
+    app: App,
+    stages: Stages,
+    occupancy: Occupancy,
+    /// Creatures the initial placement could not fit.
+    pub placement_failures: u64,
+}
+
+impl Simulation {
+    /// An empty world with these settings.
+    pub fn new(torus: Torus, physics: Physics, seed: u64, stages: Stages) -> Simulation {
+        let mut app = App::new();
+        app.insert_resource(torus)
+            .insert_resource(physics)
+            .insert_resource(SimRng::seeded(seed));
+        let mut plugins = StickyFeetPlugins::headless().build();
+        if !stages.oscillation {
+            plugins = plugins.disable::<OscillationPlugin>();
+        }
+        if !stages.friction {
+            plugins = plugins.disable::<FrictionPlugin>();
+        }
+        app.add_plugins(plugins);
+        app.finish();
+        app.cleanup();
+        Simulation {
+            app,
+            stages,
+            occupancy: Occupancy::default(),
+            placement_failures: 0,
+        }
+    }
+
+    /// The world a scenario describes, populated, at step 0.
+    pub fn from_scenario(loaded: &LoadedScenario) -> Simulation {
+        let s = &loaded.scenario;
+        let stages = Stages::needed_by(&s.physics, &loaded.creatures);
+        let mut sim = Simulation::new(s.world, s.physics, s.seed, stages);
+        for (entry, desc) in s.population.iter().zip(&loaded.creatures) {
+            let species = sim.found_type(&desc.name);
+            for _ in 0..entry.count {
+                sim.place(desc, entry.placement, species);
+            }
+        }
+        sim
+    }
+
+    /// Registers a founding creature type; returns its index.
+    pub fn found_type(&mut self, name: &str) -> u32 {
+        self.app
+            .world_mut()
+            .resource_mut::<TypeRegistry>()
+            .found(name)
+    }
+
+    /// Places one creature; returns its entity, or `None` (counted in
+    /// [`Simulation::placement_failures`]) if a random placement found no clear spot.
+    pub fn place(&mut self, desc: &CreatureDesc, placement: Placement, species: u32) -> Option<Entity> {
+        let torus = *self.app.world().resource::<Torus>();
+        let pose = match placement {
+            Placement::AsAuthored => Pose::IDENTITY,
+            Placement::At { x, y, angle_degrees } => {
+                Pose::centred(desc, DVec2::new(x, y), angle_degrees.to_radians())
+            }
+            Placement::Random { tries } => {
+                let world = self.app.world_mut();
+                let mut rng = world.resource_mut::<SimRng>();
+                match self.occupancy.place_randomly(desc, tries, &torus, &mut rng) {
+                    Some(pose) => pose,
+                    None => {
+                        self.placement_failures += 1;
+                        return None;
+                    }
+                }
+            }
+        };
+        if !matches!(placement, Placement::Random { .. }) {
+            self.occupancy.insert(TorusBox::of(desc, pose, &torus));
+        }
+        Some(self.spawn(desc, pose, species))
+    }
+
+    /// Spawns a creature in `pose` with no overlap check.
+    pub fn spawn(&mut self, desc: &CreatureDesc, pose: Pose, species: u32) -> Entity {
+        spawn_creature(self.app.world_mut(), desc, pose, species)
+    }
+
+    /// Runs `n` steps.
+    pub fn step(&mut self, n: u64) {
+        self.app
+            .world_mut()
+            .schedule_scope(SimulationStep, |world, schedule| {
+                for _ in 0..n {
+                    schedule.run(world);
+                }
+            });
+    }
+
+    /// Steps completed.
+    pub fn steps_done(&self) -> u64 {
+        self.app.world().resource::<SimClock>().step
+    }
+
+    /// The stages this world runs.
+    pub fn stages(&self) -> Stages {
+        self.stages
+    }
+
+    pub fn world(&self) -> &World {
+        self.app.world()
+    }
+
+    pub fn world_mut(&mut self) -> &mut World {
+        self.app.world_mut()
+    }
+
+    pub fn app_mut(&mut self) -> &mut App {
+        &mut self.app
+    }
+
+    /// Creature entities in id order.
+    pub fn creatures(&mut self) -> Vec<(Entity, Creature)> {
+        let world = self.app.world_mut();
+        let mut list: Vec<(Entity, Creature)> = world
+            .query::<(Entity, &Creature)>()
+            .iter(world)
+            .map(|(e, c)| (e, c.clone()))
+            .collect();
+        list.sort_by_key(|(_, c)| c.id);
+        list
+    }
+
+    /// The points of creature `entity`, by local index.
+    pub fn points_of(&self, entity: Entity) -> Vec<PointMass> {
+        let world = self.app.world();
+        let mut points: Vec<PointMass> = world
+            .get::<Points>(entity)
+            .map(|p| p.entities().to_vec())
+            .unwrap_or_default()
+            .into_iter()
+            .filter_map(|e| world.get::<PointMass>(e).copied())
+            .collect();
+        points.sort_by_key(|p| p.index);
+        points
+    }
+
+    /// A report per creature, in id order.
+    pub fn reports(&mut self) -> Vec<CreatureReport> {
+        let registry = self.app.world().resource::<TypeRegistry>().clone();
+        let torus = *self.app.world().resource::<Torus>();
+        self.creatures()
+            .into_iter()
+            .map(|(e, c)| {
+                let world = self.app.world();
+                let travel = world.get::<Travel>(e).copied().unwrap_or_default();
+                let points = self.points_of(e);
+                let segments = world.get::<Segments>(e).map_or(0, |s| s.entities().len());
+                let centre = centre_of_mass(&points, &torus);
+                let distance = travel.displacement.length();
+                CreatureReport {
+                    id: c.id,
+                    r#type: c.species,
+                    type_name: registry.name(c.species).to_string(),
+                    points: points.len(),
+                    segments,
+                    centre: [centre.x, centre.y],
+                    displacement: [travel.displacement.x, travel.displacement.y],
+                    distance,
+                    speed_per_1000_steps: if travel.steps > 0 {
+                        distance * 1000.0 / travel.steps as f64
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect()
+    }
+
+    /// A 64-bit FNV-1a hash of the whole simulated state: step, and for every creature in id
+    /// order its id, type, and every point's position, velocity and friction bits, and every
+    /// segment's parameters. Equal states give equal hashes on every platform.
+    pub fn state_hash(&mut self) -> u64 {
+        let mut h = Fnv::new();
+        h.u64(self.steps_done());
+        for (e, c) in self.creatures() {
+            h.u64(c.id);
+            h.u64(c.species as u64);
+            for p in self.points_of(e) {
+                for v in [p.position.x, p.position.y, p.velocity.x, p.velocity.y, p.mass, p.friction] {
+                    h.u64(v.to_bits());
+                }
+            }
+            let world = self.app.world();
+            for &s in world.get::<Segments>(e).map_or(&[][..], |s| s.entities()) {
+                if let Some(seg) = world.get::<Segment>(s) {
+                    h.u64(seg.a as u64 | (seg.b as u64) << 16);
+                    for v in [seg.length, seg.amplitude, seg.frequency, seg.phase, seg.friction, seg.stiffness, seg.damping] {
+                        h.u64(v.to_bits());
+                    }
+                }
+            }
+        }
+        h.finish()
+    }
+}
+
+/// Mass-weighted centre of a body, unwrapped around its first point, then wrapped.
+pub fn centre_of_mass(points: &[PointMass], torus: &Torus) -> DVec2 {
+    let Some(first) = points.first() else {
+        return DVec2::ZERO;
+    };
+    let mut sum = DVec2::ZERO;
+    let mut mass = 0.0;
+    for p in points {
+        sum += (first.position + torus.minimum_image(p.position - first.position)) * p.mass;
+        mass += p.mass;
+    }
+    torus.wrap(sum / mass)
+}
+
+/// What `summary.json` says of one creature.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CreatureReport {
+    pub id: u64,
+    pub r#type: u32,
+    pub type_name: String,
+    pub points: usize,
+    pub segments: usize,
+    /// Centre of mass now (wrapped).
+    pub centre: [f64; 2],
+    /// Unwrapped displacement of the centre of mass since the creature was spawned.
+    pub displacement: [f64; 2],
+    /// Length of `displacement`.
+    pub distance: f64,
+    /// `distance` per 1,000 steps alive.
+    pub speed_per_1000_steps: f64,
+}
+
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn u64(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}

@@ -1,0 +1,83 @@
+//! # sticky-feet
+//!
+//! A headless, entity-component-system simulation of Greg Turk's "Sticky Feet: Evolution in a
+//! Multi-Creature Physical Simulation" (Artificial Life XII, 2010), on Bevy's ECS.
+//!
+//! Creatures are point masses joined by oscillating damped springs; they crawl by making their
+//! points sticky or slippery in time with the oscillation.
+//!
+//! ## Where each concept lives
+//!
+//! | concept | file |
+//! |---|---|
+//! | the parts of a creature as components | [`body`] |
+//! | world size, torus wrap, minimum image | [`torus`] |
+//! | physical constants, integrators | [`physics`] |
+//! | the step counter and drift-free phases | [`clock`] |
+//! | stage 1: rest length and friction term | [`oscillation`] |
+//! | stage 2: friction accumulation | [`friction`] |
+//! | stage 3: springs, friction, integrator, wrap | [`integration`] |
+//! | the step schedule, its sets and plugins | [`schedule`] |
+//! | creature files | [`creature`] |
+//! | spawning and reading back bodies | [`spawn`] |
+//! | placing creatures without overlap | [`placement`] |
+//! | scenario files | [`scenario`] |
+//! | the headless runner and state hash | [`headless`] |
+//! | run outputs (`summary.json`, `positions.csv`) | [`output`] |
+//!
+//! ## Schedules and sets
+//!
+//! One step is one run of [`schedule::SimulationStep`], single-threaded, its sets
+//! [`schedule::StickyFeetSystems`] chained: `Oscillation → FrictionAccumulation → Integration →
+//! GridRebuild → Sensing → Capture → Reproduction → Clock`. A host app adds
+//! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
+//! the host names); the headless [`headless::Simulation`] steps it directly.
+
+pub mod body;
+pub mod bounds;
+pub mod clock;
+pub mod creature;
+pub mod error;
+pub mod friction;
+pub mod headless;
+pub mod integration;
+pub mod oscillation;
+pub mod output;
+pub mod physics;
+pub mod placement;
+pub mod rng;
+pub mod scenario;
+pub mod schedule;
+pub mod spawn;
+pub mod species;
+pub mod torus;
+
+pub use bevy_app;
+pub use bevy_ecs;
+pub use bevy_time;
+pub use glam;
+
+/// The types most users need.
+pub mod prelude {
+    pub use crate::body::{
+        Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf,
+        Segments, SensedPart, Sensor, SensorTarget, Travel,
+    };
+    pub use crate::clock::SimClock;
+    pub use crate::creature::CreatureDesc;
+    pub use crate::friction::FrictionPlugin;
+    pub use crate::headless::{Simulation, Stages};
+    pub use crate::integration::IntegrationPlugin;
+    pub use crate::oscillation::OscillationPlugin;
+    pub use crate::physics::{Integrator, Physics};
+    pub use crate::placement::Placement;
+    pub use crate::rng::SimRng;
+    pub use crate::scenario::{LoadedScenario, Scenario};
+    pub use crate::schedule::{
+        SimulationCorePlugin, SimulationDriver, SimulationStep, StickyFeetPlugins,
+        StickyFeetSystems,
+    };
+    pub use crate::spawn::{Pose, describe_creature, spawn_creature};
+    pub use crate::species::TypeRegistry;
+    pub use crate::torus::Torus;
+}

@@ -1,0 +1,123 @@
+//! Where creatures go when they are put into the world.
+//!
+//! A randomly placed creature gets a random orientation U[0, 2π) and a random position
+//! (U[0, width), U[0, height)) for the centre of its bounding box, and is accepted only where its
+//! axis-aligned box overlaps no other creature's box, measured on the torus. After `tries`
+//! rejected positions it is not placed at all and the failure is counted.
+
+use glam::DVec2;
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::creature::CreatureDesc;
+use crate::rng::SimRng;
+use crate::spawn::Pose;
+use crate::torus::Torus;
+
+/// Placement tries of the original program's initial population.
+pub const INITIAL_TRIES: u32 = 10;
+
+/// How the copies of one population entry are placed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Placement {
+    /// Random position and orientation, clear of every creature placed before; at most `tries`
+    /// positions are tried.
+    Random {
+        #[serde(default = "default_tries")]
+        tries: u32,
+    },
+    /// The bounding-box centre at (x, y), the body rotated by `angle_degrees` about it. Not
+    /// checked for overlap (as the original placed its ancestor). Only for `count: 1`.
+    At {
+        x: f64,
+        y: f64,
+        #[serde(default)]
+        angle_degrees: f64,
+    },
+    /// Every point exactly where the creature file puts it. Only for `count: 1`.
+    AsAuthored,
+}
+
+fn default_tries() -> u32 {
+    INITIAL_TRIES
+}
+
+impl Default for Placement {
+    fn default() -> Self {
+        Placement::Random {
+            tries: INITIAL_TRIES,
+        }
+    }
+}
+
+/// An axis-aligned box on the torus: its centre and half extents.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorusBox {
+    pub centre: DVec2,
+    pub half: DVec2,
+}
+
+impl TorusBox {
+    /// The box of `desc`'s points moved by `pose`, its centre wrapped into the torus.
+    pub fn of(desc: &CreatureDesc, pose: Pose, torus: &Torus) -> TorusBox {
+        let (lo, hi) = desc.points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| {
+                let q = pose.apply(DVec2::new(p.x, p.y));
+                (lo.min(q), hi.max(q))
+            },
+        );
+        TorusBox {
+            centre: torus.wrap((lo + hi) * 0.5),
+            half: (hi - lo) * 0.5,
+        }
+    }
+
+    /// Whether two boxes overlap anywhere on the torus (touching does not count).
+    pub fn overlaps(&self, other: &TorusBox, torus: &Torus) -> bool {
+        let d = torus.minimum_image(other.centre - self.centre).abs();
+        let reach = self.half + other.half;
+        d.x < reach.x && d.y < reach.y
+    }
+}
+
+/// Boxes of the creatures placed so far, to keep new ones clear of them.
+#[derive(Debug, Default, Clone)]
+pub struct Occupancy {
+    boxes: Vec<TorusBox>,
+}
+
+impl Occupancy {
+    pub fn insert(&mut self, b: TorusBox) {
+        self.boxes.push(b);
+    }
+
+    pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {
+        !self.boxes.iter().any(|o| o.overlaps(b, torus))
+    }
+
+    /// Tries up to `tries` random poses for `desc`; returns the first clear one (and records its
+    /// box), or `None` if every try overlapped.
+    pub fn place_randomly(
+        &mut self,
+        desc: &CreatureDesc,
+        tries: u32,
+        torus: &Torus,
+        rng: &mut SimRng,
+    ) -> Option<Pose> {
+        let rotation = rng.0.random_range(0.0..std::f64::consts::TAU);
+        for _ in 0..tries {
+            let centre = DVec2::new(
+                rng.0.random_range(0.0..torus.width),
+                rng.0.random_range(0.0..torus.height),
+            );
+            let pose = Pose::centred(desc, centre, rotation);
+            let b = TorusBox::of(desc, pose, torus);
+            if self.is_clear(&b, torus) {
+                self.insert(b);
+                return Some(pose);
+            }
+        }
+        None
+    }
+}

@@ -1,0 +1,210 @@
+//! Scenario files: one world, its physics, its initial population, how long to run it and what
+//! to write. RON, under `scenarios/`.
+//!
+//! A scenario holds only what its scene needs, and what it leaves out is not run: every section
+//! but `steps` and `population` has a default (the original program's values), and the stages a
+//! population cannot use are left out of the schedule (see [`crate::headless::Stages`]).
+//!
+//! ```ron
+//! (
+//!     name: "lone-ancestor",
+//!     seed: 1,
+//!     steps: 100000,
+//!     world: (width: 70.0, height: 52.5),
+//!     physics: (dt: 0.1, integrator: ModifiedEuler),
+//!     population: [
+//!         (creature: "../assets/creatures/ancestor.ron", placement: At(x: 35.0, y: 26.25, angle_degrees: 17.188733853924695)),
+//!         (creature: "../assets/creatures/food.ron", count: 99),
+//!     ],
+//!     output: (record_every: 1000),
+//! )
+//! ```
+//!
+//! Creature paths are relative to the scenario file's folder.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::creature::{CreatureDesc, ron_options};
+use crate::error::{Error, Result};
+use crate::physics::Physics;
+use crate::placement::Placement;
+use crate::torus::Torus;
+
+/// A scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A name for people and for the default output folder; the file stem if empty.
+    #[serde(default)]
+    pub name: String,
+    /// Seed of the world's random generator.
+    #[serde(default)]
+    pub seed: u64,
+    /// Steps to run.
+    pub steps: u64,
+    #[serde(default)]
+    pub world: Torus,
+    #[serde(default)]
+    pub physics: Physics,
+    /// The initial population, placed in this order.
+    pub population: Vec<PopulationEntry>,
+    #[serde(default)]
+    pub output: OutputOptions,
+}
+
+/// Copies of one creature file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PopulationEntry {
+    /// Path of the creature file, relative to the scenario file.
+    pub creature: String,
+    #[serde(default = "one")]
+    pub count: u32,
+    #[serde(default)]
+    pub placement: Placement,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// What a run writes besides `summary.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputOptions {
+    /// Write every point's position to `positions.csv` every this many steps (and at step 0).
+    pub record_every: Option<u64>,
+    /// Output folder if the command line names none; `runs/<name>` if absent.
+    pub dir: Option<String>,
+}
+
+/// A scenario with its creature files read and checked.
+#[derive(Debug, Clone)]
+pub struct LoadedScenario {
+    pub path: PathBuf,
+    pub scenario: Scenario,
+    /// One description per population entry, in order.
+    pub creatures: Vec<CreatureDesc>,
+}
+
+impl LoadedScenario {
+    /// Reads a scenario file and every creature file it names, and checks them all. Nothing is
+    /// written.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the scenario file", e))?;
+        Self::from_ron(&text, path)
+    }
+
+    /// As [`LoadedScenario::load`], from the scenario's text; `path` names it in errors and is
+    /// where creature paths are resolved from.
+    pub fn from_ron(text: &str, path: &Path) -> Result<Self> {
+        let mut scenario: Scenario = ron_options()
+            .from_str(text)
+            .map_err(|e| Error::ron(path, &e))?;
+        if scenario.name.is_empty() {
+            scenario.name = path
+                .file_stem()
+                .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        }
+        if scenario.population.is_empty() {
+            return Err(Error::input(
+                path,
+                None,
+                "`population` is empty: name at least one creature file",
+            ));
+        }
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut creatures = Vec::with_capacity(scenario.population.len());
+        for (k, entry) in scenario.population.iter().enumerate() {
+            let where_ = find_string(text, &entry.creature);
+            if entry.count == 0 {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!("population[{k}].count is 0: give at least 1 or remove the entry"),
+                ));
+            }
+            if entry.count > 1 && !matches!(entry.placement, Placement::Random { .. }) {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!(
+                        "population[{k}] places {} copies at one spot: `At` and `AsAuthored` are for count 1; use `Random` for more",
+                        entry.count
+                    ),
+                ));
+            }
+            if let Placement::At { x, y, angle_degrees } = entry.placement
+                && !(x.is_finite() && y.is_finite() && angle_degrees.is_finite())
+            {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!("population[{k}].placement: coordinates and angle must be finite numbers"),
+                ));
+            }
+            let file = base.join(&entry.creature);
+            if !file.is_file() {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!(
+                        "population[{k}].creature: no creature file at {} (paths are relative to the scenario's folder)",
+                        file.display()
+                    ),
+                ));
+            }
+            let desc = CreatureDesc::load(&file)?;
+            check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
+            creatures.push(desc);
+        }
+        Ok(LoadedScenario {
+            path: path.to_path_buf(),
+            scenario,
+            creatures,
+        })
+    }
+
+    /// Total creatures the population asks for.
+    pub fn requested_population(&self) -> u64 {
+        self.scenario.population.iter().map(|e| e.count as u64).sum()
+    }
+}
+
+/// A body must stay well under half the world in each direction, or the minimum-image rule would
+/// join the wrong copies of its points.
+fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
+    let (lo, hi) = desc.points.iter().fold(
+        (glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| {
+            let q = glam::DVec2::new(p.x, p.y);
+            (lo.min(q), hi.max(q))
+        },
+    );
+    let longest = desc
+        .segments
+        .iter()
+        .map(|s| s.length * (1.0 + s.amplitude))
+        .fold(0.0, f64::max);
+    let reach = (hi - lo).length().max(longest);
+    let limit = 0.25 * torus.width.min(torus.height);
+    if reach > limit {
+        return Err(format!(
+            "the body spans {reach:.3}, more than a quarter of the world's smaller side ({limit:.3}): enlarge the world or shrink the body"
+        ));
+    }
+    Ok(())
+}
+
+/// The 1-based line and column of the first quoted occurrence of `needle` in `text`.
+fn find_string(text: &str, needle: &str) -> Option<(usize, usize)> {
+    let quoted = format!("\"{needle}\"");
+    let at = text.find(&quoted)?;
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(at, |nl| at - nl - 1) + 1;
+    Some((line, col))
+}

@@ -1,0 +1,220 @@
+//! The step schedule, its ordered stages, and the plugins that fill them.
+//!
+//! One simulation step is one run of the [`SimulationStep`] schedule. It runs on the
+//! single-threaded executor (the multi-threaded one costs more per step than a whole step of a
+//! 100-creature world) with ambiguity detection set to `Error`, so two systems that touch the same
+//! data always run in a declared order. Its sets, chained in this order:
+//!
+//! | set | filled by | what it does |
+//! |---|---|---|
+//! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
+//! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
+//! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
+//! | [`StickyFeetSystems::GridRebuild`] | (next issue) | spatial grid of hearts and mouths |
+//! | [`StickyFeetSystems::Sensing`] | (next issue) | sensor firing |
+//! | [`StickyFeetSystems::Capture`] | (next issue) | swept mouth–heart tests, capture messages |
+//! | [`StickyFeetSystems::Reproduction`] | (next issue) | despawn the prey, spawn the mutated copy |
+//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`] | advance [`SimClock`] by one step |
+//!
+//! A host app steps the schedule from one exclusive system, [`drive_simulation`], placed in
+//! `FixedUpdate` by default or in any schedule it names with [`StickyFeetPlugins::in_schedule`].
+//! The headless runner ([`crate::headless::Simulation`]) has no driver: it runs the schedule N
+//! times back to back.
+
+use bevy_app::{App, FixedUpdate, Plugin, PluginGroup, PluginGroupBuilder};
+use bevy_ecs::intern::Interned;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{
+    LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor,
+};
+
+use crate::clock::SimClock;
+use crate::friction::FrictionPlugin;
+use crate::integration::IntegrationPlugin;
+use crate::oscillation::OscillationPlugin;
+use crate::physics::Physics;
+use crate::rng::SimRng;
+use crate::species::TypeRegistry;
+use crate::torus::Torus;
+
+/// The schedule that holds one simulation step.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct SimulationStep;
+
+/// The stages of a step, chained in declaration order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StickyFeetSystems {
+    /// Rest length L_seg (1 + a sin θ) and friction term ±m_k of every segment.
+    Oscillation,
+    /// Each point's friction accumulation f_i: the sum of its segments' terms, clamped to [0, 1].
+    FrictionAccumulation,
+    /// Spring forces, friction and damping, the integrator, and the torus wrap.
+    Integration,
+    /// The uniform grid over the torus used by sensing and capture.
+    GridRebuild,
+    /// Which sensors fire, and their effect on their segments.
+    Sensing,
+    /// Mouth–heart captures along the step's paths.
+    Capture,
+    /// Removal of captured creatures and placement of the winners' copies.
+    Reproduction,
+    /// The step counter advances; always last.
+    Clock,
+}
+
+impl StickyFeetSystems {
+    /// Every set, in step order.
+    pub const ALL: [StickyFeetSystems; 8] = [
+        StickyFeetSystems::Oscillation,
+        StickyFeetSystems::FrictionAccumulation,
+        StickyFeetSystems::Integration,
+        StickyFeetSystems::GridRebuild,
+        StickyFeetSystems::Sensing,
+        StickyFeetSystems::Capture,
+        StickyFeetSystems::Reproduction,
+        StickyFeetSystems::Clock,
+    ];
+}
+
+/// Pausing and speeding up the simulation in a host app. Read by [`drive_simulation`]; the
+/// headless runner ignores it.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SimulationDriver {
+    /// While true the host's schedule runs but the simulation does not step.
+    pub paused: bool,
+    /// Simulation steps per run of the host schedule.
+    pub steps_per_run: u32,
+}
+
+impl Default for SimulationDriver {
+    fn default() -> Self {
+        Self {
+            paused: false,
+            steps_per_run: 1,
+        }
+    }
+}
+
+/// Creates the [`SimulationStep`] schedule and its sets, inserts the world resources that are
+/// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), and, unless
+/// headless, adds [`drive_simulation`] to the host schedule.
+pub struct SimulationCorePlugin {
+    host_schedule: Option<Interned<dyn ScheduleLabel>>,
+}
+
+impl Plugin for SimulationCorePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<Torus>()
+            .init_resource::<Physics>()
+            .init_resource::<SimClock>()
+            .init_resource::<SimRng>()
+            .init_resource::<TypeRegistry>()
+            .init_resource::<SimulationDriver>();
+
+        let mut schedule = Schedule::new(SimulationStep);
+        schedule
+            .set_executor(SingleThreadedExecutor::new())
+            .set_build_settings(ScheduleBuildSettings {
+                ambiguity_detection: LogLevel::Error,
+                ..Default::default()
+            })
+            .configure_sets(
+                (
+                    StickyFeetSystems::Oscillation,
+                    StickyFeetSystems::FrictionAccumulation,
+                    StickyFeetSystems::Integration,
+                    StickyFeetSystems::GridRebuild,
+                    StickyFeetSystems::Sensing,
+                    StickyFeetSystems::Capture,
+                    StickyFeetSystems::Reproduction,
+                    StickyFeetSystems::Clock,
+                )
+                    .chain(),
+            )
+            .add_systems(advance_clock.in_set(StickyFeetSystems::Clock));
+        app.add_schedule(schedule);
+
+        if let Some(host) = self.host_schedule {
+            app.add_systems(host, drive_simulation);
+        }
+    }
+}
+
+/// Advances the step counter at the end of every step.
+pub fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.step += 1;
+}
+
+/// Runs [`SimulationStep`] [`SimulationDriver::steps_per_run`] times, unless paused. This is the
+/// one system a host app's schedule holds.
+pub fn drive_simulation(world: &mut World) {
+    let driver = world
+        .get_resource::<SimulationDriver>()
+        .copied()
+        .unwrap_or_default();
+    if driver.paused {
+        return;
+    }
+    world.schedule_scope(SimulationStep, |world, schedule| {
+        for _ in 0..driver.steps_per_run {
+            schedule.run(world);
+        }
+    });
+}
+
+/// The plugins of the simulation, one per stage, in the style of Bevy physics plugin groups.
+///
+/// ```
+/// use bevy_app::{App, FixedUpdate, PluginGroup};
+/// use sticky_feet::prelude::*;
+///
+/// // Step in FixedUpdate (the default) with every stage:
+/// App::new().add_plugins(StickyFeetPlugins::default());
+/// // Step in another schedule, without friction:
+/// App::new().add_plugins(
+///     StickyFeetPlugins::default()
+///         .in_schedule(bevy_app::Update)
+///         .build()
+///         .disable::<FrictionPlugin>(),
+/// );
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct StickyFeetPlugins {
+    host_schedule: Option<Interned<dyn ScheduleLabel>>,
+}
+
+impl Default for StickyFeetPlugins {
+    /// Stepped once per run of the host's `FixedUpdate`.
+    fn default() -> Self {
+        Self {
+            host_schedule: Some(FixedUpdate.intern()),
+        }
+    }
+}
+
+impl StickyFeetPlugins {
+    /// Stepped once per run of the host schedule `label`.
+    pub fn in_schedule(mut self, label: impl ScheduleLabel) -> Self {
+        self.host_schedule = Some(label.intern());
+        self
+    }
+
+    /// No driver system: the owner runs [`SimulationStep`] itself (as the headless runner does).
+    pub fn headless() -> Self {
+        Self {
+            host_schedule: None,
+        }
+    }
+}
+
+impl PluginGroup for StickyFeetPlugins {
+    fn build(self) -> PluginGroupBuilder {
+        PluginGroupBuilder::start::<Self>()
+            .add(SimulationCorePlugin {
+                host_schedule: self.host_schedule,
+            })
+            .add(OscillationPlugin)
+            .add(FrictionPlugin)
+            .add(IntegrationPlugin)
+    }
+}

@@ -1,0 +1,214 @@
+//! Turning a [`CreatureDesc`] into entities, and reading one back from the world.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use crate::body::{
+    Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentOf, Segments, Sensor,
+    Travel,
+};
+use crate::clock::SimClock;
+use crate::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
+use crate::oscillation::drive_at;
+use crate::physics::Physics;
+use crate::torus::Torus;
+
+/// The next [`Creature::id`] to hand out.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CreatureIds {
+    pub next: u64,
+}
+
+/// Where a body goes: each point p of the description ends at `translation + R(rotation)·p`
+/// (then wrapped into the torus).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub translation: DVec2,
+    /// Radians, anticlockwise.
+    pub rotation: f64,
+}
+
+impl Pose {
+    /// Leaves every point where the description puts it.
+    pub const IDENTITY: Pose = Pose {
+        translation: DVec2::ZERO,
+        rotation: 0.0,
+    };
+
+    /// Rotates the body by `rotation` about its bounding-box centre, then moves that centre to
+    /// `centre` (the original program's placement).
+    pub fn centred(desc: &CreatureDesc, centre: DVec2, rotation: f64) -> Pose {
+        let (sin, cos) = libm::sincos(rotation);
+        let c = desc.box_centre();
+        let rotated = DVec2::new(cos * c.x - sin * c.y, sin * c.x + cos * c.y);
+        Pose {
+            translation: centre - rotated,
+            rotation,
+        }
+    }
+
+    /// Where point `p` goes.
+    #[inline]
+    pub fn apply(&self, p: DVec2) -> DVec2 {
+        if self.rotation == 0.0 {
+            return p + self.translation;
+        }
+        let (sin, cos) = libm::sincos(self.rotation);
+        DVec2::new(cos * p.x - sin * p.y, sin * p.x + cos * p.y) + self.translation
+    }
+}
+
+/// Spawns a creature of type `species` in pose `pose`; returns its entity. The creature gets the
+/// next [`CreatureIds`] id; its segments' drive is set for the current step, so a world whose
+/// oscillation stage is left out still has the right rest lengths.
+pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, species: u32) -> Entity {
+    let physics = world.get_resource::<Physics>().copied().unwrap_or_default();
+    let torus = world.get_resource::<Torus>().copied().unwrap_or_default();
+    let step = world.get_resource::<SimClock>().map_or(0, |c| c.step);
+    let id = {
+        let mut ids = world.get_resource_or_init::<CreatureIds>();
+        let id = ids.next;
+        ids.next += 1;
+        id
+    };
+    let creature = world
+        .spawn((Creature { id, species }, Travel::default()))
+        .id();
+    for (i, p) in desc.points.iter().enumerate() {
+        let position = torus.wrap(pose.apply(DVec2::new(p.x, p.y)));
+        let mut point = world.spawn((
+            PointOf(creature),
+            PointMass {
+                index: i as u16,
+                position,
+                velocity: DVec2::ZERO,
+                mass: p.mass.unwrap_or(physics.mass),
+                friction: 0.0,
+            },
+        ));
+        if i == desc.heart as usize {
+            point.insert(Heart);
+        }
+        if desc.mouth == Some(i as u16) {
+            point.insert(Mouth);
+        }
+    }
+    for s in &desc.segments {
+        let segment = Segment {
+            a: s.a,
+            b: s.b,
+            length: s.length,
+            amplitude: s.amplitude,
+            frequency: s.frequency,
+            phase: s.phase,
+            friction: s.friction,
+            stiffness: s.stiffness.unwrap_or(physics.stiffness),
+            damping: s.damping.unwrap_or(physics.damping),
+        };
+        let mut entity = world.spawn((SegmentOf(creature), segment, drive_at(&segment, step, physics.dt)));
+        if let Some(sensor) = &s.sensor {
+            entity.insert(Sensor {
+                angle_degrees: sensor.angle_degrees,
+                distance: sensor.distance,
+                radius: sensor.radius,
+                senses: sensor.senses,
+                strength: sensor.strength,
+                target: sensor.target,
+            });
+        }
+    }
+    creature
+}
+
+/// Reads a creature back from the world as a description: its current point positions (unwrapped
+/// across the seam relative to point 0), its segments and sensors, mouth and heart. Masses and
+/// spring constants equal to the world's defaults are left out, as in a file that relies on them.
+/// `None` if `entity` is not a creature.
+pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<CreatureDesc> {
+    let physics = world.get_resource::<Physics>().copied().unwrap_or_default();
+    let torus = world.get_resource::<Torus>().copied().unwrap_or_default();
+    let creature = world.get_entity(entity).ok()?;
+    creature.get::<Creature>()?;
+    let mut points: Vec<(u16, PointMass, bool, bool)> = creature
+        .get::<Points>()
+        .map(|p| p.entities())
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|&e| {
+            let part = world.get_entity(e).ok()?;
+            Some((
+                part.get::<PointMass>()?.index,
+                *part.get::<PointMass>()?,
+                part.contains::<Heart>(),
+                part.contains::<Mouth>(),
+            ))
+        })
+        .collect();
+    points.sort_by_key(|p| p.0);
+    let origin = points.first()?.1.position;
+    let half = DVec2::new(torus.width, torus.height) * 0.5;
+    let unwrap = |p: DVec2| {
+        let d = p - origin;
+        let mut q = p;
+        if d.x > half.x {
+            q.x -= torus.width;
+        } else if d.x < -half.x {
+            q.x += torus.width;
+        }
+        if d.y > half.y {
+            q.y -= torus.height;
+        } else if d.y < -half.y {
+            q.y += torus.height;
+        }
+        q
+    };
+    let heart = points.iter().find(|p| p.2)?.0;
+    let mouth = points.iter().find(|p| p.3).map(|p| p.0);
+    let point_descs = points
+        .iter()
+        .map(|(_, p, _, _)| {
+            let q = unwrap(p.position);
+            PointDesc {
+                x: q.x,
+                y: q.y,
+                mass: (p.mass != physics.mass).then_some(p.mass),
+            }
+        })
+        .collect();
+    let segments = creature
+        .get::<Segments>()
+        .map(|s| s.entities())
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|&e| {
+            let part = world.get_entity(e).ok()?;
+            let s = part.get::<Segment>()?;
+            Some(SegmentDesc {
+                a: s.a,
+                b: s.b,
+                length: s.length,
+                amplitude: s.amplitude,
+                frequency: s.frequency,
+                phase: s.phase,
+                friction: s.friction,
+                stiffness: (s.stiffness != physics.stiffness).then_some(s.stiffness),
+                damping: (s.damping != physics.damping).then_some(s.damping),
+                sensor: part.get::<Sensor>().map(|x| SensorDesc {
+                    angle_degrees: x.angle_degrees,
+                    distance: x.distance,
+                    radius: x.radius,
+                    senses: x.senses,
+                    strength: x.strength,
+                    target: x.target,
+                }),
+            })
+        })
+        .collect();
+    Some(CreatureDesc {
+        name: name.to_string(),
+        points: point_descs,
+        segments,
+        heart,
+        mouth,
+    })
+}

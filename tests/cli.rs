@@ -1,0 +1,232 @@
+//! The `stickyfeet` command line: what a run writes, and one clear error (and nothing written)
+//! for each kind of bad input.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::*;
+
+fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run stickyfeet")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const GOOD_CREATURE: &str = r#"(
+    points: [(x: 1.0, y: 0.0), (x: 0.0, y: 0.0)],
+    segments: [(a: 0, b: 1, length: 1.0, amplitude: 0.2, frequency: 1.0, friction: 1.0)],
+    heart: 0,
+    mouth: 1,
+)
+"#;
+
+fn scenario_text(creature: &str) -> String {
+    format!(
+        r#"(
+    name: "t",
+    steps: 500,
+    population: [
+        (creature: "{creature}", count: 3),
+    ],
+)
+"#
+    )
+}
+
+/// Writes a scenario naming `creature.ron` with `creature` as its text, runs it, and checks it
+/// fails with exactly one error line containing every `expect`, and writes nothing.
+fn rejects(scenario: &str, creature: &str, expect: &[&str], code: i32) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("scenario.ron"), scenario).expect("write");
+    std::fs::write(dir.path().join("creature.ron"), creature).expect("write");
+    let out = stickyfeet(&["run", "scenario.ron", "--out", "out"], dir.path());
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(code), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line, got: {err}");
+    for e in expect {
+        assert!(err.contains(e), "error {err:?} lacks {e:?}");
+    }
+    assert!(!dir.path().join("out").exists(), "output written despite the error");
+}
+
+#[test]
+fn a_syntax_error_names_file_line_and_column() {
+    let bad = GOOD_CREATURE.replace("heart: 0,", "heart: 0");
+    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:5:5:", "Expected comma"], 2);
+    let bad_scenario = scenario_text("creature.ron").replace("steps: 500", "steps: 5x00");
+    rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:3:13:"], 2);
+}
+
+#[test]
+fn an_unknown_field_is_named_with_its_position() {
+    let bad = GOOD_CREATURE.replace("heart: 0,", "heart: 0,\n    colour: 3,");
+    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:5:5:", "colour"], 2);
+    let bad_scenario = scenario_text("creature.ron").replace("steps: 500,", "steps: 500,\n    speed: 2,");
+    rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:4:5:", "speed"], 2);
+}
+
+#[test]
+fn a_value_out_of_range_is_named_with_its_position() {
+    let bad = GOOD_CREATURE.replace("amplitude: 0.2", "amplitude: -0.2");
+    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:3:", "-0.2", "out of range"], 2);
+    let bad_scenario = scenario_text("creature.ron").replace("steps: 500,", "steps: 500,\n    physics: (dt: 0.0),");
+    rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:4:", "out of range", "> 0"], 2);
+}
+
+#[test]
+fn a_segment_naming_a_missing_point_is_an_error() {
+    let bad = GOOD_CREATURE.replace("b: 1,", "b: 5,");
+    rejects(
+        &scenario_text("creature.ron"),
+        &bad,
+        &["creature.ron: ", "segments[0].b = 5 names a missing point", "2 points"],
+        2,
+    );
+}
+
+#[test]
+fn a_disconnected_body_is_an_error() {
+    let bad = r#"(
+    points: [(x: 0.0, y: 0.0), (x: 1.0, y: 0.0), (x: 3.0, y: 0.0), (x: 4.0, y: 0.0)],
+    segments: [(a: 0, b: 1, length: 1.0), (a: 2, b: 3, length: 1.0)],
+    heart: 0,
+    mouth: 1,
+)"#;
+    rejects(&scenario_text("creature.ron"), bad, &["creature.ron: ", "disconnected", "point 2"], 2);
+}
+
+#[test]
+fn mouth_on_the_heart_is_an_error() {
+    let bad = GOOD_CREATURE.replace("mouth: 1,", "mouth: 0,");
+    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron: ", "different points"], 2);
+}
+
+#[test]
+fn a_missing_file_is_an_error() {
+    rejects(
+        &scenario_text("nope.ron"),
+        GOOD_CREATURE,
+        &["scenario.ron:5:20:", "no creature file", "nope.ron"],
+        2,
+    );
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = stickyfeet(&["run", "absent.ron", "--out", "out"], dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("absent.ron: cannot read the scenario file"), "{}", stderr(&out));
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn a_run_writes_its_summary_and_sampled_positions() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/lone-ancestor.ron");
+    let out_dir = dir.path().join("run");
+    let out = stickyfeet(
+        &[
+            "run",
+            scenario.to_str().expect("utf-8 path"),
+            "--steps",
+            "2000",
+            "--seed",
+            "5",
+            "--record-every",
+            "500",
+            "--out",
+            out_dir.to_str().expect("utf-8 path"),
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(out_dir.join("summary.json")).expect("summary");
+    let summary: serde_json::Value = serde_json::from_str(&text).expect("json");
+    assert_eq!(summary["scenario"], "lone-ancestor");
+    assert_eq!(summary["seed"], 5);
+    assert_eq!(summary["steps"], 2000);
+    assert_eq!(summary["population"], 100);
+    assert!(summary["wall_seconds"].as_f64().expect("number") > 0.0);
+    assert!(summary["steps_per_second"].as_f64().expect("number") > 0.0);
+    let creatures = summary["creatures"].as_array().expect("array");
+    assert_eq!(creatures.len(), 100);
+    let movers: Vec<_> = creatures.iter().filter(|c| c["type_name"] == "ancestor").collect();
+    assert_eq!(movers.len(), 1);
+    // The ancestor crawled its 2,000 steps' worth; the food stayed put.
+    let d = movers[0]["distance"].as_f64().expect("number");
+    assert!((d - 13.43).abs() < 0.05, "ancestor moved {d}");
+    let still = creatures.iter().filter(|c| c["type_name"] == "food");
+    assert!(still.clone().count() == 99 && still.into_iter().all(|c| c["distance"].as_f64().expect("n") < 1e-12));
+    // positions.csv: a header, then 200 points × 5 samples (steps 0, 500, …, 2000).
+    let csv = std::fs::read_to_string(out_dir.join("positions.csv")).expect("positions");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("step,creature,type,point,x,y,friction"));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 200 * 5);
+    assert!(rows.last().expect("rows").starts_with("2000,"));
+    // No leftover temporary files.
+    let names: Vec<String> = std::fs::read_dir(&out_dir)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn an_existing_run_is_not_overwritten_without_force() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/waddler.ron");
+    let s = scenario.to_str().expect("utf-8 path");
+    let first = stickyfeet(&["run", s, "--steps", "100", "--out", "o"], dir.path());
+    assert!(first.status.success());
+    let before = std::fs::read(dir.path().join("o/summary.json")).expect("summary");
+    let again = stickyfeet(&["run", s, "--steps", "200", "--out", "o"], dir.path());
+    assert_eq!(again.status.code(), Some(2));
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+    assert_eq!(std::fs::read(dir.path().join("o/summary.json")).expect("summary"), before);
+    let forced = stickyfeet(&["run", s, "--steps", "200", "--out", "o", "--force"], dir.path());
+    assert!(forced.status.success());
+    assert_ne!(std::fs::read(dir.path().join("o/summary.json")).expect("summary"), before);
+}
+
+fn hash_of(args: &[&str]) -> String {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", "o", "--quiet"]);
+    let out = stickyfeet(&all, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("o/summary.json")).expect("summary");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["state_hash"].as_str().expect("hash").to_string()
+}
+
+#[test]
+fn same_scenario_and_seed_give_the_same_final_state() {
+    let scenario = repo().join("scenarios/crowd.ron");
+    let s = scenario.to_str().expect("utf-8 path");
+    let a = hash_of(&[s, "--steps", "3000", "--seed", "11"]);
+    let b = hash_of(&[s, "--steps", "3000", "--seed", "11"]);
+    let c = hash_of(&[s, "--steps", "3000", "--seed", "12"]);
+    assert_eq!(a, b);
+    assert_ne!(a, c, "another seed should place the crowd elsewhere");
+    assert_eq!(a.len(), 16);
+}
+
+#[test]
+fn check_reports_valid_files_and_rejects_bad_ones() {
+    let root = repo();
+    let out = stickyfeet(
+        &["check", "scenarios/lone-ancestor.ron", "assets/creatures/waddler.ron"],
+        &root,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("scenario `lone-ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"), "{text}");
+    assert!(text.contains("creature `waddler` is valid: 3 points, 3 segments, mouth and heart"), "{text}");
+}

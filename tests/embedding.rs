@@ -1,0 +1,88 @@
+//! A host Bevy app adds the plugins and steps the simulation from its own schedules.
+
+mod common;
+
+use common::*;
+use sticky_feet::bevy_app::{App, PluginGroup, Update};
+use sticky_feet::bevy_ecs::prelude::*;
+use sticky_feet::bevy_time::{TimePlugin, TimeUpdateStrategy};
+use sticky_feet::glam::DVec2;
+use sticky_feet::prelude::*;
+
+fn host(plugins: impl PluginGroup) -> (App, Entity) {
+    let mut app = App::new();
+    app.add_plugins((TimePlugin, plugins))
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    let desc = creature("ancestor");
+    let pose = original_ancestor_pose(&desc);
+    let species = app.world_mut().resource_mut::<TypeRegistry>().found("ancestor");
+    let e = spawn_creature(app.world_mut(), &desc, pose, species);
+    (app, e)
+}
+
+fn heart(app: &mut App) -> DVec2 {
+    let world = app.world_mut();
+    let mut q = world.query_filtered::<&PointMass, With<Heart>>();
+    q.single(world).expect("one heart").position
+}
+
+/// Counts the host's own view of the world each frame, beside the simulation.
+#[derive(Resource, Default)]
+struct Seen {
+    frames: u32,
+    last_step: u64,
+}
+
+fn watch(clock: Res<SimClock>, mut seen: ResMut<Seen>) {
+    seen.frames += 1;
+    seen.last_step = clock.step;
+}
+
+#[test]
+fn steps_once_per_fixed_update_and_matches_the_headless_runner() {
+    let (mut app, _) = host(StickyFeetPlugins::default());
+    app.init_resource::<Seen>().add_systems(Update, watch);
+    // The first update only starts Bevy's clock; each later one runs one fixed update.
+    for _ in 0..301 {
+        app.update();
+    }
+    let step = app.world().resource::<SimClock>().step;
+    assert_eq!(step, 300, "one simulation step per fixed update");
+    assert_eq!(app.world().resource::<Seen>().frames, 301);
+    assert_eq!(app.world().resource::<Seen>().last_step, 300);
+
+    let desc = creature("ancestor");
+    let (mut sim, e) = alone(&desc, original_ancestor_pose(&desc), Physics::default());
+    sim.step(300);
+    assert_eq!(heart(&mut app), sim.points_of(e)[0].position);
+}
+
+#[test]
+fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
+    let (mut app, _) = host(StickyFeetPlugins::default().in_schedule(Update));
+    app.update();
+    assert_eq!(app.world().resource::<SimClock>().step, 1);
+    app.world_mut().resource_mut::<SimulationDriver>().paused = true;
+    let before = heart(&mut app);
+    for _ in 0..10 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<SimClock>().step, 1);
+    assert_eq!(heart(&mut app), before);
+    *app.world_mut().resource_mut::<SimulationDriver>() = SimulationDriver { paused: false, steps_per_run: 5 };
+    app.update();
+    assert_eq!(app.world().resource::<SimClock>().step, 6);
+}
+
+#[test]
+fn a_disabled_stage_is_left_out() {
+    // Without friction accumulation no point is ever sticky, so the ancestor cannot crawl: its
+    // centre of mass stays put while the segment oscillates.
+    let (mut app, e) = host(StickyFeetPlugins::default().in_schedule(Update).build().disable::<FrictionPlugin>());
+    for _ in 0..2000 {
+        app.update();
+    }
+    let travel = *app.world().get::<Travel>(e).expect("travel");
+    assert_eq!(travel.steps, 2000);
+    assert!(travel.displacement.length() < 1e-12, "{}", travel.displacement);
+}
