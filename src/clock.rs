@@ -57,9 +57,17 @@ mod tests {
 
     #[test]
     fn phase_is_exact_after_a_billion_steps() {
-        for &f in &[1.0, 0.5, 0.3183, 0.999_999] {
+        for &f in &[1.0, 0.5, 0.3172, 0.999_999] {
             let c = cycles_per_step(f, 0.1);
-            for &n in &[0u64, 1, 62, 1_000_000, 999_999_999, 1_000_000_000, 1_000_000_007] {
+            for &n in &[
+                0u64,
+                1,
+                62,
+                1_000_000,
+                999_999_999,
+                1_000_000_000,
+                1_000_000_007,
+            ] {
                 let got = phase_cycles(n, c, 0.0);
                 let want = exact_frac(n, c);
                 let diff = (got - want).abs();

@@ -144,7 +144,8 @@ impl CreatureDesc {
 
     /// Reads and validates a creature file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the creature file", e))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(path, "read the creature file", e))?;
         Self::from_ron(&text, path)
     }
 
@@ -165,7 +166,9 @@ impl CreatureDesc {
     pub fn validate(&self) -> std::result::Result<(), String> {
         let n = self.points.len();
         if n == 0 {
-            return Err("`points` is empty: a creature needs at least one point (its heart)".into());
+            return Err(
+                "`points` is empty: a creature needs at least one point (its heart)".into(),
+            );
         }
         if n > MAX_POINTS {
             return Err(format!("{n} points is too many: at most {MAX_POINTS}"));
@@ -227,7 +230,10 @@ impl CreatureDesc {
             i
         }
         for s in &self.segments {
-            let (ra, rb) = (root(&mut parent, s.a as usize), root(&mut parent, s.b as usize));
+            let (ra, rb) = (
+                root(&mut parent, s.a as usize),
+                root(&mut parent, s.b as usize),
+            );
             parent[ra.max(rb)] = ra.min(rb);
         }
         (1..n).find(|&i| root(&mut parent, i) != root(&mut parent, 0))
@@ -236,7 +242,10 @@ impl CreatureDesc {
     /// Centre of the axis-aligned bounding box of the points.
     pub fn box_centre(&self) -> glam::DVec2 {
         let (lo, hi) = self.points.iter().fold(
-            (glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY)),
+            (
+                glam::DVec2::splat(f64::INFINITY),
+                glam::DVec2::splat(f64::NEG_INFINITY),
+            ),
             |(lo, hi), p| {
                 let q = glam::DVec2::new(p.x, p.y);
                 (lo.min(q), hi.max(q))

@@ -25,7 +25,11 @@ pub enum Error {
 }
 
 impl Error {
-    pub fn input(file: &Path, position: Option<(usize, usize)>, message: impl Into<String>) -> Self {
+    pub fn input(
+        file: &Path,
+        position: Option<(usize, usize)>,
+        message: impl Into<String>,
+    ) -> Self {
         Error::Input {
             file: file.to_path_buf(),
             position,
@@ -43,7 +47,8 @@ impl Error {
 
     /// Converts a RON parse error into an input error with its position.
     pub fn ron(file: &Path, err: &ron::error::SpannedError) -> Self {
-        let position = (err.span.start.line > 0).then_some((err.span.start.line, err.span.start.col));
+        let position =
+            (err.span.start.line > 0).then_some((err.span.start.line, err.span.start.col));
         Error::input(file, position, ron_message(&err.code))
     }
 }

@@ -15,7 +15,7 @@ use crate::physics::Physics;
 use crate::placement::{Occupancy, Placement, TorusBox};
 use crate::rng::SimRng;
 use crate::scenario::LoadedScenario;
-use crate::schedule::{StickyFeetPlugins, SimulationStep};
+use crate::schedule::{SimulationStep, StickyFeetPlugins};
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
 use crate::torus::Torus;
@@ -38,7 +38,10 @@ impl Stages {
 
     /// Only the stages these bodies under these physics can use: a stage whose every effect is
     /// zero is left out of the schedule.
-    pub fn needed_by<'a>(physics: &Physics, bodies: impl IntoIterator<Item = &'a CreatureDesc>) -> Stages {
+    pub fn needed_by<'a>(
+        physics: &Physics,
+        bodies: impl IntoIterator<Item = &'a CreatureDesc>,
+    ) -> Stages {
         let mut oscillates = false;
         let mut sticks = false;
         for s in bodies.into_iter().flat_map(|b| b.segments.iter()) {
@@ -123,13 +126,20 @@ impl Simulation {
 
     /// Places one creature; returns its entity, or `None` (counted in
     /// [`Simulation::placement_failures`]) if a random placement found no clear spot.
-    pub fn place(&mut self, desc: &CreatureDesc, placement: Placement, species: u32) -> Option<Entity> {
+    pub fn place(
+        &mut self,
+        desc: &CreatureDesc,
+        placement: Placement,
+        species: u32,
+    ) -> Option<Entity> {
         let torus = *self.app.world().resource::<Torus>();
         let pose = match placement {
             Placement::AsAuthored => Pose::IDENTITY,
-            Placement::At { x, y, angle_degrees } => {
-                Pose::centred(desc, DVec2::new(x, y), angle_degrees.to_radians())
-            }
+            Placement::At {
+                x,
+                y,
+                angle_degrees,
+            } => Pose::centred(desc, DVec2::new(x, y), angle_degrees.to_radians()),
             Placement::Random { tries } => {
                 let world = self.app.world_mut();
                 let mut rng = world.resource_mut::<SimRng>();
@@ -254,7 +264,14 @@ impl Simulation {
             h.u64(c.id);
             h.u64(c.species as u64);
             for p in self.points_of(e) {
-                for v in [p.position.x, p.position.y, p.velocity.x, p.velocity.y, p.mass, p.friction] {
+                for v in [
+                    p.position.x,
+                    p.position.y,
+                    p.velocity.x,
+                    p.velocity.y,
+                    p.mass,
+                    p.friction,
+                ] {
                     h.u64(v.to_bits());
                 }
             }
@@ -262,7 +279,15 @@ impl Simulation {
             for &s in world.get::<Segments>(e).map_or(&[][..], |s| s.entities()) {
                 if let Some(seg) = world.get::<Segment>(s) {
                     h.u64(seg.a as u64 | (seg.b as u64) << 16);
-                    for v in [seg.length, seg.amplitude, seg.frequency, seg.phase, seg.friction, seg.stiffness, seg.damping] {
+                    for v in [
+                        seg.length,
+                        seg.amplitude,
+                        seg.frequency,
+                        seg.phase,
+                        seg.friction,
+                        seg.stiffness,
+                        seg.damping,
+                    ] {
                         h.u64(v.to_bits());
                     }
                 }

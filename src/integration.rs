@@ -110,13 +110,7 @@ pub fn integrate(
             let (a, b) = (segment.a as usize, segment.b as usize);
             let d = torus.minimum_image(s.position[a] - s.position[b]);
             let w = s.velocity[a] - s.velocity[b];
-            let f = spring_force(
-                d,
-                w,
-                drive.rest_length,
-                segment.stiffness,
-                segment.damping,
-            );
+            let f = spring_force(d, w, drive.rest_length, segment.stiffness, segment.damping);
             s.force[a] += f;
             s.force[b] -= f;
         }

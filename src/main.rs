@@ -202,8 +202,7 @@ fn run(
 
 fn check(files: &[PathBuf]) -> Result<()> {
     for file in files {
-        let text =
-            std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
+        let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
         if text.contains("population") {
             let loaded = LoadedScenario::from_ron(&text, file)?;
             println!(
@@ -222,7 +221,11 @@ fn check(files: &[PathBuf]) -> Result<()> {
                 desc.name,
                 desc.points.len(),
                 desc.segments.len(),
-                if desc.mouth.is_some() { "mouth and heart" } else { "heart, no mouth" }
+                if desc.mouth.is_some() {
+                    "mouth and heart"
+                } else {
+                    "heart, no mouth"
+                }
             );
         }
     }

@@ -29,7 +29,10 @@ pub fn prepare_out_dir(dir: &Path, overwrite: bool) -> Result<()> {
 }
 
 fn partial_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".partial");
     path.with_file_name(name)
 }
@@ -90,7 +93,8 @@ impl PositionRecorder {
         let tmp = partial_name(&path);
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, "create", e))?;
         let mut out = BufWriter::new(file);
-        writeln!(out, "step,creature,type,point,x,y,friction").map_err(|e| Error::io(&tmp, "write", e))?;
+        writeln!(out, "step,creature,type,point,x,y,friction")
+            .map_err(|e| Error::io(&tmp, "write", e))?;
         Ok(PositionRecorder { path, tmp, out })
     }
 
@@ -112,7 +116,9 @@ impl PositionRecorder {
 
     /// Flushes and renames the file into place.
     pub fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(|e| Error::io(&self.tmp, "write", e))?;
+        self.out
+            .flush()
+            .map_err(|e| Error::io(&self.tmp, "write", e))?;
         self.out
             .get_ref()
             .sync_all()

@@ -93,8 +93,8 @@ impl LoadedScenario {
     /// Reads a scenario file and every creature file it names, and checks them all. Nothing is
     /// written.
     pub fn load(path: &Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the scenario file", e))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(path, "read the scenario file", e))?;
         Self::from_ron(&text, path)
     }
 
@@ -137,13 +137,19 @@ impl LoadedScenario {
                     ),
                 ));
             }
-            if let Placement::At { x, y, angle_degrees } = entry.placement
+            if let Placement::At {
+                x,
+                y,
+                angle_degrees,
+            } = entry.placement
                 && !(x.is_finite() && y.is_finite() && angle_degrees.is_finite())
             {
                 return Err(Error::input(
                     path,
                     where_,
-                    format!("population[{k}].placement: coordinates and angle must be finite numbers"),
+                    format!(
+                        "population[{k}].placement: coordinates and angle must be finite numbers"
+                    ),
                 ));
             }
             let file = base.join(&entry.creature);
@@ -170,7 +176,11 @@ impl LoadedScenario {
 
     /// Total creatures the population asks for.
     pub fn requested_population(&self) -> u64 {
-        self.scenario.population.iter().map(|e| e.count as u64).sum()
+        self.scenario
+            .population
+            .iter()
+            .map(|e| e.count as u64)
+            .sum()
     }
 }
 
@@ -178,7 +188,10 @@ impl LoadedScenario {
 /// join the wrong copies of its points.
 fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
     let (lo, hi) = desc.points.iter().fold(
-        (glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY)),
+        (
+            glam::DVec2::splat(f64::INFINITY),
+            glam::DVec2::splat(f64::NEG_INFINITY),
+        ),
         |(lo, hi), p| {
             let q = glam::DVec2::new(p.x, p.y);
             (lo.min(q), hi.max(q))

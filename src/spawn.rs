@@ -105,7 +105,11 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
             stiffness: s.stiffness.unwrap_or(physics.stiffness),
             damping: s.damping.unwrap_or(physics.damping),
         };
-        let mut entity = world.spawn((SegmentOf(creature), segment, drive_at(&segment, step, physics.dt)));
+        let mut entity = world.spawn((
+            SegmentOf(creature),
+            segment,
+            drive_at(&segment, step, physics.dt),
+        ));
         if let Some(sensor) = &s.sensor {
             entity.insert(Sensor {
                 angle_degrees: sensor.angle_degrees,

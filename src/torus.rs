@@ -90,6 +90,9 @@ mod tests {
     fn minimum_image_crosses_the_seam() {
         let t = Torus::default();
         let d = t.minimum_image(DVec2::new(69.5, -52.0) - DVec2::new(0.5, 0.0));
-        assert!((d.x + 1.0).abs() < 1e-12 && (d.y - 0.5).abs() < 1e-12, "{d}");
+        assert!(
+            (d.x + 1.0).abs() < 1e-12 && (d.y - 0.5).abs() < 1e-12,
+            "{d}"
+        );
     }
 }

@@ -54,13 +54,21 @@ fn rejects(scenario: &str, creature: &str, expect: &[&str], code: i32) {
     for e in expect {
         assert!(err.contains(e), "error {err:?} lacks {e:?}");
     }
-    assert!(!dir.path().join("out").exists(), "output written despite the error");
+    assert!(
+        !dir.path().join("out").exists(),
+        "output written despite the error"
+    );
 }
 
 #[test]
 fn a_syntax_error_names_file_line_and_column() {
     let bad = GOOD_CREATURE.replace("heart: 0,", "heart: 0");
-    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:5:5:", "Expected comma"], 2);
+    rejects(
+        &scenario_text("creature.ron"),
+        &bad,
+        &["creature.ron:5:5:", "Expected comma"],
+        2,
+    );
     let bad_scenario = scenario_text("creature.ron").replace("steps: 500", "steps: 5x00");
     rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:3:13:"], 2);
 }
@@ -68,17 +76,39 @@ fn a_syntax_error_names_file_line_and_column() {
 #[test]
 fn an_unknown_field_is_named_with_its_position() {
     let bad = GOOD_CREATURE.replace("heart: 0,", "heart: 0,\n    colour: 3,");
-    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:5:5:", "colour"], 2);
-    let bad_scenario = scenario_text("creature.ron").replace("steps: 500,", "steps: 500,\n    speed: 2,");
-    rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:4:5:", "speed"], 2);
+    rejects(
+        &scenario_text("creature.ron"),
+        &bad,
+        &["creature.ron:5:5:", "colour"],
+        2,
+    );
+    let bad_scenario =
+        scenario_text("creature.ron").replace("steps: 500,", "steps: 500,\n    speed: 2,");
+    rejects(
+        &bad_scenario,
+        GOOD_CREATURE,
+        &["scenario.ron:4:5:", "speed"],
+        2,
+    );
 }
 
 #[test]
 fn a_value_out_of_range_is_named_with_its_position() {
     let bad = GOOD_CREATURE.replace("amplitude: 0.2", "amplitude: -0.2");
-    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron:3:", "-0.2", "out of range"], 2);
-    let bad_scenario = scenario_text("creature.ron").replace("steps: 500,", "steps: 500,\n    physics: (dt: 0.0),");
-    rejects(&bad_scenario, GOOD_CREATURE, &["scenario.ron:4:", "out of range", "> 0"], 2);
+    rejects(
+        &scenario_text("creature.ron"),
+        &bad,
+        &["creature.ron:3:", "-0.2", "out of range"],
+        2,
+    );
+    let bad_scenario = scenario_text("creature.ron")
+        .replace("steps: 500,", "steps: 500,\n    physics: (dt: 0.0),");
+    rejects(
+        &bad_scenario,
+        GOOD_CREATURE,
+        &["scenario.ron:4:", "out of range", "> 0"],
+        2,
+    );
 }
 
 #[test]
@@ -87,7 +117,11 @@ fn a_segment_naming_a_missing_point_is_an_error() {
     rejects(
         &scenario_text("creature.ron"),
         &bad,
-        &["creature.ron: ", "segments[0].b = 5 names a missing point", "2 points"],
+        &[
+            "creature.ron: ",
+            "segments[0].b = 5 names a missing point",
+            "2 points",
+        ],
         2,
     );
 }
@@ -100,13 +134,23 @@ fn a_disconnected_body_is_an_error() {
     heart: 0,
     mouth: 1,
 )"#;
-    rejects(&scenario_text("creature.ron"), bad, &["creature.ron: ", "disconnected", "point 2"], 2);
+    rejects(
+        &scenario_text("creature.ron"),
+        bad,
+        &["creature.ron: ", "disconnected", "point 2"],
+        2,
+    );
 }
 
 #[test]
 fn mouth_on_the_heart_is_an_error() {
     let bad = GOOD_CREATURE.replace("mouth: 1,", "mouth: 0,");
-    rejects(&scenario_text("creature.ron"), &bad, &["creature.ron: ", "different points"], 2);
+    rejects(
+        &scenario_text("creature.ron"),
+        &bad,
+        &["creature.ron: ", "different points"],
+        2,
+    );
 }
 
 #[test]
@@ -120,7 +164,11 @@ fn a_missing_file_is_an_error() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = stickyfeet(&["run", "absent.ron", "--out", "out"], dir.path());
     assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("absent.ron: cannot read the scenario file"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("absent.ron: cannot read the scenario file"),
+        "{}",
+        stderr(&out)
+    );
     assert!(!dir.path().join("out").exists());
 }
 
@@ -155,13 +203,21 @@ fn a_run_writes_its_summary_and_sampled_positions() {
     assert!(summary["steps_per_second"].as_f64().expect("number") > 0.0);
     let creatures = summary["creatures"].as_array().expect("array");
     assert_eq!(creatures.len(), 100);
-    let movers: Vec<_> = creatures.iter().filter(|c| c["type_name"] == "ancestor").collect();
+    let movers: Vec<_> = creatures
+        .iter()
+        .filter(|c| c["type_name"] == "ancestor")
+        .collect();
     assert_eq!(movers.len(), 1);
     // The ancestor crawled its 2,000 steps' worth; the food stayed put.
     let d = movers[0]["distance"].as_f64().expect("number");
     assert!((d - 13.43).abs() < 0.05, "ancestor moved {d}");
     let still = creatures.iter().filter(|c| c["type_name"] == "food");
-    assert!(still.clone().count() == 99 && still.into_iter().all(|c| c["distance"].as_f64().expect("n") < 1e-12));
+    assert!(
+        still.clone().count() == 99
+            && still
+                .into_iter()
+                .all(|c| c["distance"].as_f64().expect("n") < 1e-12)
+    );
     // positions.csv: a header, then 200 points × 5 samples (steps 0, 500, …, 2000).
     let csv = std::fs::read_to_string(out_dir.join("positions.csv")).expect("positions");
     let mut lines = csv.lines();
@@ -188,10 +244,19 @@ fn an_existing_run_is_not_overwritten_without_force() {
     let again = stickyfeet(&["run", s, "--steps", "200", "--out", "o"], dir.path());
     assert_eq!(again.status.code(), Some(2));
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
-    assert_eq!(std::fs::read(dir.path().join("o/summary.json")).expect("summary"), before);
-    let forced = stickyfeet(&["run", s, "--steps", "200", "--out", "o", "--force"], dir.path());
+    assert_eq!(
+        std::fs::read(dir.path().join("o/summary.json")).expect("summary"),
+        before
+    );
+    let forced = stickyfeet(
+        &["run", s, "--steps", "200", "--out", "o", "--force"],
+        dir.path(),
+    );
     assert!(forced.status.success());
-    assert_ne!(std::fs::read(dir.path().join("o/summary.json")).expect("summary"), before);
+    assert_ne!(
+        std::fs::read(dir.path().join("o/summary.json")).expect("summary"),
+        before
+    );
 }
 
 fn hash_of(args: &[&str]) -> String {
@@ -222,11 +287,21 @@ fn same_scenario_and_seed_give_the_same_final_state() {
 fn check_reports_valid_files_and_rejects_bad_ones() {
     let root = repo();
     let out = stickyfeet(
-        &["check", "scenarios/lone-ancestor.ron", "assets/creatures/waddler.ron"],
+        &[
+            "check",
+            "scenarios/lone-ancestor.ron",
+            "assets/creatures/waddler.ron",
+        ],
         &root,
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("scenario `lone-ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"), "{text}");
-    assert!(text.contains("creature `waddler` is valid: 3 points, 3 segments, mouth and heart"), "{text}");
+    assert!(
+        text.contains("scenario `lone-ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"),
+        "{text}"
+    );
+    assert!(
+        text.contains("creature `waddler` is valid: 3 points, 3 segments, mouth and heart"),
+        "{text}"
+    );
 }

@@ -15,7 +15,10 @@ fn host(plugins: impl PluginGroup) -> (App, Entity) {
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
     let desc = creature("ancestor");
     let pose = original_ancestor_pose(&desc);
-    let species = app.world_mut().resource_mut::<TypeRegistry>().found("ancestor");
+    let species = app
+        .world_mut()
+        .resource_mut::<TypeRegistry>()
+        .found("ancestor");
     let e = spawn_creature(app.world_mut(), &desc, pose, species);
     (app, e)
 }
@@ -69,7 +72,10 @@ fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
     }
     assert_eq!(app.world().resource::<SimClock>().step, 1);
     assert_eq!(heart(&mut app), before);
-    *app.world_mut().resource_mut::<SimulationDriver>() = SimulationDriver { paused: false, steps_per_run: 5 };
+    *app.world_mut().resource_mut::<SimulationDriver>() = SimulationDriver {
+        paused: false,
+        steps_per_run: 5,
+    };
     app.update();
     assert_eq!(app.world().resource::<SimClock>().step, 6);
 }
@@ -78,11 +84,20 @@ fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
 fn a_disabled_stage_is_left_out() {
     // Without friction accumulation no point is ever sticky, so the ancestor cannot crawl: its
     // centre of mass stays put while the segment oscillates.
-    let (mut app, e) = host(StickyFeetPlugins::default().in_schedule(Update).build().disable::<FrictionPlugin>());
+    let (mut app, e) = host(
+        StickyFeetPlugins::default()
+            .in_schedule(Update)
+            .build()
+            .disable::<FrictionPlugin>(),
+    );
     for _ in 0..2000 {
         app.update();
     }
     let travel = *app.world().get::<Travel>(e).expect("travel");
     assert_eq!(travel.steps, 2000);
-    assert!(travel.displacement.length() < 1e-12, "{}", travel.displacement);
+    assert!(
+        travel.displacement.length() < 1e-12,
+        "{}",
+        travel.displacement
+    );
 }

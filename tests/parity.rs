@@ -9,11 +9,31 @@ use sticky_feet::prelude::*;
 
 /// (step, heart, mouth) measured by running the original program.
 const ORIGINAL: [(u64, [f64; 2], [f64; 2]); 5] = [
-    (0, [35.4776682445628, 26.39776010333067], [34.5223317554372, 26.10223989666933]),
-    (10, [35.49818663240743, 26.404107184474558], [34.44053053338391, 26.076935813425884]),
-    (100, [34.835096798555384, 26.19898946211651], [33.945038165678696, 25.92366206268975]),
-    (1000, [29.017649858962514, 24.39944224351939], [28.204068761412014, 24.147772118049737]),
-    (10000, [41.194530175774965, 6.512655259989771], [40.092940312507324, 6.171893583078549]),
+    (
+        0,
+        [35.4776682445628, 26.39776010333067],
+        [34.5223317554372, 26.10223989666933],
+    ),
+    (
+        10,
+        [35.49818663240743, 26.404107184474558],
+        [34.44053053338391, 26.076935813425884],
+    ),
+    (
+        100,
+        [34.835096798555384, 26.19898946211651],
+        [33.945038165678696, 25.92366206268975],
+    ),
+    (
+        1000,
+        [29.017649858962514, 24.39944224351939],
+        [28.204068761412014, 24.147772118049737],
+    ),
+    (
+        10000,
+        [41.194530175774965, 6.512655259989771],
+        [40.092940312507324, 6.171893583078549],
+    ),
 ];
 
 /// Half a single-precision unit in the last place at the world's scale (≈ 35): the original
@@ -70,11 +90,17 @@ fn ancestor_crawls_mouth_first_at_the_original_speed() {
     // The original: 6.742 per 1,000 steps over steps 1,000–10,000 (within 1% is parity);
     // measured here: 6.74191.
     assert!((speed - 6.742).abs() < 0.01 * 6.742, "speed {speed}");
-    assert!((speed - 6.74191).abs() < 0.00005, "speed {speed} moved from the measured 6.74191");
+    assert!(
+        (speed - 6.74191).abs() < 0.00005,
+        "speed {speed} moved from the measured 6.74191"
+    );
     let along = moved.dot(heading);
     let sideways = moved.perp_dot(heading);
     assert!(along > 0.0, "crawls backwards: {moved}");
-    assert!(sideways.abs() < 1e-6 * along, "drifts sideways by {sideways}");
+    assert!(
+        sideways.abs() < 1e-6 * along,
+        "drifts sideways by {sideways}"
+    );
 }
 
 #[test]
@@ -109,5 +135,8 @@ fn gait_period_matches_the_segment_frequency() {
         .map(|t| (t, power(t)))
         .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
     let expected = std::f64::consts::TAU / (1.0 * 0.1); // 2π/(f·dt) = 62.83 steps
-    assert!((best - expected).abs() < 0.05, "gait period {best} vs {expected}");
+    assert!(
+        (best - expected).abs() < 0.05,
+        "gait period {best} vs {expected}"
+    );
 }

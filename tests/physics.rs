@@ -12,16 +12,28 @@ use sticky_feet::prelude::*;
 fn food_does_not_move() {
     let desc = creature("food");
     // Axis-aligned, the segment is exactly at rest: nothing moves, to the bit.
-    let (mut sim, e) = alone(&desc, Pose::centred(&desc, DVec2::new(20.0, 30.0), 0.0), Physics::default());
+    let (mut sim, e) = alone(
+        &desc,
+        Pose::centred(&desc, DVec2::new(20.0, 30.0), 0.0),
+        Physics::default(),
+    );
     let before = sim.points_of(e);
     sim.step(1000);
     assert_eq!(before, sim.points_of(e));
     assert_eq!(travel(&sim, e).displacement, DVec2::ZERO);
     // Rotated, its length is 1 only to rounding: a residual force of 1e-16 moves it no further
     // than rounding (the original measured ≤ 4·10⁻¹⁵).
-    let (mut sim, e) = alone(&desc, Pose::centred(&desc, DVec2::new(20.0, 30.0), 1.234), Physics::default());
+    let (mut sim, e) = alone(
+        &desc,
+        Pose::centred(&desc, DVec2::new(20.0, 30.0), 1.234),
+        Physics::default(),
+    );
     sim.step(1000);
-    assert!(travel(&sim, e).displacement.length() < 4e-15, "{}", travel(&sim, e).displacement);
+    assert!(
+        travel(&sim, e).displacement.length() < 4e-15,
+        "{}",
+        travel(&sim, e).displacement
+    );
 }
 
 #[test]
@@ -30,8 +42,14 @@ fn a_food_only_world_runs_only_the_integration_stage() {
     let stages = Stages::needed_by(&Physics::default(), [&food]);
     assert_eq!(stages.names(), vec!["integration"]);
     let ancestor = creature("ancestor");
-    assert_eq!(Stages::needed_by(&Physics::default(), [&food, &ancestor]), Stages::ALL);
-    let frictionless = Physics { friction: 0.0, ..Physics::default() };
+    assert_eq!(
+        Stages::needed_by(&Physics::default(), [&food, &ancestor]),
+        Stages::ALL
+    );
+    let frictionless = Physics {
+        friction: 0.0,
+        ..Physics::default()
+    };
     assert_eq!(
         Stages::needed_by(&frictionless, [&ancestor]).names(),
         vec!["oscillation", "integration"]
@@ -40,7 +58,14 @@ fn a_food_only_world_runs_only_the_integration_stage() {
 
 fn waddle(desc: &CreatureDesc, steps: u64) -> (Simulation, Entity) {
     // Centred on the world's horizontal midline, heading +x.
-    let (mut sim, e) = alone(desc, Pose { translation: DVec2::new(35.0, 26.25), rotation: 0.0 }, Physics::default());
+    let (mut sim, e) = alone(
+        desc,
+        Pose {
+            translation: DVec2::new(35.0, 26.25),
+            rotation: 0.0,
+        },
+        Physics::default(),
+    );
     sim.step(steps);
     (sim, e)
 }
@@ -53,7 +78,10 @@ fn the_figure_2_triangle_waddles_forward() {
     // Measured: (76.590, -8.740) over 10,000 steps — forward (+x, towards the mouth), veering
     // 6.5° to the right.
     assert!(d.x > 0.0 && d.x > 5.0 * d.y.abs(), "not forward: {d}");
-    assert!((d.x - 76.590).abs() < 0.01 && (d.y + 8.740).abs() < 0.01, "{d}");
+    assert!(
+        (d.x - 76.590).abs() < 0.01 && (d.y + 8.740).abs() < 0.01,
+        "{d}"
+    );
 }
 
 #[test]
@@ -74,12 +102,21 @@ fn swapping_the_triangle_phases_mirrors_its_path() {
         for (i, j) in [(0, 0), (1, 2), (2, 1)] {
             let (p, q) = (pa[i].position, pb[j].position);
             assert!((p.x - q.x).abs() < 1e-9, "x of point {i}: {p} vs {q}");
-            assert!(((p.y - midline) + (q.y - midline)).abs() < 1e-9, "y of point {i}: {p} vs {q}");
+            assert!(
+                ((p.y - midline) + (q.y - midline)).abs() < 1e-9,
+                "y of point {i}: {p} vs {q}"
+            );
         }
     }
     let (da, db) = (travel(&a, ea).displacement, travel(&b, eb).displacement);
-    assert!((da.x - db.x).abs() < 1e-9 && (da.y + db.y).abs() < 1e-9, "{da} vs {db}");
-    assert!(da.y.abs() > 1.0, "the path should veer, so that mirroring shows: {da}");
+    assert!(
+        (da.x - db.x).abs() < 1e-9 && (da.y + db.y).abs() < 1e-9,
+        "{da} vs {db}"
+    );
+    assert!(
+        da.y.abs() > 1.0,
+        "the path should veer, so that mirroring shows: {da}"
+    );
 }
 
 fn momentum(sim: &Simulation, e: Entity) -> DVec2 {
@@ -90,10 +127,26 @@ fn momentum(sim: &Simulation, e: Entity) -> DVec2 {
 fn momentum_is_conserved_without_friction_and_damping() {
     let desc = creature("waddler");
     for integrator in Integrator::ALL {
-        let physics = Physics { friction: 0.0, base_damping: 0.0, integrator, ..Physics::default() };
-        let (mut sim, e) = alone(&desc, Pose { translation: DVec2::new(35.0, 26.25), rotation: 0.7 }, physics);
+        let physics = Physics {
+            friction: 0.0,
+            base_damping: 0.0,
+            integrator,
+            ..Physics::default()
+        };
+        let (mut sim, e) = alone(
+            &desc,
+            Pose {
+                translation: DVec2::new(35.0, 26.25),
+                rotation: 0.7,
+            },
+            physics,
+        );
         // Unequal masses and a kick.
-        let kicks = [DVec2::new(0.3, -0.1), DVec2::new(-0.05, 0.2), DVec2::new(0.1, 0.4)];
+        let kicks = [
+            DVec2::new(0.3, -0.1),
+            DVec2::new(-0.05, 0.2),
+            DVec2::new(0.1, 0.4),
+        ];
         let masses = [1.0, 2.5, 0.5];
         let world = sim.world_mut();
         let mut q = world.query::<&mut PointMass>();
@@ -107,12 +160,18 @@ fn momentum_is_conserved_without_friction_and_damping() {
             let now = momentum(&sim, e);
             // Round-off only: at most about one unit in the last place of |p| per step.
             let bound = (500 * k) as f64 * f64::EPSILON * start.length();
-            assert!((now - start).length() < bound, "{integrator:?}: {start} → {now}");
+            assert!(
+                (now - start).length() < bound,
+                "{integrator:?}: {start} → {now}"
+            );
         }
         // The centre of mass drifts uniformly: momentum / total mass × time.
         let expected = start / 4.0 * (10_000.0 * 0.1);
         let got = travel(&sim, e).displacement;
-        assert!((got - expected).length() < 1e-9, "{integrator:?}: {got} vs {expected}");
+        assert!(
+            (got - expected).length() < 1e-9,
+            "{integrator:?}: {got} vs {expected}"
+        );
     }
 }
 
@@ -122,9 +181,17 @@ fn a_creature_crossing_the_seam_moves_as_it_does_away_from_it() {
     // its file, the waddler's at +x).
     for (name, heading) in [("ancestor", 0.3 + std::f64::consts::PI), ("waddler", 0.6)] {
         let desc = creature(name);
-        let (mut inner, ei) = alone(&desc, Pose::centred(&desc, DVec2::new(20.0, 20.0), heading), Physics::default());
+        let (mut inner, ei) = alone(
+            &desc,
+            Pose::centred(&desc, DVec2::new(20.0, 20.0), heading),
+            Physics::default(),
+        );
         // Starts 1 unit before the corner, so it crosses both seams within the run.
-        let (mut seam, es) = alone(&desc, Pose::centred(&desc, DVec2::new(69.0, 52.0), heading), Physics::default());
+        let (mut seam, es) = alone(
+            &desc,
+            Pose::centred(&desc, DVec2::new(69.0, 52.0), heading),
+            Physics::default(),
+        );
         let offset = DVec2::new(49.0, 32.0);
         let torus = Torus::default();
         let mut crossed = [false, false];
@@ -133,14 +200,22 @@ fn a_creature_crossing_the_seam_moves_as_it_does_away_from_it() {
             seam.step(50);
             for (p, q) in inner.points_of(ei).iter().zip(seam.points_of(es)) {
                 let d = torus.minimum_image(q.position - p.position - offset);
-                assert!(d.length() < 1e-9, "{name}: {} vs {} off by {d}", p.position, q.position);
+                assert!(
+                    d.length() < 1e-9,
+                    "{name}: {} vs {} off by {d}",
+                    p.position,
+                    q.position
+                );
                 assert!((p.velocity - q.velocity).length() < 1e-9);
                 crossed[0] |= q.position.x < 10.0;
                 crossed[1] |= q.position.y < 10.0;
             }
         }
         assert_eq!(crossed, [true, true], "{name} never crossed the seams");
-        let (a, b) = (travel(&inner, ei).displacement, travel(&seam, es).displacement);
+        let (a, b) = (
+            travel(&inner, ei).displacement,
+            travel(&seam, es).displacement,
+        );
         assert!((a - b).length() < 1e-9, "{name}: {a} vs {b}");
     }
 }
@@ -160,7 +235,8 @@ fn spawning_and_reading_back_gives_the_same_description() {
         assert_eq!(back, inside, "{name}");
         // And through RON text.
         let text = back.to_ron();
-        let again = CreatureDesc::from_ron(&text, std::path::Path::new("roundtrip.ron")).expect("valid");
+        let again =
+            CreatureDesc::from_ron(&text, std::path::Path::new("roundtrip.ron")).expect("valid");
         assert_eq!(again, inside, "{name}: {text}");
     }
 }
@@ -168,9 +244,20 @@ fn spawning_and_reading_back_gives_the_same_description() {
 #[test]
 fn despawning_a_creature_despawns_its_parts() {
     let desc = creature("waddler");
-    let (mut sim, e) = alone(&desc, Pose { translation: DVec2::new(30.0, 30.0), rotation: 0.0 }, Physics::default());
+    let (mut sim, e) = alone(
+        &desc,
+        Pose {
+            translation: DVec2::new(30.0, 30.0),
+            rotation: 0.0,
+        },
+        Physics::default(),
+    );
     let world = sim.world_mut();
-    let parts: Vec<Entity> = world.get::<Points>(e).expect("points").entities().iter()
+    let parts: Vec<Entity> = world
+        .get::<Points>(e)
+        .expect("points")
+        .entities()
+        .iter()
         .chain(world.get::<Segments>(e).expect("segments").entities())
         .copied()
         .collect();

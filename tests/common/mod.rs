@@ -21,7 +21,11 @@ pub fn scenario(name: &str) -> LoadedScenario {
 }
 
 /// A world of the original's defaults holding one creature in `pose`; returns it and the entity.
-pub fn alone(desc: &CreatureDesc, pose: Pose, physics: Physics) -> (Simulation, sticky_feet::bevy_ecs::entity::Entity) {
+pub fn alone(
+    desc: &CreatureDesc,
+    pose: Pose,
+    physics: Physics,
+) -> (Simulation, sticky_feet::bevy_ecs::entity::Entity) {
     let mut sim = Simulation::new(Torus::default(), physics, 0, Stages::ALL);
     let species = sim.found_type(&desc.name);
     let e = sim.spawn(desc, pose, species);
