@@ -19,7 +19,7 @@ use sticky_feet::scenario::LoadedScenario;
     name = "stickyfeet",
     version,
     about = "Headless simulator of Greg Turk's Sticky Feet (2010): creatures of point masses and oscillating springs that crawl by switching friction.",
-    after_help = "Examples:\n  stickyfeet run scenarios/lone-ancestor.ron --steps 20000 --out runs/demo\n  stickyfeet check scenarios/lone-ancestor.ron assets/creatures/waddler.ron"
+    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 20000 --out runs/demo\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -30,7 +30,7 @@ struct Cli {
 enum Command {
     /// Run a scenario and write DIR/summary.json (and DIR/positions.csv with --record-every).
     #[command(
-        after_help = "Example:\n  stickyfeet run scenarios/lone-ancestor.ron --steps 20000 --seed 7 --out runs/demo --record-every 100"
+        after_help = "Example:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 20000 --seed 7 --out runs/demo --record-every 100"
     )]
     Run {
         /// Scenario file (RON).
@@ -56,7 +56,7 @@ enum Command {
     },
     /// Check scenario and creature files without running anything; print one line per file.
     #[command(
-        after_help = "Example:\n  stickyfeet check scenarios/lone-ancestor.ron assets/creatures/ancestor.ron"
+        after_help = "Example:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron"
     )]
     Check {
         /// Scenario or creature files (a file with a `population` is taken as a scenario).

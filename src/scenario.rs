@@ -7,7 +7,7 @@
 //!
 //! ```ron
 //! (
-//!     name: "lone-ancestor",
+//!     name: "lone_ancestor",
 //!     seed: 1,
 //!     steps: 100000,
 //!     world: (width: 70.0, height: 52.5),

@@ -175,7 +175,7 @@ fn a_missing_file_is_an_error() {
 #[test]
 fn a_run_writes_its_summary_and_sampled_positions() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let scenario = repo().join("scenarios/lone-ancestor.ron");
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
     let out_dir = dir.path().join("run");
     let out = stickyfeet(
         &[
@@ -195,7 +195,7 @@ fn a_run_writes_its_summary_and_sampled_positions() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(out_dir.join("summary.json")).expect("summary");
     let summary: serde_json::Value = serde_json::from_str(&text).expect("json");
-    assert_eq!(summary["scenario"], "lone-ancestor");
+    assert_eq!(summary["scenario"], "lone_ancestor");
     assert_eq!(summary["seed"], 5);
     assert_eq!(summary["steps"], 2000);
     assert_eq!(summary["population"], 100);
@@ -289,7 +289,7 @@ fn check_reports_valid_files_and_rejects_bad_ones() {
     let out = stickyfeet(
         &[
             "check",
-            "scenarios/lone-ancestor.ron",
+            "scenarios/lone_ancestor.ron",
             "assets/creatures/waddler.ron",
         ],
         &root,
@@ -297,7 +297,7 @@ fn check_reports_valid_files_and_rejects_bad_ones() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("scenario `lone-ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"),
+        text.contains("scenario `lone_ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"),
         "{text}"
     );
     assert!(
