@@ -41,6 +41,7 @@ pub mod error;
 pub mod friction;
 pub mod headless;
 pub mod integration;
+pub mod mutation;
 pub mod oscillation;
 pub mod output;
 pub mod physics;

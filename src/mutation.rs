@@ -1,0 +1,1 @@
+//! Mutation of creature descriptions (being written).
