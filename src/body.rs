@@ -26,7 +26,7 @@ pub struct Creature {
 
 /// Distance travelled by a creature's centre of mass since it was spawned, unwrapped (the torus
 /// wrap does not reset it). Updated by the integration stage.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Travel {
     /// Sum over steps of the mass-weighted mean point displacement.
     pub displacement: DVec2,
@@ -69,11 +69,14 @@ impl Segments {
 }
 
 /// A point mass. Positions are always wrapped into the torus `[0, width) × [0, height)`.
-#[derive(Component, Debug, Clone, Copy, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PointMass {
     /// Index of this point in its creature (the order of the creature file).
     pub index: u16,
     pub position: DVec2,
+    /// Position at the start of the current step (wrapped): with `position`, the path the point
+    /// followed during the step, for the swept capture test.
+    pub previous: DVec2,
     pub velocity: DVec2,
     pub mass: f64,
     /// The clamped friction accumulation f_i ∈ [0, 1] written by the friction stage: 0 slides
@@ -91,7 +94,7 @@ pub struct Heart;
 
 /// A segment: a damped spring from point `a` to point `b` whose rest length oscillates and which
 /// makes one end sticky and the other slippery in time with the oscillation.
-#[derive(Component, Debug, Clone, Copy, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
     /// First point (local index). It gains the friction term f_k.
     pub a: u16,
@@ -115,7 +118,7 @@ pub struct Segment {
 
 /// What the oscillation stage computed for a segment this step, read by the friction and
 /// integration stages.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct SegmentDrive {
     /// Rest length L_rest this step.
     pub rest_length: f64,
@@ -143,8 +146,9 @@ pub enum SensorTarget {
     FrictionMagnitude,
 }
 
-/// A proximity sensor carried by a segment.
-#[derive(Component, Debug, Clone, Copy, PartialEq)]
+/// A proximity sensor carried by a segment. Its segment also carries a [`SensorReading`].
+#[derive(Component, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[require(SensorReading)]
 pub struct Sensor {
     /// Angle from the segment's direction (from point `b` to point `a`), degrees, anticlockwise.
     pub angle_degrees: f64,
@@ -156,4 +160,26 @@ pub struct Sensor {
     /// Modulation strength m, added to the target while the sensor fires.
     pub strength: f64,
     pub target: SensorTarget,
+}
+
+/// What a segment's [`Sensor`] sensed at the end of the last step (from the positions the next
+/// step starts from): 1 or 0 in the all-or-nothing response, the number of sensed parts in the
+/// count response. The oscillation stage adds `strength × value` to the sensor's target.
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SensorReading {
+    pub value: f64,
+}
+
+impl Sensor {
+    /// What this sensor adds to (amplitude, friction magnitude m_k, friction term f_k) when it
+    /// reads `value`.
+    #[inline]
+    pub fn modulation(&self, value: f64) -> [f64; 3] {
+        let m = self.strength * value;
+        match self.target {
+            SensorTarget::Amplitude => [m, 0.0, 0.0],
+            SensorTarget::FrictionMagnitude => [0.0, m, 0.0],
+            SensorTarget::FrictionTerm => [0.0, 0.0, m],
+        }
+    }
 }

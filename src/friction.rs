@@ -37,7 +37,8 @@ pub fn accumulate_friction(
             sums[segment.b as usize] -= drive.friction_term;
         }
         let mut iter = points.iter_many_mut(body_points.entities());
-        while let Some(Ok(mut point)) = iter.fetch_next() {
+        while let Some(fetched) = iter.fetch_next() {
+            let Ok(mut point) = fetched else { continue };
             point.friction = sums[point.index as usize].clamp(0.0, 1.0);
         }
     }

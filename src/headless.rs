@@ -7,26 +7,39 @@ use glam::DVec2;
 use serde::Serialize;
 
 use crate::body::{Creature, PointMass, Points, Segment, Segments, Travel};
+use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
 use crate::creature::CreatureDesc;
 use crate::friction::FrictionPlugin;
+use crate::grid::HeartRadius;
 use crate::oscillation::OscillationPlugin;
 use crate::physics::Physics;
 use crate::placement::{Occupancy, Placement, TorusBox};
+use crate::reproduction::ReproductionPlugin;
 use crate::rng::SimRng;
+use crate::scenario::Evolution;
 use crate::scenario::LoadedScenario;
 use crate::schedule::{SimulationStep, StickyFeetPlugins};
+use crate::sensing::SensingPlugin;
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
 use crate::torus::Torus;
 
-/// Which optional stages a world runs. Integration always runs.
+/// Which optional stages a world runs. Integration always runs; the grid is rebuilt when
+/// sensing or capture runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Stages {
-    /// Needed when any segment oscillates (amplitude ≠ 0) or switches friction (m_k ≠ 0).
+    /// Needed when any segment oscillates (amplitude ≠ 0), switches friction (m_k ≠ 0), or may
+    /// come to through a sensor or a mutation.
     pub oscillation: bool,
-    /// Needed when k_f ≠ 0 and any segment switches friction.
+    /// Needed when k_f ≠ 0 and any segment switches friction or may come to.
     pub friction: bool,
+    /// Needed when any sensor can fire and change its segment, now or after a mutation.
+    pub sensing: bool,
+    /// Needed when the scenario evolves and some creature has a mouth.
+    pub capture: bool,
+    /// Needed with capture: what a capture does.
+    pub reproduction: bool,
 }
 
 impl Stages {
@@ -34,23 +47,52 @@ impl Stages {
     pub const ALL: Stages = Stages {
         oscillation: true,
         friction: true,
+        sensing: true,
+        capture: true,
+        reproduction: true,
     };
 
-    /// Only the stages these bodies under these physics can use: a stage whose every effect is
-    /// zero is left out of the schedule.
+    /// Only the physics stages (no grid, sensing, capture or reproduction).
+    pub const PHYSICS: Stages = Stages {
+        oscillation: true,
+        friction: true,
+        sensing: false,
+        capture: false,
+        reproduction: false,
+    };
+
+    /// Only the stages these bodies under these physics and evolution rules can use: a stage
+    /// whose every effect is zero is left out of the schedule.
     pub fn needed_by<'a>(
         physics: &Physics,
+        evolution: Option<&Evolution>,
         bodies: impl IntoIterator<Item = &'a CreatureDesc>,
     ) -> Stages {
         let mut oscillates = false;
         let mut sticks = false;
-        for s in bodies.into_iter().flat_map(|b| b.segments.iter()) {
-            oscillates |= s.amplitude != 0.0;
-            sticks |= s.friction != 0.0;
+        let mut senses = false;
+        let mut mouths = false;
+        for b in bodies {
+            mouths |= b.mouth.is_some();
+            for s in &b.segments {
+                oscillates |= s.amplitude != 0.0;
+                sticks |= s.friction != 0.0;
+                senses |= s
+                    .sensor
+                    .as_ref()
+                    .is_some_and(|x| x.radius > 0.0 && x.strength != 0.0);
+            }
         }
+        let capture = evolution.is_some() && mouths;
+        let mutates =
+            capture && evolution.is_some_and(|e| e.reproduction.mutation_probability > 0.0);
+        let sensing = senses || mutates;
         Stages {
-            oscillation: oscillates || sticks,
-            friction: sticks && physics.friction != 0.0,
+            oscillation: oscillates || sticks || sensing,
+            friction: physics.friction != 0.0 && (sticks || sensing),
+            sensing,
+            capture,
+            reproduction: capture,
         }
     }
 
@@ -64,6 +106,18 @@ impl Stages {
             names.push("friction_accumulation");
         }
         names.push("integration");
+        if self.sensing || self.capture {
+            names.push("grid_rebuild");
+        }
+        if self.sensing {
+            names.push("sensing");
+        }
+        if self.capture {
+            names.push("capture");
+        }
+        if self.reproduction {
+            names.push("reproduction");
+        }
         names
     }
 }
@@ -78,12 +132,27 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// An empty world with these settings.
+    /// An empty world with these settings (the original's evolution settings where the stages
+    /// need them).
     pub fn new(torus: Torus, physics: Physics, seed: u64, stages: Stages) -> Simulation {
+        Simulation::with_evolution(torus, physics, &Evolution::default(), seed, stages)
+    }
+
+    /// An empty world with these settings.
+    pub fn with_evolution(
+        torus: Torus,
+        physics: Physics,
+        evolution: &Evolution,
+        seed: u64,
+        stages: Stages,
+    ) -> Simulation {
         let mut app = App::new();
         app.insert_resource(torus)
             .insert_resource(physics)
-            .insert_resource(SimRng::seeded(seed));
+            .insert_resource(SimRng::seeded(seed))
+            .insert_resource(HeartRadius(evolution.heart_radius))
+            .insert_resource(evolution.sensor_response)
+            .insert_resource(evolution.reproduction);
         let mut plugins = StickyFeetPlugins::headless().build();
         if !stages.oscillation {
             plugins = plugins.disable::<OscillationPlugin>();
@@ -91,13 +160,24 @@ impl Simulation {
         if !stages.friction {
             plugins = plugins.disable::<FrictionPlugin>();
         }
+        if !stages.sensing {
+            plugins = plugins.disable::<SensingPlugin>();
+        }
+        if !stages.capture {
+            plugins = plugins.disable::<CapturePlugin>();
+        }
+        if !stages.reproduction {
+            plugins = plugins.disable::<ReproductionPlugin>();
+        }
         app.add_plugins(plugins);
         app.finish();
         app.cleanup();
+        let mut occupancy = Occupancy::default();
+        occupancy.clear(&torus);
         Simulation {
             app,
             stages,
-            occupancy: Occupancy::default(),
+            occupancy,
             placement_failures: 0,
         }
     }
@@ -105,23 +185,37 @@ impl Simulation {
     /// The world a scenario describes, populated, at step 0.
     pub fn from_scenario(loaded: &LoadedScenario) -> Simulation {
         let s = &loaded.scenario;
-        let stages = Stages::needed_by(&s.physics, &loaded.creatures);
-        let mut sim = Simulation::new(s.world, s.physics, s.seed, stages);
+        let stages = Stages::needed_by(&s.physics, s.evolution.as_ref(), &loaded.creatures);
+        let evolution = s.evolution.unwrap_or_default();
+        let mut sim = Simulation::with_evolution(s.world, s.physics, &evolution, s.seed, stages);
         for (entry, desc) in s.population.iter().zip(&loaded.creatures) {
-            let species = sim.found_type(&desc.name);
+            let species = sim.found_type(desc);
             for _ in 0..entry.count {
                 sim.place(desc, entry.placement, species);
             }
         }
+        sim.prime_sensors();
         sim
     }
 
-    /// Registers a founding creature type; returns its index.
-    pub fn found_type(&mut self, name: &str) -> u32 {
+    /// Registers a founding creature type with body `desc`; returns its index.
+    pub fn found_type(&mut self, desc: &CreatureDesc) -> u32 {
+        let step = self.steps_done();
         self.app
             .world_mut()
             .resource_mut::<TypeRegistry>()
-            .found(name)
+            .found(desc, step)
+    }
+
+    /// Reads every sensor from the current positions, as the end of a step would, so that the
+    /// first step's oscillation already feels what its creatures sense. (Each later step's
+    /// sensing stage feeds the step after it.)
+    pub fn prime_sensors(&mut self) {
+        if self.stages.sensing {
+            let world = self.app.world_mut();
+            let _ = world.run_system_cached(crate::grid::rebuild_grids);
+            let _ = world.run_system_cached(crate::sensing::sense);
+        }
     }
 
     /// Places one creature; returns its entity, or `None` (counted in

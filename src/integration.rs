@@ -118,7 +118,8 @@ pub fn integrate(
         let mut moved = DVec2::ZERO;
         let mut total_mass = 0.0;
         let mut iter = points.iter_many_mut(body_points.entities());
-        while let Some(Ok(mut point)) = iter.fetch_next() {
+        while let Some(fetched) = iter.fetch_next() {
+            let Ok(mut point) = fetched else { continue };
             let i = point.index as usize;
             let damping = physics.base_damping + physics.friction * s.friction[i];
             let acceleration = (s.force[i] - s.velocity[i] * damping) / s.mass[i];
@@ -131,6 +132,7 @@ pub fn integrate(
             );
             moved += (position - s.position[i]) * s.mass[i];
             total_mass += s.mass[i];
+            point.previous = point.position;
             point.position = torus.wrap(position);
             point.velocity = velocity;
         }

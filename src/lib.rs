@@ -17,13 +17,21 @@
 //! | stage 1: rest length and friction term | [`oscillation`] |
 //! | stage 2: friction accumulation | [`friction`] |
 //! | stage 3: springs, friction, integrator, wrap | [`integration`] |
+//! | stage 4: grids of hearts and mouths | [`grid`] |
+//! | stage 5: sensors | [`sensing`] |
+//! | stage 6: swept mouth–heart capture, capture messages | [`capture`] |
+//! | stage 7: reproduction (lone-ancestor rules) | [`reproduction`] |
+//! | mutations | [`mutation`] |
+//! | creature types and lineage | [`species`] |
 //! | the step schedule, its sets and plugins | [`schedule`] |
 //! | creature files | [`creature`] |
 //! | spawning and reading back bodies | [`spawn`] |
 //! | placing creatures without overlap | [`placement`] |
 //! | scenario files | [`scenario`] |
 //! | the headless runner and state hash | [`headless`] |
-//! | run outputs (`summary.json`, `positions.csv`) | [`output`] |
+//! | a whole run and its output files | [`run`] |
+//! | checkpoints and resume | [`checkpoint`] |
+//! | writing files safely | [`output`] |
 //!
 //! ## Schedules and sets
 //!
@@ -35,10 +43,13 @@
 
 pub mod body;
 pub mod bounds;
+pub mod capture;
+pub mod checkpoint;
 pub mod clock;
 pub mod creature;
 pub mod error;
 pub mod friction;
+pub mod grid;
 pub mod headless;
 pub mod integration;
 pub mod mutation;
@@ -46,9 +57,13 @@ pub mod oscillation;
 pub mod output;
 pub mod physics;
 pub mod placement;
+pub mod progress;
+pub mod reproduction;
 pub mod rng;
+pub mod run;
 pub mod scenario;
 pub mod schedule;
+pub mod sensing;
 pub mod spawn;
 pub mod species;
 pub mod torus;
@@ -64,20 +79,24 @@ pub mod prelude {
         Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf,
         Segments, SensedPart, Sensor, SensorTarget, Travel,
     };
+    pub use crate::capture::{Capture, CapturePlugin};
     pub use crate::clock::SimClock;
     pub use crate::creature::CreatureDesc;
     pub use crate::friction::FrictionPlugin;
+    pub use crate::grid::{GridPlugin, HeartRadius};
     pub use crate::headless::{Simulation, Stages};
     pub use crate::integration::IntegrationPlugin;
     pub use crate::oscillation::OscillationPlugin;
     pub use crate::physics::{Integrator, Physics};
     pub use crate::placement::Placement;
+    pub use crate::reproduction::{EvolutionCounters, ReproductionPlugin, ReproductionSettings};
     pub use crate::rng::SimRng;
     pub use crate::scenario::{LoadedScenario, Scenario};
     pub use crate::schedule::{
         SimulationCorePlugin, SimulationDriver, SimulationStep, StickyFeetPlugins,
         StickyFeetSystems,
     };
+    pub use crate::sensing::{SensingPlugin, SensorResponse};
     pub use crate::spawn::{Pose, describe_creature, spawn_creature};
     pub use crate::species::TypeRegistry;
     pub use crate::torus::Torus;

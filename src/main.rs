@@ -1,25 +1,22 @@
 //! `stickyfeet`: run Sticky Feet scenarios headless.
 
-use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use clap::{Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use sticky_feet::checkpoint::Checkpoint;
 use sticky_feet::creature::CreatureDesc;
 use sticky_feet::error::{Error, Result};
-use sticky_feet::headless::Simulation;
-use sticky_feet::output::{PositionRecorder, SUMMARY, Summary, prepare_out_dir, write_atomic};
+use sticky_feet::run::{RunOptions, Start, execute};
 use sticky_feet::scenario::LoadedScenario;
 
 #[derive(Parser)]
 #[command(
     name = "stickyfeet",
     version,
-    about = "Headless simulator of Greg Turk's Sticky Feet (2010): creatures of point masses and oscillating springs that crawl by switching friction.",
-    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 20000 --out runs/demo\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron"
+    about = "Headless simulator of Greg Turk's Sticky Feet (2010): creatures of point masses and oscillating springs that crawl by switching friction, capture each other mouth to heart, and evolve.",
+    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --out runs/demo\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -28,18 +25,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario and write DIR/summary.json (and DIR/positions.csv with --record-every).
+    /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Example:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 20000 --seed 7 --out runs/demo --record-every 100"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv and types.ron; positions.csv with --record-every; checkpoints/step_N.json with --checkpoint-every.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
     )]
     Run {
         /// Scenario file (RON).
-        scenario: PathBuf,
-        /// Steps to run instead of the scenario's `steps`.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        scenario: Option<PathBuf>,
+        /// Continue from a checkpoint instead; by default into the run folder that holds it.
+        #[arg(long, value_name = "CHECKPOINT")]
+        resume: Option<PathBuf>,
+        /// Total steps instead of the scenario's `steps` (a resumed run goes on to this step).
         #[arg(long)]
         steps: Option<u64>,
         /// Seed instead of the scenario's `seed`.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         seed: Option<u64>,
         /// Output folder; default: the scenario's `output.dir`, else runs/<scenario name>.
         #[arg(long)]
@@ -47,10 +48,16 @@ enum Command {
         /// Write every point's position to positions.csv every K steps (and at step 0).
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
         record_every: Option<u64>,
+        /// Write a census.csv row every K steps (default 10000).
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+        census_every: Option<u64>,
+        /// Write a checkpoint every K steps (and at the end).
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+        checkpoint_every: Option<u64>,
         /// Replace a run already in the output folder.
         #[arg(long)]
         force: bool,
-        /// No progress bar even on a terminal.
+        /// No progress bar or closing line, even on a terminal.
         #[arg(long)]
         quiet: bool,
     },
@@ -70,13 +77,25 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run {
             scenario,
+            resume,
             steps,
             seed,
             out,
             record_every,
+            census_every,
+            checkpoint_every,
             force,
             quiet,
-        } => run(&scenario, steps, seed, out, record_every, force, quiet),
+        } => {
+            let outputs = Overrides {
+                steps,
+                seed,
+                record_every,
+                census_every,
+                checkpoint_every,
+            };
+            run(scenario, resume, outputs, out, force, quiet)
+        }
         Command::Check { files } => check(&files),
     };
     match result {
@@ -91,110 +110,78 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(
-    path: &Path,
+struct Overrides {
     steps: Option<u64>,
     seed: Option<u64>,
-    out: Option<PathBuf>,
     record_every: Option<u64>,
+    census_every: Option<u64>,
+    checkpoint_every: Option<u64>,
+}
+
+impl Overrides {
+    fn apply(&self, s: &mut sticky_feet::scenario::Scenario) {
+        if let Some(steps) = self.steps {
+            s.steps = steps;
+        }
+        if let Some(seed) = self.seed {
+            s.seed = seed;
+        }
+        let o = &mut s.output;
+        o.record_every = self.record_every.or(o.record_every);
+        o.census_every = self.census_every.or(o.census_every);
+        o.checkpoint_every = self.checkpoint_every.or(o.checkpoint_every);
+    }
+}
+
+fn run(
+    scenario: Option<PathBuf>,
+    resume: Option<PathBuf>,
+    overrides: Overrides,
+    out: Option<PathBuf>,
     force: bool,
     quiet: bool,
 ) -> Result<()> {
-    let mut loaded = LoadedScenario::load(path)?;
-    let scenario = &mut loaded.scenario;
-    if let Some(steps) = steps {
-        scenario.steps = steps;
-    }
-    if let Some(seed) = seed {
-        scenario.seed = seed;
-    }
-    if record_every.is_some() {
-        scenario.output.record_every = record_every;
-    }
-    if scenario.output.record_every == Some(0) {
-        return Err(Error::input(
-            path,
-            None,
-            "output.record_every is 0: give a number of steps ≥ 1, or leave it out",
-        ));
-    }
-    let out = out
-        .or_else(|| scenario.output.dir.as_ref().map(PathBuf::from))
-        .unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
-    let total = scenario.steps;
-    let every = scenario.output.record_every;
-
-    prepare_out_dir(&out, force)?;
-    let mut sim = Simulation::from_scenario(&loaded);
-    let mut recorder = match every {
-        Some(_) => Some(PositionRecorder::create(&out)?),
-        None => None,
-    };
-    if let Some(r) = recorder.as_mut() {
-        r.record(&mut sim)?;
-    }
-
-    let bar = if quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {human_pos}/{human_len} steps  {per_sec}  ETA {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar
-    };
-    let chunk = every.unwrap_or(1000).clamp(1, 10_000);
-    let started = Instant::now();
-    let mut done = 0;
-    while done < total {
-        let n = chunk.min(total - done);
-        sim.step(n);
-        done += n;
-        if let (Some(r), Some(k)) = (recorder.as_mut(), every)
-            && done % k == 0
-        {
-            r.record(&mut sim)?;
+    let (start, out) = match (scenario, resume) {
+        (_, Some(path)) => {
+            let mut checkpoint = Checkpoint::load(&path)?;
+            overrides.apply(&mut checkpoint.scenario);
+            // By default, into the run folder that holds `checkpoints/`.
+            let out = out
+                .or_else(|| path.parent()?.parent().map(PathBuf::from))
+                .unwrap_or_else(|| PathBuf::from("."));
+            (Start::Resume { checkpoint, path }, out)
         }
-        bar.set_position(done);
-    }
-    let wall = started.elapsed().as_secs_f64();
-    bar.finish_and_clear();
-    if let Some(r) = recorder {
-        r.finish()?;
-    }
-
-    let creatures = sim.reports();
-    let summary = Summary {
-        version: env!("CARGO_PKG_VERSION"),
-        scenario: loaded.scenario.name.clone(),
-        scenario_file: path.display().to_string(),
-        seed: loaded.scenario.seed,
-        steps: total,
-        dt: loaded.scenario.physics.dt,
-        integrator: loaded.scenario.physics.integrator.name(),
-        stages: sim.stages().names(),
-        wall_seconds: wall,
-        steps_per_second: if wall > 0.0 { total as f64 / wall } else { 0.0 },
-        population: creatures.len(),
-        placement_failures: sim.placement_failures,
-        state_hash: format!("{:016x}", sim.state_hash()),
-        creatures,
+        (Some(path), None) => {
+            let mut loaded = LoadedScenario::load(&path)?;
+            overrides.apply(&mut loaded.scenario);
+            let s = &loaded.scenario;
+            let out = out
+                .or_else(|| s.output.dir.as_ref().map(PathBuf::from))
+                .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
+            (Start::Fresh(loaded), out)
+        }
+        (None, None) => {
+            return Err(Error::Usage(
+                "name a scenario file or --resume a checkpoint".into(),
+            ));
+        }
     };
-    let json = serde_json::to_vec_pretty(&summary)
-        .map_err(|e| Error::Usage(format!("cannot encode the summary: {e}")))?;
-    let summary_path = out.join(SUMMARY);
-    write_atomic(&summary_path, &json)?;
+    let options = RunOptions {
+        out: out.clone(),
+        overwrite: force,
+        quiet,
+    };
+    let summary = execute(start, &options)?;
     if !quiet {
         eprintln!(
-            "{} steps of {} creatures in {:.2} s ({:.0} steps/s); wrote {}",
-            total,
+            "{} steps, {} creatures alive, {} captures, {} types ever; {:.2} s ({:.0} steps/s); wrote {}",
+            summary.steps,
             summary.population,
-            wall,
+            summary.captures,
+            summary.types_ever,
+            summary.wall_seconds,
             summary.steps_per_second,
-            summary_path.display()
+            out.join("summary.json").display()
         );
     }
     Ok(())
@@ -206,12 +193,17 @@ fn check(files: &[PathBuf]) -> Result<()> {
         if text.contains("population") {
             let loaded = LoadedScenario::from_ron(&text, file)?;
             println!(
-                "{}: scenario `{}` is valid: {} creatures of {} kinds, {} steps",
+                "{}: scenario `{}` is valid: {} creatures of {} kinds, {} steps{}",
                 file.display(),
                 loaded.scenario.name,
                 loaded.requested_population(),
                 loaded.creatures.len(),
-                loaded.scenario.steps
+                loaded.scenario.steps,
+                if loaded.scenario.evolution.is_some() {
+                    ", evolving"
+                } else {
+                    ""
+                }
             );
         } else {
             let desc = CreatureDesc::from_ron(&text, file)?;

@@ -2,11 +2,14 @@
 //!
 //! θ = f·t + 2πp with t = step·dt (phase computed from the integer step, see [`crate::clock`]).
 //! Rest length L_rest = L_seg (1 + a sin θ); friction term f_k = +m_k while cos θ > 0, else −m_k.
+//! A firing sensor adds its strength to a, to m_k (before the sign) or to f_k (after it), as the
+//! paper says; its reading comes from the end of the previous step, i.e. from the positions this
+//! step starts from (the original program's order: sense, then move).
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
-use crate::body::{Segment, SegmentDrive};
+use crate::body::{Segment, SegmentDrive, Sensor, SensorReading};
 use crate::clock::{SimClock, cycles_per_step, phase_cycles};
 use crate::physics::Physics;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
@@ -23,18 +26,17 @@ impl Plugin for OscillationPlugin {
     }
 }
 
-/// The rest length and friction term of one segment at `step`.
+/// The rest length and friction term of one segment at `step`, with `modulation` (what a firing
+/// sensor adds to amplitude, friction magnitude and friction term; zeros for none).
 #[inline]
-pub fn drive_at(segment: &Segment, step: u64, dt: f64) -> SegmentDrive {
+pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
     let cycles = phase_cycles(step, cycles_per_step(segment.frequency, dt), segment.phase);
     let (sin, cos) = libm::sincos(std::f64::consts::TAU * cycles);
+    let [amplitude, magnitude, term] = modulation;
+    let m = segment.friction + magnitude;
     SegmentDrive {
-        rest_length: segment.length * (1.0 + segment.amplitude * sin),
-        friction_term: if cos > 0.0 {
-            segment.friction
-        } else {
-            -segment.friction
-        },
+        rest_length: segment.length * (1.0 + (segment.amplitude + amplitude) * sin),
+        friction_term: if cos > 0.0 { m } else { -m } + term,
     }
 }
 
@@ -42,10 +44,15 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64) -> SegmentDrive {
 pub fn oscillate(
     clock: Res<SimClock>,
     physics: Res<Physics>,
-    mut segments: Query<(&Segment, &mut SegmentDrive)>,
+    mut segments: Query<(
+        &Segment,
+        &mut SegmentDrive,
+        Option<(&Sensor, &SensorReading)>,
+    )>,
 ) {
     let (step, dt) = (clock.step, physics.dt);
-    for (segment, mut drive) in &mut segments {
-        *drive = drive_at(segment, step, dt);
+    for (segment, mut drive, sensor) in &mut segments {
+        let modulation = sensor.map_or([0.0; 3], |(s, r)| s.modulation(r.value));
+        *drive = drive_at(segment, step, dt, modulation);
     }
 }

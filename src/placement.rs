@@ -81,19 +81,67 @@ impl TorusBox {
     }
 }
 
-/// Boxes of the creatures placed so far, to keep new ones clear of them.
+/// Boxes of the creatures placed so far, to keep new ones clear of them. Each box is listed in
+/// every cell of a coarse grid over the torus that it covers, so a new box is compared only with
+/// the boxes that share a cell with it.
 #[derive(Debug, Default, Clone)]
 pub struct Occupancy {
     boxes: Vec<TorusBox>,
+    cells: Vec<Vec<u32>>,
+    nx: usize,
+    ny: usize,
+    cell: DVec2,
 }
 
+/// Side of the occupancy grid's cells: about one body.
+const OCCUPANCY_CELL: f64 = 4.0;
+
 impl Occupancy {
+    /// Empties it for a world of this size (keeping its buffers).
+    pub fn clear(&mut self, torus: &Torus) {
+        let nx = ((torus.width / OCCUPANCY_CELL) as usize).clamp(1, 4096);
+        let ny = ((torus.height / OCCUPANCY_CELL) as usize).clamp(1, 4096);
+        if (nx, ny) != (self.nx, self.ny) {
+            self.nx = nx;
+            self.ny = ny;
+            self.cells = vec![Vec::new(); nx * ny];
+        } else {
+            self.cells.iter_mut().for_each(Vec::clear);
+        }
+        self.cell = DVec2::new(torus.width / nx as f64, torus.height / ny as f64);
+        self.boxes.clear();
+    }
+
+    /// The cells a box covers (each once).
+    fn covered(&self, b: &TorusBox) -> impl Iterator<Item = usize> + '_ {
+        let span = |centre: f64, half: f64, cell: f64, n: usize| {
+            let lo = ((centre - half) / cell).floor() as i64;
+            let hi = ((centre + half) / cell).floor() as i64;
+            let count = ((hi - lo + 1).max(1) as usize).min(n);
+            (lo.rem_euclid(n as i64) as usize, count)
+        };
+        let (x0, wx) = span(b.centre.x, b.half.x, self.cell.x, self.nx);
+        let (y0, wy) = span(b.centre.y, b.half.y, self.cell.y, self.ny);
+        (0..wy).flat_map(move |j| {
+            (0..wx).map(move |i| ((y0 + j) % self.ny) * self.nx + (x0 + i) % self.nx)
+        })
+    }
+
     pub fn insert(&mut self, b: TorusBox) {
+        let index = self.boxes.len() as u32;
+        let cells: Vec<usize> = self.covered(&b).collect();
+        for c in cells {
+            self.cells[c].push(index);
+        }
         self.boxes.push(b);
     }
 
     pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {
-        !self.boxes.iter().any(|o| o.overlaps(b, torus))
+        !self.covered(b).any(|c| {
+            self.cells[c]
+                .iter()
+                .any(|&i| self.boxes[i as usize].overlaps(b, torus))
+        })
     }
 
     /// Tries up to `tries` random poses for `desc`; returns the first clear one (and records its

@@ -30,6 +30,8 @@ use crate::creature::{CreatureDesc, ron_options};
 use crate::error::{Error, Result};
 use crate::physics::Physics;
 use crate::placement::Placement;
+use crate::reproduction::ReproductionSettings;
+use crate::sensing::SensorResponse;
 use crate::torus::Torus;
 
 /// A scenario file.
@@ -50,8 +52,33 @@ pub struct Scenario {
     pub physics: Physics,
     /// The initial population, placed in this order.
     pub population: Vec<PopulationEntry>,
+    /// Capture, sensing and reproduction. Without it creatures only move.
+    #[serde(default)]
+    pub evolution: Option<Evolution>,
     #[serde(default)]
     pub output: OutputOptions,
+}
+
+/// The rules of an evolving world (defaults: the paper's, with the original's heart radius).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Evolution {
+    /// A mouth within this distance of another creature's heart captures it. Original: 0.5.
+    #[serde(deserialize_with = "crate::bounds::positive")]
+    pub heart_radius: f64,
+    /// `AllOrNothing` (the paper) or `Count` (the original program).
+    pub sensor_response: SensorResponse,
+    pub reproduction: ReproductionSettings,
+}
+
+impl Default for Evolution {
+    fn default() -> Self {
+        Self {
+            heart_radius: 0.5,
+            sensor_response: SensorResponse::AllOrNothing,
+            reproduction: ReproductionSettings::default(),
+        }
+    }
 }
 
 /// Copies of one creature file.
@@ -75,7 +102,14 @@ fn one() -> u32 {
 #[serde(default, deny_unknown_fields)]
 pub struct OutputOptions {
     /// Write every point's position to `positions.csv` every this many steps (and at step 0).
+    #[serde(deserialize_with = "crate::bounds::positive_count_opt")]
     pub record_every: Option<u64>,
+    /// Write a row of `census.csv` every this many steps (and at step 0); default 10,000.
+    #[serde(deserialize_with = "crate::bounds::positive_count_opt")]
+    pub census_every: Option<u64>,
+    /// Write a checkpoint every this many steps (and at the end).
+    #[serde(deserialize_with = "crate::bounds::positive_count_opt")]
+    pub checkpoint_every: Option<u64>,
     /// Output folder if the command line names none; `runs/<name>` if absent.
     pub dir: Option<String>,
 }

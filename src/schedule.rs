@@ -10,11 +10,11 @@
 //! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
 //! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
 //! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
-//! | [`StickyFeetSystems::GridRebuild`] | (next issue) | spatial grid of hearts and mouths |
-//! | [`StickyFeetSystems::Sensing`] | (next issue) | sensor firing |
-//! | [`StickyFeetSystems::Capture`] | (next issue) | swept mouth–heart tests, capture messages |
-//! | [`StickyFeetSystems::Reproduction`] | (next issue) | despawn the prey, spawn the mutated copy |
-//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`] | advance [`SimClock`] by one step |
+//! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
+//! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
+//! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |
+//! | [`StickyFeetSystems::Reproduction`] | [`crate::reproduction::ReproductionPlugin`] | despawn the prey, place the (mutated) copy |
+//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::capture::CapturePlugin`] | advance [`SimClock`] by one step; age capture messages |
 //!
 //! A host app steps the schedule from one exclusive system, [`drive_simulation`], placed in
 //! `FixedUpdate` by default or in any schedule it names with [`StickyFeetPlugins::in_schedule`].
@@ -26,12 +26,15 @@ use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
+use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
 use crate::friction::FrictionPlugin;
 use crate::integration::IntegrationPlugin;
 use crate::oscillation::OscillationPlugin;
 use crate::physics::Physics;
+use crate::reproduction::ReproductionPlugin;
 use crate::rng::SimRng;
+use crate::sensing::SensingPlugin;
 use crate::species::TypeRegistry;
 use crate::torus::Torus;
 
@@ -214,5 +217,8 @@ impl PluginGroup for StickyFeetPlugins {
             .add(OscillationPlugin)
             .add(FrictionPlugin)
             .add(IntegrationPlugin)
+            .add(SensingPlugin)
+            .add(CapturePlugin)
+            .add(ReproductionPlugin)
     }
 }

@@ -11,6 +11,7 @@ use crate::clock::SimClock;
 use crate::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
 use crate::oscillation::drive_at;
 use crate::physics::Physics;
+use crate::species::TypeRegistry;
 use crate::torus::Torus;
 
 /// The next [`Creature::id`] to hand out.
@@ -71,6 +72,9 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
         ids.next += 1;
         id
     };
+    if let Some(mut types) = world.get_resource_mut::<TypeRegistry>() {
+        types.born(species, step);
+    }
     let creature = world
         .spawn((Creature { id, species }, Travel::default()))
         .id();
@@ -81,6 +85,7 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
             PointMass {
                 index: i as u16,
                 position,
+                previous: position,
                 velocity: DVec2::ZERO,
                 mass: p.mass.unwrap_or(physics.mass),
                 friction: 0.0,
@@ -108,7 +113,7 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
         let mut entity = world.spawn((
             SegmentOf(creature),
             segment,
-            drive_at(&segment, step, physics.dt),
+            drive_at(&segment, step, physics.dt, [0.0; 3]),
         ));
         if let Some(sensor) = &s.sensor {
             entity.insert(Sensor {

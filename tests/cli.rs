@@ -230,7 +230,18 @@ fn a_run_writes_its_summary_and_sampled_positions() {
         .expect("dir")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    let mut names = names;
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "census.csv",
+            "events.csv",
+            "positions.csv",
+            "summary.json",
+            "types.ron"
+        ]
+    );
 }
 
 #[test]

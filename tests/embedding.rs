@@ -18,7 +18,7 @@ fn host(plugins: impl PluginGroup) -> (App, Entity) {
     let species = app
         .world_mut()
         .resource_mut::<TypeRegistry>()
-        .found("ancestor");
+        .found(&desc, 0);
     let e = spawn_creature(app.world_mut(), &desc, pose, species);
     (app, e)
 }

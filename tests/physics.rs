@@ -39,19 +39,30 @@ fn food_does_not_move() {
 #[test]
 fn a_food_only_world_runs_only_the_integration_stage() {
     let food = creature("food");
-    let stages = Stages::needed_by(&Physics::default(), [&food]);
+    let stages = Stages::needed_by(&Physics::default(), None, [&food]);
     assert_eq!(stages.names(), vec!["integration"]);
     let ancestor = creature("ancestor");
     assert_eq!(
-        Stages::needed_by(&Physics::default(), [&food, &ancestor]),
+        Stages::needed_by(&Physics::default(), None, [&food, &ancestor]),
+        Stages::PHYSICS
+    );
+    // Evolving, the ancestor (a mouth, and mutations that can wake its inert sensor) needs every
+    // stage; food alone can never capture anything.
+    let evolution = sticky_feet::scenario::Evolution::default();
+    assert_eq!(
+        Stages::needed_by(&Physics::default(), Some(&evolution), [&food, &ancestor]),
         Stages::ALL
+    );
+    assert_eq!(
+        Stages::needed_by(&Physics::default(), Some(&evolution), [&food]).names(),
+        vec!["integration"]
     );
     let frictionless = Physics {
         friction: 0.0,
         ..Physics::default()
     };
     assert_eq!(
-        Stages::needed_by(&frictionless, [&ancestor]).names(),
+        Stages::needed_by(&frictionless, None, [&ancestor]).names(),
         vec!["oscillation", "integration"]
     );
 }

@@ -26,8 +26,8 @@ pub fn alone(
     pose: Pose,
     physics: Physics,
 ) -> (Simulation, sticky_feet::bevy_ecs::entity::Entity) {
-    let mut sim = Simulation::new(Torus::default(), physics, 0, Stages::ALL);
-    let species = sim.found_type(&desc.name);
+    let mut sim = Simulation::new(Torus::default(), physics, 0, Stages::PHYSICS);
+    let species = sim.found_type(desc);
     let e = sim.spawn(desc, pose, species);
     (sim, e)
 }

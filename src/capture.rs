@@ -1,0 +1,162 @@
+//! Stage 6, capture: a creature captures another when its mouth comes within the heart radius of
+//! the other's heart at any moment of the step.
+//!
+//! Mouth and heart are taken to move in straight lines over the step, so the test is on their
+//! paths and nothing tunnels at speed: with o the mouth-to-heart vector at the start and δ its
+//! change over the step (both by the minimum-image rule), the first t ∈ [0, 1] with
+//! |o + tδ| < r is the capture time. Captures are applied in time order (ties by predator id,
+//! then prey id); a creature already eaten in this step neither captures nor is eaten again.
+//! Each applied capture is written as a [`Capture`] message, in that order, for the
+//! reproduction stage and for any host system.
+
+use bevy_app::{App, Plugin};
+use bevy_ecs::message::Messages;
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use crate::body::{Creature, Mouth, PointMass, PointOf};
+use crate::grid::{CaptureGrid, GridNeeds, GridPlugin, HeartRadius};
+use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::torus::Torus;
+
+/// One capture: `predator`'s mouth reached `prey`'s heart at `time` ∈ [0, 1] within the step.
+#[derive(Message, Debug, Clone, Copy, PartialEq)]
+pub struct Capture {
+    pub predator: Entity,
+    pub prey: Entity,
+    pub predator_id: u64,
+    pub prey_id: u64,
+    pub predator_type: u32,
+    pub prey_type: u32,
+    /// Step in which the capture happened (the step counter before it advances).
+    pub step: u64,
+    /// Fraction of the step at which the mouth reached the heart radius.
+    pub time: f64,
+}
+
+/// Fills [`StickyFeetSystems::Capture`] with [`detect_captures`] (and adds the [`GridPlugin`] it
+/// needs). `Capture` messages live for two steps: they are updated once per step, in the
+/// [`StickyFeetSystems::Clock`] set.
+pub struct CapturePlugin;
+
+impl Plugin for CapturePlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<GridPlugin>() {
+            app.add_plugins(GridPlugin);
+        }
+        app.world_mut().resource_mut::<GridNeeds>().capture = true;
+        app.init_resource::<Messages<Capture>>().add_systems(
+            SimulationStep,
+            (
+                detect_captures.in_set(StickyFeetSystems::Capture),
+                update_capture_messages.in_set(StickyFeetSystems::Clock),
+            ),
+        );
+    }
+}
+
+/// The first time t ∈ [0, 1] at which a point starting at offset `o` from another and moving by
+/// `delta` relative to it comes within `r`, if it does.
+#[inline]
+pub fn swept_hit(o: DVec2, delta: DVec2, r: f64) -> Option<f64> {
+    let c = o.length_squared() - r * r;
+    if c < 0.0 {
+        return Some(0.0);
+    }
+    let a = delta.length_squared();
+    if a == 0.0 {
+        return None;
+    }
+    let b = o.dot(delta);
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    // The smaller root of a t² + 2 b t + c = 0; c ≥ 0 so both roots have the sign of −b.
+    let t = (-b - disc.sqrt()) / a;
+    (0.0..=1.0).contains(&t).then_some(t)
+}
+
+/// A capture found this step, before resolution (kept between steps only for its buffer).
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate {
+    pub time: f64,
+    pub predator_id: u64,
+    pub prey_id: u64,
+    pub predator: Entity,
+    pub prey: Entity,
+}
+
+/// Finds every mouth that reached another creature's heart during the step and writes the
+/// captures that apply, in time order.
+#[allow(clippy::too_many_arguments)]
+pub fn detect_captures(
+    torus: Res<Torus>,
+    radius: Res<HeartRadius>,
+    grid: Res<CaptureGrid>,
+    clock: Res<crate::clock::SimClock>,
+    creatures: Query<&Creature>,
+    mouths: Query<(&PointMass, &PointOf), With<Mouth>>,
+    mut writer: MessageWriter<Capture>,
+    mut candidates: Local<Vec<Candidate>>,
+    mut eaten: Local<Vec<Entity>>,
+) {
+    candidates.clear();
+    let r = radius.0;
+    for (mouth, of) in &mouths {
+        let Ok(predator) = creatures.get(of.0) else {
+            continue;
+        };
+        let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
+        let reach = r + mouth_motion.length() + grid.max_heart_motion;
+        let start = mouth.previous;
+        grid.hearts.for_each_near(mouth.position, reach, |heart| {
+            if heart.creature == of.0 {
+                return;
+            }
+            let o = torus.minimum_image(start - heart.previous);
+            let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
+            if let Some(time) = swept_hit(o, delta, r) {
+                candidates.push(Candidate {
+                    time,
+                    predator_id: predator.id,
+                    prey_id: heart.id,
+                    predator: of.0,
+                    prey: heart.creature,
+                });
+            }
+        });
+    }
+    if candidates.is_empty() {
+        return;
+    }
+    candidates.sort_by(|a, b| {
+        a.time
+            .total_cmp(&b.time)
+            .then(a.predator_id.cmp(&b.predator_id))
+            .then(a.prey_id.cmp(&b.prey_id))
+    });
+    eaten.clear();
+    for c in candidates.iter() {
+        if eaten.contains(&c.predator) || eaten.contains(&c.prey) {
+            continue;
+        }
+        eaten.push(c.prey);
+        let type_of = |e: Entity| creatures.get(e).map_or(u32::MAX, |c| c.species);
+        writer.write(Capture {
+            predator: c.predator,
+            prey: c.prey,
+            predator_id: c.predator_id,
+            prey_id: c.prey_id,
+            predator_type: type_of(c.predator),
+            prey_type: type_of(c.prey),
+            step: clock.step,
+            time: c.time,
+        });
+    }
+}
+
+/// Ages the capture messages once per step.
+pub fn update_capture_messages(mut messages: ResMut<Messages<Capture>>) {
+    messages.update();
+}

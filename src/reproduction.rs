@@ -1,0 +1,232 @@
+//! Stage 7, reproduction under the lone-ancestor rules: every capture removes the prey and adds
+//! a copy of the predator, sometimes mutated, at a random free place.
+//!
+//! For each [`Capture`] message of the step, in order: the prey is despawned with its parts; the
+//! child is the predator's type's body, mutated with probability 0.1 (then again with
+//! probability 0.4, and again, …; see [`crate::mutation`]); a mutated child founds a new type
+//! whose parent is the predator's type, an unmutated one shares it. The child gets a random
+//! orientation and up to 40 random positions at which its bounding box must overlap no other
+//! creature's (on the torus); if none is clear the child is lost and the failure counted, and the
+//! population shrinks.
+//!
+//! The rule is one plugin, [`ReproductionPlugin`]; a different rule (a contest that moves the
+//! loser instead) is another plugin filling the same set, used in its place.
+
+use bevy_app::{App, Plugin};
+use bevy_ecs::message::{MessageCursor, Messages};
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::body::{Creature, PointMass, Points};
+use crate::capture::Capture;
+use crate::clock::SimClock;
+use crate::creature::CreatureDesc;
+use crate::mutation::try_mutate_once;
+use crate::placement::{Occupancy, TorusBox};
+use crate::rng::SimRng;
+use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::spawn::spawn_creature;
+use crate::species::TypeRegistry;
+use crate::torus::Torus;
+
+/// The numbers of the lone-ancestor rules (defaults: the paper's).
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReproductionSettings {
+    /// Probability that a child is mutated. Paper: 0.1.
+    #[serde(deserialize_with = "crate::bounds::probability")]
+    pub mutation_probability: f64,
+    /// Probability of one more mutation after each. Paper: 0.4.
+    #[serde(deserialize_with = "crate::bounds::probability_below_one")]
+    pub mutate_again: f64,
+    /// Placement tries for a child. Paper: 40.
+    pub placement_tries: u32,
+}
+
+impl Default for ReproductionSettings {
+    fn default() -> Self {
+        Self {
+            mutation_probability: 0.1,
+            mutate_again: 0.4,
+            placement_tries: 40,
+        }
+    }
+}
+
+/// Running totals of a world's evolution.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EvolutionCounters {
+    pub captures: u64,
+    /// Children placed (the initial population not included).
+    pub births: u64,
+    /// Children lost because no clear spot was found.
+    pub placement_failures: u64,
+}
+
+/// One thing that happened, for the event log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LifeEvent {
+    pub step: u64,
+    /// Fraction of the step at which the capture happened.
+    pub time: f64,
+    pub predator: u64,
+    pub predator_type: u32,
+    pub prey: u64,
+    pub prey_type: u32,
+    /// The child's id and type, or `None` if it could not be placed.
+    pub child: Option<(u64, u32)>,
+    /// Mutations applied to the child (empty: an identical copy).
+    pub mutations: Vec<String>,
+}
+
+/// Events since the log was last drained. Off by default (a host that never drains it would
+/// only accumulate); the headless runner turns it on when it writes `events.csv`.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct EventLog {
+    pub enabled: bool,
+    pub events: Vec<LifeEvent>,
+}
+
+/// Fills [`StickyFeetSystems::Reproduction`] with [`reproduce`] (lone-ancestor rules).
+pub struct ReproductionPlugin;
+
+impl Plugin for ReproductionPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ReproductionSettings>()
+            .init_resource::<EvolutionCounters>()
+            .init_resource::<EventLog>()
+            .add_systems(
+                SimulationStep,
+                reproduce.in_set(StickyFeetSystems::Reproduction),
+            );
+    }
+}
+
+/// The axis-aligned box of every creature alive, from its current points (unwrapped around its
+/// first point).
+pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
+    let torus = *world.resource::<Torus>();
+    occupancy.clear(&torus);
+    let mut creatures = world.query_filtered::<&Points, With<Creature>>();
+    let mut points = world.query::<&PointMass>();
+    for body in creatures.iter(world) {
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        let mut origin = None;
+        for p in points.iter_many(world, body.entities()).flatten() {
+            let o = *origin.get_or_insert(p.position);
+            let q = o + torus.minimum_image(p.position - o);
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+        if origin.is_some() {
+            occupancy.insert(TorusBox {
+                centre: torus.wrap((lo + hi) * 0.5),
+                half: (hi - lo) * 0.5,
+            });
+        }
+    }
+}
+
+/// Applies this step's captures under the lone-ancestor rules.
+pub fn reproduce(
+    world: &mut World,
+    mut cursor: Local<MessageCursor<Capture>>,
+    mut occupancy: Local<Occupancy>,
+    mut captures: Local<Vec<Capture>>,
+) {
+    captures.clear();
+    captures.extend(cursor.read(world.resource::<Messages<Capture>>()).copied());
+    if captures.is_empty() {
+        return;
+    }
+    let settings = *world.resource::<ReproductionSettings>();
+    let torus = *world.resource::<Torus>();
+    let step = world.resource::<SimClock>().step;
+    for capture in captures.iter() {
+        // The prey goes first, so its place is free for the child.
+        if world.get_entity(capture.prey).is_err() {
+            continue;
+        }
+        world.despawn(capture.prey);
+        {
+            let mut types = world.resource_mut::<TypeRegistry>();
+            types.died(capture.prey_type, step);
+            types.captured(capture.predator_type);
+        }
+        world.resource_mut::<EvolutionCounters>().captures += 1;
+
+        let Some(parent) = world
+            .resource::<TypeRegistry>()
+            .description(capture.predator_type)
+            .cloned()
+        else {
+            continue;
+        };
+        let (child, mutations) = {
+            let mut rng = world.resource_mut::<SimRng>();
+            mutated_copy(parent, &settings, &mut rng)
+        };
+        let species = if mutations.is_empty() {
+            capture.predator_type
+        } else {
+            world.resource_mut::<TypeRegistry>().derive(
+                capture.predator_type,
+                child.clone(),
+                mutations.iter().map(|m| m.to_string()).collect(),
+                step,
+            )
+        };
+        occupancy_of(world, &mut occupancy);
+        let pose = {
+            let mut rng = world.resource_mut::<SimRng>();
+            occupancy.place_randomly(&child, settings.placement_tries, &torus, &mut rng)
+        };
+        let placed = pose.map(|pose| {
+            let entity = spawn_creature(world, &child, pose, species);
+            world.get::<Creature>(entity).map_or(0, |c| c.id)
+        });
+        {
+            let mut counters = world.resource_mut::<EvolutionCounters>();
+            if placed.is_some() {
+                counters.births += 1;
+            } else {
+                counters.placement_failures += 1;
+            }
+        }
+        let mut log = world.resource_mut::<EventLog>();
+        if log.enabled {
+            log.events.push(LifeEvent {
+                step,
+                time: capture.time,
+                predator: capture.predator_id,
+                predator_type: capture.predator_type,
+                prey: capture.prey_id,
+                prey_type: capture.prey_type,
+                child: placed.map(|id| (id, species)),
+                mutations: mutations.iter().map(|m| m.to_string()).collect(),
+            });
+        }
+    }
+}
+
+/// A copy of `parent`, mutated with `settings.mutation_probability`, then again while a draw
+/// falls under `settings.mutate_again`. Returns the child and what was applied.
+pub fn mutated_copy(
+    mut parent: CreatureDesc,
+    settings: &ReproductionSettings,
+    rng: &mut SimRng,
+) -> (CreatureDesc, Vec<crate::mutation::Mutation>) {
+    let mut applied = Vec::new();
+    if rng.0.random::<f64>() < settings.mutation_probability {
+        while let Some(m) = try_mutate_once(&mut parent, &mut rng.0) {
+            applied.push(m);
+            if rng.0.random::<f64>() >= settings.mutate_again {
+                break;
+            }
+        }
+    }
+    (parent, applied)
+}

@@ -1,0 +1,432 @@
+//! A whole run: a world stepped to its end while its outputs are written, fresh from a
+//! scenario or resumed from a checkpoint. This is what `stickyfeet run` does.
+//!
+//! Files in the output folder (each written under a temporary name and renamed when complete):
+//!
+//! | file | when | what |
+//! |---|---|---|
+//! | `summary.json` | always | see [`Summary`] |
+//! | `census.csv` | the world evolves | every `census_every` steps (and step 0) |
+//! | `events.csv` | the world evolves | one row per capture |
+//! | `types.ron` | the world evolves | every type that ever lived |
+//! | `positions.csv` | `record_every` | every point every `record_every` steps |
+//! | `checkpoints/step_NNNNNNNNNN.json` | `checkpoint_every` | the whole state; also at the end |
+//!
+//! A resumed run writing into the folder of the run it resumes keeps the rows of `census.csv`,
+//! `events.csv` and `positions.csv` up to the checkpoint and continues them, so the folder ends
+//! as an uninterrupted run's would.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::checkpoint::Checkpoint;
+use crate::error::{Error, Result};
+use crate::headless::{CreatureReport, Simulation};
+use crate::output::{partial_name, write_atomic};
+use crate::reproduction::{EventLog, EvolutionCounters};
+use crate::scenario::{LoadedScenario, Scenario};
+use crate::species::{TypeInfo, TypeRegistry};
+
+/// Where a run starts.
+pub enum Start {
+    Fresh(LoadedScenario),
+    Resume {
+        checkpoint: Checkpoint,
+        path: PathBuf,
+    },
+}
+
+/// What a run writes and how it reports progress.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Replace a run already in `out`.
+    pub overwrite: bool,
+    /// Called after every chunk of steps with (steps done, total).
+    pub quiet: bool,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub version: &'static str,
+    pub scenario: String,
+    pub scenario_file: String,
+    pub seed: u64,
+    /// Steps the world has run (all of them, for a resumed run).
+    pub steps: u64,
+    /// Step this invocation started from (0, or the checkpoint's).
+    pub resumed_from: u64,
+    pub dt: f64,
+    pub integrator: &'static str,
+    /// Stages that ran, in step order.
+    pub stages: Vec<&'static str>,
+    /// Time spent stepping in this invocation, and its rate.
+    pub wall_seconds: f64,
+    pub steps_per_second: f64,
+    /// Creatures alive at the end.
+    pub population: usize,
+    pub captures: u64,
+    /// Children placed (the initial population not counted).
+    pub births: u64,
+    /// Creatures that could not be placed: initial population and children.
+    pub placement_failures: u64,
+    /// Types that ever lived, and those alive at the end.
+    pub types_ever: usize,
+    pub live_types: usize,
+    /// The most numerous type at the end: index, name, count, body size.
+    pub most_numerous: Option<TopType>,
+    /// [`Simulation::state_hash`] of the final state, as 16 hex digits.
+    pub state_hash: String,
+    pub creatures: Vec<CreatureReport>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TopType {
+    pub r#type: u32,
+    pub name: String,
+    pub count: u64,
+    pub parent: Option<u32>,
+    pub points: usize,
+    pub segments: usize,
+}
+
+const CENSUS_HEADER: &str =
+    "step,population,live_types,births,captures,placement_failures,top_type,top_count";
+const EVENTS_HEADER: &str =
+    "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
+const POSITIONS_HEADER: &str = "step,creature,type,point,x,y,friction";
+
+/// A CSV file written under a temporary name, renamed into place by [`Table::finish`].
+struct Table {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl Table {
+    /// Starts `path` with `header`; if `keep_until` is given and `path` exists, first copies its
+    /// rows whose first column (the step) passes `keep`.
+    fn create(path: PathBuf, header: &str, keep: Option<&dyn Fn(u64) -> bool>) -> Result<Table> {
+        let tmp = partial_name(&path);
+        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, "create", e))?;
+        let mut out = BufWriter::new(file);
+        let w = |e| Error::io(&tmp, "write", e);
+        writeln!(out, "{header}").map_err(w)?;
+        if let (Some(keep), Ok(old)) = (keep, File::open(&path)) {
+            for line in BufReader::new(old).lines().skip(1) {
+                let line = line.map_err(|e| Error::io(&path, "read", e))?;
+                let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
+                if step.is_some_and(keep) {
+                    writeln!(out, "{line}").map_err(w)?;
+                }
+            }
+        }
+        Ok(Table { path, tmp, out })
+    }
+
+    fn row(&mut self, args: std::fmt::Arguments<'_>) -> Result<()> {
+        self.out
+            .write_fmt(args)
+            .and_then(|_| self.out.write_all(b"\n"))
+            .map_err(|e| Error::io(&self.tmp, "write", e))
+    }
+
+    fn finish(mut self) -> Result<()> {
+        self.out
+            .flush()
+            .and_then(|_| self.out.get_ref().sync_all())
+            .map_err(|e| Error::io(&self.tmp, "write", e))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))
+    }
+}
+
+/// `types.ron`: every type that ever lived.
+#[derive(Serialize)]
+struct TypeRecord<'a> {
+    r#type: u32,
+    #[serde(flatten)]
+    info: &'a TypeInfo,
+}
+
+fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let step = sim.steps_done();
+    let population = sim.creatures().len();
+    let world = sim.world();
+    let types = world.resource::<TypeRegistry>();
+    let counters = world
+        .get_resource::<EvolutionCounters>()
+        .copied()
+        .unwrap_or_default();
+    let (top, count) = types.most_numerous().unwrap_or((0, 0));
+    table.row(format_args!(
+        "{step},{population},{},{},{},{},{},{count}",
+        types.live_types(),
+        counters.births,
+        counters.captures,
+        counters.placement_failures + sim.placement_failures,
+        top
+    ))
+}
+
+fn positions_rows(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let step = sim.steps_done();
+    for (e, c) in sim.creatures() {
+        for p in sim.points_of(e) {
+            table.row(format_args!(
+                "{step},{},{},{},{},{},{}",
+                c.id, c.species, p.index, p.position.x, p.position.y, p.friction
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+fn drain_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let Some(mut log) = sim.world_mut().get_resource_mut::<EventLog>() else {
+        return Ok(());
+    };
+    let events = std::mem::take(&mut log.events);
+    for e in &events {
+        let (child, child_type) = e.child.map_or((String::new(), String::new()), |(i, t)| {
+            (i.to_string(), t.to_string())
+        });
+        table.row(format_args!(
+            "{},{},{},{},{},{},{child},{child_type},{}",
+            e.step,
+            e.time,
+            e.predator,
+            e.predator_type,
+            e.prey,
+            e.prey_type,
+            e.mutations.join(" ")
+        ))?;
+    }
+    Ok(())
+}
+
+/// Path of the checkpoint at `step` in output folder `out`.
+pub fn checkpoint_path(out: &Path, step: u64) -> PathBuf {
+    out.join("checkpoints")
+        .join(format!("step_{step:010}.json"))
+}
+
+/// Runs to the end and writes every output; returns the summary (also written).
+pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
+    let (scenario, scenario_file, mut sim, resumed_from, resuming_in_place) = match start {
+        Start::Fresh(loaded) => {
+            let sim = Simulation::from_scenario(&loaded);
+            let file = loaded.path.display().to_string();
+            (loaded.scenario, file, sim, 0, false)
+        }
+        Start::Resume { checkpoint, path } => {
+            let in_place = path
+                .parent()
+                .and_then(Path::parent)
+                .is_some_and(|run| same_dir(run, &options.out));
+            let sim = checkpoint.restore();
+            (
+                checkpoint.scenario,
+                checkpoint.scenario_file,
+                sim,
+                checkpoint.step,
+                in_place,
+            )
+        }
+    };
+    let out = &options.out;
+    crate::output::prepare_out_dir(out, options.overwrite || resuming_in_place)?;
+    let total = scenario.steps.max(resumed_from);
+    let output = &scenario.output;
+    let evolves = sim.stages().capture;
+    if evolves && let Some(mut log) = sim.world_mut().get_resource_mut::<EventLog>() {
+        log.enabled = true;
+    }
+
+    let keep_upto = |limit: u64| move |s: u64| s <= limit;
+    let keep_before = |limit: u64| move |s: u64| s < limit;
+    let (census_keep, events_keep) = (keep_upto(resumed_from), keep_before(resumed_from));
+    let resumed = resumed_from > 0 && resuming_in_place;
+    let mut census = if evolves {
+        Some(Table::create(
+            out.join("census.csv"),
+            CENSUS_HEADER,
+            resumed.then_some(&census_keep as &dyn Fn(u64) -> bool),
+        )?)
+    } else {
+        None
+    };
+    let mut events = if evolves {
+        Some(Table::create(
+            out.join("events.csv"),
+            EVENTS_HEADER,
+            resumed.then_some(&events_keep as &dyn Fn(u64) -> bool),
+        )?)
+    } else {
+        None
+    };
+    let mut positions = match output.record_every {
+        Some(_) => Some(Table::create(
+            out.join("positions.csv"),
+            POSITIONS_HEADER,
+            resumed.then_some(&census_keep as &dyn Fn(u64) -> bool),
+        )?),
+        None => None,
+    };
+    if resumed_from == 0 || !resuming_in_place {
+        if let Some(t) = census.as_mut() {
+            census_row(t, &mut sim)?;
+        }
+        if let Some(t) = positions.as_mut() {
+            positions_rows(t, &mut sim)?;
+        }
+    }
+
+    let census_every = output.census_every.unwrap_or(10_000).max(1);
+    let cadences = [
+        Some(census_every).filter(|_| evolves),
+        output.record_every,
+        output.checkpoint_every,
+    ];
+    let bar = crate::progress::bar(total - resumed_from, options.quiet);
+    let started = Instant::now();
+    let mut done = resumed_from;
+    while done < total {
+        // Step to the next multiple of any cadence, at most 10,000 steps at a time.
+        let next = cadences
+            .iter()
+            .flatten()
+            .map(|&k| (done / k + 1) * k)
+            .fold(done + 10_000, u64::min)
+            .min(total);
+        sim.step(next - done);
+        done = next;
+        if let Some(t) = events.as_mut() {
+            drain_events(t, &mut sim)?;
+        }
+        if let Some(t) = census.as_mut()
+            && done % census_every == 0
+        {
+            census_row(t, &mut sim)?;
+        }
+        if let (Some(t), Some(k)) = (positions.as_mut(), output.record_every)
+            && done % k == 0
+        {
+            positions_rows(t, &mut sim)?;
+        }
+        if let Some(k) = output.checkpoint_every
+            && done % k == 0
+        {
+            save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
+        }
+        bar.set_position(done - resumed_from);
+    }
+    let wall = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    for t in [census, events, positions].into_iter().flatten() {
+        t.finish()?;
+    }
+    if evolves {
+        let types = sim.world().resource::<TypeRegistry>();
+        let records: Vec<TypeRecord> = types
+            .types
+            .iter()
+            .enumerate()
+            .map(|(i, info)| TypeRecord {
+                r#type: i as u32,
+                info,
+            })
+            .collect();
+        let pretty = ron::ser::PrettyConfig::new()
+            .struct_names(false)
+            .compact_structs(true)
+            .depth_limit(4);
+        let text = ron::ser::to_string_pretty(&records, pretty)
+            .map_err(|e| Error::Usage(format!("cannot encode types.ron: {e}")))?;
+        write_atomic(&out.join("types.ron"), text.as_bytes())?;
+    }
+    if output.checkpoint_every.is_some() {
+        save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
+    }
+
+    let summary = summarise(&mut sim, &scenario, &scenario_file, resumed_from, wall);
+    let json = serde_json::to_vec_pretty(&summary)
+        .map_err(|e| Error::Usage(format!("cannot encode the summary: {e}")))?;
+    write_atomic(&out.join("summary.json"), &json)?;
+    Ok(summary)
+}
+
+fn save_checkpoint(
+    sim: &mut Simulation,
+    scenario: &Scenario,
+    scenario_file: &str,
+    out: &Path,
+) -> Result<()> {
+    let dir = out.join("checkpoints");
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Error::io(&dir, "create the checkpoint folder", e))?;
+    Checkpoint::capture(sim, scenario, scenario_file).save(&checkpoint_path(out, sim.steps_done()))
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+fn summarise(
+    sim: &mut Simulation,
+    scenario: &Scenario,
+    scenario_file: &str,
+    resumed_from: u64,
+    wall: f64,
+) -> Summary {
+    let creatures = sim.reports();
+    let world = sim.world();
+    let types = world.resource::<TypeRegistry>();
+    let counters = world
+        .get_resource::<EvolutionCounters>()
+        .copied()
+        .unwrap_or_default();
+    let most_numerous = types.most_numerous().map(|(t, count)| {
+        let info = &types.types[t as usize];
+        TopType {
+            r#type: t,
+            name: info.name.clone(),
+            count,
+            parent: info.parent,
+            points: info.description.points.len(),
+            segments: info.description.segments.len(),
+        }
+    });
+    let steps = sim.steps_done();
+    let run = steps - resumed_from;
+    Summary {
+        version: env!("CARGO_PKG_VERSION"),
+        scenario: scenario.name.clone(),
+        scenario_file: scenario_file.to_string(),
+        seed: scenario.seed,
+        steps,
+        resumed_from,
+        dt: scenario.physics.dt,
+        integrator: scenario.physics.integrator.name(),
+        stages: sim.stages().names(),
+        wall_seconds: wall,
+        steps_per_second: if wall > 0.0 { run as f64 / wall } else { 0.0 },
+        population: creatures.len(),
+        captures: counters.captures,
+        births: counters.births,
+        placement_failures: counters.placement_failures + sim.placement_failures,
+        types_ever: types.types.len(),
+        live_types: types.live_types(),
+        most_numerous,
+        state_hash: format!("{:016x}", sim.state_hash()),
+        creatures,
+    }
+}
