@@ -6,8 +6,7 @@
 //! - [`SensingGrids`]: every heart and every mouth, in cells at least the largest sensor radius
 //!   wide; a sensor looks at the 3 × 3 cells around its centre.
 //!
-//! Each grid is a counting sort of its entries by cell (one pass to count, one to place), rebuilt
-//! every step into buffers that keep their capacity.
+//! See [`PointGrid`] for how cells are sized in sparse worlds.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
@@ -34,33 +33,34 @@ pub struct GridEntry {
     pub previous: DVec2,
 }
 
-/// A uniform grid over the torus holding points.
+/// A uniform grid over the torus holding points, rebuilt by a counting sort into buffers that
+/// keep their capacity.
 ///
-/// Entries are kept sorted by cell. With more cells than about four per entry (a sparse world, as
-/// with heart-radius cells in the original's 70 × 52.5 world: 14,700 cells for 100 hearts) a cell's
-/// entries are found by binary search in the sorted keys; otherwise through a dense table of cell
-/// starts built by a counting sort. Both answer the same.
+/// Cells are at least the query radius wide, so a query looks at the 3 × 3 cells around its
+/// point. In a sparse world they are coarsened to about four cells per entry (with heart-radius
+/// cells the original's 70 × 52.5 world would have 14,700 cells for 100 hearts, and clearing
+/// them would cost more than the lookups save); in a dense one they stay at the radius.
 #[derive(Debug, Clone, Default)]
 pub struct PointGrid {
     cell: DVec2,
     nx: usize,
     ny: usize,
-    dense: bool,
-    /// Dense mode: the first entry of every cell, and one past the last.
+    /// The first entry of every cell, and one past the last.
     starts: Vec<u32>,
-    /// Cell of every entry, in entry order (sorted).
-    keys: Vec<u32>,
+    cursors: Vec<u32>,
     entries: Vec<GridEntry>,
     staging: Vec<(u32, GridEntry)>,
 }
 
 impl PointGrid {
-    /// Cells at least `min_cell` wide in both directions (as many as fit in the world).
-    pub fn configure(&mut self, torus: &Torus, min_cell: f64) {
-        let min_cell = if min_cell.is_finite() && min_cell > 0.0 {
-            min_cell
+    /// Cells at least `radius` wide in both directions, and no more than about four per
+    /// `expected` entry.
+    pub fn configure(&mut self, torus: &Torus, radius: f64, expected: usize) {
+        let spacing = (torus.area() / (4 * expected.max(1)) as f64).sqrt();
+        let min_cell = if radius.is_finite() && radius > 0.0 {
+            radius.max(spacing)
         } else {
-            torus.width.max(torus.height)
+            spacing
         };
         self.nx = ((torus.width / min_cell).floor() as usize).clamp(1, 1 << 14);
         self.ny = ((torus.height / min_cell).floor() as usize).clamp(1, 1 << 14);
@@ -79,7 +79,8 @@ impl PointGrid {
         (cx, cy)
     }
 
-    /// Replaces the contents with `items` (positions inside the torus).
+    /// Replaces the contents with `items` (positions inside the torus). Entries of one cell keep
+    /// their order in `items`.
     pub fn rebuild(&mut self, items: impl IntoIterator<Item = GridEntry>) {
         let cells = self.nx * self.ny;
         let mut staging = std::mem::take(&mut self.staging);
@@ -88,48 +89,30 @@ impl PointGrid {
             let (cx, cy) = self.cell_coords(e.position);
             ((cy * self.nx + cx) as u32, e)
         }));
-        self.dense = cells <= 4 * staging.len() + 64;
-        self.keys.clear();
+        self.starts.clear();
+        self.starts.resize(cells + 1, 0);
+        for &(c, _) in &staging {
+            self.starts[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.starts[c + 1] += self.starts[c];
+        }
+        self.cursors.clear();
+        self.cursors.extend_from_slice(&self.starts[..cells]);
         self.entries.clear();
-        if self.dense {
-            self.starts.clear();
-            self.starts.resize(cells + 1, 0);
-            for &(c, _) in &staging {
-                self.starts[c as usize + 1] += 1;
-            }
-            for c in 0..cells {
-                self.starts[c + 1] += self.starts[c];
-            }
-            // Place each entry at its cell's next free slot, using `keys` as the cursors.
-            self.keys.extend_from_slice(&self.starts[..cells]);
-            self.entries
-                .resize(staging.len(), staging.first().map_or(PLACEHOLDER, |s| s.1));
-            for &(c, e) in &staging {
-                let slot = &mut self.keys[c as usize];
-                self.entries[*slot as usize] = e;
-                *slot += 1;
-            }
-            self.keys.clear();
-        } else {
-            // Stable, so entries of one cell keep their insertion order, as in the dense table.
-            staging.sort_by_key(|&(c, _)| c);
-            self.keys.extend(staging.iter().map(|&(c, _)| c));
-            self.entries.extend(staging.iter().map(|&(_, e)| e));
+        self.entries.resize(staging.len(), PLACEHOLDER);
+        for &(c, e) in &staging {
+            let slot = &mut self.cursors[c as usize];
+            self.entries[*slot as usize] = e;
+            *slot += 1;
         }
         self.staging = staging;
     }
 
+    /// The entries of cells `c0..c1` (consecutive cells of one row).
     #[inline]
-    fn cell_range(&self, c: usize) -> (usize, usize) {
-        if self.dense {
-            (self.starts[c] as usize, self.starts[c + 1] as usize)
-        } else {
-            let c = c as u32;
-            (
-                self.keys.partition_point(|&k| k < c),
-                self.keys.partition_point(|&k| k <= c),
-            )
-        }
+    fn cells_range(&self, c0: usize, c1: usize) -> (usize, usize) {
+        (self.starts[c0] as usize, self.starts[c1] as usize)
     }
 
     /// Number of entries.
@@ -164,16 +147,26 @@ impl PointGrid {
             } else {
                 (cy + self.ny + j - ky) % self.ny
             };
-            for i in 0..wx {
-                let x = if wx == self.nx {
-                    i
-                } else {
-                    (cx + self.nx + i - kx) % self.nx
-                };
-                let c = y * self.nx + x;
-                let (a, b) = self.cell_range(c);
-                for e in &self.entries[a..b] {
-                    f(e);
+            let row = y * self.nx;
+            // The row's cells form at most two runs of consecutive cells (two when the window
+            // wraps round the seam); each run is one contiguous range of entries.
+            let first = if wx == self.nx {
+                0
+            } else {
+                (cx + self.nx - kx) % self.nx
+            };
+            let end = first + wx;
+            let runs = if end <= self.nx {
+                [(first, end), (0, 0)]
+            } else {
+                [(first, self.nx), (0, end - self.nx)]
+            };
+            for (x0, x1) in runs {
+                if x0 < x1 {
+                    let (a, b) = self.cells_range(row + x0, row + x1);
+                    for e in &self.entries[a..b] {
+                        f(e);
+                    }
                 }
             }
         }
@@ -265,7 +258,9 @@ pub fn rebuild_grids(
     let id_of = |e: Entity| creatures.get(e).map_or(u64::MAX, |c| c.id);
     if needs.capture {
         let capture = &mut *capture;
-        capture.hearts.configure(&torus, radius.0);
+        capture
+            .hearts
+            .configure(&torus, radius.0, hearts.iter().len());
         let mut max_motion: f64 = 0.0;
         capture.hearts.rebuild(hearts.iter().map(|(p, of)| {
             let (e, m) = entry(&torus, of.0, id_of(of.0), p);
@@ -278,8 +273,12 @@ pub fn rebuild_grids(
         let sensing = &mut *sensing;
         let max_radius = sensors.iter().map(|s| s.radius).fold(0.0, f64::max);
         sensing.max_radius = max_radius;
-        sensing.hearts.configure(&torus, max_radius);
-        sensing.mouths.configure(&torus, max_radius);
+        sensing
+            .hearts
+            .configure(&torus, max_radius, hearts.iter().len());
+        sensing
+            .mouths
+            .configure(&torus, max_radius, mouths.iter().len());
         sensing.hearts.rebuild(
             hearts
                 .iter()

@@ -5,7 +5,8 @@
 //! (or mouth) of another creature lies within `radius` of that centre, distances taken on the
 //! torus. The reading is 1 or 0 ([`SensorResponse::AllOrNothing`], the paper's) or the number of
 //! parts inside ([`SensorResponse::Count`], the original program's); the next oscillation stage
-//! adds `strength × reading` to the sensor's target.
+//! adds `strength × reading` to the sensor's target. Sensors of strength 0 (the ancestor's, and
+//! its descendants' until a mutation gives them one) are not read: they read 0.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
@@ -80,7 +81,8 @@ pub fn sense(
                 }
                 gathered = true;
             }
-            let value = if sensor.radius > 0.0 {
+            // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
+            let value = if sensor.radius > 0.0 && sensor.strength != 0.0 {
                 let (pa, pb) = (positions[segment.a as usize], positions[segment.b as usize]);
                 sensor_centre(sensor, pa, pb, &torus).map_or(0.0, |centre| {
                     let grid = match sensor.senses {
