@@ -77,7 +77,7 @@ pub use glam;
 pub mod prelude {
     pub use crate::body::{
         Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf,
-        Segments, SensedPart, Sensor, SensorTarget, Travel,
+        Segments, SensedPart, Sensor, SensorReading, SensorTarget, Travel,
     };
     pub use crate::capture::{Capture, CapturePlugin};
     pub use crate::clock::SimClock;

@@ -40,16 +40,15 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
     }
 }
 
+/// A segment, its drive, and its sensor with its reading if it has one.
+pub type DriveQuery = (
+    &'static Segment,
+    &'static mut SegmentDrive,
+    Option<(&'static Sensor, &'static SensorReading)>,
+);
+
 /// Writes every segment's [`SegmentDrive`] for the current step.
-pub fn oscillate(
-    clock: Res<SimClock>,
-    physics: Res<Physics>,
-    mut segments: Query<(
-        &Segment,
-        &mut SegmentDrive,
-        Option<(&Sensor, &SensorReading)>,
-    )>,
-) {
+pub fn oscillate(clock: Res<SimClock>, physics: Res<Physics>, mut segments: Query<DriveQuery>) {
     let (step, dt) = (clock.step, physics.dt);
     for (segment, mut drive, sensor) in &mut segments {
         let modulation = sensor.map_or([0.0; 3], |(s, r)| s.modulation(r.value));

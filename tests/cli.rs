@@ -316,3 +316,88 @@ fn check_reports_valid_files_and_rejects_bad_ones() {
         "{text}"
     );
 }
+
+#[test]
+fn a_resumed_run_ends_exactly_as_an_uninterrupted_one() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
+    let s = scenario.to_str().expect("utf-8 path");
+    let common = ["--seed", "3", "--census-every", "500", "--quiet"];
+    let run = |args: &[&str]| {
+        let mut all: Vec<&str> = args.to_vec();
+        all.extend_from_slice(&common);
+        let out = stickyfeet(&all, dir.path());
+        assert!(out.status.success(), "{}", stderr(&out));
+    };
+    run(&["run", s, "--steps", "12000", "--out", "straight"]);
+    // Stopped at 4,000 steps, then resumed into its own folder up to 12,000.
+    run(&[
+        "run",
+        s,
+        "--steps",
+        "4000",
+        "--checkpoint-every",
+        "2000",
+        "--out",
+        "resumed",
+    ]);
+    let ckpt = dir.path().join("resumed/checkpoints/step_0000002000.json");
+    assert!(ckpt.is_file());
+    let out = stickyfeet(
+        &[
+            "run",
+            "--resume",
+            ckpt.to_str().expect("utf-8"),
+            "--steps",
+            "12000",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = |run: &str, file: &str| {
+        std::fs::read_to_string(dir.path().join(run).join(file)).expect("output file")
+    };
+    let summary = |run: &str| -> serde_json::Value {
+        serde_json::from_str(&read(run, "summary.json")).expect("json")
+    };
+    let (a, b) = (summary("straight"), summary("resumed"));
+    assert_eq!(a["state_hash"], b["state_hash"]);
+    assert_eq!(b["steps"], 12000);
+    assert_eq!(b["resumed_from"], 2000);
+    assert!(
+        a["captures"].as_u64().expect("n") >= 5,
+        "the run should evolve: {}",
+        a["captures"]
+    );
+    for key in [
+        "captures",
+        "births",
+        "types_ever",
+        "live_types",
+        "population",
+        "creatures",
+        "most_numerous",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    // The resumed folder's tables continue the interrupted ones: identical to the straight run's.
+    for file in ["census.csv", "events.csv", "types.ron"] {
+        assert_eq!(read("straight", file), read("resumed", file), "{file}");
+    }
+    assert_eq!(read("straight", "census.csv").lines().count(), 1 + 25);
+}
+
+#[test]
+fn a_checkpoint_of_another_format_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("old.json"), r#"{"format": 0, "step": 5}"#).expect("write");
+    let out = stickyfeet(&["run", "--resume", "old.json", "--out", "o"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("old.json: checkpoint format Some(0)"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("o").exists());
+}

@@ -1,0 +1,621 @@
+//! Evolution in one world: grid against brute force, swept capture, capture order, sensing,
+//! placement failure, and whole runs.
+
+mod common;
+
+use common::*;
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use sticky_feet::bevy_ecs::entity::Entity;
+use sticky_feet::capture::swept_hit;
+use sticky_feet::creature::{PointDesc, SegmentDesc, SensorDesc};
+use sticky_feet::glam::DVec2;
+use sticky_feet::grid::{GridEntry, PointGrid};
+use sticky_feet::prelude::*;
+use sticky_feet::reproduction::EventLog;
+use sticky_feet::scenario::Evolution;
+
+#[test]
+fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+    for (w, h, n, radius) in [
+        (70.0, 52.5, 100, 0.5),
+        (70.0, 52.5, 2000, 1.7),
+        (10.0, 7.0, 300, 3.0),
+        (70.0, 52.5, 5, 4.0),
+    ] {
+        let torus = Torus {
+            width: w,
+            height: h,
+        };
+        let points: Vec<GridEntry> = (0..n)
+            .map(|i| {
+                // Crowd a third of them against the seams.
+                let mut p = DVec2::new(rng.random_range(0.0..w), rng.random_range(0.0..h));
+                if i % 3 == 0 {
+                    p.x = if i % 2 == 0 {
+                        rng.random_range(0.0..0.3)
+                    } else {
+                        w - rng.random_range(1e-9..0.3)
+                    };
+                }
+                GridEntry {
+                    creature: Entity::PLACEHOLDER,
+                    id: i,
+                    position: p,
+                    previous: p,
+                }
+            })
+            .collect();
+        let mut grid = PointGrid::default();
+        grid.configure(&torus, radius, n as usize);
+        grid.rebuild(points.iter().copied());
+        assert!(grid.cell_size().min_element() >= radius);
+        for q in 0..500 {
+            let mut p = DVec2::new(rng.random_range(0.0..w), rng.random_range(0.0..h));
+            if q % 4 == 0 {
+                p.y = h - rng.random_range(1e-9..0.2);
+            }
+            let r = radius * rng.random_range(0.2..1.0);
+            let mut brute: Vec<u64> = points
+                .iter()
+                .filter(|e| torus.minimum_image(e.position - p).length() < r)
+                .map(|e| e.id)
+                .collect();
+            let mut found = Vec::new();
+            grid.for_each_near(p, r, |e| {
+                if torus.minimum_image(e.position - p).length() < r {
+                    found.push(e.id);
+                }
+            });
+            brute.sort();
+            let len = found.len();
+            found.sort();
+            found.dedup();
+            assert_eq!(found.len(), len, "an entry was visited twice");
+            assert_eq!(found, brute, "world {w}×{h}, {n} points, query {p} r {r}");
+        }
+    }
+}
+
+#[test]
+fn swept_capture_catches_a_mouth_passing_through_a_heart_in_one_step() {
+    // Starts 2 to the left, ends 2 to the right: the radius is crossed at t = 1.5/4.
+    assert_eq!(
+        swept_hit(DVec2::new(-2.0, 0.0), DVec2::new(4.0, 0.0), 0.5),
+        Some(0.375)
+    );
+    // Passes 0.6 beside it: no capture.
+    assert_eq!(
+        swept_hit(DVec2::new(-2.0, 0.6), DVec2::new(4.0, 0.0), 0.5),
+        None
+    );
+    // Already inside: t = 0.
+    assert_eq!(
+        swept_hit(DVec2::new(0.1, 0.1), DVec2::new(4.0, 0.0), 0.5),
+        Some(0.0)
+    );
+    // Stops short.
+    assert_eq!(
+        swept_hit(DVec2::new(-2.0, 0.0), DVec2::new(1.0, 0.0), 0.5),
+        None
+    );
+}
+
+/// A rigid two-point creature: heart at (0,0), mouth at (1,0) (or none).
+fn stick(mouth: bool) -> CreatureDesc {
+    CreatureDesc {
+        name: if mouth { "stick".into() } else { "prey".into() },
+        points: vec![
+            PointDesc {
+                x: 0.0,
+                y: 0.0,
+                mass: None,
+            },
+            PointDesc {
+                x: 1.0,
+                y: 0.0,
+                mass: None,
+            },
+        ],
+        segments: vec![SegmentDesc {
+            a: 0,
+            b: 1,
+            length: 1.0,
+            amplitude: 0.0,
+            frequency: 0.0,
+            phase: 0.0,
+            friction: 0.0,
+            stiffness: None,
+            damping: None,
+            sensor: None,
+        }],
+        heart: 0,
+        mouth: mouth.then_some(1),
+    }
+}
+
+/// A frictionless, undamped, unmutating world in which creatures glide at constant velocity.
+fn gliding_world() -> Simulation {
+    let physics = Physics {
+        friction: 0.0,
+        base_damping: 0.0,
+        ..Physics::default()
+    };
+    let evolution = Evolution {
+        reproduction: ReproductionSettings {
+            mutation_probability: 0.0,
+            ..Default::default()
+        },
+        ..Evolution::default()
+    };
+    let mut sim = Simulation::with_evolution(Torus::default(), physics, &evolution, 1, Stages::ALL);
+    sim.world_mut().resource_mut::<EventLog>().enabled = true;
+    sim
+}
+
+fn launch(sim: &mut Simulation, desc: &CreatureDesc, at: DVec2, velocity: DVec2) -> Entity {
+    let species = sim.found_type(desc);
+    let e = sim.spawn(
+        desc,
+        Pose {
+            translation: at,
+            rotation: 0.0,
+        },
+        species,
+    );
+    let points: Vec<Entity> = sim
+        .world()
+        .get::<Points>(e)
+        .expect("points")
+        .entities()
+        .to_vec();
+    for p in points {
+        sim.world_mut()
+            .get_mut::<PointMass>(p)
+            .expect("point")
+            .velocity = velocity;
+    }
+    e
+}
+
+fn events(sim: &mut Simulation) -> Vec<sticky_feet::reproduction::LifeEvent> {
+    std::mem::take(&mut sim.world_mut().resource_mut::<EventLog>().events)
+}
+
+#[test]
+fn a_fast_mouth_does_not_tunnel_through_a_heart() {
+    let mut sim = gliding_world();
+    // The mouth (at x = 11) moves 3 per step (speed 30, dt 0.1); the prey's heart is 1.5 ahead of
+    // it: at the end of the step the mouth is 1.5 past the heart, but it passed through.
+    let hunter = launch(
+        &mut sim,
+        &stick(true),
+        DVec2::new(10.0, 20.0),
+        DVec2::new(30.0, 0.0),
+    );
+    let prey = launch(&mut sim, &stick(false), DVec2::new(12.5, 20.0), DVec2::ZERO);
+    sim.step(1);
+    let log = events(&mut sim);
+    assert_eq!(log.len(), 1, "{log:?}");
+    assert_eq!(log[0].predator, 0);
+    assert_eq!(log[0].prey, 1);
+    // Mouth–heart distance 1.5 closes at 3 per step: the radius 0.5 is reached at t = 1/3.
+    assert!((log[0].time - 1.0 / 3.0).abs() < 1e-12, "{}", log[0].time);
+    assert!(sim.world().get_entity(prey).is_err(), "the prey is gone");
+    assert!(sim.world().get_entity(hunter).is_ok());
+    let counters = *sim.world().resource::<EvolutionCounters>();
+    assert_eq!(
+        (
+            counters.captures,
+            counters.births,
+            counters.placement_failures
+        ),
+        (1, 1, 0)
+    );
+    // The child is an identical copy: same type as the hunter.
+    let creatures = sim.creatures();
+    assert_eq!(creatures.len(), 2);
+    assert_eq!(creatures[1].1.species, creatures[0].1.species);
+}
+
+#[test]
+fn captures_apply_in_time_order_and_the_eaten_neither_capture_nor_reproduce() {
+    // A chain A → B → C: A's mouth reaches B's heart at t = 0.25; B's mouth would reach C's
+    // heart at t = 0.75. B is eaten first, so its capture does not happen.
+    let mut sim = gliding_world();
+    launch(
+        &mut sim,
+        &stick(true),
+        DVec2::new(10.0, 20.0),
+        DVec2::new(10.0, 0.0),
+    ); // A, mouth at 11
+    launch(&mut sim, &stick(true), DVec2::new(11.75, 20.0), DVec2::ZERO); // B: heart at 11.75, mouth 12.75
+    launch(
+        &mut sim,
+        &stick(false),
+        DVec2::new(13.5, 20.0),
+        DVec2::new(-1.0, 0.0),
+    ); // C: heart 13.5
+    // B's mouth–C's heart: 0.75 apart closing at 0.1 per step: not this step. Give B speed.
+    let b = sim.creatures()[1].0;
+    let b_points: Vec<Entity> = sim
+        .world()
+        .get::<Points>(b)
+        .expect("points")
+        .entities()
+        .to_vec();
+    for p in b_points {
+        sim.world_mut()
+            .get_mut::<PointMass>(p)
+            .expect("point")
+            .velocity = DVec2::new(4.0, 0.0);
+    }
+    // A closes on B at (10 − 4)·0.1 = 0.6 per step from 0.75: t = 0.25/0.6 ≈ 0.417.
+    // B closes on C at (4 + 1)·0.1 = 0.5 per step from 0.75: t = 0.25/0.5 = 0.5.
+    sim.step(1);
+    let log = events(&mut sim);
+    assert_eq!(log.len(), 1, "only A's capture applies: {log:?}");
+    assert_eq!((log[0].predator, log[0].prey), (0, 1));
+    assert!((log[0].time - 0.25 / 0.6).abs() < 1e-12);
+    // C survived; B is gone; A has a child.
+    let ids: Vec<u64> = sim.creatures().iter().map(|(_, c)| c.id).collect();
+    assert_eq!(ids, vec![0, 2, 3]);
+
+    // The other order: B reaches C first (t = 0.25), then A reaches B (t ≈ 0.417): both apply,
+    // and B reproduced before it was eaten.
+    let mut sim = gliding_world();
+    launch(
+        &mut sim,
+        &stick(true),
+        DVec2::new(10.0, 20.0),
+        DVec2::new(10.0, 0.0),
+    );
+    launch(
+        &mut sim,
+        &stick(true),
+        DVec2::new(11.75, 20.0),
+        DVec2::new(4.0, 0.0),
+    );
+    launch(
+        &mut sim,
+        &stick(false),
+        DVec2::new(13.25, 20.0),
+        DVec2::new(-1.0, 0.0),
+    ); // 0.5 from B's mouth
+    sim.step(1);
+    let log = events(&mut sim);
+    assert_eq!(log.len(), 2, "{log:?}");
+    assert_eq!((log[0].predator, log[0].prey), (1, 2));
+    assert_eq!((log[1].predator, log[1].prey), (0, 1));
+    assert!(log[0].time < log[1].time);
+    assert_eq!(sim.creatures().len(), 3, "two eaten, two born");
+}
+
+#[test]
+fn a_creature_never_captures_itself() {
+    let mut sim = gliding_world();
+    // Mouth and heart 0.3 apart (inside the heart radius), and the body glides.
+    let mut curled = stick(true);
+    curled.points[1].x = 0.3;
+    curled.segments[0].length = 0.3;
+    launch(
+        &mut sim,
+        &curled,
+        DVec2::new(30.0, 30.0),
+        DVec2::new(1.0, 0.5),
+    );
+    sim.step(200);
+    assert_eq!(sim.world().resource::<EvolutionCounters>().captures, 0);
+    assert_eq!(sim.creatures().len(), 1);
+}
+
+#[test]
+fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
+    // A 10 × 10 world tiled with motionless square food bodies 1.2 wide on a 1.25 lattice: no
+    // child fits anywhere.
+    let torus = Torus {
+        width: 10.0,
+        height: 10.0,
+    };
+    let physics = Physics {
+        friction: 0.0,
+        base_damping: 0.0,
+        ..Physics::default()
+    };
+    let evolution = Evolution {
+        reproduction: ReproductionSettings {
+            mutation_probability: 0.0,
+            ..Default::default()
+        },
+        ..Evolution::default()
+    };
+    let mut sim = Simulation::with_evolution(torus, physics, &evolution, 4, Stages::ALL);
+    let square = CreatureDesc {
+        name: "block".into(),
+        points: vec![
+            PointDesc {
+                x: 0.0,
+                y: 0.0,
+                mass: None,
+            },
+            PointDesc {
+                x: 1.2,
+                y: 1.2,
+                mass: None,
+            },
+        ],
+        segments: vec![SegmentDesc {
+            length: 1.2f64.hypot(1.2),
+            ..stick(false).segments[0].clone()
+        }],
+        heart: 0,
+        mouth: None,
+    };
+    let food = sim.found_type(&square);
+    for i in 0..8 {
+        for j in 0..8 {
+            if (i, j) == (0, 0) {
+                continue;
+            }
+            let at = DVec2::new(0.025 + 1.25 * i as f64, 0.025 + 1.25 * j as f64);
+            sim.spawn(
+                &square,
+                Pose {
+                    translation: at,
+                    rotation: 0.0,
+                },
+                food,
+            );
+        }
+    }
+    // A hunter in the gap at (0, 0), about to eat the block at (1, 0): an equilateral triangle of
+    // side 1.6, whose box is at least 1.39 wide and high however it is turned, so that its child
+    // fits in no hole of the lattice (the widest, left by the prey, is 1.3).
+    let side = 1.6;
+    let hunter = CreatureDesc {
+        name: "hunter".into(),
+        points: vec![
+            PointDesc {
+                x: 0.0,
+                y: 0.0,
+                mass: None,
+            },
+            PointDesc {
+                x: 0.0,
+                y: side,
+                mass: None,
+            },
+            PointDesc {
+                x: side * 3f64.sqrt() / 2.0,
+                y: side / 2.0,
+                mass: None,
+            },
+        ],
+        segments: [(0, 1), (1, 2), (2, 0)]
+            .iter()
+            .map(|&(a, b)| SegmentDesc {
+                a,
+                b,
+                length: side,
+                ..stick(false).segments[0].clone()
+            })
+            .collect(),
+        heart: 0,
+        mouth: Some(2),
+    };
+    launch(
+        &mut sim,
+        &hunter,
+        DVec2::new(-0.7, -0.6),
+        DVec2::new(0.5, 0.0),
+    );
+    let before = sim.creatures().len();
+    sim.step(20);
+    let counters = *sim.world().resource::<EvolutionCounters>();
+    assert_eq!(counters.captures, 1);
+    assert_eq!(counters.births, 0);
+    assert_eq!(counters.placement_failures, 1);
+    assert_eq!(sim.creatures().len(), before - 1);
+}
+
+fn sensing_world(response: SensorResponse) -> Simulation {
+    let evolution = Evolution {
+        sensor_response: response,
+        ..Evolution::default()
+    };
+    Simulation::with_evolution(
+        Torus::default(),
+        Physics::default(),
+        &evolution,
+        1,
+        Stages::ALL,
+    )
+}
+
+/// A one-segment creature that stays in place, with a sensor 3 ahead along +x.
+fn watcher() -> CreatureDesc {
+    let mut d = stick(false);
+    d.name = "watcher".into();
+    // It oscillates (amplitude 0.2, f = 1) but has no friction, so it stays where it is.
+    d.segments[0].amplitude = 0.2;
+    d.segments[0].frequency = 1.0;
+    // Direction b → a is −x (a = 0 at x 0, b = 1 at x 1); angle 180° turns it to +x.
+    d.segments[0].sensor = Some(SensorDesc {
+        angle_degrees: 180.0,
+        distance: 3.0,
+        radius: 1.0,
+        senses: SensedPart::Heart,
+        strength: -0.1,
+        target: SensorTarget::Amplitude,
+    });
+    d
+}
+
+fn reading(sim: &Simulation, creature: Entity) -> f64 {
+    let segment = sim
+        .world()
+        .get::<Segments>(creature)
+        .expect("segments")
+        .entities()[0];
+    sim.world()
+        .get::<SensorReading>(segment)
+        .expect("reading")
+        .value
+}
+
+#[test]
+fn sensors_fire_on_other_creatures_hearts_across_the_seam() {
+    for response in [SensorResponse::AllOrNothing, SensorResponse::Count] {
+        let mut sim = sensing_world(response);
+        let w = sim.found_type(&watcher());
+        let f = sim.found_type(&stick(false));
+        // The sensor centre: midpoint (69.5 + 0.5) + 3 → x = 73 ≡ 3 across the seam, y = 10.
+        let me = sim.spawn(
+            &watcher(),
+            Pose {
+                translation: DVec2::new(69.0, 10.0),
+                rotation: 0.0,
+            },
+            w,
+        );
+        sim.prime_sensors();
+        assert_eq!(reading(&sim, me), 0.0, "nothing there yet");
+        // Two hearts inside the sensor (at x 3.2 and 2.5), one outside (x 4.5).
+        for x in [3.2, 2.5, 4.5] {
+            sim.spawn(
+                &stick(false),
+                Pose {
+                    translation: DVec2::new(x, 10.2),
+                    rotation: 0.0,
+                },
+                f,
+            );
+        }
+        sim.prime_sensors();
+        let expected = match response {
+            SensorResponse::AllOrNothing => 1.0,
+            SensorResponse::Count => 2.0,
+        };
+        assert_eq!(reading(&sim, me), expected, "{response:?}");
+        // The reading changes the next step's rest length: amplitude 0.2 + (−0.1 × reading).
+        sim.step(16);
+        let segment = sim
+            .world()
+            .get::<Segments>(me)
+            .expect("segments")
+            .entities()[0];
+        let drive = *sim.world().get::<SegmentDrive>(segment).expect("drive");
+        let seg = *sim.world().get::<Segment>(segment).expect("segment");
+        let want = sticky_feet::oscillation::drive_at(&seg, 15, 0.1, [-0.1 * expected, 0.0, 0.0]);
+        assert_eq!(drive.rest_length, want.rest_length);
+        let unmodulated = 1.0 + 0.2 * (1.5f64).sin();
+        assert!(
+            (drive.rest_length - (1.0 + (0.2 - 0.1 * expected) * (1.5f64).sin())).abs() < 1e-12
+        );
+        assert!(
+            drive.rest_length < unmodulated - 0.09,
+            "{response:?}: {} vs {unmodulated}",
+            drive.rest_length
+        );
+    }
+}
+
+#[test]
+fn a_sensor_on_friction_steers_the_friction_of_its_segment() {
+    let mut sim = sensing_world(SensorResponse::AllOrNothing);
+    let mut d = watcher();
+    let sensor = d.segments[0].sensor.as_mut().expect("sensor");
+    sensor.target = SensorTarget::FrictionTerm;
+    sensor.strength = 0.7;
+    let w = sim.found_type(&d);
+    let f = sim.found_type(&stick(false));
+    let me = sim.spawn(
+        &d,
+        Pose {
+            translation: DVec2::new(20.0, 10.0),
+            rotation: 0.0,
+        },
+        w,
+    );
+    let food = sim.spawn(
+        &stick(false),
+        Pose {
+            translation: DVec2::new(23.5, 10.0),
+            rotation: 0.0,
+        },
+        f,
+    );
+    sim.prime_sensors();
+    sim.step(1);
+    let segment = sim
+        .world()
+        .get::<Segments>(me)
+        .expect("segments")
+        .entities()[0];
+    // m_k = 0 and cos θ = 1 > 0: f_k = 0 + 0.7 while the sensor fires.
+    assert_eq!(
+        sim.world()
+            .get::<SegmentDrive>(segment)
+            .expect("drive")
+            .friction_term,
+        0.7
+    );
+    // Its first point gains 0.7, its second loses it (clamped to 0).
+    let pts = sim.points_of(me);
+    assert_eq!((pts[0].friction, pts[1].friction), (0.7, 0.0));
+    sim.world_mut().despawn(food);
+    sim.step(1); // this step's sensing sees nothing …
+    sim.step(1); // … so the next step's drive has no modulation.
+    assert_eq!(
+        sim.world()
+            .get::<SegmentDrive>(segment)
+            .expect("drive")
+            .friction_term,
+        0.0
+    );
+}
+
+#[test]
+fn the_lone_ancestor_world_evolves() {
+    let loaded = scenario("lone_ancestor");
+    let mut sim = Simulation::from_scenario(&loaded);
+    assert_eq!(sim.stages(), Stages::ALL);
+    sim.step(30_000);
+    let counters = *sim.world().resource::<EvolutionCounters>();
+    let types = sim.world().resource::<TypeRegistry>().clone();
+    assert!(
+        counters.captures >= 20,
+        "the ancestor's line eats: {counters:?}"
+    );
+    assert_eq!(
+        counters.births + counters.placement_failures,
+        counters.captures
+    );
+    assert_eq!(
+        sim.creatures().len() as u64,
+        100 - counters.placement_failures
+    );
+    // Moving creatures replace the food.
+    let food_left = types.types[1].alive;
+    assert!(food_left <= 99 - 20, "food left: {food_left}");
+    assert_eq!(types.types[1].born, 99);
+    // New types arose from the ancestor's line, each with a recorded parent.
+    assert!(types.types.len() > 3, "{} types", types.types.len());
+    for t in &types.types[2..] {
+        let parent = t.parent.expect("mutants have parents") as usize;
+        assert!(
+            parent < types.types.len() && parent != 1,
+            "a food parent: {t:?}"
+        );
+        assert!(!t.mutations.is_empty());
+    }
+    // Every creature alive is a valid body.
+    for (e, c) in sim.creatures() {
+        let desc = describe_creature(sim.world(), e, "x").expect("creature");
+        desc.validate()
+            .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
+        sticky_feet::mutation::within_ranges(&desc)
+            .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
+    }
+}
