@@ -31,6 +31,7 @@
 //! | the headless runner and state hash | [`headless`] |
 //! | a whole run and its output files | [`run`] |
 //! | checkpoints and resume | [`checkpoint`] |
+//! | a body's solo speed, heading and sensor response | [`measure`] |
 //! | writing files safely | [`output`] |
 //!
 //! ## Schedules and sets
@@ -52,6 +53,7 @@ pub mod friction;
 pub mod grid;
 pub mod headless;
 pub mod integration;
+pub mod measure;
 pub mod mutation;
 pub mod oscillation;
 pub mod output;

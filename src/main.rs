@@ -61,6 +61,27 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
+    #[command(
+        after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), or a checkpoint.
+Columns: type, name, alive (at the end of the run), points, segments, speed (centre-of-mass
+displacement per 1,000 steps over the second half of --steps), heading (degrees from the
+heart→mouth direction, 0 = mouth first), sensor_turn (degrees closer to a heart placed at its
+first live sensor after 300 steps; blank: no live sensor).
+
+Examples:
+  stickyfeet speed assets/creatures/ancestor.ron
+  stickyfeet speed runs/lone_ancestor --top 5"
+    )]
+    Speed {
+        path: PathBuf,
+        /// Steps each body is simulated alone.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// For a run: the most numerous types alive at the end (and the founders).
+        #[arg(long, default_value_t = 10)]
+        top: usize,
+    },
     /// Check scenario and creature files without running anything; print one line per file.
     #[command(
         after_help = "Example:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron"
@@ -97,6 +118,7 @@ fn main() -> ExitCode {
             run(scenario, resume, outputs, out, force, quiet)
         }
         Command::Check { files } => check(&files),
+        Command::Speed { path, steps, top } => speed(&path, steps, top),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -220,6 +242,71 @@ fn check(files: &[PathBuf]) -> Result<()> {
                 }
             );
         }
+    }
+    Ok(())
+}
+
+fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
+    use sticky_feet::measure::{sensor_turn, solo_motion};
+    use sticky_feet::physics::Physics;
+    use sticky_feet::species::TypeInfo;
+
+    let steps = steps.max(2);
+    let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
+        let summary_path = path.join("summary.json");
+        let text = std::fs::read_to_string(&summary_path)
+            .map_err(|e| Error::io(&summary_path, "read the run's summary", e))?;
+        #[derive(serde::Deserialize)]
+        struct Head {
+            physics: Physics,
+        }
+        let head: Head = serde_json::from_str(&text).map_err(|e| {
+            Error::input(&summary_path, Some((e.line(), e.column())), e.to_string())
+        })?;
+        (head.physics, sticky_feet::run::load_types(&path.join("types.ron"))?)
+    } else if path.extension().is_some_and(|x| x == "json") {
+        let cp = Checkpoint::load(path)?;
+        let types = cp.types.into_iter().enumerate().map(|(i, t)| (i as u32, t)).collect();
+        (cp.scenario.physics, types)
+    } else {
+        let desc = CreatureDesc::load(path)?;
+        let info = TypeInfo {
+            name: desc.name.clone(),
+            parent: None,
+            description: desc,
+            mutations: Vec::new(),
+            first_step: 0,
+            extinct_step: None,
+            alive: 0,
+            peak: 0,
+            born: 0,
+            captures: 0,
+        };
+        (Physics::default(), vec![(0, info)])
+    };
+    let mut chosen: Vec<&(u32, TypeInfo)> = types.iter().filter(|(_, t)| t.alive > 0).collect();
+    chosen.sort_by(|a, b| b.1.alive.cmp(&a.1.alive).then(a.0.cmp(&b.0)));
+    chosen.truncate(top);
+    for founder in types.iter().filter(|(_, t)| t.parent.is_none()) {
+        if !chosen.iter().any(|c| c.0 == founder.0) {
+            chosen.push(founder);
+        }
+    }
+    println!("type\tname\talive\tpoints\tsegments\tspeed\theading\tsensor_turn");
+    for (index, t) in chosen {
+        let d = &t.description;
+        let motion = solo_motion(d, physics, steps);
+        let turn = sensor_turn(d, physics, 300);
+        println!(
+            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{}\t{}",
+            t.name,
+            t.alive,
+            d.points.len(),
+            d.segments.len(),
+            motion.speed,
+            motion.heading_degrees.map_or(String::new(), |h| format!("{h:.1}")),
+            turn.map_or(String::new(), |x| format!("{x:.1}")),
+        );
     }
     Ok(())
 }

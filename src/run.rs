@@ -8,7 +8,7 @@
 //! | `summary.json` | always | see [`Summary`] |
 //! | `census.csv` | the world evolves | every `census_every` steps (and step 0) |
 //! | `events.csv` | the world evolves | one row per capture |
-//! | `types.ron` | the world evolves | every type that ever lived |
+//! | `types.ron` | the world evolves | every type that ever lived, by index: name, parent, body, counts |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
 //! | `checkpoints/step_NNNNNNNNNN.json` | `checkpoint_every` | the whole state; also at the end |
 //!
@@ -16,6 +16,7 @@
 //! `events.csv` and `positions.csv` up to the checkpoint and continues them, so the folder ends
 //! as an uninterrupted run's would.
 
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -63,6 +64,8 @@ pub struct Summary {
     pub resumed_from: u64,
     pub dt: f64,
     pub integrator: &'static str,
+    /// The physical constants the world ran with.
+    pub physics: crate::physics::Physics,
     /// Stages that ran, in step order.
     pub stages: Vec<&'static str>,
     /// Time spent stepping in this invocation, and its rate.
@@ -136,6 +139,11 @@ impl Table {
             .map_err(|e| Error::io(&self.tmp, "write", e))
     }
 
+    /// Pushes what is buffered to the (temporary) file, so progress can be watched.
+    fn flush(&mut self) -> Result<()> {
+        self.out.flush().map_err(|e| Error::io(&self.tmp, "write", e))
+    }
+
     fn finish(mut self) -> Result<()> {
         self.out
             .flush()
@@ -145,13 +153,6 @@ impl Table {
     }
 }
 
-/// `types.ron`: every type that ever lived.
-#[derive(Serialize)]
-struct TypeRecord<'a> {
-    r#type: u32,
-    #[serde(flatten)]
-    info: &'a TypeInfo,
-}
 
 fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     let step = sim.steps_done();
@@ -312,6 +313,7 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             && done % census_every == 0
         {
             census_row(t, &mut sim)?;
+            t.flush()?;
         }
         if let (Some(t), Some(k)) = (positions.as_mut(), output.record_every)
             && done % k == 0
@@ -333,14 +335,11 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
     }
     if evolves {
         let types = sim.world().resource::<TypeRegistry>();
-        let records: Vec<TypeRecord> = types
+        let records: BTreeMap<u32, &TypeInfo> = types
             .types
             .iter()
             .enumerate()
-            .map(|(i, info)| TypeRecord {
-                r#type: i as u32,
-                info,
-            })
+            .map(|(i, info)| (i as u32, info))
             .collect();
         let pretty = ron::ser::PrettyConfig::new()
             .struct_names(false)
@@ -416,6 +415,7 @@ fn summarise(
         resumed_from,
         dt: scenario.physics.dt,
         integrator: scenario.physics.integrator.name(),
+        physics: scenario.physics,
         stages: sim.stages().names(),
         wall_seconds: wall,
         steps_per_second: if wall > 0.0 { run as f64 / wall } else { 0.0 },
@@ -429,4 +429,13 @@ fn summarise(
         state_hash: format!("{:016x}", sim.state_hash()),
         creatures,
     }
+}
+
+/// Reads a run's `types.ron`.
+pub fn load_types(path: &Path) -> Result<Vec<(u32, TypeInfo)>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the types", e))?;
+    let map: BTreeMap<u32, TypeInfo> = crate::creature::ron_options()
+        .from_str(&text)
+        .map_err(|e| Error::ron(path, &e))?;
+    Ok(map.into_iter().collect())
 }

@@ -1,0 +1,152 @@
+//! Measuring a body on its own: how fast and which way it crawls, and whether its sensors turn it
+//! towards a heart they see. Used by `stickyfeet speed`.
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::body::{Heart, Mouth, PointMass, Points, Segment, Segments, Sensor, Travel};
+use crate::creature::{CreatureDesc, PointDesc, SegmentDesc};
+use crate::headless::{Simulation, Stages, centre_of_mass};
+use crate::physics::Physics;
+use crate::scenario::Evolution;
+use crate::sensing::sensor_centre;
+use crate::spawn::Pose;
+use crate::torus::Torus;
+
+/// How a body moves alone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SoloMotion {
+    /// Centre-of-mass displacement per 1,000 steps over the second half of the run.
+    pub speed: f64,
+    /// Direction of that displacement minus the heart→mouth direction at the half-way step,
+    /// degrees in (−180, 180]; 0 is mouth first. `None` for a body without a mouth.
+    pub heading_degrees: Option<f64>,
+}
+
+fn axis(sim: &Simulation, creature: bevy_ecs::entity::Entity, torus: &Torus) -> Option<DVec2> {
+    let world = sim.world();
+    let mut heart = None;
+    let mut mouth = None;
+    for &p in world.get::<Points>(creature)?.entities() {
+        let point = world.get::<PointMass>(p)?;
+        if world.get::<Heart>(p).is_some() {
+            heart = Some(point.position);
+        }
+        if world.get::<Mouth>(p).is_some() {
+            mouth = Some(point.position);
+        }
+    }
+    Some(torus.minimum_image(mouth? - heart?))
+}
+
+fn signed_angle(from: DVec2, to: DVec2) -> f64 {
+    from.perp_dot(to).atan2(from.dot(to)).to_degrees()
+}
+
+/// The world `desc` is measured in: the original's 70 × 52.5, or larger for big bodies.
+fn solo_world(desc: &CreatureDesc) -> Torus {
+    let t = Torus::default();
+    let reach = desc
+        .segments
+        .iter()
+        .map(|s| s.length * (1.0 + s.amplitude))
+        .sum::<f64>();
+    let scale = (4.0 * reach / t.height).max(1.0);
+    Torus {
+        width: t.width * scale,
+        height: t.height * scale,
+    }
+}
+
+/// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
+pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMotion {
+    let torus = solo_world(desc);
+    let mut sim = Simulation::new(torus, physics, 0, Stages::PHYSICS);
+    let species = sim.found_type(desc);
+    let centre = DVec2::new(torus.width, torus.height) * 0.5;
+    let e = sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
+    let half = steps / 2;
+    sim.step(half);
+    let start = sim.world().get::<Travel>(e).map_or(DVec2::ZERO, |t| t.displacement);
+    let axis = axis(&sim, e, &torus);
+    sim.step(steps - half);
+    let end = sim.world().get::<Travel>(e).map_or(DVec2::ZERO, |t| t.displacement);
+    let moved = end - start;
+    let n = (steps - half).max(1) as f64;
+    SoloMotion {
+        speed: moved.length() * 1000.0 / n,
+        heading_degrees: axis
+            .filter(|a| a.length() > 0.0 && moved.length() > 1e-9)
+            .map(|a| signed_angle(a, moved)),
+    }
+}
+
+/// How much a body's own sensors turn it towards a heart: the body is simulated twice from rest
+/// for `steps` steps, once alone and once with a motionless heart placed at the centre of its
+/// first sensor that can fire (radius > 0, strength ≠ 0); the result is how many degrees closer
+/// to the heart's bearing its path ends in the second run (positive: it turned towards the heart).
+/// `None` when it has no such sensor or does not move.
+pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<f64> {
+    let torus = solo_world(desc);
+    let centre = DVec2::new(torus.width, torus.height) * 0.5;
+    let run = |with_heart: bool| -> Option<(DVec2, DVec2)> {
+        let mut sim = Simulation::with_evolution(
+            torus,
+            physics,
+            &Evolution::default(),
+            0,
+            Stages {
+                capture: false,
+                reproduction: false,
+                ..Stages::ALL
+            },
+        );
+        let species = sim.found_type(desc);
+        let e = sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
+        let start = centre_of_mass(&sim.points_of(e), &torus);
+        // The first sensor that can fire, and where it looks.
+        let world = sim.world();
+        let points = sim.points_of(e);
+        let target = world
+            .get::<Segments>(e)?
+            .entities()
+            .iter()
+            .filter_map(|&s| Some((world.get::<Segment>(s)?, world.get::<Sensor>(s)?)))
+            .filter(|(_, x)| x.radius > 0.0 && x.strength != 0.0)
+            .find_map(|(s, x)| {
+                sensor_centre(x, points[s.a as usize].position, points[s.b as usize].position, &torus)
+            })?;
+        if with_heart {
+            let food = CreatureDesc {
+                name: "heart".into(),
+                points: vec![PointDesc {
+                    x: 0.0,
+                    y: 0.0,
+                    mass: None,
+                }],
+                segments: Vec::<SegmentDesc>::new(),
+                heart: 0,
+                mouth: None,
+            };
+            let f = sim.found_type(&food);
+            sim.spawn(
+                &food,
+                Pose {
+                    translation: target,
+                    rotation: 0.0,
+                },
+                f,
+            );
+        }
+        sim.prime_sensors();
+        sim.step(steps);
+        let moved = sim.world().get::<Travel>(e)?.displacement;
+        Some((moved, torus.minimum_image(target - start)))
+    };
+    let (alone, bearing) = run(false)?;
+    let (sensed, _) = run(true)?;
+    if alone.length() < 1e-6 || sensed.length() < 1e-6 {
+        return None;
+    }
+    Some(signed_angle(alone, bearing).abs() - signed_angle(sensed, bearing).abs())
+}
