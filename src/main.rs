@@ -263,10 +263,18 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         let head: Head = serde_json::from_str(&text).map_err(|e| {
             Error::input(&summary_path, Some((e.line(), e.column())), e.to_string())
         })?;
-        (head.physics, sticky_feet::run::load_types(&path.join("types.ron"))?)
+        (
+            head.physics,
+            sticky_feet::run::load_types(&path.join("types.ron"))?,
+        )
     } else if path.extension().is_some_and(|x| x == "json") {
         let cp = Checkpoint::load(path)?;
-        let types = cp.types.into_iter().enumerate().map(|(i, t)| (i as u32, t)).collect();
+        let types = cp
+            .types
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| (i as u32, t))
+            .collect();
         (cp.scenario.physics, types)
     } else {
         let desc = CreatureDesc::load(path)?;
@@ -292,21 +300,34 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
             chosen.push(founder);
         }
     }
-    println!("type\tname\talive\tpoints\tsegments\tspeed\theading\tsensor_turn");
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (`| head`) ends the listing quietly.
+    let _ = writeln!(
+        out,
+        "type\tname\talive\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
+    );
     for (index, t) in chosen {
         let d = &t.description;
         let motion = solo_motion(d, physics, steps);
         let turn = sensor_turn(d, physics, 300);
-        println!(
-            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{}\t{}",
+        let line = writeln!(
+            out,
+            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
             t.name,
             t.alive,
             d.points.len(),
             d.segments.len(),
             motion.speed,
-            motion.heading_degrees.map_or(String::new(), |h| format!("{h:.1}")),
+            motion.pace,
+            motion
+                .heading_degrees
+                .map_or(String::new(), |h| format!("{h:.1}")),
             turn.map_or(String::new(), |x| format!("{x:.1}")),
         );
+        if line.is_err() {
+            break;
+        }
     }
     Ok(())
 }

@@ -18,6 +18,10 @@ use crate::torus::Torus;
 pub struct SoloMotion {
     /// Centre-of-mass displacement per 1,000 steps over the second half of the run.
     pub speed: f64,
+    /// Path length of the centre of mass per 1,000 steps over the second half, measured in
+    /// chords of 50 steps: equals `speed` for a straight crawler, exceeds it for one that turns
+    /// or circles.
+    pub pace: f64,
     /// Direction of that displacement minus the heart→mouth direction at the half-way step,
     /// degrees in (−180, 180]; 0 is mouth first. `None` for a body without a mouth.
     pub heading_degrees: Option<f64>,
@@ -58,6 +62,9 @@ fn solo_world(desc: &CreatureDesc) -> Torus {
     }
 }
 
+/// Steps per chord of the path measured for [`SoloMotion::pace`].
+pub const CHORD: u64 = 50;
+
 /// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
 pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMotion {
     let torus = solo_world(desc);
@@ -67,14 +74,33 @@ pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMot
     let e = sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
     let half = steps / 2;
     sim.step(half);
-    let start = sim.world().get::<Travel>(e).map_or(DVec2::ZERO, |t| t.displacement);
+    let start = sim
+        .world()
+        .get::<Travel>(e)
+        .map_or(DVec2::ZERO, |t| t.displacement);
     let axis = axis(&sim, e, &torus);
-    sim.step(steps - half);
-    let end = sim.world().get::<Travel>(e).map_or(DVec2::ZERO, |t| t.displacement);
+    let travel = |sim: &Simulation| {
+        sim.world()
+            .get::<Travel>(e)
+            .map_or(DVec2::ZERO, |t| t.displacement)
+    };
+    let mut path = 0.0;
+    let mut last = start;
+    let mut done = half;
+    while done < steps {
+        let n = CHORD.min(steps - done);
+        sim.step(n);
+        done += n;
+        let now = travel(&sim);
+        path += (now - last).length();
+        last = now;
+    }
+    let end = last;
     let moved = end - start;
     let n = (steps - half).max(1) as f64;
     SoloMotion {
         speed: moved.length() * 1000.0 / n,
+        pace: path * 1000.0 / n,
         heading_degrees: axis
             .filter(|a| a.length() > 0.0 && moved.length() > 1e-9)
             .map(|a| signed_angle(a, moved)),
@@ -114,7 +140,12 @@ pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<
             .filter_map(|&s| Some((world.get::<Segment>(s)?, world.get::<Sensor>(s)?)))
             .filter(|(_, x)| x.radius > 0.0 && x.strength != 0.0)
             .find_map(|(s, x)| {
-                sensor_centre(x, points[s.a as usize].position, points[s.b as usize].position, &torus)
+                sensor_centre(
+                    x,
+                    points[s.a as usize].position,
+                    points[s.b as usize].position,
+                    &torus,
+                )
             })?;
         if with_heart {
             let food = CreatureDesc {

@@ -141,7 +141,9 @@ impl Table {
 
     /// Pushes what is buffered to the (temporary) file, so progress can be watched.
     fn flush(&mut self) -> Result<()> {
-        self.out.flush().map_err(|e| Error::io(&self.tmp, "write", e))
+        self.out
+            .flush()
+            .map_err(|e| Error::io(&self.tmp, "write", e))
     }
 
     fn finish(mut self) -> Result<()> {
@@ -152,7 +154,6 @@ impl Table {
         std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))
     }
 }
-
 
 fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     let step = sim.steps_done();
