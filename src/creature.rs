@@ -239,9 +239,9 @@ impl CreatureDesc {
         (1..n).find(|&i| root(&mut parent, i) != root(&mut parent, 0))
     }
 
-    /// Centre of the axis-aligned bounding box of the points.
-    pub fn box_centre(&self) -> glam::DVec2 {
-        let (lo, hi) = self.points.iter().fold(
+    /// Corners (lowest, highest) of the axis-aligned bounding box of the points as written.
+    pub fn bounds(&self) -> (glam::DVec2, glam::DVec2) {
+        self.points.iter().fold(
             (
                 glam::DVec2::splat(f64::INFINITY),
                 glam::DVec2::splat(f64::NEG_INFINITY),
@@ -250,7 +250,12 @@ impl CreatureDesc {
                 let q = glam::DVec2::new(p.x, p.y);
                 (lo.min(q), hi.max(q))
             },
-        );
+        )
+    }
+
+    /// Centre of the axis-aligned bounding box of the points.
+    pub fn box_centre(&self) -> glam::DVec2 {
+        let (lo, hi) = self.bounds();
         (lo + hi) * 0.5
     }
 }

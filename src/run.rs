@@ -249,36 +249,24 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
         log.enabled = true;
     }
 
-    let keep_upto = |limit: u64| move |s: u64| s <= limit;
-    let keep_before = |limit: u64| move |s: u64| s < limit;
-    let (census_keep, events_keep) = (keep_upto(resumed_from), keep_before(resumed_from));
+    // A run resumed in its own folder keeps the rows up to its checkpoint: samples taken at
+    // steps ≤ the checkpoint's, events of steps before it.
     let resumed = resumed_from > 0 && resuming_in_place;
-    let mut census = if evolves {
-        Some(Table::create(
-            out.join("census.csv"),
-            CENSUS_HEADER,
-            resumed.then_some(&census_keep as &dyn Fn(u64) -> bool),
-        )?)
-    } else {
-        None
+    let upto = move |s: u64| s <= resumed_from;
+    let before = move |s: u64| s < resumed_from;
+    let table = |wanted: bool, name: &str, header: &str, keep: &dyn Fn(u64) -> bool| {
+        wanted
+            .then(|| Table::create(out.join(name), header, resumed.then_some(keep)))
+            .transpose()
     };
-    let mut events = if evolves {
-        Some(Table::create(
-            out.join("events.csv"),
-            EVENTS_HEADER,
-            resumed.then_some(&events_keep as &dyn Fn(u64) -> bool),
-        )?)
-    } else {
-        None
-    };
-    let mut positions = match output.record_every {
-        Some(_) => Some(Table::create(
-            out.join("positions.csv"),
-            POSITIONS_HEADER,
-            resumed.then_some(&census_keep as &dyn Fn(u64) -> bool),
-        )?),
-        None => None,
-    };
+    let mut census = table(evolves, "census.csv", CENSUS_HEADER, &upto)?;
+    let mut events = table(evolves, "events.csv", EVENTS_HEADER, &before)?;
+    let mut positions = table(
+        output.record_every.is_some(),
+        "positions.csv",
+        POSITIONS_HEADER,
+        &upto,
+    )?;
     if resumed_from == 0 || !resuming_in_place {
         if let Some(t) = census.as_mut() {
             census_row(t, &mut sim)?;

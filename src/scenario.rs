@@ -221,16 +221,7 @@ impl LoadedScenario {
 /// A body must stay well under half the world in each direction, or the minimum-image rule would
 /// join the wrong copies of its points.
 fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
-    let (lo, hi) = desc.points.iter().fold(
-        (
-            glam::DVec2::splat(f64::INFINITY),
-            glam::DVec2::splat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), p| {
-            let q = glam::DVec2::new(p.x, p.y);
-            (lo.min(q), hi.max(q))
-        },
-    );
+    let (lo, hi) = desc.bounds();
     let longest = desc
         .segments
         .iter()

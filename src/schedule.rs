@@ -119,20 +119,11 @@ impl Plugin for SimulationCorePlugin {
                 ambiguity_detection: LogLevel::Error,
                 ..Default::default()
             })
-            .configure_sets(
-                (
-                    StickyFeetSystems::Oscillation,
-                    StickyFeetSystems::FrictionAccumulation,
-                    StickyFeetSystems::Integration,
-                    StickyFeetSystems::GridRebuild,
-                    StickyFeetSystems::Sensing,
-                    StickyFeetSystems::Capture,
-                    StickyFeetSystems::Reproduction,
-                    StickyFeetSystems::Clock,
-                )
-                    .chain(),
-            )
             .add_systems(advance_clock.in_set(StickyFeetSystems::Clock));
+        // Chain the sets in step order.
+        for pair in StickyFeetSystems::ALL.windows(2) {
+            schedule.configure_sets(pair[0].before(pair[1]));
+        }
         app.add_schedule(schedule);
 
         if let Some(host) = self.host_schedule {

@@ -99,31 +99,14 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
         }
     }
     for s in &desc.segments {
-        let segment = Segment {
-            a: s.a,
-            b: s.b,
-            length: s.length,
-            amplitude: s.amplitude,
-            frequency: s.frequency,
-            phase: s.phase,
-            friction: s.friction,
-            stiffness: s.stiffness.unwrap_or(physics.stiffness),
-            damping: s.damping.unwrap_or(physics.damping),
-        };
+        let segment = s.to_segment(&physics);
         let mut entity = world.spawn((
             SegmentOf(creature),
             segment,
             drive_at(&segment, step, physics.dt, [0.0; 3]),
         ));
         if let Some(sensor) = &s.sensor {
-            entity.insert(Sensor {
-                angle_degrees: sensor.angle_degrees,
-                distance: sensor.distance,
-                radius: sensor.radius,
-                senses: sensor.senses,
-                strength: sensor.strength,
-                target: sensor.target,
-            });
+            entity.insert(Sensor::from(sensor));
         }
     }
     creature
@@ -192,25 +175,7 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
         .filter_map(|&e| {
             let part = world.get_entity(e).ok()?;
             let s = part.get::<Segment>()?;
-            Some(SegmentDesc {
-                a: s.a,
-                b: s.b,
-                length: s.length,
-                amplitude: s.amplitude,
-                frequency: s.frequency,
-                phase: s.phase,
-                friction: s.friction,
-                stiffness: (s.stiffness != physics.stiffness).then_some(s.stiffness),
-                damping: (s.damping != physics.damping).then_some(s.damping),
-                sensor: part.get::<Sensor>().map(|x| SensorDesc {
-                    angle_degrees: x.angle_degrees,
-                    distance: x.distance,
-                    radius: x.radius,
-                    senses: x.senses,
-                    strength: x.strength,
-                    target: x.target,
-                }),
-            })
+            Some(SegmentDesc::from_segment(s, part.get::<Sensor>(), &physics))
         })
         .collect();
     Some(CreatureDesc {
@@ -220,4 +185,64 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
         heart,
         mouth,
     })
+}
+
+impl SegmentDesc {
+    /// The segment component this description spawns, spring constants it leaves out taken from
+    /// `physics`.
+    pub fn to_segment(&self, physics: &Physics) -> Segment {
+        Segment {
+            a: self.a,
+            b: self.b,
+            length: self.length,
+            amplitude: self.amplitude,
+            frequency: self.frequency,
+            phase: self.phase,
+            friction: self.friction,
+            stiffness: self.stiffness.unwrap_or(physics.stiffness),
+            damping: self.damping.unwrap_or(physics.damping),
+        }
+    }
+
+    /// The description of a spawned segment; spring constants equal to `physics`' are left out.
+    pub fn from_segment(s: &Segment, sensor: Option<&Sensor>, physics: &Physics) -> SegmentDesc {
+        SegmentDesc {
+            a: s.a,
+            b: s.b,
+            length: s.length,
+            amplitude: s.amplitude,
+            frequency: s.frequency,
+            phase: s.phase,
+            friction: s.friction,
+            stiffness: (s.stiffness != physics.stiffness).then_some(s.stiffness),
+            damping: (s.damping != physics.damping).then_some(s.damping),
+            sensor: sensor.map(SensorDesc::from),
+        }
+    }
+}
+
+impl From<&SensorDesc> for Sensor {
+    fn from(d: &SensorDesc) -> Sensor {
+        Sensor {
+            angle_degrees: d.angle_degrees,
+            distance: d.distance,
+            radius: d.radius,
+            senses: d.senses,
+            strength: d.strength,
+            target: d.target,
+        }
+    }
+}
+
+impl From<&Sensor> for SensorDesc {
+    fn from(x: &Sensor) -> SensorDesc {
+        SensorDesc {
+            angle_degrees: x.angle_degrees,
+            distance: x.distance,
+            radius: x.radius,
+            senses: x.senses,
+            strength: x.strength,
+            target: x.target,
+        }
+    }
 }
