@@ -132,6 +132,10 @@ pub enum SensedPart {
     #[default]
     Heart,
     Mouth,
+    /// The plant sensor of a student fork of the original program (its sensor type 2). This world
+    /// has no plants, so it never fires; it exists so that such creatures import and export
+    /// unchanged.
+    Plant,
 }
 
 /// What a firing sensor adds its strength m to.

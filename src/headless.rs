@@ -151,7 +151,8 @@ impl Simulation {
             .insert_resource(physics)
             .insert_resource(SimRng::seeded(seed))
             .insert_resource(HeartRadius(evolution.heart_radius))
-            .insert_resource(evolution.sensor_response)
+            .insert_resource(evolution.response())
+            .insert_resource(crate::sensing::SensingWraps(evolution.wraps()))
             .insert_resource(evolution.reproduction);
         let mut plugins = StickyFeetPlugins::headless().build();
         if !stages.oscillation {

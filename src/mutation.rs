@@ -457,7 +457,7 @@ fn mutate_sensor(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Optio
 fn other_part(part: SensedPart) -> SensedPart {
     match part {
         SensedPart::Heart => SensedPart::Mouth,
-        SensedPart::Mouth => SensedPart::Heart,
+        SensedPart::Mouth | SensedPart::Plant => SensedPart::Heart,
     }
 }
 

@@ -52,6 +52,9 @@ pub struct Scenario {
     pub physics: Physics,
     /// The initial population, placed in this order.
     pub population: Vec<PopulationEntry>,
+    /// Whose rules fill what is left open where the paper and the original differ.
+    #[serde(default)]
+    pub preset: Preset,
     /// Capture, sensing and reproduction. Without it creatures only move.
     #[serde(default)]
     pub evolution: Option<Evolution>,
@@ -66,16 +69,55 @@ pub struct Evolution {
     /// A mouth within this distance of another creature's heart captures it. Original: 0.5.
     #[serde(deserialize_with = "crate::bounds::positive")]
     pub heart_radius: f64,
-    /// `AllOrNothing` (the paper) or `Count` (the original program).
-    pub sensor_response: SensorResponse,
+    /// `AllOrNothing` (the paper) or `Count` (the original program); default: the preset's.
+    pub sensor_response: Option<SensorResponse>,
+    /// Whether sensors see across the world's seam (the paper's torus) or not (the original
+    /// program); default: the preset's.
+    pub sensing_wraps: Option<bool>,
     pub reproduction: ReproductionSettings,
+}
+
+impl Evolution {
+    /// The sensor response in force (all-or-nothing unless set).
+    pub fn response(&self) -> SensorResponse {
+        self.sensor_response.unwrap_or_default()
+    }
+
+    /// Whether sensing wraps round the torus (it does unless set).
+    pub fn wraps(&self) -> bool {
+        self.sensing_wraps.unwrap_or(true)
+    }
+
+    /// Fills what the scenario left open with the preset's choices.
+    pub fn resolve(&mut self, preset: Preset) {
+        let original = preset == Preset::Original;
+        self.sensor_response.get_or_insert(if original {
+            SensorResponse::Count
+        } else {
+            SensorResponse::AllOrNothing
+        });
+        self.sensing_wraps.get_or_insert(!original);
+    }
+}
+
+/// Whose choices fill what a scenario leaves open where the paper and the original program
+/// differ (see the README's table). Physics constants and the integrator are the original's in
+/// both.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Preset {
+    /// The paper's rules: all-or-nothing sensors that see across the seam.
+    #[default]
+    Paper,
+    /// The original program's: sensors count what they see, and do not see across the seam.
+    Original,
 }
 
 impl Default for Evolution {
     fn default() -> Self {
         Self {
             heart_radius: 0.5,
-            sensor_response: SensorResponse::AllOrNothing,
+            sensor_response: None,
+            sensing_wraps: None,
             reproduction: ReproductionSettings::default(),
         }
     }
@@ -142,6 +184,10 @@ impl LoadedScenario {
             scenario.name = path
                 .file_stem()
                 .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        }
+        let preset = scenario.preset;
+        if let Some(e) = scenario.evolution.as_mut() {
+            e.resolve(preset);
         }
         if scenario.population.is_empty() {
             return Err(Error::input(

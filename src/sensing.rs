@@ -28,6 +28,17 @@ pub enum SensorResponse {
     Count,
 }
 
+/// Whether sensors see across the world's seam: yes on the paper's torus; no in the original
+/// program, whose sensor centres and distances are plain (unwrapped) coordinates.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SensingWraps(pub bool);
+
+impl Default for SensingWraps {
+    fn default() -> Self {
+        SensingWraps(true)
+    }
+}
+
 /// Fills [`StickyFeetSystems::Sensing`] with [`sense`] (and adds the [`GridPlugin`] it needs).
 pub struct SensingPlugin;
 
@@ -36,15 +47,28 @@ impl Plugin for SensingPlugin {
         if !app.is_plugin_added::<GridPlugin>() {
             app.add_plugins(GridPlugin);
         }
-        app.init_resource::<SensorResponse>();
+        app.init_resource::<SensorResponse>()
+            .init_resource::<SensingWraps>();
         app.world_mut().resource_mut::<GridNeeds>().sensing = true;
         app.add_systems(SimulationStep, sense.in_set(StickyFeetSystems::Sensing));
     }
 }
 
-/// Where a sensor's centre is, given its segment's end points `pa` and `pb` (minimum image).
+/// Where a sensor's centre is, given its segment's end points `pa` and `pb` (minimum image),
+/// wrapped into the torus.
 #[inline]
 pub fn sensor_centre(sensor: &Sensor, pa: DVec2, pb: DVec2, torus: &Torus) -> Option<DVec2> {
+    sensor_centre_unwrapped(sensor, pa, pb, torus).map(|c| torus.wrap(c))
+}
+
+/// As [`sensor_centre`], before wrapping: may lie outside the world near the seam.
+#[inline]
+pub fn sensor_centre_unwrapped(
+    sensor: &Sensor,
+    pa: DVec2,
+    pb: DVec2,
+    torus: &Torus,
+) -> Option<DVec2> {
     let d = torus.minimum_image(pa - pb);
     let length = d.length();
     if length == 0.0 {
@@ -53,13 +77,14 @@ pub fn sensor_centre(sensor: &Sensor, pa: DVec2, pb: DVec2, torus: &Torus) -> Op
     let u = d / length;
     let (sin, cos) = libm::sincos(sensor.angle_degrees.to_radians());
     let dir = DVec2::new(u.x * cos - u.y * sin, u.x * sin + u.y * cos);
-    Some(torus.wrap(pb + d * 0.5 + dir * sensor.distance))
+    Some(pb + d * 0.5 + dir * sensor.distance)
 }
 
 /// Reads every sensor from the positions after this step's integration.
 pub fn sense(
     torus: Res<Torus>,
     response: Res<SensorResponse>,
+    wraps: Res<SensingWraps>,
     grids: Res<SensingGrids>,
     creatures: Query<(Entity, &Points, &Segments)>,
     points: Query<&PointMass>,
@@ -79,22 +104,38 @@ pub fn sense(
                 for p in points.iter_many(body_points.entities()).flatten() {
                     positions[p.index as usize] = p.position;
                 }
+                if !wraps.0 {
+                    // Without wrapping, a body has one set of plain coordinates, as in the
+                    // original: every point unwrapped next to the first.
+                    let origin = positions[0];
+                    for p in positions.iter_mut().skip(1) {
+                        *p = origin + torus.minimum_image(*p - origin);
+                    }
+                }
                 gathered = true;
             }
             // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
             let value = if sensor.radius > 0.0 && sensor.strength != 0.0 {
                 let (pa, pb) = (positions[segment.a as usize], positions[segment.b as usize]);
-                sensor_centre(sensor, pa, pb, &torus).map_or(0.0, |centre| {
-                    let grid = match sensor.senses {
-                        SensedPart::Heart => &grids.hearts,
-                        SensedPart::Mouth => &grids.mouths,
-                    };
+                let grid = match sensor.senses {
+                    SensedPart::Heart => Some(&grids.hearts),
+                    SensedPart::Mouth => Some(&grids.mouths),
+                    SensedPart::Plant => None,
+                };
+                let centre = grid.and_then(|g| {
+                    let c = sensor_centre_unwrapped(sensor, pa, pb, &torus)?;
+                    Some((g, if wraps.0 { torus.wrap(c) } else { c }))
+                });
+                centre.map_or(0.0, |(grid, centre)| {
                     let r2 = sensor.radius * sensor.radius;
                     let mut count = 0.0;
                     grid.for_each_near(centre, sensor.radius, |e| {
-                        if e.creature != creature
-                            && torus.minimum_image(e.position - centre).length_squared() < r2
-                        {
+                        let d = if wraps.0 {
+                            torus.minimum_image(e.position - centre)
+                        } else {
+                            e.position - centre
+                        };
+                        if e.creature != creature && d.length_squared() < r2 {
                             count += 1.0;
                         }
                     });

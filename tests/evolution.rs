@@ -420,8 +420,13 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
 }
 
 fn sensing_world(response: SensorResponse) -> Simulation {
+    sensing_world_wrapping(response, true)
+}
+
+fn sensing_world_wrapping(response: SensorResponse, wraps: bool) -> Simulation {
     let evolution = Evolution {
-        sensor_response: response,
+        sensor_response: Some(response),
+        sensing_wraps: Some(wraps),
         ..Evolution::default()
     };
     Simulation::with_evolution(
@@ -617,5 +622,51 @@ fn the_lone_ancestor_world_evolves() {
             .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
         sticky_feet::mutation::within_ranges(&desc)
             .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
+    }
+}
+
+#[test]
+fn under_the_original_preset_sensors_count_and_do_not_see_across_the_seam() {
+    let mut original = sticky_feet::scenario::Evolution::default();
+    original.resolve(sticky_feet::scenario::Preset::Original);
+    assert_eq!(
+        (original.response(), original.wraps()),
+        (SensorResponse::Count, false)
+    );
+    for (wraps, across, near) in [(true, 2.0, 2.0), (false, 0.0, 2.0)] {
+        let mut sim = sensing_world_wrapping(SensorResponse::Count, wraps);
+        let w = sim.found_type(&watcher());
+        let f = sim.found_type(&stick(false));
+        // One watcher looking across the seam (its sensor centre at x = 73 ≡ 3) and one looking
+        // inside the world (centre x = 33); two hearts in front of each.
+        let seam = sim.spawn(
+            &watcher(),
+            Pose {
+                translation: DVec2::new(69.0, 10.0),
+                rotation: 0.0,
+            },
+            w,
+        );
+        let inner = sim.spawn(
+            &watcher(),
+            Pose {
+                translation: DVec2::new(29.0, 30.0),
+                rotation: 0.0,
+            },
+            f,
+        );
+        for (x, y) in [(3.2, 10.2), (2.5, 10.2), (33.2, 30.2), (32.5, 30.2)] {
+            sim.spawn(
+                &stick(false),
+                Pose {
+                    translation: DVec2::new(x, y),
+                    rotation: 0.0,
+                },
+                f,
+            );
+        }
+        sim.prime_sensors();
+        assert_eq!(reading(&sim, seam), across, "wraps: {wraps}");
+        assert_eq!(reading(&sim, inner), near, "wraps: {wraps}");
     }
 }

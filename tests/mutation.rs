@@ -213,7 +213,7 @@ fn check(before: &CreatureDesc, after: &CreatureDesc, m: Mutation) -> Result<(),
                 SensorSensedPart => {
                     let other = match was.senses {
                         SensedPart::Heart => SensedPart::Mouth,
-                        SensedPart::Mouth => SensedPart::Heart,
+                        SensedPart::Mouth | SensedPart::Plant => SensedPart::Heart,
                     };
                     (
                         SensorDesc {
