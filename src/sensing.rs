@@ -81,6 +81,7 @@ pub fn sensor_centre_unwrapped(
 }
 
 /// Reads every sensor from the positions after this step's integration.
+#[allow(clippy::too_many_arguments)]
 pub fn sense(
     torus: Res<Torus>,
     response: Res<SensorResponse>,
