@@ -268,3 +268,43 @@ fn spawn_saved(world: &mut World, c: &SavedCreature) -> Entity {
     }
     creature
 }
+
+impl SavedCreature {
+    /// Its body as a description: current positions (unwrapped next to point 0), segments and
+    /// sensors, mouth and heart.
+    pub fn describe(
+        &self,
+        physics: &crate::physics::Physics,
+        torus: &crate::torus::Torus,
+    ) -> crate::creature::CreatureDesc {
+        use crate::creature::{CreatureDesc, PointDesc, SegmentDesc};
+        let origin = self
+            .points
+            .first()
+            .map_or(glam::DVec2::ZERO, |p| p.point.position);
+        CreatureDesc {
+            name: String::new(),
+            points: self
+                .points
+                .iter()
+                .map(|p| {
+                    let q = origin + torus.minimum_image(p.point.position - origin);
+                    PointDesc {
+                        x: q.x,
+                        y: q.y,
+                        mass: (p.point.mass != physics.mass).then_some(p.point.mass),
+                    }
+                })
+                .collect(),
+            segments: self
+                .segments
+                .iter()
+                .map(|s| {
+                    SegmentDesc::from_segment(&s.segment, s.sensor.as_ref().map(|x| &x.0), physics)
+                })
+                .collect(),
+            heart: self.points.iter().position(|p| p.heart).unwrap_or(0) as u16,
+            mouth: self.points.iter().position(|p| p.mouth).map(|i| i as u16),
+        }
+    }
+}

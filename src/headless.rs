@@ -186,13 +186,25 @@ impl Simulation {
     /// The world a scenario describes, populated, at step 0.
     pub fn from_scenario(loaded: &LoadedScenario) -> Simulation {
         let s = &loaded.scenario;
-        let stages = Stages::needed_by(&s.physics, s.evolution.as_ref(), &loaded.creatures);
+        let stages = Stages::needed_by(
+            &s.physics,
+            s.evolution.as_ref(),
+            loaded.groups.iter().map(|g| &g.desc),
+        );
         let evolution = s.evolution.unwrap_or_default();
         let mut sim = Simulation::with_evolution(s.world, s.physics, &evolution, s.seed, stages);
-        for (entry, desc) in s.population.iter().zip(&loaded.creatures) {
-            let species = sim.found_type(desc);
-            for _ in 0..entry.count {
-                sim.place(desc, entry.placement, species);
+        let mut founded: Vec<(&str, u32)> = Vec::new();
+        for g in &loaded.groups {
+            let species = match founded.iter().find(|(k, _)| *k == g.type_key) {
+                Some(&(_, t)) => t,
+                None => {
+                    let t = sim.found_type(&g.desc);
+                    founded.push((&g.type_key, t));
+                    t
+                }
+            };
+            for _ in 0..g.count {
+                sim.place(&g.desc, g.placement, species);
             }
         }
         sim.prime_sensors();

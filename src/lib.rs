@@ -28,6 +28,8 @@
 //! | spawning and reading back bodies | [`spawn`] |
 //! | placing creatures without overlap | [`placement`] |
 //! | scenario files | [`scenario`] |
+//! | the original program's creature files | [`original`] |
+//! | importing and exporting them | [`import`] |
 //! | the headless runner and state hash | [`headless`] |
 //! | a whole run and its output files | [`run`] |
 //! | checkpoints and resume | [`checkpoint`] |
@@ -52,9 +54,11 @@ pub mod error;
 pub mod friction;
 pub mod grid;
 pub mod headless;
+pub mod import;
 pub mod integration;
 pub mod measure;
 pub mod mutation;
+pub mod original;
 pub mod oscillation;
 pub mod output;
 pub mod physics;

@@ -63,7 +63,7 @@ enum Command {
     },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
-        after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), or a checkpoint.
+        after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
 Columns: type, name, alive (at the end of the run), points, segments, speed (centre-of-mass
 displacement per 1,000 steps over the second half of --steps), heading (degrees from the
 heart→mouth direction, 0 = mouth first), sensor_turn (degrees closer to a heart placed at its
@@ -81,6 +81,32 @@ Examples:
         /// For a run: the most numerous types alive at the end (and the founders).
         #[arg(long, default_value_t = 10)]
         top: usize,
+    },
+    /// Read an original program's creature file into creature files and a scenario.
+    #[command(
+        after_help = "Writes DIR/creatures/s<species>-i<individual>.ron for every creature and DIR/scenario.ron,\nwhich recreates the world (its width, height width·3/4 as in the original, every creature where\nit was, each species one type, preset Original). Nothing is written if any line is bad.\n\nExample:\n  stickyfeet import ../shared/reference/turk-files/run24-creatures_2000000.txt --out imports/run24"
+    )]
+    Import {
+        file: PathBuf,
+        /// Output folder; default imports/<file stem>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Read a creature whose mouth sits on its heart without its mouth, instead of refusing it.
+        #[arg(long)]
+        drop_mouth_on_heart: bool,
+        /// Replace an existing output folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Write a checkpoint's creatures, or the types alive at the end of a run, in the original format.
+    #[command(
+        after_help = "PATH is a checkpoint (its creatures as they are) or a run folder (one creature per type\nalive at the end, in its body's rest shape). The original reads back a world whose height is\n3/4 of its width; another height is warned about.\n\nExamples:\n  stickyfeet export runs/demo/checkpoints/step_0000200000.json --out creatures_0200000.txt\n  stickyfeet export runs/demo --out types.txt"
+    )]
+    Export {
+        path: PathBuf,
+        /// Output file; default standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Check scenario and creature files without running anything; print one line per file.
     #[command(
@@ -119,6 +145,13 @@ fn main() -> ExitCode {
         }
         Command::Check { files } => check(&files),
         Command::Speed { path, steps, top } => speed(&path, steps, top),
+        Command::Import {
+            file,
+            out,
+            drop_mouth_on_heart,
+            force,
+        } => import(&file, out, drop_mouth_on_heart, force),
+        Command::Export { path, out } => export(&path, out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -219,7 +252,7 @@ fn check(files: &[PathBuf]) -> Result<()> {
                 file.display(),
                 loaded.scenario.name,
                 loaded.requested_population(),
-                loaded.creatures.len(),
+                loaded.founding_types(),
                 loaded.scenario.steps,
                 if loaded.scenario.evolution.is_some() {
                     ", evolving"
@@ -267,6 +300,35 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
             head.physics,
             sticky_feet::run::load_types(&path.join("types.ron"))?,
         )
+    } else if let Ok(text) = std::fs::read_to_string(path)
+        && sticky_feet::original::OriginalFile::recognise(&text)
+    {
+        // An original creature file: one row per species (its first individual), `alive` its
+        // number of individuals. Mouths on hearts are dropped (they do not move a body).
+        let file = sticky_feet::original::OriginalFile::parse_with(&text, path, true)?;
+        let mut types: Vec<(u32, TypeInfo)> = Vec::new();
+        for c in file.creatures {
+            let species = c.species.max(0) as u32;
+            match types.iter_mut().find(|(s, _)| *s == species) {
+                Some((_, t)) => t.alive += 1,
+                None => types.push((
+                    species,
+                    TypeInfo {
+                        name: format!("s{species}"),
+                        parent: Some(species),
+                        description: c.body,
+                        mutations: Vec::new(),
+                        first_step: 0,
+                        extinct_step: None,
+                        alive: 1,
+                        peak: 1,
+                        born: 1,
+                        captures: 0,
+                    },
+                )),
+            }
+        }
+        (Physics::default(), types)
     } else if path.extension().is_some_and(|x| x == "json") {
         let cp = Checkpoint::load(path)?;
         let types = cp
@@ -330,4 +392,47 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         }
     }
     Ok(())
+}
+
+fn import(
+    file: &std::path::Path,
+    out: Option<PathBuf>,
+    drop_mouth: bool,
+    force: bool,
+) -> Result<()> {
+    use sticky_feet::original::OriginalFile;
+    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
+    let original = OriginalFile::parse_with(&text, file, drop_mouth)?;
+    let stem = file
+        .file_stem()
+        .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned());
+    let out = out.unwrap_or_else(|| PathBuf::from("imports").join(&stem));
+    let summary = sticky_feet::import::write_import(&original, file, &out, force)?;
+    for c in original.creatures.iter().filter(|c| c.dropped_mouth) {
+        eprintln!(
+            "note: {}:{}: creature {} (species {}) had its mouth on its heart; read without a mouth",
+            file.display(),
+            c.line,
+            c.individual,
+            c.species
+        );
+    }
+    println!("{summary}");
+    Ok(())
+}
+
+fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
+    let (file, warning) = sticky_feet::import::export_original(path)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    let text = file.write();
+    match out {
+        Some(out) => sticky_feet::output::write_atomic(&out, text.as_bytes()),
+        None => {
+            use std::io::Write;
+            let _ = std::io::stdout().lock().write_all(text.as_bytes());
+            Ok(())
+        }
+    }
 }

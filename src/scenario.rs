@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::creature::{CreatureDesc, ron_options};
 use crate::error::{Error, Result};
+use crate::original::OriginalFile;
 use crate::physics::Physics;
 use crate::placement::Placement;
 use crate::reproduction::ReproductionSettings;
@@ -123,12 +124,18 @@ impl Default for Evolution {
     }
 }
 
-/// Copies of one creature file.
+/// Copies of one creature file, or every creature of an original-format file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PopulationEntry {
-    /// Path of the creature file, relative to the scenario file.
+    /// Path of the creature file, relative to the scenario file. An original program's creature
+    /// file (`creatures_NNNNNNN.txt`) puts all its creatures where they were, each of its
+    /// species one type (leave `count` and `placement` out).
     pub creature: String,
+    /// Entries with the same `species` share one creature type (the first one's body);
+    /// by default each entry founds its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub species: Option<String>,
     #[serde(default = "one")]
     pub count: u32,
     #[serde(default)]
@@ -161,8 +168,19 @@ pub struct OutputOptions {
 pub struct LoadedScenario {
     pub path: PathBuf,
     pub scenario: Scenario,
-    /// One description per population entry, in order.
-    pub creatures: Vec<CreatureDesc>,
+    /// What to place, in order: one group per population entry, or per creature of an
+    /// original-format file.
+    pub groups: Vec<Group>,
+}
+
+/// Copies of one body to place.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub desc: CreatureDesc,
+    pub count: u32,
+    pub placement: Placement,
+    /// Groups with the same key share a creature type.
+    pub type_key: String,
 }
 
 impl LoadedScenario {
@@ -197,7 +215,7 @@ impl LoadedScenario {
             ));
         }
         let base = path.parent().unwrap_or(Path::new("."));
-        let mut creatures = Vec::with_capacity(scenario.population.len());
+        let mut groups = Vec::with_capacity(scenario.population.len());
         for (k, entry) in scenario.population.iter().enumerate() {
             let where_ = find_string(text, &entry.creature);
             if entry.count == 0 {
@@ -243,24 +261,58 @@ impl LoadedScenario {
                     ),
                 ));
             }
-            let desc = CreatureDesc::load(&file)?;
+            let text = std::fs::read_to_string(&file)
+                .map_err(|e| Error::io(&file, "read the creature file", e))?;
+            if OriginalFile::recognise(&text) {
+                if entry.count != 1 || entry.placement != Placement::default() {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}] names an original creature file: its creatures go where they were, so leave out `count` and `placement`"
+                        ),
+                    ));
+                }
+                let original = OriginalFile::parse(&text, &file)?;
+                for c in original.creatures {
+                    check_fits(&c.body, &scenario.world)
+                        .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
+                    groups.push(Group {
+                        type_key: format!("{}#s{}", entry.creature, c.species),
+                        desc: c.body,
+                        count: 1,
+                        placement: Placement::AsAuthored,
+                    });
+                }
+                continue;
+            }
+            let desc = CreatureDesc::from_ron(&text, &file)?;
             check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
-            creatures.push(desc);
+            groups.push(Group {
+                type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
+                desc,
+                count: entry.count,
+                placement: entry.placement,
+            });
         }
         Ok(LoadedScenario {
             path: path.to_path_buf(),
             scenario,
-            creatures,
+            groups,
         })
     }
 
     /// Total creatures the population asks for.
     pub fn requested_population(&self) -> u64 {
-        self.scenario
-            .population
-            .iter()
-            .map(|e| e.count as u64)
-            .sum()
+        self.groups.iter().map(|g| g.count as u64).sum()
+    }
+
+    /// Distinct creature types the population founds.
+    pub fn founding_types(&self) -> usize {
+        let mut keys: Vec<&str> = self.groups.iter().map(|g| g.type_key.as_str()).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.len()
     }
 }
 

@@ -1,0 +1,162 @@
+//! `stickyfeet import` and `stickyfeet export`: between the original program's creature files
+//! ([`crate::original`]) and this project's creature files, scenarios, runs and checkpoints.
+
+use std::path::Path;
+
+use crate::checkpoint::Checkpoint;
+use crate::error::{Error, Result};
+use crate::original::{OriginalCreature, OriginalFile};
+use crate::scenario::LoadedScenario;
+
+/// Writes `original` as `out/creatures/<name>.ron` (one per creature) and `out/scenario.ron`,
+/// which recreates the world. Everything is written into a temporary folder that is renamed to
+/// `out` only once the scenario loads back; on any error nothing is left. Returns a line saying
+/// what was written.
+pub fn write_import(
+    original: &OriginalFile,
+    source: &Path,
+    out: &Path,
+    overwrite: bool,
+) -> Result<String> {
+    if out.exists() && !overwrite {
+        return Err(Error::Usage(format!(
+            "{}: already exists; choose another --out or pass --force to replace it",
+            out.display()
+        )));
+    }
+    let mut staging = out.as_os_str().to_owned();
+    staging.push(".partial");
+    let staging = std::path::PathBuf::from(staging);
+    let _ = std::fs::remove_dir_all(&staging);
+    let result = write_into(original, source, &staging).and_then(|summary| {
+        // The scenario must load back before it is put in place.
+        LoadedScenario::load(&staging.join("scenario.ron"))?;
+        if out.exists() {
+            std::fs::remove_dir_all(out).map_err(|e| Error::io(out, "replace", e))?;
+        }
+        std::fs::rename(&staging, out).map_err(|e| Error::io(out, "write", e))?;
+        Ok(summary)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<String> {
+    let creatures = dir.join("creatures");
+    std::fs::create_dir_all(&creatures)
+        .map_err(|e| Error::io(&creatures, "create the output folder", e))?;
+    let mut used = std::collections::BTreeSet::new();
+    let mut entries = String::new();
+    for c in &original.creatures {
+        let mut name = c.body.name.clone();
+        let mut k = 1;
+        while !used.insert(name.clone()) {
+            k += 1;
+            name = format!("{}-{k}", c.body.name);
+        }
+        let mut body = c.body.clone();
+        body.name = name.clone();
+        std::fs::write(creatures.join(format!("{name}.ron")), body.to_ron())
+            .map_err(|e| Error::io(&creatures, "write a creature file", e))?;
+        entries.push_str(&format!(
+            "        (creature: \"creatures/{name}.ron\", species: \"s{}\", placement: AsAuthored),\n",
+            c.species
+        ));
+    }
+    let mut species: Vec<i64> = original.creatures.iter().map(|c| c.species).collect();
+    species.sort_unstable();
+    species.dedup();
+    let (w, h) = (original.world_width, original.world_height());
+    let scenario = format!(
+        "// Imported from {} (counter {}) by `stickyfeet import`: {} creatures of {} species,\n\
+         // each where it was. The world is the original's: width {w}, height width·3/4.\n\
+         // Under the original program's rules (preset Original); write `preset: Paper` for the paper's.\n\
+         (\n    name: \"{}\",\n    seed: {},\n    steps: 100000,\n    world: (width: {w:?}, height: {h:?}),\n    preset: Original,\n    evolution: (),\n    population: [\n{entries}    ],\n)\n",
+        source.display(),
+        original.counter,
+        original.creatures.len(),
+        species.len(),
+        source
+            .file_stem()
+            .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned()),
+        original.world_seed.max(0),
+    );
+    std::fs::write(dir.join("scenario.ron"), scenario)
+        .map_err(|e| Error::io(dir, "write the scenario", e))?;
+    Ok(format!(
+        "{}: {} creatures of {} species, world {w} × {h}",
+        source.display(),
+        original.creatures.len(),
+        species.len()
+    ))
+}
+
+/// The original-format file for a checkpoint (its creatures as they are) or a run folder (one
+/// creature per type alive at the end, at rest). The second value warns of what the format
+/// cannot hold.
+pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
+    if path.is_dir() {
+        let types = crate::run::load_types(&path.join("types.ron"))?;
+        let creatures: Vec<OriginalCreature> = types
+            .into_iter()
+            .filter(|(_, t)| t.alive > 0)
+            .enumerate()
+            .map(|(i, (index, t))| OriginalCreature {
+                line: 0,
+                species: index as i64,
+                individual: i as i64,
+                body: t.description,
+                dropped_mouth: false,
+            })
+            .collect();
+        let file = OriginalFile {
+            counter: 0,
+            time: 0.0,
+            dt: 0.1,
+            world_width: 70.0,
+            birth_count: creatures.len() as u64,
+            species_count: creatures
+                .iter()
+                .map(|c| c.species as u64 + 1)
+                .max()
+                .unwrap_or(0),
+            world_seed: 0,
+            creatures,
+        };
+        return Ok((file, None));
+    }
+    let cp = Checkpoint::load(path)?;
+    let s = &cp.scenario;
+    let creatures = cp
+        .creatures
+        .iter()
+        .map(|c| OriginalCreature {
+            line: 0,
+            species: c.species as i64,
+            individual: c.id as i64,
+            body: c.describe(&s.physics, &s.world),
+            dropped_mouth: false,
+        })
+        .collect();
+    let warning = (s.world.height != s.world.width * 0.75).then(|| {
+        format!(
+            "the world is {} × {}; the original reads only the width and makes the height {}",
+            s.world.width,
+            s.world.height,
+            s.world.width * 0.75
+        )
+    });
+    let file = OriginalFile {
+        counter: cp.step,
+        time: cp.step as f64 * s.physics.dt,
+        dt: s.physics.dt,
+        world_width: s.world.width,
+        birth_count: cp.next_id,
+        species_count: cp.types.len() as u64,
+        world_seed: (s.seed % (i64::MAX as u64)) as i64,
+        creatures,
+    };
+    Ok((file, warning))
+}

@@ -1,0 +1,372 @@
+//! The original program's creature files: reading every real file, lossless round trips, clear
+//! errors, worlds built from them, and the speeds of evolved creatures under this physics.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+use sticky_feet::measure::solo_motion;
+use sticky_feet::original::OriginalFile;
+use sticky_feet::prelude::*;
+
+fn reference(name: &str) -> PathBuf {
+    // Copies of ../shared/reference/turk-files, so that the tests run from any checkout.
+    repo().join("tests/data/turk-files").join(name)
+}
+
+const FILES: [(&str, usize, usize); 4] = [
+    ("run06-creatures_0200000.txt", 153, 11),
+    ("run24-creatures_0200000.txt", 57, 10),
+    ("run24-creatures_0600000.txt", 54, 15),
+    ("run24-creatures_2000000.txt", 73, 19),
+];
+
+fn species_count(f: &OriginalFile) -> usize {
+    let mut s: Vec<i64> = f.creatures.iter().map(|c| c.species).collect();
+    s.sort_unstable();
+    s.dedup();
+    s.len()
+}
+
+#[test]
+fn every_reference_file_reads_and_round_trips_losslessly() {
+    for (name, creatures, species) in FILES {
+        let path = reference(name);
+        let text = std::fs::read_to_string(&path).expect("reference file");
+        let first = OriginalFile::parse_with(&text, &path, true).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(first.creatures.len(), creatures, "{name}");
+        assert_eq!(species_count(&first), species, "{name}");
+        let written = first.write();
+        let second = OriginalFile::parse(&written, Path::new("written.txt"))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(second.creatures.len(), creatures);
+        for (a, b) in first.creatures.iter().zip(&second.creatures) {
+            assert_eq!((a.species, a.individual), (b.species, b.individual));
+            assert_eq!(a.body, b.body, "{name}: creature {}", a.individual);
+        }
+        assert_eq!(
+            (first.counter, first.world_width, first.world_seed),
+            (second.counter, second.world_width, second.world_seed)
+        );
+        // Writing again gives the same text: a fixed point.
+        assert_eq!(second.write(), written, "{name}");
+    }
+}
+
+#[test]
+fn the_fork_s_extras_read_as_documented() {
+    let path = reference("run06-creatures_0200000.txt");
+    let f = OriginalFile::load(&path).expect("reads");
+    assert_eq!(
+        (f.counter, f.world_width, f.world_seed),
+        (200_000, 155.0, 7010)
+    );
+    assert_eq!(f.world_height(), 116.25);
+    let c = &f.creatures[0];
+    assert_eq!((c.species, c.individual), (1, 2));
+    // point 0 is the heart, point 1 the mouth; the sensor is the ancestor's at 140°, type 2.
+    assert_eq!((c.body.heart, c.body.mouth), (0, Some(1)));
+    let s = c.body.segments[0].sensor.as_ref().expect("sensor");
+    assert!(
+        (s.angle_degrees - 140.0).abs() < 1e-5,
+        "{}",
+        s.angle_degrees
+    );
+    assert_eq!(
+        (s.distance, s.radius, s.senses, s.strength),
+        (3.0, 1.7f32 as f64, SensedPart::Plant, 0.0)
+    );
+    // The creature phase 0.9514867 is folded into the segment phase 0.97703457 (mod 1).
+    let third = &f.creatures[2].body.segments[0];
+    assert_eq!(third.phase, (0.97703457f32 + 0.9514867f32 - 1.0) as f64);
+    // A SENSOR controller on FOOT_SHIFT (slot 2) of weight -0.96803844 becomes a friction-term
+    // strength of +0.96803844 (the original subtracts it from the first point).
+    let shifted: Vec<f64> = f
+        .creatures
+        .iter()
+        .flat_map(|c| c.body.segments.iter())
+        .filter_map(|s| s.sensor.as_ref())
+        .filter(|s| s.target == SensorTarget::FrictionTerm && s.strength != 0.0)
+        .map(|s| s.strength)
+        .collect();
+    assert_eq!(shifted, vec![0.96803844f32 as f64]);
+}
+
+fn rejects(text: &str, expect: &[&str]) {
+    let err = OriginalFile::parse(text, Path::new("bad.txt"))
+        .expect_err("should be refused")
+        .to_string();
+    for e in expect {
+        assert!(err.contains(e), "{err:?} lacks {e:?}");
+    }
+}
+
+const GOOD: &str = "counter 10 1.0 0.1
+world_width 70.0
+num_creatures 1
+creature_start 2 1
+color 0.0 0.0 255.0
+phase 0.0
+ids 1 0 2
+point 10.5 29.7 1.0 false false true
+point 10.1 29.0 1.0 false true false
+segment 0 1 1.0 5.0 0.5 0.2 1.0 0.0 1.0
+sensor -0.76604444 0.64278764 3.0 1.7 0
+controller 0 1 0.0 -1
+controller 1 1 0.0 -1
+controller 2 1 0.0 -1
+creature_end
+";
+
+#[test]
+fn bad_files_are_refused_with_their_line() {
+    assert_eq!(
+        OriginalFile::parse(GOOD, Path::new("good.txt"))
+            .expect("good")
+            .creatures
+            .len(),
+        1
+    );
+    rejects(
+        &GOOD.replace("color", "colour"),
+        &["bad.txt:5:1:", "unknown keyword `colour`"],
+    );
+    rejects(
+        &GOOD.replace("creature_end\n", ""),
+        &["bad.txt:14:1:", "truncated", "line 4"],
+    );
+    rejects(
+        &GOOD.replace("29.7", "29,7"),
+        &["bad.txt:8:1:", "`29,7` is not a finite number"],
+    );
+    rejects(
+        &GOOD.replace("segment 0 1", "segment 0 7"),
+        &["bad.txt:10:1:", "point 7 is out of range", "2 points"],
+    );
+    rejects(
+        &GOOD.replace("controller 1 1 0.0", "controller 1 1 0.3"),
+        &["bad.txt:13:1:", "CONSTANT controller of weight 0.3"],
+    );
+    rejects(
+        &GOOD.replace("controller 2 1 0.0 -1\n", ""),
+        &["bad.txt:14:1:", "three controller lines"],
+    );
+    rejects(
+        &GOOD.replace("num_creatures 1", "num_creatures 2"),
+        &["bad.txt:3:1:", "num_creatures says 2"],
+    );
+    rejects(
+        &GOOD.replace("false true false", "false true true"),
+        &["bad.txt:4:1:", "mouth and heart are both point 1"],
+    );
+    rejects(
+        &GOOD.replace(
+            "sensor -0.76604444 0.64278764 3.0 1.7 0",
+            "sensor -0.76 0.64 3.0 1.7 5",
+        ),
+        &["bad.txt:11:1:", "sensor type 5"],
+    );
+    // A 5-field sensor line (old files) is a heart sensor.
+    let old = OriginalFile::parse(&GOOD.replace("1.7 0\n", "1.7\n"), Path::new("old.txt"))
+        .expect("old sensor line");
+    assert_eq!(
+        old.creatures[0].body.segments[0]
+            .sensor
+            .as_ref()
+            .expect("sensor")
+            .senses,
+        SensedPart::Heart
+    );
+}
+
+/// Speeds measured alone over steps 1,000–2,000 (per 1,000 steps) by running the original
+/// program (`reference/original-measured.md`), and measured here for the same species' first
+/// individual.
+const SPEEDS: [(&str, i64, f64, f64); 5] = [
+    ("run24-creatures_2000000.txt", 6, 6.552, 6.611),
+    ("run24-creatures_2000000.txt", 324, 9.533, 9.511),
+    ("run24-creatures_2000000.txt", 219, 3.467, 3.449),
+    ("run24-creatures_0600000.txt", 90, 9.234, 9.168),
+    ("run06-creatures_0200000.txt", 8, 8.181, 8.210),
+];
+
+#[test]
+fn evolved_creatures_crawl_here_as_fast_as_in_the_original() {
+    for (file, species, original, here) in SPEEDS {
+        let f = OriginalFile::parse_with(
+            &std::fs::read_to_string(reference(file)).expect("file"),
+            &reference(file),
+            true,
+        )
+        .expect("reads");
+        let c = f
+            .creatures
+            .iter()
+            .find(|c| c.species == species)
+            .expect("species present");
+        let speed = solo_motion(&c.body, Physics::default(), 2000).speed;
+        assert!(
+            (speed - here).abs() < 0.002,
+            "{file} species {species}: {speed} (measured {here})"
+        );
+        assert!(
+            (speed / original - 1.0).abs() < 0.01,
+            "{file} species {species}: {speed} vs the original's {original}"
+        );
+    }
+}
+
+#[test]
+fn a_scenario_can_name_an_original_file_as_its_population() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = format!(
+        "(steps: 100, evolution: (), population: [(creature: {:?})])",
+        reference("run24-creatures_0200000.txt")
+            .display()
+            .to_string()
+    );
+    let path = dir.path().join("s.ron");
+    std::fs::write(&path, scenario).expect("write");
+    let loaded = LoadedScenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.requested_population(), 57);
+    assert_eq!(loaded.founding_types(), 10);
+    let mut sim = Simulation::from_scenario(&loaded);
+    assert_eq!(sim.creatures().len(), 57);
+    assert_eq!(sim.world().resource::<TypeRegistry>().types.len(), 10);
+    sim.step(100);
+    // A count or placement for such an entry is refused.
+    std::fs::write(
+        &path,
+        format!(
+            "(steps: 1, population: [(creature: {:?}, count: 2)])",
+            reference("run24-creatures_0200000.txt")
+                .display()
+                .to_string()
+        ),
+    )
+    .expect("write");
+    let err = LoadedScenario::load(&path)
+        .expect_err("refused")
+        .to_string();
+    assert!(err.contains("leave out `count` and `placement`"), "{err}");
+}
+
+#[test]
+fn import_writes_a_world_that_loads_and_nothing_on_error() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |args: &[&str]| {
+        std::process::Command::new(bin())
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run")
+    };
+    let src = reference("run24-creatures_2000000.txt");
+    let src = src.to_str().expect("utf-8");
+    // One creature has its mouth on its heart: refused, nothing written.
+    let out = run(&["import", src, "--out", "w"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("run24-creatures_2000000.txt:1899:1:"));
+    assert!(!dir.path().join("w").exists() && !dir.path().join("w.partial").exists());
+    let out = run(&["import", src, "--out", "w", "--drop-mouth-on-heart"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stdout)
+            .contains("73 creatures of 19 species, world 70 × 52.5")
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path().join("w/creatures"))
+            .expect("dir")
+            .count(),
+        73
+    );
+    let loaded =
+        LoadedScenario::load(&dir.path().join("w/scenario.ron")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (loaded.requested_population(), loaded.founding_types()),
+        (73, 19)
+    );
+    assert_eq!(
+        loaded.scenario.preset,
+        sticky_feet::scenario::Preset::Original
+    );
+    let sim = Simulation::from_scenario(&loaded);
+    // Every creature where it was: the first creature's first point.
+    let f = OriginalFile::parse_with(
+        &std::fs::read_to_string(src).expect("file"),
+        Path::new(src),
+        true,
+    )
+    .expect("reads");
+    let mut sim = sim;
+    let (e, _) = sim.creatures()[0];
+    let p = sim.points_of(e)[0].position;
+    let want = f.creatures[0].body.points[0].clone();
+    assert_eq!(
+        (p.x, p.y),
+        (want.x.rem_euclid(70.0), want.y.rem_euclid(52.5))
+    );
+}
+
+#[test]
+fn export_of_a_checkpoint_reads_back_as_the_same_creatures() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
+    let out = std::process::Command::new(bin())
+        .args([
+            "run",
+            scenario.to_str().expect("utf-8"),
+            "--steps",
+            "3000",
+            "--checkpoint-every",
+            "3000",
+            "--out",
+            "r",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ckpt = dir.path().join("r/checkpoints/step_0000003000.json");
+    let out = std::process::Command::new(bin())
+        .args(["export", ckpt.to_str().expect("utf-8"), "--out", "w.txt"])
+        .current_dir(dir.path())
+        .output()
+        .expect("export");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("w.txt")).expect("exported");
+    assert!(
+        text.starts_with("counter 3000 300.0 0.1\nworld_width 70.0\n"),
+        "{}",
+        &text[..60]
+    );
+    let back = OriginalFile::parse(&text, Path::new("w.txt")).expect("reads back");
+    let cp = sticky_feet::checkpoint::Checkpoint::load(&ckpt).expect("checkpoint");
+    assert_eq!(back.creatures.len(), cp.creatures.len());
+    for (c, saved) in back.creatures.iter().zip(&cp.creatures) {
+        assert_eq!(
+            (c.species, c.individual),
+            (saved.species as i64, saved.id as i64)
+        );
+        let desc = saved.describe(&Physics::default(), &Torus::default());
+        assert_eq!(c.body.segments.len(), desc.segments.len());
+        for (p, q) in c.body.points.iter().zip(&desc.points) {
+            // Positions as binary32, as the original keeps them: equal to the nearest binary32.
+            assert_eq!((p.x, p.y), (q.x as f32 as f64, q.y as f32 as f64));
+        }
+    }
+}
