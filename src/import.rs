@@ -49,14 +49,13 @@ fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<Stri
         .map_err(|e| Error::io(&creatures, "create the output folder", e))?;
     let mut used = std::collections::BTreeSet::new();
     let mut entries = String::new();
-    for c in &original.creatures {
-        let mut name = c.body.name.clone();
+    for (c, mut body) in original.bodies() {
+        let mut name = body.name.clone();
         let mut k = 1;
         while !used.insert(name.clone()) {
             k += 1;
-            name = format!("{}-{k}", c.body.name);
+            name = format!("{}-{k}", body.name);
         }
-        let mut body = c.body.clone();
         body.name = name.clone();
         std::fs::write(creatures.join(format!("{name}.ron")), body.to_ron())
             .map_err(|e| Error::io(&creatures, "write a creature file", e))?;
@@ -71,7 +70,8 @@ fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<Stri
     let (w, h) = (original.world_width, original.world_height());
     let scenario = format!(
         "// Imported from {} (counter {}) by `stickyfeet import`: {} creatures of {} species,\n\
-         // each where it was. The world is the original's: width {w}, height width·3/4.\n\
+         // each where it was and as far into its cycles (phases moved on by the file's time).\n\
+         // The world is the original's: width {w}, height width·3/4.\n\
          // Under the original program's rules (preset Original); write `preset: Paper` for the paper's.\n\
          (\n    name: \"{}\",\n    seed: {},\n    steps: 100000,\n    world: (width: {w:?}, height: {h:?}),\n    preset: Original,\n    evolution: (),\n    population: [\n{entries}    ],\n)\n",
         source.display(),

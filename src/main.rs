@@ -307,7 +307,7 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         // number of individuals. Mouths on hearts are dropped (they do not move a body).
         let file = sticky_feet::original::OriginalFile::parse_with(&text, path, true)?;
         let mut types: Vec<(u32, TypeInfo)> = Vec::new();
-        for c in file.creatures {
+        for (c, body) in file.bodies() {
             let species = c.species.max(0) as u32;
             match types.iter_mut().find(|(s, _)| *s == species) {
                 Some((_, t)) => t.alive += 1,
@@ -316,7 +316,7 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
                     TypeInfo {
                         name: format!("s{species}"),
                         parent: Some(species),
-                        description: c.body,
+                        description: body,
                         mutations: Vec::new(),
                         first_step: 0,
                         extinct_step: None,

@@ -10,6 +10,8 @@
 //! How a creature becomes a [`CreatureDesc`]:
 //! - numbers are read as the binary32 values the original wrote;
 //! - the creature phase P is added to every segment's phase (in binary32, wrapped into [0, 1));
+//! - the file's `time` is kept: the original resumes its clock there, so a world built from the
+//!   file moves each segment's phase on by f·time ([`OriginalCreature::body_at_time`]);
 //! - the mouth and heart are the last points flagged as such; a creature must have a heart, and
 //!   the mouth may not sit on the heart (this project keeps them apart);
 //! - a sensor keeps its geometry (`angle_degrees` = atan2(sin, cos)); its strength and target come
@@ -62,7 +64,29 @@ pub struct OriginalCreature {
     pub dropped_mouth: bool,
 }
 
+impl OriginalCreature {
+    /// The body with its phases moved to this project's clock, which starts at step 0: the
+    /// original resumes a file at the time it records, so each segment is `f·time` further into
+    /// its cycle than its phase says. Placing this body at step 0 continues the creature exactly
+    /// where the file left it.
+    pub fn body_at_time(&self, time: f64) -> CreatureDesc {
+        let mut body = self.body.clone();
+        for s in &mut body.segments {
+            let q = (s.phase + s.frequency * time / std::f64::consts::TAU).rem_euclid(1.0);
+            s.phase = if q >= 1.0 { 0.0 } else { q };
+        }
+        body
+    }
+}
+
 impl OriginalFile {
+    /// Every creature's body on this project's clock (see [`OriginalCreature::body_at_time`]).
+    pub fn bodies(&self) -> impl Iterator<Item = (&OriginalCreature, CreatureDesc)> {
+        self.creatures
+            .iter()
+            .map(|c| (c, c.body_at_time(self.time)))
+    }
+
     /// The world height the original gives a world of this width (its window is 1280 × 960).
     pub fn world_height(&self) -> f64 {
         self.world_width * 960.0 / 1280.0

@@ -274,12 +274,12 @@ impl LoadedScenario {
                     ));
                 }
                 let original = OriginalFile::parse(&text, &file)?;
-                for c in original.creatures {
-                    check_fits(&c.body, &scenario.world)
+                for (c, body) in original.bodies() {
+                    check_fits(&body, &scenario.world)
                         .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
                     groups.push(Group {
                         type_key: format!("{}#s{}", entry.creature, c.species),
-                        desc: c.body,
+                        desc: body,
                         count: 1,
                         placement: Placement::AsAuthored,
                     });

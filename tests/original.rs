@@ -181,37 +181,35 @@ fn bad_files_are_refused_with_their_line() {
 }
 
 /// Speeds measured alone over steps 1,000–2,000 (per 1,000 steps) by running the original
-/// program (`reference/original-measured.md`), and measured here for the same species' first
-/// individual.
-const SPEEDS: [(&str, i64, f64, f64); 5] = [
-    ("run24-creatures_2000000.txt", 6, 6.552, 6.611),
-    ("run24-creatures_2000000.txt", 324, 9.533, 9.511),
-    ("run24-creatures_2000000.txt", 219, 3.467, 3.449),
-    ("run24-creatures_0600000.txt", 90, 9.234, 9.168),
-    ("run06-creatures_0200000.txt", 8, 8.181, 8.210),
+/// program (`reference/original-measured.md`), and measured here for the same creature (each the
+/// only individual of its species, so the comparison is creature for creature). The original
+/// resumes a file at the time it records, so the bodies are taken on at that time.
+const SPEEDS: [(&str, i64, f64, f64); 6] = [
+    ("run24-creatures_0600000.txt", 97, 2.435, 2.43529),
+    ("run24-creatures_0600000.txt", 85, 0.088, 0.08835),
+    ("run24-creatures_2000000.txt", 324, 9.533, 9.52812),
+    ("run24-creatures_2000000.txt", 247, 3.758, 3.76528),
+    ("run24-creatures_0200000.txt", 30, 2.362, 2.36205),
+    ("run06-creatures_0200000.txt", 8, 8.181, 8.18157),
 ];
 
 #[test]
 fn evolved_creatures_crawl_here_as_fast_as_in_the_original() {
     for (file, species, original, here) in SPEEDS {
-        let f = OriginalFile::parse_with(
-            &std::fs::read_to_string(reference(file)).expect("file"),
-            &reference(file),
-            true,
-        )
-        .expect("reads");
-        let c = f
-            .creatures
-            .iter()
-            .find(|c| c.species == species)
+        let text = std::fs::read_to_string(reference(file)).expect("file");
+        let f = OriginalFile::parse_with(&text, &reference(file), true).expect("reads");
+        let (_, body) = f
+            .bodies()
+            .find(|(c, _)| c.species == species)
             .expect("species present");
-        let speed = solo_motion(&c.body, Physics::default(), 2000).speed;
+        let speed = solo_motion(&body, Physics::default(), 2000).speed;
         assert!(
-            (speed - here).abs() < 0.002,
+            (speed - here).abs() < 1e-4,
             "{file} species {species}: {speed} (measured {here})"
         );
+        // Within 1% of the original, or 0.001 for the nearly motionless.
         assert!(
-            (speed / original - 1.0).abs() < 0.01,
+            (speed - original).abs() < (0.01 * original).max(0.001),
             "{file} species {species}: {speed} vs the original's {original}"
         );
     }
