@@ -167,10 +167,7 @@ impl Checkpoint {
             rng: world.resource::<SimRng>().0.clone(),
             next_id: world.get_resource::<CreatureIds>().map_or(0, |c| c.next),
             initial_placement_failures,
-            counters: world
-                .get_resource::<EvolutionCounters>()
-                .copied()
-                .unwrap_or_default(),
+            counters: EvolutionCounters::of(world),
             types: world.resource::<TypeRegistry>().types.clone(),
             creatures,
         }

@@ -65,6 +65,16 @@ pub struct EvolutionCounters {
     pub placement_failures: u64,
 }
 
+impl EvolutionCounters {
+    /// The world's counters (all zero in a world that does not evolve).
+    pub fn of(world: &World) -> EvolutionCounters {
+        world
+            .get_resource::<EvolutionCounters>()
+            .copied()
+            .unwrap_or_default()
+    }
+}
+
 /// One thing that happened, for the event log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LifeEvent {

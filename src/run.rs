@@ -160,10 +160,7 @@ fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     let population = sim.creatures().len();
     let world = sim.world();
     let types = world.resource::<TypeRegistry>();
-    let counters = world
-        .get_resource::<EvolutionCounters>()
-        .copied()
-        .unwrap_or_default();
+    let counters = EvolutionCounters::of(world);
     let (top, count) = types.most_numerous().unwrap_or((0, 0));
     table.row(format_args!(
         "{step},{population},{},{},{},{},{},{count}",
@@ -378,10 +375,7 @@ fn summarise(
     let creatures = sim.reports();
     let world = sim.world();
     let types = world.resource::<TypeRegistry>();
-    let counters = world
-        .get_resource::<EvolutionCounters>()
-        .copied()
-        .unwrap_or_default();
+    let counters = EvolutionCounters::of(world);
     let most_numerous = types.most_numerous().map(|(t, count)| {
         let info = &types.types[t as usize];
         TopType {

@@ -137,6 +137,10 @@ fn stick(mouth: bool) -> CreatureDesc {
 
 /// A frictionless, undamped, unmutating world in which creatures glide at constant velocity.
 fn gliding_world() -> Simulation {
+    gliding_world_in(Torus::default(), 1)
+}
+
+fn gliding_world_in(torus: Torus, seed: u64) -> Simulation {
     let physics = Physics {
         friction: 0.0,
         base_damping: 0.0,
@@ -149,7 +153,7 @@ fn gliding_world() -> Simulation {
         },
         ..Evolution::default()
     };
-    let mut sim = Simulation::with_evolution(Torus::default(), physics, &evolution, 1, Stages::ALL);
+    let mut sim = Simulation::with_evolution(torus, physics, &evolution, seed, Stages::ALL);
     sim.world_mut().resource_mut::<EventLog>().enabled = true;
     sim
 }
@@ -318,19 +322,7 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
         width: 10.0,
         height: 10.0,
     };
-    let physics = Physics {
-        friction: 0.0,
-        base_damping: 0.0,
-        ..Physics::default()
-    };
-    let evolution = Evolution {
-        reproduction: ReproductionSettings {
-            mutation_probability: 0.0,
-            ..Default::default()
-        },
-        ..Evolution::default()
-    };
-    let mut sim = Simulation::with_evolution(torus, physics, &evolution, 4, Stages::ALL);
+    let mut sim = gliding_world_in(torus, 4);
     let square = CreatureDesc {
         name: "block".into(),
         points: vec![
