@@ -45,6 +45,15 @@ struct Tally {
 /// Grows `SEEDS` lineages of `GENERATIONS` mutations each from `start`, checking every step.
 fn grow_lineages(start: &CreatureDesc, seed_base: u64) -> Tally {
     let mut tally = Tally::default();
+    // Every lineage's last body is spawned (in a world large enough that they need not crowd)
+    // and stepped, and must read back as the body it was spawned from.
+    use sticky_feet::prelude::*;
+    let torus = Torus {
+        width: 4000.0,
+        height: 4000.0,
+    };
+    let mut world = Simulation::new(torus, Physics::default(), 0, Stages::PHYSICS);
+    let mut spawned = Vec::new();
     for seed in seed_base..seed_base + SEEDS {
         let mut rng = rng(seed);
         let mut desc = start.clone();
@@ -63,6 +72,27 @@ fn grow_lineages(start: &CreatureDesc, seed_base: u64) -> Tally {
             }
             tally.max_segments = tally.max_segments.max(desc.segments.len());
             tally.mutations += 1;
+        }
+        let k = seed - seed_base;
+        let centre = sticky_feet::glam::DVec2::new(
+            40.0 * (k % 90) as f64 + 20.0,
+            40.0 * (k / 90) as f64 + 20.0,
+        );
+        let pose = Pose::centred(&desc, centre, 0.0);
+        let species = world.found_type(&desc);
+        let e = world.spawn(&desc, pose, species);
+        let back = describe_creature(world.world(), e, &desc.name).expect("spawned");
+        assert_eq!(
+            back.segments, desc.segments,
+            "seed {seed}: segments read back differ"
+        );
+        assert_eq!((back.heart, back.mouth), (desc.heart, desc.mouth));
+        spawned.push(e);
+    }
+    world.step(50);
+    for e in spawned {
+        for p in world.points_of(e) {
+            assert!(p.position.is_finite() && p.velocity.is_finite(), "{p:?}");
         }
     }
     tally
