@@ -112,22 +112,39 @@ struct Table {
 }
 
 impl Table {
-    /// Starts `path` with `header`; if `keep_until` is given and `path` exists, first copies its
-    /// rows whose first column (the step) passes `keep`.
+    /// Starts `path` with `header`. With `keep` (a resumed run), first copies the rows of the
+    /// interrupted run whose step (first column) passes it: from `path` if that run finished,
+    /// else from its temporary file (a run killed before its end), skipping a last row cut
+    /// short by the kill.
     fn create(path: PathBuf, header: &str, keep: Option<&dyn Fn(u64) -> bool>) -> Result<Table> {
         let tmp = partial_name(&path);
+        // A killed run's rows are in `tmp`, which is about to be rewritten: move them aside.
+        let aside = tmp.with_extension("resume");
+        let source = match keep {
+            Some(_) if path.exists() => Some(path.clone()),
+            Some(_) if tmp.exists() => {
+                std::fs::rename(&tmp, &aside).map_err(|e| Error::io(&tmp, "read", e))?;
+                Some(aside.clone())
+            }
+            _ => None,
+        };
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, "create", e))?;
         let mut out = BufWriter::new(file);
         let w = |e| Error::io(&tmp, "write", e);
         writeln!(out, "{header}").map_err(w)?;
-        if let (Some(keep), Ok(old)) = (keep, File::open(&path)) {
+        if let (Some(keep), Some(source)) = (keep, source.as_ref()) {
+            let columns = header.split(',').count();
+            let old = File::open(source).map_err(|e| Error::io(source, "read", e))?;
             for line in BufReader::new(old).lines().skip(1) {
-                let line = line.map_err(|e| Error::io(&path, "read", e))?;
+                let line = line.map_err(|e| Error::io(source, "read", e))?;
                 let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
-                if step.is_some_and(keep) {
+                if step.is_some_and(keep) && line.split(',').count() == columns {
                     writeln!(out, "{line}").map_err(w)?;
                 }
             }
+        }
+        if source.as_ref() == Some(&aside) {
+            let _ = std::fs::remove_file(&aside);
         }
         Ok(Table { path, tmp, out })
     }
@@ -309,6 +326,14 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
         if let Some(k) = output.checkpoint_every
             && done % k == 0
         {
+            // What the tables hold up to here reaches the disk before the checkpoint does, so
+            // a run killed after it can be resumed with all its rows.
+            for t in [census.as_mut(), events.as_mut(), positions.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                t.flush()?;
+            }
             save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
         }
         bar.set_position(done - resumed_from);
