@@ -401,3 +401,61 @@ fn a_checkpoint_of_another_format_is_refused() {
     );
     assert!(!dir.path().join("o").exists());
 }
+
+#[test]
+fn an_unwritable_output_folder_is_an_error() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("plain-file"), "not a folder").expect("write");
+    let scenario = repo().join("scenarios/waddler.ron");
+    let out = stickyfeet(
+        &[
+            "run",
+            scenario.to_str().expect("utf-8"),
+            "--steps",
+            "10",
+            "--out",
+            "plain-file/run",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("plain-file/run: cannot create the output folder"),
+        "{err}"
+    );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_loses_nothing_already_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/waddler.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let first = stickyfeet(&["run", s, "--steps", "10", "--out", "o"], dir.path());
+    assert!(first.status.success());
+    let before = std::fs::read(dir.path().join("o/summary.json")).expect("summary");
+    // The next summary is written to a "disk" that is full: /dev/full answers every write
+    // with ENOSPC.
+    std::os::unix::fs::symlink("/dev/full", dir.path().join("o/summary.json.partial"))
+        .expect("symlink");
+    let again = stickyfeet(
+        &["run", s, "--steps", "20", "--out", "o", "--force"],
+        dir.path(),
+    );
+    assert_eq!(again.status.code(), Some(1));
+    let err = stderr(&again);
+    assert!(
+        err.contains("o/summary.json: cannot write: No space left on device"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("o/summary.json")).expect("summary"),
+        before
+    );
+    assert!(
+        !dir.path().join("o/summary.json.partial").exists(),
+        "the temporary file is removed"
+    );
+}
