@@ -9,6 +9,7 @@ use serde::Serialize;
 use crate::body::{Creature, PointMass, Points, Segment, Segments, Travel};
 use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
+use crate::contest::{ContestPlugin, TournamentPlugin};
 use crate::creature::CreatureDesc;
 use crate::friction::FrictionPlugin;
 use crate::grid::HeartRadius;
@@ -17,8 +18,8 @@ use crate::physics::Physics;
 use crate::placement::{Occupancy, Placement, TorusBox};
 use crate::reproduction::ReproductionPlugin;
 use crate::rng::SimRng;
-use crate::scenario::Evolution;
 use crate::scenario::LoadedScenario;
+use crate::scenario::{Evolution, Rule};
 use crate::schedule::{SimulationStep, StickyFeetPlugins};
 use crate::sensing::SensingPlugin;
 use crate::spawn::{Pose, spawn_creature};
@@ -167,8 +168,15 @@ impl Simulation {
         if !stages.capture {
             plugins = plugins.disable::<CapturePlugin>();
         }
-        if !stages.reproduction {
+        if !stages.reproduction || evolution.rule != Rule::LoneAncestor {
             plugins = plugins.disable::<ReproductionPlugin>();
+        }
+        if stages.reproduction {
+            match evolution.rule {
+                Rule::LoneAncestor => {}
+                Rule::Contest => plugins = plugins.add(ContestPlugin),
+                Rule::Tournament => plugins = plugins.add(TournamentPlugin),
+            }
         }
         app.add_plugins(plugins);
         app.finish();

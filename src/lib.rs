@@ -22,6 +22,7 @@
 //! | stage 6: swept mouth–heart capture, capture messages | [`capture`] |
 //! | stage 7: reproduction (lone-ancestor rules) | [`reproduction`] |
 //! | mutations | [`mutation`] |
+//! | the contest and tournament rules | [`contest`] |
 //! | creature types and lineage | [`species`] |
 //! | the step schedule, its sets and plugins | [`schedule`] |
 //! | creature files | [`creature`] |
@@ -49,6 +50,7 @@ pub mod bounds;
 pub mod capture;
 pub mod checkpoint;
 pub mod clock;
+pub mod contest;
 pub mod creature;
 pub mod error;
 pub mod friction;

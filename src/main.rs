@@ -61,6 +61,23 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a contest (or tournament) scenario and print its captures by type and its winner.
+    #[command(
+        after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.ron#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs.\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
+    )]
+    Contest {
+        scenario: PathBuf,
+        #[arg(long)]
+        steps: Option<u64>,
+        #[arg(long)]
+        seed: Option<u64>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        force: bool,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
         after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
@@ -144,6 +161,14 @@ fn main() -> ExitCode {
             run(scenario, resume, outputs, out, force, quiet)
         }
         Command::Check { files } => check(&files),
+        Command::Contest {
+            scenario,
+            steps,
+            seed,
+            out,
+            force,
+            quiet,
+        } => contest(scenario, steps, seed, out, force, quiet),
         Command::Speed { path, steps, top } => speed(&path, steps, top),
         Command::Import {
             file,
@@ -435,4 +460,55 @@ fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn contest(
+    path: PathBuf,
+    steps: Option<u64>,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    force: bool,
+    quiet: bool,
+) -> Result<()> {
+    use sticky_feet::scenario::Rule;
+    let mut loaded = LoadedScenario::load(&path)?;
+    match loaded.scenario.evolution.map(|e| e.rule) {
+        Some(Rule::Contest | Rule::Tournament) => {}
+        _ => {
+            return Err(Error::input(
+                &path,
+                None,
+                "not a contest: give the scenario `evolution: (rule: Contest)` or `(rule: Tournament)`",
+            ));
+        }
+    }
+    let overrides = Overrides {
+        steps,
+        seed,
+        record_every: None,
+        census_every: None,
+        checkpoint_every: None,
+    };
+    overrides.apply(&mut loaded.scenario);
+    let s = &loaded.scenario;
+    let out = out
+        .or_else(|| s.output.dir.as_ref().map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
+    let options = RunOptions {
+        out: out.clone(),
+        overwrite: force,
+        quiet,
+    };
+    let summary = execute(Start::Fresh(loaded), &options)?;
+    if let Some(c) = &summary.contest {
+        let captures: Vec<String> = c.captures.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        println!(
+            "captures: {}; winner: {} ({}); wrote {}",
+            captures.join(", "),
+            c.winner.as_deref().unwrap_or("none, a tie"),
+            c.decided_by,
+            out.join("summary.json").display()
+        );
+    }
+    Ok(())
 }

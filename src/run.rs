@@ -85,6 +85,9 @@ pub struct Summary {
     pub most_numerous: Option<TopType>,
     /// [`Simulation::state_hash`] of the final state, as 16 hex digits.
     pub state_hash: String,
+    /// Under the contest or tournament rule: captures by type, the winner and how it was decided.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contest: Option<crate::contest::ContestResult>,
     pub creatures: Vec<CreatureReport>,
 }
 
@@ -291,6 +294,10 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
     }
 
     let census_every = output.census_every.unwrap_or(10_000).max(1);
+    // A tournament stops when one type is left (checked every 100 steps).
+    let tournament = scenario
+        .evolution
+        .is_some_and(|e| e.rule == crate::scenario::Rule::Tournament);
     let cadences = [
         Some(census_every).filter(|_| evolves),
         output.record_every,
@@ -307,6 +314,11 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             .map(|&k| (done / k + 1) * k)
             .fold(done + 10_000, u64::min)
             .min(total);
+        let next = if tournament {
+            next.min(done + 100)
+        } else {
+            next
+        };
         sim.step(next - done);
         done = next;
         if let Some(t) = events.as_mut() {
@@ -337,6 +349,14 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
         }
         bar.set_position(done - resumed_from);
+        if tournament
+            && sim
+                .world()
+                .get_resource::<crate::contest::ContestScores>()
+                .is_some_and(|s| s.decided_at.is_some())
+        {
+            break;
+        }
     }
     let wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -435,6 +455,13 @@ fn summarise(
         live_types: types.live_types(),
         most_numerous,
         state_hash: format!("{:016x}", sim.state_hash()),
+        contest: scenario.evolution.and_then(|e| match e.rule {
+            crate::scenario::Rule::LoneAncestor => None,
+            rule => crate::contest::ContestResult::of(
+                sim.world(),
+                rule == crate::scenario::Rule::Tournament,
+            ),
+        }),
         creatures,
     }
 }

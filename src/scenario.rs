@@ -75,7 +75,20 @@ pub struct Evolution {
     /// Whether sensors see across the world's seam (the paper's torus) or not (the original
     /// program); default: the preset's.
     pub sensing_wraps: Option<bool>,
+    /// What a capture does: `LoneAncestor` (the prey dies, the predator is copied, maybe
+    /// mutated), `Contest` (the prey moves to a free place and the capture is counted for the
+    /// predator's type) or `Tournament` (the prey dies, the predator is copied unmutated).
+    pub rule: Rule,
     pub reproduction: ReproductionSettings,
+}
+
+/// What a capture does (see [`Evolution::rule`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Rule {
+    #[default]
+    LoneAncestor,
+    Contest,
+    Tournament,
 }
 
 impl Evolution {
@@ -119,6 +132,7 @@ impl Default for Evolution {
             heart_radius: 0.5,
             sensor_response: None,
             sensing_wraps: None,
+            rule: Rule::LoneAncestor,
             reproduction: ReproductionSettings::default(),
         }
     }
@@ -128,22 +142,19 @@ impl Default for Evolution {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PopulationEntry {
-    /// Path of the creature file, relative to the scenario file. An original program's creature
-    /// file (`creatures_NNNNNNN.txt`) puts all its creatures where they were, each of its
-    /// species one type (leave `count` and `placement` out).
+    /// Path of the creature file, relative to the scenario file. `…/types.ron#N` is type N of a
+    /// run. An original program's creature file (`creatures_NNNNNNN.txt`) puts all its creatures
+    /// where they were, each of its species one type (leave `count` and `placement` out).
     pub creature: String,
     /// Entries with the same `species` share one creature type (the first one's body);
     /// by default each entry founds its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub species: Option<String>,
-    #[serde(default = "one")]
-    pub count: u32,
+    /// Copies; default 1, or 50 under the contest rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<u32>,
     #[serde(default)]
     pub placement: Placement,
-}
-
-fn one() -> u32 {
-    1
 }
 
 /// What a run writes besides `summary.json`.
@@ -216,22 +227,27 @@ impl LoadedScenario {
         }
         let base = path.parent().unwrap_or(Path::new("."));
         let mut groups = Vec::with_capacity(scenario.population.len());
+        let default_count = match scenario.evolution.map(|e| e.rule) {
+            Some(Rule::Contest) => 50,
+            _ => 1,
+        };
         for (k, entry) in scenario.population.iter().enumerate() {
             let where_ = find_string(text, &entry.creature);
-            if entry.count == 0 {
+            let count = entry.count.unwrap_or(default_count);
+            if count == 0 {
                 return Err(Error::input(
                     path,
                     where_,
                     format!("population[{k}].count is 0: give at least 1 or remove the entry"),
                 ));
             }
-            if entry.count > 1 && !matches!(entry.placement, Placement::Random { .. }) {
+            if count > 1 && !matches!(entry.placement, Placement::Random { .. }) {
                 return Err(Error::input(
                     path,
                     where_,
                     format!(
                         "population[{k}] places {} copies at one spot: `At` and `AsAuthored` are for count 1; use `Random` for more",
-                        entry.count
+                        count
                     ),
                 ));
             }
@@ -250,6 +266,42 @@ impl LoadedScenario {
                     ),
                 ));
             }
+            // `…/types.ron#N`: type N of a run.
+            if let Some((types_path, index)) = entry.creature.rsplit_once('#')
+                && types_path.ends_with("types.ron")
+            {
+                let file = base.join(types_path);
+                let index: u32 = index.parse().map_err(|_| {
+                    Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: `{index}` after `#` is not a type number"
+                        ),
+                    )
+                })?;
+                let types = crate::run::load_types(&file)?;
+                let Some((_, info)) = types.into_iter().find(|(i, _)| *i == index) else {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: {} has no type {index}",
+                            file.display()
+                        ),
+                    ));
+                };
+                let mut desc = info.description;
+                desc.name = info.name;
+                check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
+                groups.push(Group {
+                    type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
+                    desc,
+                    count,
+                    placement: entry.placement,
+                });
+                continue;
+            }
             let file = base.join(&entry.creature);
             if !file.is_file() {
                 return Err(Error::input(
@@ -264,7 +316,7 @@ impl LoadedScenario {
             let text = std::fs::read_to_string(&file)
                 .map_err(|e| Error::io(&file, "read the creature file", e))?;
             if OriginalFile::recognise(&text) {
-                if entry.count != 1 || entry.placement != Placement::default() {
+                if entry.count.is_some() || entry.placement != Placement::default() {
                     return Err(Error::input(
                         path,
                         where_,
@@ -291,7 +343,7 @@ impl LoadedScenario {
             groups.push(Group {
                 type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
                 desc,
-                count: entry.count,
+                count,
                 placement: entry.placement,
             });
         }
