@@ -233,7 +233,17 @@ impl ContestResult {
     pub fn of(world: &World, tournament: bool) -> Option<ContestResult> {
         let scores = world.get_resource::<ContestScores>()?;
         let types = world.resource::<TypeRegistry>();
-        let name = |t: u32| types.name(t).to_string();
+        // Names, made unique (two entries may bring types of one name, e.g. a type against
+        // itself) by adding the index to repeated ones.
+        let name = |t: u32| {
+            let n = types.name(t);
+            let repeated = types.types.iter().filter(|x| x.name == n).count() > 1;
+            if repeated {
+                format!("{n}#{t}")
+            } else {
+                n.to_string()
+            }
+        };
         let founders: Vec<u32> = (0..types.types.len() as u32).collect();
         let captures: BTreeMap<String, u64> = founders
             .iter()

@@ -143,7 +143,7 @@ impl Default for Evolution {
 #[serde(deny_unknown_fields)]
 pub struct PopulationEntry {
     /// Path of the creature file, relative to the scenario file. `…/types.ron#N` is type N of a
-    /// run. An original program's creature file (`creatures_NNNNNNN.txt`) puts all its creatures
+    /// run, `…/step_NNNNNNNNNN.json#N` type N of a checkpoint. An original program's creature file (`creatures_NNNNNNN.txt`) puts all its creatures
     /// where they were, each of its species one type (leave `count` and `placement` out).
     pub creature: String,
     /// Entries with the same `species` share one creature type (the first one's body);
@@ -268,7 +268,7 @@ impl LoadedScenario {
             }
             // `…/types.ron#N`: type N of a run.
             if let Some((types_path, index)) = entry.creature.rsplit_once('#')
-                && types_path.ends_with("types.ron")
+                && (types_path.ends_with("types.ron") || types_path.ends_with(".json"))
             {
                 let file = base.join(types_path);
                 let index: u32 = index.parse().map_err(|_| {
@@ -280,7 +280,16 @@ impl LoadedScenario {
                         ),
                     )
                 })?;
-                let types = crate::run::load_types(&file)?;
+                let types = if types_path.ends_with(".json") {
+                    let cp = crate::checkpoint::Checkpoint::load(&file)?;
+                    cp.types
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, t)| (i as u32, t))
+                        .collect()
+                } else {
+                    crate::run::load_types(&file)?
+                };
                 let Some((_, info)) = types.into_iter().find(|(i, _)| *i == index) else {
                     return Err(Error::input(
                         path,
