@@ -33,6 +33,7 @@
 //! | importing and exporting them | [`import`] |
 //! | the headless runner and state hash | [`headless`] |
 //! | a whole run and its output files | [`run`] |
+//! | many seeds, resumable and sharded | [`batch`] |
 //! | checkpoints and resume | [`checkpoint`] |
 //! | a body's solo speed, heading and sensor response | [`measure`] |
 //! | writing files safely | [`output`] |
@@ -45,6 +46,7 @@
 //! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
 //! the host names); the headless [`headless::Simulation`] steps it directly.
 
+pub mod batch;
 pub mod body;
 pub mod bounds;
 pub mod capture;

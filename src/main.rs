@@ -61,6 +61,38 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run one scenario over many seeds in parallel, each in DIR/seed_NNNN; resumable, shardable.
+    #[command(
+        after_help = "Seeds are FIRST .. FIRST+RUNS-1. A run whose summary.json exists is skipped, so running the\nsame command again resumes an interrupted batch. --shard I/N runs every N-th seed from the I-th\n(for a cluster job array or GNU parallel on several machines, all writing to one DIR or to DIRs\nmerged later by copying their seed_NNNN folders together); --merge only rewrites DIR/batch.csv,\none row per finished run: seed,steps,population,captures,births,placement_failures,types_ever,\nlive_types,top_type,top_name,top_count,top_points,top_segments,state_hash,wall_seconds.\n\nExamples:\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 10 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --shard 3/8 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --out runs/batch --merge"
+    )]
+    Batch {
+        scenario: PathBuf,
+        /// Number of seeds.
+        #[arg(long, default_value_t = 10)]
+        runs: u64,
+        /// The first seed.
+        #[arg(long, default_value_t = 1)]
+        first_seed: u64,
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Batch folder; default runs/<scenario name>-batch.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worlds run at once; default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only shard I of N (1-based), e.g. 2/4.
+        #[arg(long, value_parser = sticky_feet::batch::Shard::parse)]
+        shard: Option<sticky_feet::batch::Shard>,
+        /// Write a checkpoint every K steps in each run.
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+        checkpoint_every: Option<u64>,
+        /// Only collect the finished runs into DIR/batch.csv.
+        #[arg(long)]
+        merge: bool,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run a contest (or tournament) scenario and print its captures by type and its winner.
     #[command(
         after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.ron#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs.\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
@@ -161,6 +193,28 @@ fn main() -> ExitCode {
             run(scenario, resume, outputs, out, force, quiet)
         }
         Command::Check { files } => check(&files),
+        Command::Batch {
+            scenario,
+            runs,
+            first_seed,
+            steps,
+            out,
+            jobs,
+            shard,
+            checkpoint_every,
+            merge,
+            quiet,
+        } => batch(
+            &scenario,
+            (first_seed, runs),
+            steps,
+            out,
+            jobs,
+            shard,
+            checkpoint_every,
+            merge,
+            quiet,
+        ),
         Command::Contest {
             scenario,
             steps,
@@ -508,6 +562,61 @@ fn contest(
             c.winner.as_deref().unwrap_or("none, a tie"),
             c.decided_by,
             out.join("summary.json").display()
+        );
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn batch(
+    path: &std::path::Path,
+    (first, runs): (u64, u64),
+    steps: Option<u64>,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    shard: Option<sticky_feet::batch::Shard>,
+    checkpoint_every: Option<u64>,
+    merge_only: bool,
+    quiet: bool,
+) -> Result<()> {
+    use sticky_feet::batch::{Shard, merge, run_batch};
+    let mut loaded = LoadedScenario::load(path)?;
+    let overrides = Overrides {
+        steps,
+        seed: None,
+        record_every: None,
+        census_every: None,
+        checkpoint_every,
+    };
+    overrides.apply(&mut loaded.scenario);
+    let out = out
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-batch", loaded.scenario.name)));
+    if !merge_only {
+        let seeds: Vec<u64> = (first..first.saturating_add(runs)).collect();
+        let shard = shard.unwrap_or(Shard::WHOLE);
+        let jobs =
+            jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let mine = seeds
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % shard.count == shard.index)
+            .count();
+        let bar = sticky_feet::progress::bar(mine as u64, quiet);
+        let started = std::time::Instant::now();
+        let (ran, skipped) = run_batch(&loaded, &seeds, shard, &out, jobs, &|_| bar.inc(1))?;
+        bar.finish_and_clear();
+        if !quiet {
+            eprintln!(
+                "{ran} runs in {:.1} s ({skipped} already finished, skipped) with {jobs} workers",
+                started.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let rows = merge(&out)?;
+    if !quiet {
+        eprintln!(
+            "{rows} finished runs in {}",
+            out.join("batch.csv").display()
         );
     }
     Ok(())
