@@ -19,8 +19,7 @@ use crate::body::{PointMass, Points};
 use crate::capture::Capture;
 use crate::clock::SimClock;
 use crate::placement::Occupancy;
-use crate::reproduction::{EvolutionCounters, ReproductionSettings, occupancy_of};
-use crate::rng::SimRng;
+use crate::reproduction::{EvolutionCounters, ReproductionSettings, free_pose, remove_prey};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
@@ -70,6 +69,14 @@ impl Plugin for TournamentPlugin {
     }
 }
 
+fn count_capture(world: &mut World, capture: &Capture) {
+    *world
+        .resource_mut::<ContestScores>()
+        .captures
+        .entry(capture.predator_type)
+        .or_default() += 1;
+}
+
 fn read_captures(world: &World, cursor: &mut MessageCursor<Capture>, into: &mut Vec<Capture>) {
     into.clear();
     into.extend(cursor.read(world.resource::<Messages<Capture>>()).copied());
@@ -93,16 +100,13 @@ pub fn move_the_captured(
             world.resource_mut::<ContestScores>().same_type += 1;
             continue;
         }
-        {
-            let mut scores = world.resource_mut::<ContestScores>();
-            *scores.captures.entry(capture.predator_type).or_default() += 1;
-        }
+        count_capture(world, capture);
         world
             .resource_mut::<TypeRegistry>()
             .captured(capture.predator_type);
         world.resource_mut::<EvolutionCounters>().captures += 1;
-        // The prey's body at rest, placed clear of everyone else (its own box is taken out of
-        // the way first by placing against the others only).
+        // The prey's body at rest, placed clear of every creature (its own present place
+        // included).
         let Some(body) = world
             .resource::<TypeRegistry>()
             .description(capture.prey_type)
@@ -110,12 +114,7 @@ pub fn move_the_captured(
         else {
             continue;
         };
-        occupancy_of(world, &mut occupancy);
-        let pose = {
-            let mut rng = world.resource_mut::<SimRng>();
-            occupancy.place_randomly(&body, settings.placement_tries, &torus, &mut rng)
-        };
-        match pose {
+        match free_pose(world, &mut occupancy, &body, settings.placement_tries) {
             Some(pose) => move_creature(world, capture.prey, &body, pose, &torus),
             None => world.resource_mut::<ContestScores>().placement_failures += 1,
         }
@@ -157,28 +156,16 @@ pub fn copy_the_winner(
         return;
     }
     let settings = *world.resource::<ReproductionSettings>();
-    let torus = *world.resource::<Torus>();
     let step = world.resource::<SimClock>().step;
     for capture in captures.iter() {
         if capture.predator_type == capture.prey_type {
             world.resource_mut::<ContestScores>().same_type += 1;
             continue;
         }
-        if world.get_entity(capture.prey).is_err() {
+        if !remove_prey(world, capture, step) {
             continue;
         }
-        world.despawn(capture.prey);
-        {
-            let mut types = world.resource_mut::<TypeRegistry>();
-            types.died(capture.prey_type, step);
-            types.captured(capture.predator_type);
-        }
-        *world
-            .resource_mut::<ContestScores>()
-            .captures
-            .entry(capture.predator_type)
-            .or_default() += 1;
-        world.resource_mut::<EvolutionCounters>().captures += 1;
+        count_capture(world, capture);
         let Some(child) = world
             .resource::<TypeRegistry>()
             .description(capture.predator_type)
@@ -186,12 +173,7 @@ pub fn copy_the_winner(
         else {
             continue;
         };
-        occupancy_of(world, &mut occupancy);
-        let pose = {
-            let mut rng = world.resource_mut::<SimRng>();
-            occupancy.place_randomly(&child, settings.placement_tries, &torus, &mut rng)
-        };
-        match pose {
+        match free_pose(world, &mut occupancy, &child, settings.placement_tries) {
             Some(pose) => {
                 spawn_creature(world, &child, pose, capture.predator_type);
                 world.resource_mut::<EvolutionCounters>().births += 1;

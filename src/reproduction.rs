@@ -140,6 +140,34 @@ pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
     }
 }
 
+/// A random pose for `body` clear of every creature alive (at most `tries` positions), drawn
+/// from the world's generator.
+pub fn free_pose(
+    world: &mut World,
+    occupancy: &mut Occupancy,
+    body: &CreatureDesc,
+    tries: u32,
+) -> Option<crate::spawn::Pose> {
+    let torus = *world.resource::<Torus>();
+    occupancy_of(world, occupancy);
+    let mut rng = world.resource_mut::<SimRng>();
+    occupancy.place_randomly(body, tries, &torus, &mut rng)
+}
+
+/// Removes a captured creature with its parts and counts the capture (for its predator's type,
+/// and in [`EvolutionCounters`]). `false` if it was already gone.
+pub fn remove_prey(world: &mut World, capture: &Capture, step: u64) -> bool {
+    if world.get_entity(capture.prey).is_err() {
+        return false;
+    }
+    world.despawn(capture.prey);
+    let mut types = world.resource_mut::<TypeRegistry>();
+    types.died(capture.prey_type, step);
+    types.captured(capture.predator_type);
+    world.resource_mut::<EvolutionCounters>().captures += 1;
+    true
+}
+
 /// Applies this step's captures under the lone-ancestor rules.
 pub fn reproduce(
     world: &mut World,
@@ -153,20 +181,12 @@ pub fn reproduce(
         return;
     }
     let settings = *world.resource::<ReproductionSettings>();
-    let torus = *world.resource::<Torus>();
     let step = world.resource::<SimClock>().step;
     for capture in captures.iter() {
         // The prey goes first, so its place is free for the child.
-        if world.get_entity(capture.prey).is_err() {
+        if !remove_prey(world, capture, step) {
             continue;
         }
-        world.despawn(capture.prey);
-        {
-            let mut types = world.resource_mut::<TypeRegistry>();
-            types.died(capture.prey_type, step);
-            types.captured(capture.predator_type);
-        }
-        world.resource_mut::<EvolutionCounters>().captures += 1;
 
         let Some(parent) = world
             .resource::<TypeRegistry>()
@@ -189,11 +209,7 @@ pub fn reproduce(
                 step,
             )
         };
-        occupancy_of(world, &mut occupancy);
-        let pose = {
-            let mut rng = world.resource_mut::<SimRng>();
-            occupancy.place_randomly(&child, settings.placement_tries, &torus, &mut rng)
-        };
+        let pose = free_pose(world, &mut occupancy, &child, settings.placement_tries);
         let placed = pose.map(|pose| {
             let entity = spawn_creature(world, &child, pose, species);
             world.get::<Creature>(entity).map_or(0, |c| c.id)
