@@ -10,7 +10,7 @@
 //! reproduction stage and for any host system.
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::message::Messages;
+use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -154,6 +154,13 @@ pub fn detect_captures(
             time: c.time,
         });
     }
+}
+
+/// The capture messages `cursor` has not yet read, in the order they were written, into `into`
+/// (cleared first). For exclusive systems that apply captures.
+pub fn read_captures(world: &World, cursor: &mut MessageCursor<Capture>, into: &mut Vec<Capture>) {
+    into.clear();
+    into.extend(cursor.read(world.resource::<Messages<Capture>>()).copied());
 }
 
 /// Ages the capture messages once per step.

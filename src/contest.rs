@@ -11,12 +11,12 @@
 use std::collections::BTreeMap;
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::message::{MessageCursor, Messages};
+use bevy_ecs::message::MessageCursor;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use crate::body::{PointMass, Points};
-use crate::capture::Capture;
+use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::placement::Occupancy;
 use crate::reproduction::{EvolutionCounters, ReproductionSettings, free_pose, remove_prey};
@@ -75,11 +75,6 @@ fn count_capture(world: &mut World, capture: &Capture) {
         .captures
         .entry(capture.predator_type)
         .or_default() += 1;
-}
-
-fn read_captures(world: &World, cursor: &mut MessageCursor<Capture>, into: &mut Vec<Capture>) {
-    into.clear();
-    into.extend(cursor.read(world.resource::<Messages<Capture>>()).copied());
 }
 
 /// Counts this step's captures between types and moves each prey to a random free place.

@@ -13,14 +13,14 @@
 //! loser instead) is another plugin filling the same set, used in its place.
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::message::{MessageCursor, Messages};
+use bevy_ecs::message::MessageCursor;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::body::{Creature, PointMass, Points};
-use crate::capture::Capture;
+use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::creature::CreatureDesc;
 use crate::mutation::try_mutate_once;
@@ -175,8 +175,7 @@ pub fn reproduce(
     mut occupancy: Local<Occupancy>,
     mut captures: Local<Vec<Capture>>,
 ) {
-    captures.clear();
-    captures.extend(cursor.read(world.resource::<Messages<Capture>>()).copied());
+    read_captures(world, &mut cursor, &mut captures);
     if captures.is_empty() {
         return;
     }

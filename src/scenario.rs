@@ -266,10 +266,11 @@ impl LoadedScenario {
                     ),
                 ));
             }
-            // `…/types.ron#N`: type N of a run.
-            if let Some((types_path, index)) = entry.creature.rsplit_once('#')
-                && (types_path.ends_with("types.ron") || types_path.ends_with(".json"))
-            {
+            // `…/types.ron#N` (type N of a run) or `…/step_….json#N` (of a checkpoint).
+            let typed = entry.creature.rsplit_once('#').filter(|(types_path, _)| {
+                types_path.ends_with("types.ron") || types_path.ends_with(".json")
+            });
+            let (desc, file) = if let Some((types_path, index)) = typed {
                 let file = base.join(types_path);
                 let index: u32 = index.parse().map_err(|_| {
                     Error::input(
@@ -302,52 +303,46 @@ impl LoadedScenario {
                 };
                 let mut desc = info.description;
                 desc.name = info.name;
-                check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
-                groups.push(Group {
-                    type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
-                    desc,
-                    count,
-                    placement: entry.placement,
-                });
-                continue;
-            }
-            let file = base.join(&entry.creature);
-            if !file.is_file() {
-                return Err(Error::input(
-                    path,
-                    where_,
-                    format!(
-                        "population[{k}].creature: no creature file at {} (paths are relative to the scenario's folder)",
-                        file.display()
-                    ),
-                ));
-            }
-            let text = std::fs::read_to_string(&file)
-                .map_err(|e| Error::io(&file, "read the creature file", e))?;
-            if OriginalFile::recognise(&text) {
-                if entry.count.is_some() || entry.placement != Placement::default() {
+                (desc, file)
+            } else {
+                let file = base.join(&entry.creature);
+                if !file.is_file() {
                     return Err(Error::input(
                         path,
                         where_,
                         format!(
-                            "population[{k}] names an original creature file: its creatures go where they were, so leave out `count` and `placement`"
+                            "population[{k}].creature: no creature file at {} (paths are relative to the scenario's folder)",
+                            file.display()
                         ),
                     ));
                 }
-                let original = OriginalFile::parse(&text, &file)?;
-                for (c, body) in original.bodies() {
-                    check_fits(&body, &scenario.world)
-                        .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
-                    groups.push(Group {
-                        type_key: format!("{}#s{}", entry.creature, c.species),
-                        desc: body,
-                        count: 1,
-                        placement: Placement::AsAuthored,
-                    });
+                let text = std::fs::read_to_string(&file)
+                    .map_err(|e| Error::io(&file, "read the creature file", e))?;
+                if OriginalFile::recognise(&text) {
+                    if entry.count.is_some() || entry.placement != Placement::default() {
+                        return Err(Error::input(
+                            path,
+                            where_,
+                            format!(
+                                "population[{k}] names an original creature file: its creatures go where they were, so leave out `count` and `placement`"
+                            ),
+                        ));
+                    }
+                    let original = OriginalFile::parse(&text, &file)?;
+                    for (c, body) in original.bodies() {
+                        check_fits(&body, &scenario.world)
+                            .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
+                        groups.push(Group {
+                            type_key: format!("{}#s{}", entry.creature, c.species),
+                            desc: body,
+                            count: 1,
+                            placement: Placement::AsAuthored,
+                        });
+                    }
+                    continue;
                 }
-                continue;
-            }
-            let desc = CreatureDesc::from_ron(&text, &file)?;
+                (CreatureDesc::from_ron(&text, &file)?, file)
+            };
             check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
             groups.push(Group {
                 type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),

@@ -168,9 +168,15 @@ fn launch(sim: &mut Simulation, desc: &CreatureDesc, at: DVec2, velocity: DVec2)
         },
         species,
     );
+    set_velocity(sim, e, velocity);
+    e
+}
+
+/// Gives every point of `creature` the velocity `velocity` (the whole body glides).
+fn set_velocity(sim: &mut Simulation, creature: Entity, velocity: DVec2) {
     let points: Vec<Entity> = sim
         .world()
-        .get::<Points>(e)
+        .get::<Points>(creature)
         .expect("points")
         .entities()
         .to_vec();
@@ -180,7 +186,6 @@ fn launch(sim: &mut Simulation, desc: &CreatureDesc, at: DVec2, velocity: DVec2)
             .expect("point")
             .velocity = velocity;
     }
-    e
 }
 
 fn events(sim: &mut Simulation) -> Vec<sticky_feet::reproduction::LifeEvent> {
@@ -243,18 +248,7 @@ fn captures_apply_in_time_order_and_the_eaten_neither_capture_nor_reproduce() {
     ); // C: heart 13.5
     // B's mouth–C's heart: 0.75 apart closing at 0.1 per step: not this step. Give B speed.
     let b = sim.creatures()[1].0;
-    let b_points: Vec<Entity> = sim
-        .world()
-        .get::<Points>(b)
-        .expect("points")
-        .entities()
-        .to_vec();
-    for p in b_points {
-        sim.world_mut()
-            .get_mut::<PointMass>(p)
-            .expect("point")
-            .velocity = DVec2::new(4.0, 0.0);
-    }
+    set_velocity(&mut sim, b, DVec2::new(4.0, 0.0));
     // A closes on B at (10 − 4)·0.1 = 0.6 per step from 0.75: t = 0.25/0.6 ≈ 0.417.
     // B closes on C at (4 + 1)·0.1 = 0.5 per step from 0.75: t = 0.25/0.5 = 0.5.
     sim.step(1);
