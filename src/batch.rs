@@ -90,6 +90,8 @@ pub fn run_batch(
                         // A folder without a summary holds an interrupted run: start it afresh.
                         overwrite: true,
                         quiet: true,
+                        // One world per worker, one thread per world.
+                        threads: 1,
                     };
                     if let Err(e) = execute(Start::Fresh(one), &options) {
                         if let Ok(mut f) = failure.lock() {

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 /// A creature: the root entity that owns its points and segments.
 #[derive(Component, Debug, Clone, PartialEq, Eq)]
+#[require(crate::dense::CreatureSlot)]
 pub struct Creature {
     /// Stable identity, unique in a world and increasing in birth order: the tie-breaker wherever
     /// order matters (capture order, output order, state hash).
@@ -70,6 +71,7 @@ impl Segments {
 
 /// A point mass. Positions are always wrapped into the torus `[0, width) × [0, height)`.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[require(crate::dense::PointSlot)]
 pub struct PointMass {
     /// Index of this point in its creature (the order of the creature file).
     pub index: u16,
@@ -95,6 +97,7 @@ pub struct Heart;
 /// A segment: a damped spring from point `a` to point `b` whose rest length oscillates and which
 /// makes one end sticky and the other slippery in time with the oscillation.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[require(crate::dense::SegmentSlot)]
 pub struct Segment {
     /// First point (local index). It gains the friction term f_k.
     pub a: u16,

@@ -14,8 +14,8 @@ use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::{Creature, Mouth, PointMass, PointOf};
-use crate::grid::{CaptureGrid, GridNeeds, GridPlugin, HeartRadius};
+use crate::dense::DenseWorld;
+use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -85,6 +85,8 @@ pub struct Candidate {
     pub prey_id: u64,
     pub predator: Entity,
     pub prey: Entity,
+    pub predator_type: u32,
+    pub prey_type: u32,
 }
 
 /// Finds every mouth that reached another creature's heart during the step and writes the
@@ -93,25 +95,26 @@ pub struct Candidate {
 pub fn detect_captures(
     torus: Res<Torus>,
     radius: Res<HeartRadius>,
-    grid: Res<CaptureGrid>,
+    grid: Res<OrganGrids>,
     clock: Res<crate::clock::SimClock>,
-    creatures: Query<&Creature>,
-    mouths: Query<(&PointMass, &PointOf), With<Mouth>>,
+    dense: Res<DenseWorld>,
     mut writer: MessageWriter<Capture>,
     mut candidates: Local<Vec<Candidate>>,
     mut eaten: Local<Vec<Entity>>,
 ) {
     candidates.clear();
     let r = radius.0;
-    for (mouth, of) in &mouths {
-        let Ok(predator) = creatures.get(of.0) else {
+    for &k in &dense.mouths {
+        let predator = &dense.creatures[k as usize];
+        let Some(slot) = predator.mouth_slot() else {
             continue;
         };
+        let mouth = &dense.points[slot];
         let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
         let reach = r + mouth_motion.length() + grid.max_heart_motion;
         let start = mouth.previous;
         grid.hearts.for_each_near(mouth.position, reach, |heart| {
-            if heart.creature == of.0 {
+            if heart.creature == predator.entity {
                 return;
             }
             let o = torus.minimum_image(start - heart.previous);
@@ -121,8 +124,10 @@ pub fn detect_captures(
                     time,
                     predator_id: predator.id,
                     prey_id: heart.id,
-                    predator: of.0,
+                    predator: predator.entity,
                     prey: heart.creature,
+                    predator_type: predator.species,
+                    prey_type: dense.creatures[heart.record as usize].species,
                 });
             }
         });
@@ -142,14 +147,13 @@ pub fn detect_captures(
             continue;
         }
         eaten.push(c.prey);
-        let type_of = |e: Entity| creatures.get(e).map_or(u32::MAX, |c| c.species);
         writer.write(Capture {
             predator: c.predator,
             prey: c.prey,
             predator_id: c.predator_id,
             prey_id: c.prey_id,
-            predator_type: type_of(c.predator),
-            prey_type: type_of(c.prey),
+            predator_type: c.predator_type,
+            prey_type: c.prey_type,
             step: clock.step,
             time: c.time,
         });

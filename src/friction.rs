@@ -7,7 +7,7 @@
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
-use crate::body::{PointMass, Points, Segment, SegmentDrive, Segments};
+use crate::dense::{DenseWorld, Parallelism, for_each_body};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 
 /// Fills [`StickyFeetSystems::FrictionAccumulation`] with [`accumulate_friction`].
@@ -22,24 +22,25 @@ impl Plugin for FrictionPlugin {
     }
 }
 
-/// Writes every point's clamped friction accumulation [`PointMass::friction`].
-pub fn accumulate_friction(
-    creatures: Query<(&Points, &Segments)>,
-    segments: Query<(&Segment, &SegmentDrive)>,
-    mut points: Query<&mut PointMass>,
-    mut sums: Local<Vec<f64>>,
-) {
-    for (body_points, body_segments) in &creatures {
-        sums.clear();
-        sums.resize(body_points.entities().len(), 0.0);
-        for (segment, drive) in segments.iter_many(body_segments.entities()).flatten() {
-            sums[segment.a as usize] += drive.friction_term;
-            sums[segment.b as usize] -= drive.friction_term;
-        }
-        let mut iter = points.iter_many_mut(body_points.entities());
-        while let Some(fetched) = iter.fetch_next() {
-            let Ok(mut point) = fetched else { continue };
-            point.friction = sums[point.index as usize].clamp(0.0, 1.0);
-        }
-    }
+/// Writes every live point's clamped friction accumulation into the dense arrays (published to
+/// [`crate::body::PointMass::friction`] after integration).
+pub fn accumulate_friction(mut dense: ResMut<DenseWorld>, parallelism: Res<Parallelism>) {
+    for_each_body(
+        &mut dense,
+        &parallelism,
+        |_, points, segments, sums: &mut Vec<f64>| {
+            sums.clear();
+            sums.resize(points.len(), 0.0);
+            for s in segments.iter() {
+                let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+                if a < sums.len() && b < sums.len() {
+                    sums[a] += s.drive.friction_term;
+                    sums[b] -= s.drive.friction_term;
+                }
+            }
+            for (p, sum) in points.iter_mut().zip(sums.iter()) {
+                p.friction = sum.clamp(0.0, 1.0);
+            }
+        },
+    );
 }

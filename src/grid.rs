@@ -1,10 +1,10 @@
 //! Stage 4, grid rebuild: uniform grids over the torus, so that capture and sensing look only at
 //! nearby cells (no O(n²) pass anywhere in a step).
 //!
-//! - [`CaptureGrid`]: every heart, in cells at least the heart radius wide. A mouth looks at the
-//!   3 × 3 cells around it (more rings only if something moved further than a cell in one step).
-//! - [`SensingGrids`]: every heart and every mouth, in cells at least the largest sensor radius
-//!   wide; a sensor looks at the 3 × 3 cells around its centre.
+//! - [`OrganGrids::hearts`]: every heart, in cells at least the heart radius and the largest
+//!   heart-sensor radius wide. A mouth looks at the 3 × 3 cells around it (more rings only if
+//!   something moved further than a cell in one step); so does a sensor around its centre.
+//! - [`OrganGrids::mouths`]: every mouth, while some live sensor senses mouths.
 //!
 //! See [`PointGrid`] for how cells are sized in sparse worlds.
 
@@ -12,12 +12,13 @@ use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::{Creature, Heart, Mouth, PointMass, PointOf, Sensor};
+use crate::dense::DenseWorld;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
 const PLACEHOLDER: GridEntry = GridEntry {
     creature: Entity::PLACEHOLDER,
+    record: u32::MAX,
     id: 0,
     position: DVec2::ZERO,
     previous: DVec2::ZERO,
@@ -27,7 +28,9 @@ const PLACEHOLDER: GridEntry = GridEntry {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub creature: Entity,
-    /// [`Creature::id`] of its creature.
+    /// Its creature's record in [`DenseWorld::creatures`].
+    pub record: u32,
+    /// [`crate::body::Creature::id`] of its creature.
     pub id: u64,
     pub position: DVec2,
     pub previous: DVec2,
@@ -127,49 +130,76 @@ impl PointGrid {
     /// Calls `f` for every entry that may lie within `radius` of `p` (a superset: every entry in
     /// the cells within `radius`), each at most once. Callers test the exact distance.
     pub fn for_each_near(&self, p: DVec2, radius: f64, mut f: impl FnMut(&GridEntry)) {
+        self.any_near(p, radius, |e| {
+            f(e);
+            false
+        });
+    }
+
+    /// Whether `f` returns true for some entry that may lie within `radius` of `p`, calling it
+    /// on the entries of [`PointGrid::for_each_near`] in the same order and stopping at the
+    /// first true.
+    pub fn any_near(&self, p: DVec2, radius: f64, mut f: impl FnMut(&GridEntry) -> bool) -> bool {
         if self.entries.is_empty() {
-            return;
+            return false;
         }
         let (cx, cy) = self.cell_coords(p);
+        // Rings of cells each side: ⌈r / cell⌉, at least 1 (without a call to `ceil`).
         let rings = |r: f64, cell: f64, n: usize| -> (usize, usize) {
-            let k = (r / cell).ceil().max(1.0);
-            if !k.is_finite() || 2.0 * k + 1.0 >= n as f64 {
+            let q = r / cell;
+            if q.is_nan() || q >= n as f64 {
+                return (n, 0);
+            }
+            let k = (q as usize + usize::from((q as usize as f64) < q)).max(1);
+            if 2 * k + 1 >= n {
                 (n, 0)
             } else {
-                (2 * k as usize + 1, k as usize)
+                (2 * k + 1, k)
             }
         };
         let (wx, kx) = rings(radius, self.cell.x, self.nx);
         let (wy, ky) = rings(radius, self.cell.y, self.ny);
-        for j in 0..wy {
-            let y = if wy == self.ny {
-                j
-            } else {
-                (cy + self.ny + j - ky) % self.ny
-            };
+        // The window's first column and row, wrapped (no integer division: kx < nx, ky < ny).
+        let first = if wx == self.nx {
+            0
+        } else if cx >= kx {
+            cx - kx
+        } else {
+            cx + self.nx - kx
+        };
+        let end = first + wx;
+        // The window's cells of a row form at most two runs of consecutive cells (two when the
+        // window wraps round the seam); each run is one contiguous range of entries.
+        let runs = if end <= self.nx {
+            [(first, end), (0, 0)]
+        } else {
+            [(first, self.nx), (0, end - self.nx)]
+        };
+        let mut y = if wy == self.ny {
+            0
+        } else if cy >= ky {
+            cy - ky
+        } else {
+            cy + self.ny - ky
+        };
+        for _ in 0..wy {
             let row = y * self.nx;
-            // The row's cells form at most two runs of consecutive cells (two when the window
-            // wraps round the seam); each run is one contiguous range of entries.
-            let first = if wx == self.nx {
-                0
-            } else {
-                (cx + self.nx - kx) % self.nx
-            };
-            let end = first + wx;
-            let runs = if end <= self.nx {
-                [(first, end), (0, 0)]
-            } else {
-                [(first, self.nx), (0, end - self.nx)]
-            };
             for (x0, x1) in runs {
                 if x0 < x1 {
                     let (a, b) = self.cells_range(row + x0, row + x1);
                     for e in &self.entries[a..b] {
-                        f(e);
+                        if f(e) {
+                            return true;
+                        }
                     }
                 }
             }
+            y += 1;
+            if y == self.ny {
+                y = 0;
+            }
         }
+        false
     }
 
     /// Every entry, in cell order.
@@ -189,21 +219,18 @@ impl Default for HeartRadius {
     }
 }
 
-/// Every heart, in cells of at least the heart radius.
+/// The grids of hearts and mouths that capture and sensing query.
+///
+/// One heart grid serves both: its cells are at least as wide as the heart radius (when capture
+/// runs) and as the largest radius of a live heart sensor (when sensing runs), so each query
+/// looks at the 3 × 3 cells around its point. The mouth grid is built only while some live
+/// sensor senses mouths, the heart grid only while capture runs or a live sensor senses hearts.
 #[derive(Resource, Debug, Clone, Default)]
-pub struct CaptureGrid {
-    pub hearts: PointGrid,
-    /// The largest distance any heart moved in the last step (minimum image).
-    pub max_heart_motion: f64,
-}
-
-/// Every heart and every mouth, in cells of at least the largest sensor radius.
-#[derive(Resource, Debug, Clone, Default)]
-pub struct SensingGrids {
+pub struct OrganGrids {
     pub hearts: PointGrid,
     pub mouths: PointGrid,
-    /// The largest sensor radius in the world this step.
-    pub max_radius: f64,
+    /// The largest distance any heart moved in the last step (minimum image).
+    pub max_heart_motion: f64,
 }
 
 /// Which grids the world needs (set by the plugins that read them).
@@ -219,8 +246,7 @@ pub struct GridPlugin;
 impl Plugin for GridPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<HeartRadius>()
-            .init_resource::<CaptureGrid>()
-            .init_resource::<SensingGrids>()
+            .init_resource::<OrganGrids>()
             .init_resource::<GridNeeds>()
             .add_systems(
                 SimulationStep,
@@ -229,12 +255,18 @@ impl Plugin for GridPlugin {
     }
 }
 
-fn entry(torus: &Torus, creature: Entity, id: u64, p: &PointMass) -> (GridEntry, f64) {
+/// The grid entry of the organ at dense slot `slot` of creature record `record`, and how far it
+/// moved in the last step.
+#[inline]
+fn entry(torus: &Torus, dense: &DenseWorld, record: u32, slot: usize) -> (GridEntry, f64) {
+    let c = &dense.creatures[record as usize];
+    let p = &dense.points[slot];
     let motion = torus.minimum_image(p.position - p.previous).length();
     (
         GridEntry {
-            creature,
-            id,
+            creature: c.entity,
+            record,
+            id: c.id,
             position: p.position,
             previous: p.previous,
         },
@@ -243,51 +275,47 @@ fn entry(torus: &Torus, creature: Entity, id: u64, p: &PointMass) -> (GridEntry,
 }
 
 /// Rebuilds the grids the world needs from the positions after integration.
-#[allow(clippy::too_many_arguments)]
 pub fn rebuild_grids(
     torus: Res<Torus>,
     needs: Res<GridNeeds>,
     radius: Res<HeartRadius>,
-    mut capture: ResMut<CaptureGrid>,
-    mut sensing: ResMut<SensingGrids>,
-    creatures: Query<&Creature>,
-    hearts: Query<(&PointMass, &PointOf), With<Heart>>,
-    mouths: Query<(&PointMass, &PointOf), With<Mouth>>,
-    sensors: Query<&Sensor>,
+    dense: Res<DenseWorld>,
+    mut grids: ResMut<OrganGrids>,
 ) {
-    let id_of = |e: Entity| creatures.get(e).map_or(u64::MAX, |c| c.id);
-    if needs.capture {
-        let capture = &mut *capture;
-        capture
-            .hearts
-            .configure(&torus, radius.0, hearts.iter().len());
+    let grids = &mut *grids;
+    let (heart_sensors, mouth_sensors) = if needs.sensing {
+        dense.sensor_radii()
+    } else {
+        (0.0, 0.0)
+    };
+    let heart_cell = match (needs.capture, heart_sensors > 0.0) {
+        (true, _) => Some(radius.0.max(heart_sensors)),
+        (false, true) => Some(heart_sensors),
+        (false, false) => None,
+    };
+    grids.max_heart_motion = 0.0;
+    if let Some(cell) = heart_cell {
+        grids.hearts.configure(&torus, cell, dense.hearts.len());
         let mut max_motion: f64 = 0.0;
-        capture.hearts.rebuild(hearts.iter().map(|(p, of)| {
-            let (e, m) = entry(&torus, of.0, id_of(of.0), p);
+        grids.hearts.rebuild(dense.hearts.iter().filter_map(|&k| {
+            let slot = dense.creatures[k as usize].heart_slot()?;
+            let (e, m) = entry(&torus, &dense, k, slot);
             max_motion = max_motion.max(m);
-            e
+            Some(e)
         }));
-        capture.max_heart_motion = max_motion;
+        grids.max_heart_motion = max_motion;
+    } else {
+        grids.hearts.rebuild(std::iter::empty());
     }
-    if needs.sensing {
-        let sensing = &mut *sensing;
-        let max_radius = sensors.iter().map(|s| s.radius).fold(0.0, f64::max);
-        sensing.max_radius = max_radius;
-        sensing
-            .hearts
-            .configure(&torus, max_radius, hearts.iter().len());
-        sensing
+    if mouth_sensors > 0.0 {
+        grids
             .mouths
-            .configure(&torus, max_radius, mouths.iter().len());
-        sensing.hearts.rebuild(
-            hearts
-                .iter()
-                .map(|(p, of)| entry(&torus, of.0, id_of(of.0), p).0),
-        );
-        sensing.mouths.rebuild(
-            mouths
-                .iter()
-                .map(|(p, of)| entry(&torus, of.0, id_of(of.0), p).0),
-        );
+            .configure(&torus, mouth_sensors, dense.mouths.len());
+        grids.mouths.rebuild(dense.mouths.iter().filter_map(|&k| {
+            let slot = dense.creatures[k as usize].mouth_slot()?;
+            Some(entry(&torus, &dense, k, slot).0)
+        }));
+    } else {
+        grids.mouths.rebuild(std::iter::empty());
     }
 }

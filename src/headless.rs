@@ -234,6 +234,7 @@ impl Simulation {
     pub fn prime_sensors(&mut self) {
         if self.stages.sensing {
             let world = self.app.world_mut();
+            let _ = world.run_system_cached(crate::dense::gather);
             let _ = world.run_system_cached(crate::grid::rebuild_grids);
             let _ = world.run_system_cached(crate::sensing::sense);
         }
@@ -276,6 +277,14 @@ impl Simulation {
     /// Spawns a creature in `pose` with no overlap check.
     pub fn spawn(&mut self, desc: &CreatureDesc, pose: Pose, species: u32) -> Entity {
         spawn_creature(self.app.world_mut(), desc, pose, species)
+    }
+
+    /// Lets the stages use up to `threads` threads (0: one per core) in worlds large enough
+    /// for it to pay; the results are the same bits whatever the number.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.app
+            .world_mut()
+            .insert_resource(crate::dense::Parallelism::with_threads(threads));
     }
 
     /// Runs `n` steps.

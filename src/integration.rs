@@ -5,14 +5,14 @@
 //! −(c + k_f f_i) V_i (base damping c plus friction). Then a = F/m and the chosen [`Integrator`]
 //! advances the point; finally each point is wrapped back into the torus.
 //!
-//! Creatures never collide, so each creature is integrated on its own: its points are gathered
-//! into dense scratch arrays (by their local index), stepped, and written back.
+//! Creatures never collide, so each creature is integrated on its own, on its block of the
+//! [`DenseWorld`] arrays (see [`crate::dense`]), on as many threads as [`Parallelism`] allows.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::{PointMass, Points, Segment, SegmentDrive, Segments, Travel};
+use crate::dense::{DensePoint, DenseSegment, DenseWorld, Parallelism, for_each_body};
 use crate::physics::{Integrator, Physics};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
@@ -60,85 +60,70 @@ pub fn advance(
     (new_position, new_velocity)
 }
 
-/// Dense per-creature arrays, reused across creatures and steps (no allocation in steady state).
-#[derive(Default)]
-pub struct BodyScratch {
-    position: Vec<DVec2>,
-    velocity: Vec<DVec2>,
-    mass: Vec<f64>,
-    friction: Vec<f64>,
-    force: Vec<DVec2>,
-}
-
-impl BodyScratch {
-    fn reset(&mut self, n: usize) {
-        self.position.clear();
-        self.position.resize(n, DVec2::ZERO);
-        self.velocity.clear();
-        self.velocity.resize(n, DVec2::ZERO);
-        self.mass.clear();
-        self.mass.resize(n, 1.0);
-        self.friction.clear();
-        self.friction.resize(n, 0.0);
-        self.force.clear();
-        self.force.resize(n, DVec2::ZERO);
-    }
-}
-
-/// Steps every creature's points by one time step.
+/// Steps every live creature's points by one time step in the dense arrays (published to the
+/// components right after, in [`StickyFeetSystems::Publish`]).
 pub fn integrate(
     physics: Res<Physics>,
     torus: Res<Torus>,
-    mut creatures: Query<(&Points, &Segments, &mut Travel)>,
-    segments: Query<(&Segment, &SegmentDrive)>,
-    mut points: Query<&mut PointMass>,
-    mut scratch: Local<BodyScratch>,
+    parallelism: Res<Parallelism>,
+    mut dense: ResMut<DenseWorld>,
 ) {
-    let dt = physics.dt;
-    for (body_points, body_segments, mut travel) in &mut creatures {
-        let s = &mut *scratch;
-        s.reset(body_points.entities().len());
-        for point in points.iter_many(body_points.entities()).flatten() {
-            let i = point.index as usize;
-            s.position[i] = point.position;
-            s.velocity[i] = point.velocity;
-            s.mass[i] = point.mass;
-            s.friction[i] = point.friction;
-        }
+    let (physics, torus) = (*physics, *torus);
+    for_each_body(
+        &mut dense,
+        &parallelism,
+        |creature, points, segments, force: &mut Vec<DVec2>| {
+            let moved = step_body(&physics, &torus, points, segments, force);
+            creature.moved = moved.unwrap_or(DVec2::ZERO);
+            creature.moved_valid = moved.is_some();
+        },
+    );
+}
 
-        for (segment, drive) in segments.iter_many(body_segments.entities()).flatten() {
-            let (a, b) = (segment.a as usize, segment.b as usize);
-            let d = torus.minimum_image(s.position[a] - s.position[b]);
-            let w = s.velocity[a] - s.velocity[b];
-            let f = spring_force(d, w, drive.rest_length, segment.stiffness, segment.damping);
-            s.force[a] += f;
-            s.force[b] -= f;
+/// One time step of one body: spring forces (segments in order), friction and damping, the
+/// integrator, the wrap. Returns the mass-weighted displacement of the body, or `None` if it has
+/// no mass. `force` is scratch space.
+#[inline]
+pub fn step_body(
+    physics: &Physics,
+    torus: &Torus,
+    points: &mut [DensePoint],
+    segments: &[DenseSegment],
+    force: &mut Vec<DVec2>,
+) -> Option<DVec2> {
+    let n = points.len();
+    force.clear();
+    force.resize(n, DVec2::ZERO);
+    for s in segments {
+        let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+        if a >= n || b >= n {
+            continue;
         }
-
-        let mut moved = DVec2::ZERO;
-        let mut total_mass = 0.0;
-        let mut iter = points.iter_many_mut(body_points.entities());
-        while let Some(fetched) = iter.fetch_next() {
-            let Ok(mut point) = fetched else { continue };
-            let i = point.index as usize;
-            let damping = physics.base_damping + physics.friction * s.friction[i];
-            let acceleration = (s.force[i] - s.velocity[i] * damping) / s.mass[i];
-            let (position, velocity) = advance(
-                physics.integrator,
-                s.position[i],
-                s.velocity[i],
-                acceleration,
-                dt,
-            );
-            moved += (position - s.position[i]) * s.mass[i];
-            total_mass += s.mass[i];
-            point.previous = point.position;
-            point.position = torus.wrap(position);
-            point.velocity = velocity;
-        }
-        if total_mass > 0.0 {
-            travel.displacement += moved / total_mass;
-        }
-        travel.steps += 1;
+        let d = torus.minimum_image(points[a].position - points[b].position);
+        let w = points[a].velocity - points[b].velocity;
+        let f = spring_force(
+            d,
+            w,
+            s.drive.rest_length,
+            s.segment.stiffness,
+            s.segment.damping,
+        );
+        force[a] += f;
+        force[b] -= f;
     }
+    let dt = physics.dt;
+    let mut moved = DVec2::ZERO;
+    let mut total_mass = 0.0;
+    for (p, f) in points.iter_mut().zip(force.iter()) {
+        let damping = physics.base_damping + physics.friction * p.friction;
+        let acceleration = (*f - p.velocity * damping) / p.mass;
+        let (position, velocity) =
+            advance(physics.integrator, p.position, p.velocity, acceleration, dt);
+        moved += (position - p.position) * p.mass;
+        total_mass += p.mass;
+        p.previous = p.position;
+        p.position = torus.wrap(position);
+        p.velocity = velocity;
+    }
+    (total_mass > 0.0).then(|| moved / total_mass)
 }

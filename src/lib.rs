@@ -27,6 +27,7 @@
 //! | the step schedule, its sets and plugins | [`schedule`] |
 //! | creature files | [`creature`] |
 //! | spawning and reading back bodies | [`spawn`] |
+//! | the dense per-creature arrays the stages compute on | [`dense`] |
 //! | placing creatures without overlap | [`placement`] |
 //! | scenario files | [`scenario`] |
 //! | the original program's creature files | [`original`] |
@@ -41,8 +42,8 @@
 //! ## Schedules and sets
 //!
 //! One step is one run of [`schedule::SimulationStep`], single-threaded, its sets
-//! [`schedule::StickyFeetSystems`] chained: `Oscillation → FrictionAccumulation → Integration →
-//! GridRebuild → Sensing → Capture → Reproduction → Clock`. A host app adds
+//! [`schedule::StickyFeetSystems`] chained: `Gather → Oscillation → FrictionAccumulation →
+//! Integration → Publish → GridRebuild → Sensing → Capture → Reproduction → Clock`. A host app adds
 //! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
 //! the host names); the headless [`headless::Simulation`] steps it directly.
 
@@ -54,6 +55,7 @@ pub mod checkpoint;
 pub mod clock;
 pub mod contest;
 pub mod creature;
+pub mod dense;
 pub mod error;
 pub mod friction;
 pub mod grid;

@@ -60,6 +60,10 @@ enum Command {
         /// No progress bar or closing line, even on a terminal.
         #[arg(long)]
         quiet: bool,
+        /// Threads for the stages (default: one per core). Worlds under 4,096 points use one;
+        /// the results are the same whatever the number.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        threads: usize,
     },
     /// Run one scenario over many seeds in parallel, each in DIR/seed_NNNN; resumable, shardable.
     #[command(
@@ -109,6 +113,9 @@ enum Command {
         force: bool,
         #[arg(long)]
         quiet: bool,
+        /// Threads for the stages (default: one per core); the results do not depend on it.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        threads: usize,
     },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
@@ -182,6 +189,7 @@ fn main() -> ExitCode {
             checkpoint_every,
             force,
             quiet,
+            threads,
         } => {
             let outputs = Overrides {
                 steps,
@@ -190,7 +198,7 @@ fn main() -> ExitCode {
                 census_every,
                 checkpoint_every,
             };
-            run(scenario, resume, outputs, out, force, quiet)
+            run(scenario, resume, outputs, out, force, quiet, threads)
         }
         Command::Check { files } => check(&files),
         Command::Batch {
@@ -222,7 +230,8 @@ fn main() -> ExitCode {
             out,
             force,
             quiet,
-        } => contest(scenario, steps, seed, out, force, quiet),
+            threads,
+        } => contest(scenario, steps, seed, out, force, quiet, threads),
         Command::Speed { path, steps, top } => speed(&path, steps, top),
         Command::Import {
             file,
@@ -274,6 +283,7 @@ fn run(
     out: Option<PathBuf>,
     force: bool,
     quiet: bool,
+    threads: usize,
 ) -> Result<()> {
     let (start, out) = match (scenario, resume) {
         (_, Some(path)) => {
@@ -304,6 +314,7 @@ fn run(
         out: out.clone(),
         overwrite: force,
         quiet,
+        threads,
     };
     let summary = execute(start, &options)?;
     if !quiet {
@@ -523,6 +534,7 @@ fn contest(
     out: Option<PathBuf>,
     force: bool,
     quiet: bool,
+    threads: usize,
 ) -> Result<()> {
     use sticky_feet::scenario::Rule;
     let mut loaded = LoadedScenario::load(&path)?;
@@ -552,6 +564,7 @@ fn contest(
         out: out.clone(),
         overwrite: force,
         quiet,
+        threads,
     };
     let summary = execute(Start::Fresh(loaded), &options)?;
     if let Some(c) = &summary.contest {

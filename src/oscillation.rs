@@ -1,6 +1,7 @@
 //! Stage 1, oscillation: each segment's rest length and friction term for this step.
 //!
-//! θ = f·t + 2πp with t = step·dt (phase computed from the integer step, see [`crate::clock`]).
+//! θ = f·t + 2πp with t = step·dt (phase computed from the integer step, see [`crate::clock`];
+//! sin θ and cos θ advance by rotation between exact evaluations, see [`Oscillator`]).
 //! Rest length L_rest = L_seg (1 + a sin θ); friction term f_k = +m_k while cos θ > 0, else −m_k.
 //! A firing sensor adds its strength to a, to m_k (before the sign) or to f_k (after it), as the
 //! paper says; its reading comes from the end of the previous step, i.e. from the positions this
@@ -9,8 +10,9 @@
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
-use crate::body::{Segment, SegmentDrive, Sensor, SensorReading};
+use crate::body::{Segment, SegmentDrive};
 use crate::clock::{SimClock, cycles_per_step, phase_cycles};
+use crate::dense::{DenseWorld, DrivesComputed, Parallelism, for_each_body};
 use crate::physics::Physics;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 
@@ -22,16 +24,89 @@ impl Plugin for OscillationPlugin {
         app.add_systems(
             SimulationStep,
             oscillate.in_set(StickyFeetSystems::Oscillation),
-        );
+        )
+        .insert_resource(DrivesComputed(true));
     }
 }
 
-/// The rest length and friction term of one segment at `step`, with `modulation` (what a firing
-/// sensor adds to amplitude, friction magnitude and friction term; zeros for none).
+/// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
+/// one rotation per step (4 multiplications instead of a `sincos`). Each block starts afresh from
+/// the exact phase, so the error stays below about 10⁻¹⁴ at any step count and does not depend
+/// on when a creature was born or a run resumed.
+pub const RESYNC_STEPS: u64 = 64;
+
+/// sin θ and cos θ of a segment at `step`, advanced from one step to the next by a rotation and
+/// taken afresh from the exact phase at every multiple of [`RESYNC_STEPS`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oscillator {
+    sin: f64,
+    cos: f64,
+    step_sin: f64,
+    step_cos: f64,
+    /// The step `sin` and `cos` are for; `u64::MAX` for none.
+    at: u64,
+}
+
+impl Default for Oscillator {
+    fn default() -> Self {
+        Oscillator::UNSET
+    }
+}
+
+impl Oscillator {
+    /// No value yet: the next [`Oscillator::advance_to`] computes from the exact phase.
+    pub const UNSET: Oscillator = Oscillator {
+        sin: 0.0,
+        cos: 1.0,
+        step_sin: 0.0,
+        step_cos: 1.0,
+        at: u64::MAX,
+    };
+
+    /// (sin θ, cos θ) of `segment` at `step`: one rotation from the previous step's value, or,
+    /// at a block start or with no previous value, the exact value at the block start rotated
+    /// forward. The result is a function of (segment, step, dt) alone.
+    #[inline]
+    pub fn advance_to(&mut self, segment: &Segment, step: u64, dt: f64) -> (f64, f64) {
+        if self.at != u64::MAX
+            && step == self.at.wrapping_add(1)
+            && !step.is_multiple_of(RESYNC_STEPS)
+        {
+            self.rotate();
+        } else if self.at != step {
+            let c = cycles_per_step(segment.frequency, dt);
+            let start = step - step % RESYNC_STEPS;
+            let (sin, cos) =
+                libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, segment.phase));
+            let (step_sin, step_cos) = libm::sincos(std::f64::consts::TAU * c);
+            *self = Oscillator {
+                sin,
+                cos,
+                step_sin,
+                step_cos,
+                at: start,
+            };
+            for _ in start..step {
+                self.rotate();
+            }
+        }
+        self.at = step;
+        (self.sin, self.cos)
+    }
+
+    #[inline]
+    fn rotate(&mut self) {
+        let (s, c) = (self.sin, self.cos);
+        self.sin = s * self.step_cos + c * self.step_sin;
+        self.cos = c * self.step_cos - s * self.step_sin;
+    }
+}
+
+/// The rest length and friction term of a segment whose phase has sine `sin` and cosine `cos`,
+/// with `modulation` (what a firing sensor adds to amplitude, friction magnitude and friction
+/// term; zeros for none).
 #[inline]
-pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
-    let cycles = phase_cycles(step, cycles_per_step(segment.frequency, dt), segment.phase);
-    let (sin, cos) = libm::sincos(std::f64::consts::TAU * cycles);
+pub fn drive_from(segment: &Segment, sin: f64, cos: f64, modulation: [f64; 3]) -> SegmentDrive {
     let [amplitude, magnitude, term] = modulation;
     let m = segment.friction + magnitude;
     SegmentDrive {
@@ -40,18 +115,32 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
     }
 }
 
-/// A segment, its drive, and its sensor with its reading if it has one.
-pub type DriveQuery = (
-    &'static Segment,
-    &'static mut SegmentDrive,
-    Option<(&'static Sensor, &'static SensorReading)>,
-);
+/// The rest length and friction term of one segment at `step`, exactly as the oscillation stage
+/// computes them, with `modulation` (see [`drive_from`]).
+pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
+    let mut oscillator = Oscillator::UNSET;
+    let (sin, cos) = oscillator.advance_to(segment, step, dt);
+    drive_from(segment, sin, cos, modulation)
+}
 
-/// Writes every segment's [`SegmentDrive`] for the current step.
-pub fn oscillate(clock: Res<SimClock>, physics: Res<Physics>, mut segments: Query<DriveQuery>) {
+/// Writes every live segment's drive for the current step into the dense arrays (published to
+/// [`SegmentDrive`] after integration).
+pub fn oscillate(
+    clock: Res<SimClock>,
+    physics: Res<Physics>,
+    parallelism: Res<Parallelism>,
+    mut dense: ResMut<DenseWorld>,
+) {
     let (step, dt) = (clock.step, physics.dt);
-    for (segment, mut drive, sensor) in &mut segments {
-        let modulation = sensor.map_or([0.0; 3], |(s, r)| s.modulation(r.value));
-        *drive = drive_at(segment, step, dt, modulation);
-    }
+    let restart = physics.is_changed();
+    for_each_body(&mut dense, &parallelism, |_, _, segments, _: &mut ()| {
+        for s in segments {
+            if restart {
+                s.oscillator = Oscillator::UNSET;
+            }
+            let (sin, cos) = s.oscillator.advance_to(&s.segment, step, dt);
+            let modulation = s.sensor.map_or([0.0; 3], |x| x.modulation(s.reading));
+            s.drive = drive_from(&s.segment, sin, cos, modulation);
+        }
+    });
 }

@@ -47,8 +47,11 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Replace a run already in `out`.
     pub overwrite: bool,
-    /// Called after every chunk of steps with (steps done, total).
+    /// No progress bar.
     pub quiet: bool,
+    /// Threads the stages of this world may use (0: one per core). The results do not depend
+    /// on it.
+    pub threads: usize,
 }
 
 /// `summary.json`.
@@ -257,6 +260,7 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             )
         }
     };
+    sim.set_threads(options.threads);
     let out = &options.out;
     crate::output::prepare_out_dir(out, options.overwrite || resuming_in_place)?;
     let total = scenario.steps.max(resumed_from);

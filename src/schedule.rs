@@ -7,9 +7,11 @@
 //!
 //! | set | filled by | what it does |
 //! |---|---|---|
+//! | [`StickyFeetSystems::Gather`] | [`crate::dense::DenseWorldPlugin`] (part of [`SimulationCorePlugin`]) | copy new creatures and every point's state into the dense arrays |
 //! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
 //! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
 //! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
+//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | write positions, velocities, friction, drives and travel back to the components |
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
 //! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |
@@ -28,6 +30,7 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleT
 
 use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
+use crate::dense::DenseWorldPlugin;
 use crate::friction::FrictionPlugin;
 use crate::integration::IntegrationPlugin;
 use crate::oscillation::OscillationPlugin;
@@ -45,12 +48,17 @@ pub struct SimulationStep;
 /// The stages of a step, chained in declaration order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum StickyFeetSystems {
+    /// New and removed creatures, and every point's state, copied into the dense arrays the
+    /// stages compute on.
+    Gather,
     /// Rest length L_seg (1 + a sin θ) and friction term ±m_k of every segment.
     Oscillation,
     /// Each point's friction accumulation f_i: the sum of its segments' terms, clamped to [0, 1].
     FrictionAccumulation,
     /// Spring forces, friction and damping, the integrator, and the torus wrap.
     Integration,
+    /// The stepped state written back from the dense arrays to the components.
+    Publish,
     /// The uniform grid over the torus used by sensing and capture.
     GridRebuild,
     /// Which sensors fire, and their effect on their segments.
@@ -65,10 +73,12 @@ pub enum StickyFeetSystems {
 
 impl StickyFeetSystems {
     /// Every set, in step order.
-    pub const ALL: [StickyFeetSystems; 8] = [
+    pub const ALL: [StickyFeetSystems; 10] = [
+        StickyFeetSystems::Gather,
         StickyFeetSystems::Oscillation,
         StickyFeetSystems::FrictionAccumulation,
         StickyFeetSystems::Integration,
+        StickyFeetSystems::Publish,
         StickyFeetSystems::GridRebuild,
         StickyFeetSystems::Sensing,
         StickyFeetSystems::Capture,
@@ -125,6 +135,7 @@ impl Plugin for SimulationCorePlugin {
             schedule.configure_sets(pair[0].before(pair[1]));
         }
         app.add_schedule(schedule);
+        app.add_plugins(DenseWorldPlugin);
 
         if let Some(host) = self.host_schedule {
             app.add_systems(host, drive_simulation);

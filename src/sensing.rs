@@ -13,8 +13,9 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use crate::body::{PointMass, Points, Segment, Segments, SensedPart, Sensor, SensorReading};
-use crate::grid::{GridNeeds, GridPlugin, SensingGrids};
+use crate::body::{SensedPart, Sensor, SensorReading};
+use crate::dense::{DenseWorld, Parallelism};
+use crate::grid::{GridEntry, GridNeeds, GridPlugin, OrganGrids};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -69,88 +70,175 @@ pub fn sensor_centre_unwrapped(
     pb: DVec2,
     torus: &Torus,
 ) -> Option<DVec2> {
+    sensor_centre_turned(SensorTurn::of(sensor), sensor.distance, pa, pb, torus)
+}
+
+/// sin and cos of a sensor's angle, worked out once per sensor rather than once per reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorTurn {
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl SensorTurn {
+    /// No turn (for a segment without a sensor).
+    pub const NONE: SensorTurn = SensorTurn { sin: 0.0, cos: 1.0 };
+
+    /// The turn of `sensor`, or [`SensorTurn::NONE`].
+    pub fn of_optional(sensor: Option<&Sensor>) -> SensorTurn {
+        sensor.map_or(SensorTurn::NONE, SensorTurn::of)
+    }
+
+    pub fn of(sensor: &Sensor) -> SensorTurn {
+        let (sin, cos) = libm::sincos(sensor.angle_degrees.to_radians());
+        SensorTurn { sin, cos }
+    }
+}
+
+/// As [`sensor_centre_unwrapped`], with the angle's sine and cosine given.
+#[inline]
+pub fn sensor_centre_turned(
+    turn: SensorTurn,
+    distance: f64,
+    pa: DVec2,
+    pb: DVec2,
+    torus: &Torus,
+) -> Option<DVec2> {
     let d = torus.minimum_image(pa - pb);
     let length = d.length();
     if length == 0.0 {
         return None;
     }
     let u = d / length;
-    let (sin, cos) = libm::sincos(sensor.angle_degrees.to_radians());
+    let SensorTurn { sin, cos } = turn;
     let dir = DVec2::new(u.x * cos - u.y * sin, u.x * sin + u.y * cos);
-    Some(pb + d * 0.5 + dir * sensor.distance)
+    Some(pb + d * 0.5 + dir * distance)
 }
 
-/// Reads every sensor from the positions after this step's integration.
+/// Reads every live sensor from the positions after this step's integration, into the dense
+/// arrays (read by the next oscillation stage) and into [`SensorReading`] where it changed.
 #[allow(clippy::too_many_arguments)]
 pub fn sense(
     torus: Res<Torus>,
     response: Res<SensorResponse>,
     wraps: Res<SensingWraps>,
-    grids: Res<SensingGrids>,
-    creatures: Query<(Entity, &Points, &Segments)>,
-    points: Query<&PointMass>,
-    mut sensors: Query<(&Segment, &Sensor, &mut SensorReading)>,
-    mut positions: Local<Vec<DVec2>>,
+    grids: Res<OrganGrids>,
+    parallelism: Res<Parallelism>,
+    mut dense: ResMut<DenseWorld>,
+    mut readings: Query<&mut SensorReading>,
+    mut values: Local<Vec<f64>>,
 ) {
-    for (creature, body_points, body_segments) in &creatures {
-        positions.clear();
-        positions.resize(body_points.entities().len(), DVec2::ZERO);
-        let mut gathered = false;
-        let mut iter = sensors.iter_many_mut(body_segments.entities());
-        while let Some(fetched) = iter.fetch_next() {
-            let Ok((segment, sensor, mut reading)) = fetched else {
-                continue;
-            };
-            if !gathered {
-                for p in points.iter_many(body_points.entities()).flatten() {
-                    positions[p.index as usize] = p.position;
-                }
-                if !wraps.0 {
-                    // Without wrapping, a body has one set of plain coordinates, as in the
-                    // original: every point unwrapped next to the first.
-                    let origin = positions[0];
-                    for p in positions.iter_mut().skip(1) {
-                        *p = origin + torus.minimum_image(*p - origin);
-                    }
-                }
-                gathered = true;
-            }
-            // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
-            let value = if sensor.radius > 0.0 && sensor.strength != 0.0 {
-                let (pa, pb) = (positions[segment.a as usize], positions[segment.b as usize]);
-                let grid = match sensor.senses {
-                    SensedPart::Heart => Some(&grids.hearts),
-                    SensedPart::Mouth => Some(&grids.mouths),
-                    SensedPart::Plant => None,
-                };
-                let centre = grid.and_then(|g| {
-                    let c = sensor_centre_unwrapped(sensor, pa, pb, &torus)?;
-                    Some((g, if wraps.0 { torus.wrap(c) } else { c }))
-                });
-                centre.map_or(0.0, |(grid, centre)| {
-                    let r2 = sensor.radius * sensor.radius;
-                    let mut count = 0.0;
-                    grid.for_each_near(centre, sensor.radius, |e| {
-                        let d = if wraps.0 {
-                            torus.minimum_image(e.position - centre)
-                        } else {
-                            e.position - centre
-                        };
-                        if e.creature != creature && d.length_squared() < r2 {
-                            count += 1.0;
-                        }
-                    });
-                    match *response {
-                        SensorResponse::AllOrNothing => f64::from(count > 0.0),
-                        SensorResponse::Count => count,
-                    }
-                })
-            } else {
-                0.0
-            };
-            if reading.value != value {
+    let (torus, response, wraps) = (*torus, *response, wraps.0);
+    {
+        let dense = &*dense;
+        parallelism.map_into(dense.live_points(), dense.sensors.len(), &mut values, |i| {
+            let (record, slot) = dense.sensors[i];
+            read_dense_sensor(dense, record, slot, &grids, &torus, wraps, response)
+        });
+    }
+    let dense = &mut *dense;
+    for (&(_, slot), &value) in dense.sensors.iter().zip(values.iter()) {
+        let s = &mut dense.segments[slot as usize];
+        if s.reading != value {
+            s.reading = value;
+            if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot as usize]) {
                 reading.value = value;
             }
+        }
+    }
+}
+
+/// What the sensor on segment `slot` of creature `record` reads now.
+#[inline]
+fn read_dense_sensor(
+    dense: &DenseWorld,
+    record: u32,
+    slot: u32,
+    grids: &OrganGrids,
+    torus: &Torus,
+    wraps: bool,
+    response: SensorResponse,
+) -> f64 {
+    let c = &dense.creatures[record as usize];
+    let s = &dense.segments[slot as usize];
+    let Some(sensor) = s.sensor else {
+        return 0.0;
+    };
+    // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
+    if !(sensor.radius > 0.0 && sensor.strength != 0.0) {
+        return 0.0;
+    }
+    let first = c.points.0 as usize;
+    let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+    if a >= c.points.1 as usize || b >= c.points.1 as usize {
+        return 0.0;
+    }
+    let (mut pa, mut pb) = (
+        dense.points[first + a].position,
+        dense.points[first + b].position,
+    );
+    if !wraps {
+        // Without wrapping, a body has one set of plain coordinates, as in the original: every
+        // point unwrapped next to the first.
+        let origin = dense.points[first].position;
+        pa = origin + torus.minimum_image(pa - origin);
+        pb = origin + torus.minimum_image(pb - origin);
+    }
+    read_sensor(
+        &sensor,
+        s.sensor_turn,
+        pa,
+        pb,
+        c.entity,
+        grids,
+        torus,
+        wraps,
+        response,
+    )
+}
+
+/// What `sensor` on the segment from `pa` to `pb` of creature `own` reads.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn read_sensor(
+    sensor: &Sensor,
+    turn: SensorTurn,
+    pa: DVec2,
+    pb: DVec2,
+    own: Entity,
+    grids: &OrganGrids,
+    torus: &Torus,
+    wraps: bool,
+    response: SensorResponse,
+) -> f64 {
+    let grid = match sensor.senses {
+        SensedPart::Heart => &grids.hearts,
+        SensedPart::Mouth => &grids.mouths,
+        SensedPart::Plant => return 0.0,
+    };
+    let Some(c) = sensor_centre_turned(turn, sensor.distance, pa, pb, torus) else {
+        return 0.0;
+    };
+    let centre = if wraps { torus.wrap(c) } else { c };
+    let r2 = sensor.radius * sensor.radius;
+    let inside = |e: &GridEntry| {
+        let d = if wraps {
+            torus.minimum_image(e.position - centre)
+        } else {
+            e.position - centre
+        };
+        e.creature != own && d.length_squared() < r2
+    };
+    match response {
+        SensorResponse::AllOrNothing => f64::from(grid.any_near(centre, sensor.radius, inside)),
+        SensorResponse::Count => {
+            let mut count = 0.0;
+            grid.for_each_near(centre, sensor.radius, |e| {
+                if inside(e) {
+                    count += 1.0;
+                }
+            });
+            count
         }
     }
 }

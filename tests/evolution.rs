@@ -41,6 +41,7 @@ fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
                 }
                 GridEntry {
                     creature: Entity::PLACEHOLDER,
+                    record: i as u32,
                     id: i,
                     position: p,
                     previous: p,
@@ -56,7 +57,8 @@ fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
             if q % 4 == 0 {
                 p.y = h - rng.random_range(1e-9..0.2);
             }
-            let r = radius * rng.random_range(0.2..1.0);
+            // Radii up to three cells: queries of one ring and of several.
+            let r = radius * rng.random_range(0.2..3.0);
             let mut brute: Vec<u64> = points
                 .iter()
                 .filter(|e| torus.minimum_image(e.position - p).length() < r)
@@ -74,6 +76,8 @@ fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
             found.dedup();
             assert_eq!(found.len(), len, "an entry was visited twice");
             assert_eq!(found, brute, "world {w}×{h}, {n} points, query {p} r {r}");
+            let any = grid.any_near(p, r, |e| torus.minimum_image(e.position - p).length() < r);
+            assert_eq!(any, !brute.is_empty(), "any_near at {p} r {r}");
         }
     }
 }

@@ -1,0 +1,690 @@
+//! The dense arrays the stages compute on.
+//!
+//! The components ([`PointMass`], [`Segment`], [`SegmentDrive`], [`Sensor`], …) are the state of
+//! the world between steps: what a host app, a checkpoint or a picture reads and writes. Looking
+//! parts up entity by entity inside the per-spring loops would cost more than the physics, so each
+//! step starts by copying the state into [`DenseWorld`] — every creature's points and segments in
+//! one contiguous block, in local-index order — and the stages compute on those blocks:
+//!
+//! - [`StickyFeetSystems::Gather`]: [`gather`] registers new creatures (a block each, appended),
+//!   forgets despawned ones, compacts the arrays when more than half is dead, and copies every
+//!   point's state and every changed segment's parameters in, in one linear pass over each query;
+//! - the oscillation, friction and integration stages work on the blocks only;
+//! - [`StickyFeetSystems::Publish`]: [`publish`] writes positions, velocities, friction, drives and
+//!   [`Travel`] back, in one linear pass over each query, so that grid, sensing, capture,
+//!   reproduction and the host see the stepped world.
+//!
+//! Every creature's arithmetic runs over its own block in its own order (points by local index,
+//! segments in file order), so the result does not depend on where a block sits, on the order of
+//! the ECS tables, or on how the blocks are shared among threads ([`Parallelism`]): a resumed run
+//! and a run on any number of threads give the same bits as one straight run on one.
+//!
+//! Each part entity carries a [`PointSlot`] or [`SegmentSlot`] and each creature a
+//! [`CreatureSlot`] (required components, so every spawn path has them) naming its place in the
+//! arrays; a slot is trusted only if the entity stored there is the entity that holds it.
+
+use std::sync::Arc;
+
+use bevy_app::{App, Plugin};
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use crate::body::{
+    Creature, Heart, Mouth, PointMass, Points, Segment, SegmentDrive, Segments, SensedPart, Sensor,
+    SensorReading, Travel,
+};
+use crate::oscillation::Oscillator;
+use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::sensing::SensorTurn;
+
+/// No slot yet.
+const UNASSIGNED: u32 = u32::MAX;
+
+/// Where a point's state sits in [`DenseWorld::points`].
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PointSlot(u32);
+
+/// Where a segment's state sits in [`DenseWorld::segments`].
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SegmentSlot(u32);
+
+/// Which [`DenseWorld::creatures`] record describes a creature.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CreatureSlot(u32);
+
+macro_rules! unassigned_default {
+    ($($t:ident),*) => {$(
+        impl Default for $t {
+            fn default() -> Self {
+                $t(UNASSIGNED)
+            }
+        }
+    )*};
+}
+unassigned_default!(PointSlot, SegmentSlot, CreatureSlot);
+
+/// A point's state in the arrays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DensePoint {
+    pub position: DVec2,
+    pub previous: DVec2,
+    pub velocity: DVec2,
+    pub mass: f64,
+    pub friction: f64,
+}
+
+/// A segment's parameters and this step's drive in the arrays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseSegment {
+    pub segment: Segment,
+    pub drive: SegmentDrive,
+    /// sin θ and cos θ, advanced step by step.
+    pub oscillator: Oscillator,
+    pub sensor: Option<Sensor>,
+    /// sin and cos of the sensor's angle.
+    pub sensor_turn: SensorTurn,
+    /// The sensor's reading from the end of the last step (0 without a sensor).
+    pub reading: f64,
+}
+
+/// One creature's record: its entity, identity, and blocks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseCreature {
+    pub entity: Entity,
+    pub id: u64,
+    pub species: u32,
+    /// First slot of its points in [`DenseWorld::points`], and how many.
+    pub points: (u32, u32),
+    /// First slot of its segments in [`DenseWorld::segments`], and how many.
+    pub segments: (u32, u32),
+    /// Local index of its heart and mouth.
+    pub heart: Option<u16>,
+    pub mouth: Option<u16>,
+    /// False once the creature is gone (its blocks are then dead space until compaction).
+    pub alive: bool,
+    /// Displacement of its centre of mass in the last integration (added to [`Travel`]).
+    pub moved: DVec2,
+    /// Whether the last integration moved it (it has mass).
+    pub moved_valid: bool,
+    seen: u32,
+}
+
+impl DenseCreature {
+    /// Range of its points.
+    #[inline]
+    pub fn point_range(&self) -> std::ops::Range<usize> {
+        self.points.0 as usize..(self.points.0 + self.points.1) as usize
+    }
+
+    /// Range of its segments.
+    #[inline]
+    pub fn segment_range(&self) -> std::ops::Range<usize> {
+        self.segments.0 as usize..(self.segments.0 + self.segments.1) as usize
+    }
+
+    /// Slot of its heart, if it has one.
+    #[inline]
+    pub fn heart_slot(&self) -> Option<usize> {
+        self.heart.map(|h| self.points.0 as usize + h as usize)
+    }
+
+    /// Slot of its mouth, if it has one.
+    #[inline]
+    pub fn mouth_slot(&self) -> Option<usize> {
+        self.mouth.map(|m| self.points.0 as usize + m as usize)
+    }
+}
+
+/// The world's points, segments and creatures as contiguous per-creature blocks. Buffers keep
+/// their capacity: in steady state a step allocates nothing.
+#[derive(Resource, Debug, Default)]
+pub struct DenseWorld {
+    pub points: Vec<DensePoint>,
+    pub point_entities: Vec<Entity>,
+    pub segments: Vec<DenseSegment>,
+    pub segment_entities: Vec<Entity>,
+    pub creatures: Vec<DenseCreature>,
+    /// Records of live creatures with a heart, with a mouth, and (record, segment slot) of every
+    /// sensor on a live creature; rebuilt when creatures come or go.
+    pub hearts: Vec<u32>,
+    pub mouths: Vec<u32>,
+    pub sensors: Vec<(u32, u32)>,
+    /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
+    sensor_radii: (f64, f64),
+    live_points: usize,
+    dead_points: usize,
+    epoch: u32,
+    pending: Vec<Entity>,
+}
+
+impl DenseWorld {
+    /// Records of live creatures.
+    pub fn live(&self) -> impl Iterator<Item = &DenseCreature> {
+        self.creatures.iter().filter(|c| c.alive)
+    }
+
+    /// The largest radius of a sensor that can fire (radius > 0, strength ≠ 0) sensing hearts,
+    /// and sensing mouths; 0 for none.
+    pub fn sensor_radii(&self) -> (f64, f64) {
+        self.sensor_radii
+    }
+
+    /// Number of live creatures' points.
+    pub fn live_points(&self) -> usize {
+        self.live_points
+    }
+
+    /// Forgets everything (the next [`gather`] registers every creature afresh).
+    fn clear(&mut self) {
+        self.points.clear();
+        self.point_entities.clear();
+        self.segments.clear();
+        self.segment_entities.clear();
+        self.creatures.clear();
+        self.live_points = 0;
+        self.dead_points = 0;
+    }
+
+    fn rebuild_lists(&mut self) {
+        self.hearts.clear();
+        self.mouths.clear();
+        self.sensors.clear();
+        let (mut hearts, mut mouths) = (0.0f64, 0.0f64);
+        for (k, c) in self.creatures.iter().enumerate() {
+            if !c.alive {
+                continue;
+            }
+            if c.heart.is_some() {
+                self.hearts.push(k as u32);
+            }
+            if c.mouth.is_some() {
+                self.mouths.push(k as u32);
+            }
+            for s in c.segment_range() {
+                if let Some(sensor) = self.segments[s].sensor {
+                    self.sensors.push((k as u32, s as u32));
+                    if sensor.radius > 0.0 && sensor.strength != 0.0 {
+                        match sensor.senses {
+                            SensedPart::Heart => hearts = hearts.max(sensor.radius),
+                            SensedPart::Mouth => mouths = mouths.max(sensor.radius),
+                            SensedPart::Plant => {}
+                        }
+                    }
+                }
+            }
+        }
+        self.sensor_radii = (hearts, mouths);
+    }
+}
+
+/// How many threads the stages may use, and from what size of world. Results are the same
+/// whatever the number (see the module docs).
+#[derive(Resource, Clone)]
+pub struct Parallelism {
+    threads: usize,
+    /// Worlds with fewer live points than this run on one thread (handing work to other threads
+    /// costs more than a small world's whole step).
+    pub min_points: usize,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl std::fmt::Debug for Parallelism {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Parallelism")
+            .field("threads", &self.threads)
+            .field("min_points", &self.min_points)
+            .finish()
+    }
+}
+
+impl Default for Parallelism {
+    /// One thread.
+    fn default() -> Self {
+        Parallelism {
+            threads: 1,
+            min_points: 4096,
+            pool: None,
+        }
+    }
+}
+
+impl Parallelism {
+    /// Up to `threads` threads (0: one per core), in a pool of this world's own. Falls back to
+    /// one thread if the pool cannot be made.
+    pub fn with_threads(threads: usize) -> Parallelism {
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            threads
+        };
+        let pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("sticky-feet-{i}"))
+                    .build()
+                    .ok()
+            })
+            .flatten()
+            .map(Arc::new);
+        Parallelism {
+            threads: if pool.is_some() { threads } else { 1 },
+            pool,
+            ..Parallelism::default()
+        }
+    }
+
+    /// Threads the stages may use.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// The pool to use for a world of `points` live points, if more than one thread pays.
+    fn pool_for(&self, points: usize) -> Option<&rayon::ThreadPool> {
+        self.pool.as_deref().filter(|_| points >= self.min_points)
+    }
+
+    /// `out[i] = f(i)` for `i < n`, in parallel when the world (`points`) is large enough.
+    pub fn map_into<T: Send + Default + Clone>(
+        &self,
+        points: usize,
+        n: usize,
+        out: &mut Vec<T>,
+        f: impl Fn(usize) -> T + Sync,
+    ) {
+        out.clear();
+        out.resize(n, T::default());
+        match self.pool_for(points) {
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = f(i);
+                }
+            }
+            Some(pool) => {
+                use rayon::prelude::*;
+                let chunk = n.div_ceil(self.threads * 4).max(64);
+                pool.install(|| {
+                    out.par_chunks_mut(chunk)
+                        .enumerate()
+                        .for_each(|(c, slice)| {
+                            for (j, o) in slice.iter_mut().enumerate() {
+                                *o = f(c * chunk + j);
+                            }
+                        })
+                });
+            }
+        }
+    }
+}
+
+/// Fills [`StickyFeetSystems::Gather`] with [`gather`] and [`StickyFeetSystems::Publish`] with
+/// [`publish`]. Part of [`crate::schedule::SimulationCorePlugin`].
+pub struct DenseWorldPlugin;
+
+impl Plugin for DenseWorldPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<DenseWorld>()
+            .init_resource::<Parallelism>()
+            .add_systems(
+                SimulationStep,
+                (
+                    gather.in_set(StickyFeetSystems::Gather),
+                    publish.in_set(StickyFeetSystems::Publish),
+                ),
+            );
+    }
+}
+
+/// The creature query of [`gather`].
+pub type GatherCreatures = (
+    Entity,
+    Ref<'static, Creature>,
+    &'static Points,
+    &'static Segments,
+    &'static mut CreatureSlot,
+);
+
+/// The point query of [`gather`].
+pub type GatherPoints = (
+    Entity,
+    &'static PointMass,
+    &'static mut PointSlot,
+    Has<Heart>,
+    Has<Mouth>,
+);
+
+/// The segment query of [`gather`].
+pub type GatherSegments = (
+    Entity,
+    Ref<'static, Segment>,
+    &'static SegmentDrive,
+    Option<(Ref<'static, Sensor>, &'static SensorReading)>,
+    &'static mut SegmentSlot,
+);
+
+/// Brings [`DenseWorld`] up to date with the components: new and removed creatures, then every
+/// point's state and every changed segment.
+pub fn gather(
+    mut dense: ResMut<DenseWorld>,
+    mut creatures: Query<GatherCreatures>,
+    mut points: Query<GatherPoints>,
+    mut segments: Query<GatherSegments>,
+) {
+    let dense = &mut *dense;
+    dense.epoch = dense.epoch.wrapping_add(1);
+    let epoch = dense.epoch;
+    dense.pending.clear();
+    let mut seen = 0usize;
+    for (entity, creature, _, _, slot) in &creatures {
+        match dense.creatures.get_mut(slot.0 as usize) {
+            Some(record) if record.alive && record.entity == entity => {
+                record.seen = epoch;
+                if creature.is_changed() {
+                    record.id = creature.id;
+                    record.species = creature.species;
+                }
+                seen += 1;
+            }
+            _ => dense.pending.push(entity),
+        }
+    }
+    let alive = dense.creatures.iter().filter(|c| c.alive).count();
+    let mut changed = !dense.pending.is_empty();
+    if seen != alive {
+        for c in dense.creatures.iter_mut() {
+            if c.alive && c.seen != epoch {
+                c.alive = false;
+                dense.live_points -= c.points.1 as usize;
+                dense.dead_points += c.points.1 as usize;
+            }
+        }
+        changed = true;
+    }
+    if dense.dead_points > dense.live_points.max(256) {
+        // More dead space than live: start again with every creature packed afresh.
+        dense.clear();
+        dense.pending.clear();
+        dense.pending.extend(creatures.iter().map(|(e, ..)| e));
+    }
+
+    let pending = std::mem::take(&mut dense.pending);
+    for &entity in &pending {
+        let Ok((_, creature, body_points, body_segments, mut slot)) = creatures.get_mut(entity)
+        else {
+            continue;
+        };
+        let record_index = dense.creatures.len() as u32;
+        let first_point = dense.points.len() as u32;
+        let n_points = body_points.entities().len();
+        let mut heart = None;
+        let mut mouth = None;
+        dense.points.resize(
+            first_point as usize + n_points,
+            DensePoint {
+                position: DVec2::ZERO,
+                previous: DVec2::ZERO,
+                velocity: DVec2::ZERO,
+                mass: 1.0,
+                friction: 0.0,
+            },
+        );
+        dense
+            .point_entities
+            .resize(first_point as usize + n_points, Entity::PLACEHOLDER);
+        for &e in body_points.entities() {
+            let Ok((_, point, mut point_slot, is_heart, is_mouth)) = points.get_mut(e) else {
+                continue;
+            };
+            let local = point.index as usize;
+            if local >= n_points {
+                continue;
+            }
+            let s = first_point as usize + local;
+            dense.point_entities[s] = e;
+            point_slot.0 = s as u32;
+            if is_heart {
+                heart = Some(point.index);
+            }
+            if is_mouth {
+                mouth = Some(point.index);
+            }
+        }
+        let first_segment = dense.segments.len() as u32;
+        let mut n_segments = 0u32;
+        for &e in body_segments.entities() {
+            let Ok((_, segment, drive, sensor, mut segment_slot)) = segments.get_mut(e) else {
+                continue;
+            };
+            segment_slot.0 = dense.segments.len() as u32;
+            dense.segments.push(DenseSegment {
+                segment: *segment,
+                drive: *drive,
+                oscillator: Oscillator::UNSET,
+                sensor: sensor.as_ref().map(|(s, _)| **s),
+                sensor_turn: SensorTurn::of_optional(sensor.as_ref().map(|(s, _)| &**s)),
+                reading: sensor.map_or(0.0, |(_, r)| r.value),
+            });
+            dense.segment_entities.push(e);
+            n_segments += 1;
+        }
+        slot.0 = record_index;
+        dense.creatures.push(DenseCreature {
+            entity,
+            id: creature.id,
+            species: creature.species,
+            points: (first_point, n_points as u32),
+            segments: (first_segment, n_segments),
+            heart,
+            mouth,
+            alive: true,
+            moved: DVec2::ZERO,
+            moved_valid: false,
+            seen: epoch,
+        });
+        dense.live_points += n_points;
+        changed = true;
+    }
+    dense.pending = pending;
+    if changed {
+        dense.rebuild_lists();
+    }
+
+    // Every point's state, in one linear pass (a host or a rule may have moved any of them).
+    for (entity, point, slot, _, _) in &points {
+        let s = slot.0 as usize;
+        if dense.point_entities.get(s) == Some(&entity) {
+            dense.points[s] = DensePoint {
+                position: point.position,
+                previous: point.previous,
+                velocity: point.velocity,
+                mass: point.mass,
+                friction: point.friction,
+            };
+        }
+    }
+    // Segment parameters and sensors that something changed since they were copied.
+    let mut changed_sensors = false;
+    for (entity, segment, _, sensor, slot) in &segments {
+        let changed_segment = segment.is_changed();
+        let changed_sensor = sensor.as_ref().is_some_and(|(s, _)| s.is_changed());
+        if !(changed_segment || changed_sensor) {
+            continue;
+        }
+        let s = slot.0 as usize;
+        if dense.segment_entities.get(s) == Some(&entity) {
+            dense.segments[s].segment = *segment;
+            dense.segments[s].oscillator = Oscillator::UNSET;
+            dense.segments[s].sensor = sensor.as_ref().map(|(s, _)| **s);
+            dense.segments[s].sensor_turn =
+                SensorTurn::of_optional(sensor.as_ref().map(|(s, _)| &**s));
+            changed_sensors = true;
+        }
+    }
+    if changed_sensors {
+        dense.rebuild_lists();
+    }
+}
+
+/// Whether the oscillation stage runs (and so whether [`publish`] writes [`SegmentDrive`]s).
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DrivesComputed(pub bool);
+
+/// Writes the stepped state back to the components.
+pub fn publish(
+    mut dense: ResMut<DenseWorld>,
+    drives: Option<Res<DrivesComputed>>,
+    mut points: Query<(Entity, &mut PointMass, &PointSlot)>,
+    mut segments: Query<(Entity, &mut SegmentDrive, &SegmentSlot)>,
+    mut creatures: Query<(Entity, &CreatureSlot, &mut Travel)>,
+) {
+    let dense = &mut *dense;
+    for (entity, mut point, slot) in &mut points {
+        let s = slot.0 as usize;
+        if dense.point_entities.get(s) == Some(&entity) {
+            let p = &dense.points[s];
+            point.position = p.position;
+            point.previous = p.previous;
+            point.velocity = p.velocity;
+            point.friction = p.friction;
+        }
+    }
+    if drives.is_some_and(|d| d.0) {
+        for (entity, mut drive, slot) in &mut segments {
+            let s = slot.0 as usize;
+            if dense.segment_entities.get(s) == Some(&entity) {
+                *drive = dense.segments[s].drive;
+            }
+        }
+    }
+    for (entity, slot, mut travel) in &mut creatures {
+        if let Some(record) = dense.creatures.get_mut(slot.0 as usize)
+            && record.alive
+            && record.entity == entity
+        {
+            if record.moved_valid {
+                travel.displacement += record.moved;
+            }
+            travel.steps += 1;
+            record.moved_valid = false;
+        }
+    }
+}
+
+/// Runs `f` on every live creature's record with its points and segments, on the threads
+/// [`Parallelism`] allows (one when the world is small). Blocks are disjoint and each is
+/// computed the same way wherever it runs, so the result is the same on any number of threads.
+pub fn for_each_body<S: Default + Send>(
+    dense: &mut DenseWorld,
+    parallelism: &Parallelism,
+    f: impl Fn(&mut DenseCreature, &mut [DensePoint], &mut [DenseSegment], &mut S) + Sync,
+) {
+    let DenseWorld {
+        points,
+        segments,
+        creatures,
+        live_points,
+        ..
+    } = dense;
+    let Some(pool) = parallelism.pool_for(*live_points) else {
+        let mut scratch = S::default();
+        run_bodies(creatures, points, 0, segments, 0, &f, &mut scratch);
+        return;
+    };
+    // Split the records (in block order) into runs of about equal point counts, a few per
+    // thread so that uneven runs even out.
+    let parts = (parallelism.threads * 4).min(1000);
+    let total = points.len().max(1);
+    let mut cuts: smallvec_cuts::Cuts = smallvec_cuts::Cuts::new();
+    cuts.push(0);
+    let mut next = 1;
+    for (k, c) in creatures.iter().enumerate() {
+        if next < parts && c.points.0 as usize >= total * next / parts {
+            cuts.push(k);
+            next += 1;
+        }
+    }
+    cuts.push(creatures.len());
+    pool.scope(|scope| {
+        let mut rest_c: &mut [DenseCreature] = creatures;
+        let mut rest_p: &mut [DensePoint] = points;
+        let mut rest_s: &mut [DenseSegment] = segments;
+        let (mut p0, mut s0) = (0usize, 0usize);
+        for w in cuts.as_slice().windows(2) {
+            let (chunk_c, tail_c) = rest_c.split_at_mut(w[1] - w[0]);
+            rest_c = tail_c;
+            let p1 = rest_c
+                .first()
+                .map_or(p0 + rest_p.len(), |c| c.points.0 as usize);
+            let s1 = rest_c
+                .first()
+                .map_or(s0 + rest_s.len(), |c| c.segments.0 as usize);
+            let (chunk_p, tail_p) = rest_p.split_at_mut(p1 - p0);
+            let (chunk_s, tail_s) = rest_s.split_at_mut(s1 - s0);
+            rest_p = tail_p;
+            rest_s = tail_s;
+            let f = &f;
+            let (base_p, base_s) = (p0, s0);
+            scope.spawn(move |_| {
+                let mut scratch = S::default();
+                run_bodies(chunk_c, chunk_p, base_p, chunk_s, base_s, f, &mut scratch);
+            });
+            p0 = p1;
+            s0 = s1;
+        }
+    });
+}
+
+/// Cut points of the records among threads, on the stack (no allocation per step).
+mod smallvec_cuts {
+    const MAX: usize = 1025;
+
+    pub struct Cuts {
+        items: [usize; MAX],
+        len: usize,
+    }
+
+    impl Cuts {
+        pub fn new() -> Cuts {
+            Cuts {
+                items: [0; MAX],
+                len: 0,
+            }
+        }
+
+        pub fn push(&mut self, v: usize) {
+            if self.len < MAX {
+                self.items[self.len] = v;
+                self.len += 1;
+            }
+        }
+
+        pub fn as_slice(&self) -> &[usize] {
+            &self.items[..self.len]
+        }
+    }
+}
+
+#[inline]
+fn run_bodies<S>(
+    creatures: &mut [DenseCreature],
+    points: &mut [DensePoint],
+    base_p: usize,
+    segments: &mut [DenseSegment],
+    base_s: usize,
+    f: &impl Fn(&mut DenseCreature, &mut [DensePoint], &mut [DenseSegment], &mut S),
+    scratch: &mut S,
+) {
+    for c in creatures.iter_mut() {
+        if !c.alive {
+            continue;
+        }
+        let p = c.point_range();
+        let s = c.segment_range();
+        f(
+            c,
+            &mut points[p.start - base_p..p.end - base_p],
+            &mut segments[s.start - base_s..s.end - base_s],
+            scratch,
+        );
+    }
+}

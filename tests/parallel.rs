@@ -1,0 +1,113 @@
+//! Parallel stepping and the dense arrays: the same bits on any number of threads, through births,
+//! deaths and compactions, and after a resume.
+
+mod common;
+
+use sticky_feet::checkpoint::Checkpoint;
+use sticky_feet::dense::{DenseWorld, Parallelism};
+use sticky_feet::prelude::*;
+
+/// A world on `threads` threads that splits work among them however small it is.
+fn on_threads(sim: &mut Simulation, threads: usize) {
+    let mut p = Parallelism::with_threads(threads);
+    p.min_points = 0;
+    assert_eq!(p.threads(), threads);
+    sim.world_mut().insert_resource(p);
+}
+
+/// The lone-ancestor world with a crowd of moving ancestors, so that captures, births, deaths
+/// and sensors all happen within a few thousand steps.
+fn busy_world() -> Simulation {
+    let mut loaded = common::scenario("lone_ancestor");
+    loaded.scenario.seed = 5;
+    loaded.groups[0].count = 30;
+    loaded.groups[0].placement = sticky_feet::placement::Placement::Random { tries: 40 };
+    Simulation::from_scenario(&loaded)
+}
+
+#[test]
+fn any_number_of_threads_gives_the_same_bits() {
+    let mut hashes = Vec::new();
+    let mut captures = Vec::new();
+    for threads in [1, 2, 3, 5] {
+        let mut sim = busy_world();
+        on_threads(&mut sim, threads);
+        sim.step(3000);
+        hashes.push(sim.state_hash());
+        captures.push(
+            sim.world()
+                .resource::<sticky_feet::reproduction::EvolutionCounters>()
+                .captures,
+        );
+    }
+    assert!(
+        captures[0] >= 20,
+        "the test world should be busy: {captures:?}"
+    );
+    assert!(hashes.iter().all(|&h| h == hashes[0]), "{hashes:x?}");
+    assert!(captures.iter().all(|&c| c == captures[0]), "{captures:?}");
+}
+
+#[test]
+fn the_dense_arrays_follow_births_deaths_and_compaction() {
+    let mut sim = busy_world();
+    let mut compacted = false;
+    let mut last_len = 0;
+    let mut checks_after = 0;
+    for _ in 0..800 {
+        if compacted {
+            checks_after += 1;
+            if checks_after > 10 {
+                break;
+            }
+        }
+        sim.step(50);
+        // Bring the arrays up to this step's births and deaths (the next step would).
+        sim.world_mut()
+            .run_system_cached(sticky_feet::dense::gather)
+            .expect("gather runs");
+        let world = sim.world();
+        let dense = world.resource::<DenseWorld>();
+        // Every live record is a creature of the world with its parts in its blocks.
+        let live: Vec<_> = dense.live().copied().collect();
+        let mut creatures = sim.creatures();
+        assert_eq!(live.len(), creatures.len());
+        creatures.sort_by_key(|(e, _)| *e);
+        for record in &live {
+            let points = sim.points_of(record.entity);
+            assert_eq!(points.len(), record.points.1 as usize);
+            let dense = sim.world().resource::<DenseWorld>();
+            for (k, p) in points.iter().enumerate() {
+                let d = dense.points[record.points.0 as usize + k];
+                assert_eq!(d.position, p.position, "creature {}", record.id);
+                assert_eq!(d.velocity, p.velocity);
+            }
+        }
+        let dense = sim.world().resource::<DenseWorld>();
+        if dense.creatures.len() < last_len {
+            compacted = true;
+        }
+        last_len = dense.creatures.len();
+        // Dead space never exceeds the live blocks by much (compaction at half dead).
+        assert!(dense.points.len() <= 2 * dense.live_points().max(256) + 64);
+    }
+    assert!(compacted, "40,000 busy steps should compact the arrays");
+}
+
+#[test]
+fn a_resumed_world_on_other_threads_ends_in_the_same_state() {
+    let mut straight = busy_world();
+    straight.step(2000);
+    let want = straight.state_hash();
+
+    let mut first = busy_world();
+    on_threads(&mut first, 2);
+    first.step(1100);
+    let loaded = common::scenario("lone_ancestor");
+    let checkpoint = Checkpoint::capture(&mut first, &loaded.scenario, "busy.ron");
+    let mut resumed = checkpoint.restore();
+    on_threads(&mut resumed, 3);
+    resumed.step(900);
+    assert_eq!(resumed.steps_done(), 2000);
+    assert_eq!(resumed.state_hash(), want);
+}
