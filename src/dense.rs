@@ -26,7 +26,9 @@
 use std::sync::Arc;
 
 use bevy_app::{App, Plugin};
+use bevy_ecs::change_detection::Tick;
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemChangeTick;
 use glam::DVec2;
 
 use crate::body::{
@@ -73,18 +75,60 @@ pub struct DensePoint {
     pub friction: f64,
 }
 
-/// A segment's parameters and this step's drive in the arrays.
+impl DensePoint {
+    /// The state of `point`.
+    #[inline]
+    pub fn of(point: &PointMass) -> DensePoint {
+        DensePoint {
+            position: point.position,
+            previous: point.previous,
+            velocity: point.velocity,
+            mass: point.mass,
+            friction: point.friction,
+        }
+    }
+}
+
+/// What the friction and integration stages read of a segment (kept small: these arrays are
+/// streamed every step).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DenseSegment {
-    pub segment: Segment,
+    /// End points (local indices).
+    pub a: u16,
+    pub b: u16,
+    pub stiffness: f64,
+    pub damping: f64,
+    /// This step's rest length and friction term.
     pub drive: SegmentDrive,
+}
+
+/// What the oscillation stage reads and writes of a segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseOscillation {
+    pub segment: Segment,
     /// sin θ and cos θ, advanced step by step.
     pub oscillator: Oscillator,
+    /// What the segment's sensor adds to (amplitude, friction magnitude, friction term) at its
+    /// last reading (zeros without a sensor or while it reads 0).
+    pub modulation: [f64; 3],
+}
+
+/// A segment's sensor, read by the sensing stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseSensor {
     pub sensor: Option<Sensor>,
     /// sin and cos of the sensor's angle.
-    pub sensor_turn: SensorTurn,
-    /// The sensor's reading from the end of the last step (0 without a sensor).
+    pub turn: SensorTurn,
+    /// The reading from the end of the last step (0 without a sensor).
     pub reading: f64,
+}
+
+/// One body's part of the arrays, as the per-creature stages see it.
+pub struct BodyMut<'a> {
+    pub creature: &'a mut DenseCreature,
+    pub points: &'a mut [DensePoint],
+    pub segments: &'a mut [DenseSegment],
+    pub oscillations: &'a mut [DenseOscillation],
 }
 
 /// One creature's record: its entity, identity, and blocks.
@@ -142,6 +186,8 @@ pub struct DenseWorld {
     pub points: Vec<DensePoint>,
     pub point_entities: Vec<Entity>,
     pub segments: Vec<DenseSegment>,
+    pub oscillations: Vec<DenseOscillation>,
+    pub sensors_of: Vec<DenseSensor>,
     pub segment_entities: Vec<Entity>,
     pub creatures: Vec<DenseCreature>,
     /// Records of live creatures with a heart, with a mouth, and (record, segment slot) of every
@@ -151,6 +197,8 @@ pub struct DenseWorld {
     pub sensors: Vec<(u32, u32)>,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
+    /// The change tick at which [`publish`] last wrote the points.
+    published: Option<Tick>,
     live_points: usize,
     dead_points: usize,
     epoch: u32,
@@ -179,6 +227,8 @@ impl DenseWorld {
         self.points.clear();
         self.point_entities.clear();
         self.segments.clear();
+        self.oscillations.clear();
+        self.sensors_of.clear();
         self.segment_entities.clear();
         self.creatures.clear();
         self.live_points = 0;
@@ -201,7 +251,7 @@ impl DenseWorld {
                 self.mouths.push(k as u32);
             }
             for s in c.segment_range() {
-                if let Some(sensor) = self.segments[s].sensor {
+                if let Some(sensor) = self.sensors_of[s].sensor {
                     self.sensors.push((k as u32, s as u32));
                     if sensor.radius > 0.0 && sensor.strength != 0.0 {
                         match sensor.senses {
@@ -347,7 +397,7 @@ pub type GatherCreatures = (
 /// The point query of [`gather`].
 pub type GatherPoints = (
     Entity,
-    &'static PointMass,
+    Ref<'static, PointMass>,
     &'static mut PointSlot,
     Has<Heart>,
     Has<Mouth>,
@@ -441,6 +491,7 @@ pub fn gather(
             }
             let s = first_point as usize + local;
             dense.point_entities[s] = e;
+            dense.points[s] = DensePoint::of(&point);
             point_slot.0 = s as u32;
             if is_heart {
                 heart = Some(point.index);
@@ -457,12 +508,23 @@ pub fn gather(
             };
             segment_slot.0 = dense.segments.len() as u32;
             dense.segments.push(DenseSegment {
-                segment: *segment,
+                a: segment.a,
+                b: segment.b,
+                stiffness: segment.stiffness,
+                damping: segment.damping,
                 drive: *drive,
+            });
+            let sensor_copy = sensor.as_ref().map(|(s, _)| **s);
+            let reading = sensor.map_or(0.0, |(_, r)| r.value);
+            dense.oscillations.push(DenseOscillation {
+                segment: *segment,
                 oscillator: Oscillator::UNSET,
-                sensor: sensor.as_ref().map(|(s, _)| **s),
-                sensor_turn: SensorTurn::of_optional(sensor.as_ref().map(|(s, _)| &**s)),
-                reading: sensor.map_or(0.0, |(_, r)| r.value),
+                modulation: sensor_copy.map_or([0.0; 3], |s| s.modulation(reading)),
+            });
+            dense.sensors_of.push(DenseSensor {
+                sensor: sensor_copy,
+                turn: SensorTurn::of_optional(sensor_copy.as_ref()),
+                reading,
             });
             dense.segment_entities.push(e);
             n_segments += 1;
@@ -489,17 +551,16 @@ pub fn gather(
         dense.rebuild_lists();
     }
 
-    // Every point's state, in one linear pass (a host or a rule may have moved any of them).
+    // Every point's state that something other than the last publish wrote (a host or a rule
+    // may have moved any of them), in one linear pass.
+    let published = dense.published;
     for (entity, point, slot, _, _) in &points {
+        if published.is_some_and(|t| point.last_changed() == t) {
+            continue;
+        }
         let s = slot.0 as usize;
         if dense.point_entities.get(s) == Some(&entity) {
-            dense.points[s] = DensePoint {
-                position: point.position,
-                previous: point.previous,
-                velocity: point.velocity,
-                mass: point.mass,
-                friction: point.friction,
-            };
+            dense.points[s] = DensePoint::of(&point);
         }
     }
     // Segment parameters and sensors that something changed since they were copied.
@@ -512,11 +573,17 @@ pub fn gather(
         }
         let s = slot.0 as usize;
         if dense.segment_entities.get(s) == Some(&entity) {
-            dense.segments[s].segment = *segment;
-            dense.segments[s].oscillator = Oscillator::UNSET;
-            dense.segments[s].sensor = sensor.as_ref().map(|(s, _)| **s);
-            dense.segments[s].sensor_turn =
-                SensorTurn::of_optional(sensor.as_ref().map(|(s, _)| &**s));
+            let hot = &mut dense.segments[s];
+            (hot.a, hot.b) = (segment.a, segment.b);
+            (hot.stiffness, hot.damping) = (segment.stiffness, segment.damping);
+            let sensor_copy = sensor.as_ref().map(|(s, _)| **s);
+            let o = &mut dense.oscillations[s];
+            o.segment = *segment;
+            o.oscillator = Oscillator::UNSET;
+            let d = &mut dense.sensors_of[s];
+            d.sensor = sensor_copy;
+            d.turn = SensorTurn::of_optional(sensor_copy.as_ref());
+            o.modulation = sensor_copy.map_or([0.0; 3], |x| x.modulation(d.reading));
             changed_sensors = true;
         }
     }
@@ -531,6 +598,7 @@ pub struct DrivesComputed(pub bool);
 
 /// Writes the stepped state back to the components.
 pub fn publish(
+    ticks: SystemChangeTick,
     mut dense: ResMut<DenseWorld>,
     drives: Option<Res<DrivesComputed>>,
     mut points: Query<(Entity, &mut PointMass, &PointSlot)>,
@@ -538,6 +606,8 @@ pub fn publish(
     mut creatures: Query<(Entity, &CreatureSlot, &mut Travel)>,
 ) {
     let dense = &mut *dense;
+    // Points last written at this tick need not be gathered again.
+    dense.published = Some(ticks.this_run());
     for (entity, mut point, slot) in &mut points {
         let s = slot.0 as usize;
         if dense.point_entities.get(s) == Some(&entity) {
@@ -573,21 +643,37 @@ pub fn publish(
 /// Runs `f` on every live creature's record with its points and segments, on the threads
 /// [`Parallelism`] allows (one when the world is small). Blocks are disjoint and each is
 /// computed the same way wherever it runs, so the result is the same on any number of threads.
+///
+/// `scratch` holds one `S` per run of bodies, kept by the caller so that buffers in it keep
+/// their capacity from step to step.
 pub fn for_each_body<S: Default + Send>(
     dense: &mut DenseWorld,
     parallelism: &Parallelism,
-    f: impl Fn(&mut DenseCreature, &mut [DensePoint], &mut [DenseSegment], &mut S) + Sync,
+    scratch: &mut Vec<S>,
+    f: impl Fn(BodyMut<'_>, &mut S) + Sync,
 ) {
     let DenseWorld {
         points,
         segments,
+        oscillations,
         creatures,
         live_points,
         ..
     } = dense;
     let Some(pool) = parallelism.pool_for(*live_points) else {
-        let mut scratch = S::default();
-        run_bodies(creatures, points, 0, segments, 0, &f, &mut scratch);
+        if scratch.is_empty() {
+            scratch.push(S::default());
+        }
+        run_bodies(
+            creatures,
+            points,
+            0,
+            segments,
+            oscillations,
+            0,
+            &f,
+            &mut scratch[0],
+        );
         return;
     };
     // Split the records (in block order) into runs of about equal point counts, a few per
@@ -604,10 +690,16 @@ pub fn for_each_body<S: Default + Send>(
         }
     }
     cuts.push(creatures.len());
+    let runs = cuts.as_slice().len() - 1;
+    if scratch.len() < runs {
+        scratch.resize_with(runs, S::default);
+    }
+    let mut scratches = scratch.iter_mut();
     pool.scope(|scope| {
         let mut rest_c: &mut [DenseCreature] = creatures;
         let mut rest_p: &mut [DensePoint] = points;
         let mut rest_s: &mut [DenseSegment] = segments;
+        let mut rest_o: &mut [DenseOscillation] = oscillations;
         let (mut p0, mut s0) = (0usize, 0usize);
         for w in cuts.as_slice().windows(2) {
             let (chunk_c, tail_c) = rest_c.split_at_mut(w[1] - w[0]);
@@ -620,13 +712,19 @@ pub fn for_each_body<S: Default + Send>(
                 .map_or(s0 + rest_s.len(), |c| c.segments.0 as usize);
             let (chunk_p, tail_p) = rest_p.split_at_mut(p1 - p0);
             let (chunk_s, tail_s) = rest_s.split_at_mut(s1 - s0);
+            let (chunk_o, tail_o) = rest_o.split_at_mut(s1 - s0);
             rest_p = tail_p;
             rest_s = tail_s;
+            rest_o = tail_o;
             let f = &f;
             let (base_p, base_s) = (p0, s0);
+            let Some(scratch) = scratches.next() else {
+                return;
+            };
             scope.spawn(move |_| {
-                let mut scratch = S::default();
-                run_bodies(chunk_c, chunk_p, base_p, chunk_s, base_s, f, &mut scratch);
+                run_bodies(
+                    chunk_c, chunk_p, base_p, chunk_s, chunk_o, base_s, f, scratch,
+                );
             });
             p0 = p1;
             s0 = s1;
@@ -664,14 +762,16 @@ mod smallvec_cuts {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 #[inline]
 fn run_bodies<S>(
     creatures: &mut [DenseCreature],
     points: &mut [DensePoint],
     base_p: usize,
     segments: &mut [DenseSegment],
+    oscillations: &mut [DenseOscillation],
     base_s: usize,
-    f: &impl Fn(&mut DenseCreature, &mut [DensePoint], &mut [DenseSegment], &mut S),
+    f: &impl Fn(BodyMut<'_>, &mut S),
     scratch: &mut S,
 ) {
     for c in creatures.iter_mut() {
@@ -680,10 +780,14 @@ fn run_bodies<S>(
         }
         let p = c.point_range();
         let s = c.segment_range();
+        let s = s.start - base_s..s.end - base_s;
         f(
-            c,
-            &mut points[p.start - base_p..p.end - base_p],
-            &mut segments[s.start - base_s..s.end - base_s],
+            BodyMut {
+                creature: c,
+                points: &mut points[p.start - base_p..p.end - base_p],
+                segments: &mut segments[s.clone()],
+                oscillations: &mut oscillations[s],
+            },
             scratch,
         );
     }

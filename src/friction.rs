@@ -24,15 +24,21 @@ impl Plugin for FrictionPlugin {
 
 /// Writes every live point's clamped friction accumulation into the dense arrays (published to
 /// [`crate::body::PointMass::friction`] after integration).
-pub fn accumulate_friction(mut dense: ResMut<DenseWorld>, parallelism: Res<Parallelism>) {
+pub fn accumulate_friction(
+    mut dense: ResMut<DenseWorld>,
+    parallelism: Res<Parallelism>,
+    mut scratch: Local<Vec<Vec<f64>>>,
+) {
     for_each_body(
         &mut dense,
         &parallelism,
-        |_, points, segments, sums: &mut Vec<f64>| {
+        &mut scratch,
+        |body, sums: &mut Vec<f64>| {
+            let (points, segments) = (body.points, body.segments);
             sums.clear();
             sums.resize(points.len(), 0.0);
             for s in segments.iter() {
-                let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+                let (a, b) = (s.a as usize, s.b as usize);
                 if a < sums.len() && b < sums.len() {
                     sums[a] += s.drive.friction_term;
                     sums[b] -= s.drive.friction_term;

@@ -67,13 +67,16 @@ pub fn integrate(
     torus: Res<Torus>,
     parallelism: Res<Parallelism>,
     mut dense: ResMut<DenseWorld>,
+    mut scratch: Local<Vec<Vec<DVec2>>>,
 ) {
     let (physics, torus) = (*physics, *torus);
     for_each_body(
         &mut dense,
         &parallelism,
-        |creature, points, segments, force: &mut Vec<DVec2>| {
-            let moved = step_body(&physics, &torus, points, segments, force);
+        &mut scratch,
+        |body, force: &mut Vec<DVec2>| {
+            let creature = body.creature;
+            let moved = step_body(&physics, &torus, body.points, body.segments, force);
             creature.moved = moved.unwrap_or(DVec2::ZERO);
             creature.moved_valid = moved.is_some();
         },
@@ -95,19 +98,13 @@ pub fn step_body(
     force.clear();
     force.resize(n, DVec2::ZERO);
     for s in segments {
-        let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+        let (a, b) = (s.a as usize, s.b as usize);
         if a >= n || b >= n {
             continue;
         }
         let d = torus.minimum_image(points[a].position - points[b].position);
         let w = points[a].velocity - points[b].velocity;
-        let f = spring_force(
-            d,
-            w,
-            s.drive.rest_length,
-            s.segment.stiffness,
-            s.segment.damping,
-        );
+        let f = spring_force(d, w, s.drive.rest_length, s.stiffness, s.damping);
         force[a] += f;
         force[b] -= f;
     }

@@ -28,6 +28,7 @@
 //! | creature files | [`creature`] |
 //! | spawning and reading back bodies | [`spawn`] |
 //! | the dense per-creature arrays the stages compute on | [`dense`] |
+//! | the physics on plain arrays, for benchmarks and tests | [`reference`] |
 //! | placing creatures without overlap | [`placement`] |
 //! | scenario files | [`scenario`] |
 //! | the original program's creature files | [`original`] |
@@ -70,6 +71,7 @@ pub mod output;
 pub mod physics;
 pub mod placement;
 pub mod progress;
+pub mod reference;
 pub mod reproduction;
 pub mod rng;
 pub mod run;

@@ -130,17 +130,22 @@ pub fn oscillate(
     physics: Res<Physics>,
     parallelism: Res<Parallelism>,
     mut dense: ResMut<DenseWorld>,
+    mut scratch: Local<Vec<()>>,
 ) {
     let (step, dt) = (clock.step, physics.dt);
     let restart = physics.is_changed();
-    for_each_body(&mut dense, &parallelism, |_, _, segments, _: &mut ()| {
-        for s in segments {
-            if restart {
-                s.oscillator = Oscillator::UNSET;
+    for_each_body(
+        &mut dense,
+        &parallelism,
+        &mut scratch,
+        |body, _: &mut ()| {
+            for (o, s) in body.oscillations.iter_mut().zip(body.segments.iter_mut()) {
+                if restart {
+                    o.oscillator = Oscillator::UNSET;
+                }
+                let (sin, cos) = o.oscillator.advance_to(&o.segment, step, dt);
+                s.drive = drive_from(&o.segment, sin, cos, o.modulation);
             }
-            let (sin, cos) = s.oscillator.advance_to(&s.segment, step, dt);
-            let modulation = s.sensor.map_or([0.0; 3], |x| x.modulation(s.reading));
-            s.drive = drive_from(&s.segment, sin, cos, modulation);
-        }
-    });
+        },
+    );
 }

@@ -138,9 +138,11 @@ pub fn sense(
     }
     let dense = &mut *dense;
     for (&(_, slot), &value) in dense.sensors.iter().zip(values.iter()) {
-        let s = &mut dense.segments[slot as usize];
+        let s = &mut dense.sensors_of[slot as usize];
         if s.reading != value {
             s.reading = value;
+            dense.oscillations[slot as usize].modulation =
+                s.sensor.map_or([0.0; 3], |x| x.modulation(value));
             if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot as usize]) {
                 reading.value = value;
             }
@@ -161,7 +163,8 @@ fn read_dense_sensor(
 ) -> f64 {
     let c = &dense.creatures[record as usize];
     let s = &dense.segments[slot as usize];
-    let Some(sensor) = s.sensor else {
+    let d = &dense.sensors_of[slot as usize];
+    let Some(sensor) = d.sensor else {
         return 0.0;
     };
     // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
@@ -169,7 +172,7 @@ fn read_dense_sensor(
         return 0.0;
     }
     let first = c.points.0 as usize;
-    let (a, b) = (s.segment.a as usize, s.segment.b as usize);
+    let (a, b) = (s.a as usize, s.b as usize);
     if a >= c.points.1 as usize || b >= c.points.1 as usize {
         return 0.0;
     }
@@ -185,15 +188,7 @@ fn read_dense_sensor(
         pb = origin + torus.minimum_image(pb - origin);
     }
     read_sensor(
-        &sensor,
-        s.sensor_turn,
-        pa,
-        pb,
-        c.entity,
-        grids,
-        torus,
-        wraps,
-        response,
+        &sensor, d.turn, pa, pb, c.entity, grids, torus, wraps, response,
     )
 }
 

@@ -111,3 +111,28 @@ fn a_resumed_world_on_other_threads_ends_in_the_same_state() {
     assert_eq!(resumed.steps_done(), 2000);
     assert_eq!(resumed.state_hash(), want);
 }
+
+#[test]
+fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
+    let mut sim = sticky_feet::reference::ladder_world(40, false, 3);
+    sim.step(7);
+    let mut flat = sticky_feet::reference::FlatWorld::from_world(sim.world_mut());
+    assert_eq!(flat.points(), 400);
+    // 150 steps from step 7: through two exact re-evaluations of the phases (steps 64, 128).
+    for _ in 0..150 {
+        flat.step();
+    }
+    sim.step(150);
+    let mut k = 0;
+    let mut moved = 0.0f64;
+    for (e, _) in sim.creatures() {
+        for p in sim.points_of(e) {
+            assert_eq!(p.position, flat.position[k], "point {k}");
+            assert_eq!(p.velocity, flat.velocity[k], "point {k}");
+            moved = moved.max(p.velocity.length());
+            k += 1;
+        }
+    }
+    assert_eq!(k, 400);
+    assert!(moved > 0.01, "the ladders move: {moved}");
+}

@@ -1,0 +1,97 @@
+//! One simulation step at 100 to 100,000 creatures of evolved size (the 10-point, 13-segment
+//! ladder with 4 live sensors), against the flat-array reference kernel, on 1 and 2 threads.
+//! See BENCHMARKS.md for how to run them and the results on the project's machine.
+//!
+//! - `physics/ecs/N`: the ECS step with only the physics stages;
+//! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::reference`]);
+//! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads;
+//! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
+//!   copies), the world evolving as it is stepped;
+//! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`).
+//!
+//! Throughput is in creatures: criterion's "elem/s" is creature-steps per second.
+
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use sticky_feet::dense::Parallelism;
+use sticky_feet::headless::Simulation;
+use sticky_feet::reference::{FlatWorld, ladder_world};
+use sticky_feet::scenario::LoadedScenario;
+
+const SIZES: [usize; 4] = [100, 1_000, 10_000, 100_000];
+
+fn sizes() -> Vec<usize> {
+    // STICKY_FEET_BENCH_MAX=10000 leaves out the largest world (it takes a minute to build).
+    let max = std::env::var("STICKY_FEET_BENCH_MAX")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(usize::MAX);
+    SIZES.into_iter().filter(|&n| n <= max).collect()
+}
+
+fn threads(sim: &mut Simulation, n: usize) {
+    sim.world_mut()
+        .insert_resource(Parallelism::with_threads(n));
+}
+
+fn configure<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    group
+}
+
+fn physics(c: &mut Criterion) {
+    let mut group = configure(c, "physics");
+    for n in sizes() {
+        group.throughput(Throughput::Elements(n as u64));
+        let mut sim = ladder_world(n, false, 1);
+        sim.step(10);
+        let mut flat = FlatWorld::from_world(sim.world_mut());
+        group.bench_function(BenchmarkId::new("kernel", n), |b| b.iter(|| flat.step()));
+        group.bench_function(BenchmarkId::new("ecs", n), |b| b.iter(|| sim.step(1)));
+        if n >= 1_000 {
+            threads(&mut sim, 2);
+            group.bench_function(BenchmarkId::new("ecs_2_threads", n), |b| {
+                b.iter(|| sim.step(1))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn full(c: &mut Criterion) {
+    let mut group = configure(c, "full");
+    for n in sizes() {
+        group.throughput(Throughput::Elements(n as u64));
+        let mut sim = ladder_world(n, true, 1);
+        sim.step(10);
+        group.bench_function(BenchmarkId::new("ecs", n), |b| b.iter(|| sim.step(1)));
+        if n >= 1_000 {
+            threads(&mut sim, 2);
+            group.bench_function(BenchmarkId::new("ecs_2_threads", n), |b| {
+                b.iter(|| sim.step(1))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn lone_ancestor(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lone_ancestor.ron");
+    let loaded = LoadedScenario::load(&path).expect("the lone-ancestor scenario loads");
+    let mut sim = Simulation::from_scenario(&loaded);
+    let mut group = configure(c, "lone_ancestor");
+    group.throughput(Throughput::Elements(100));
+    group.bench_function("step", |b| b.iter(|| sim.step(1)));
+    group.finish();
+}
+
+criterion_group!(benches, physics, full, lone_ancestor);
+criterion_main!(benches);
