@@ -18,8 +18,9 @@ use serde::Serialize;
 use crate::body::{PointMass, Points};
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
-use crate::placement::Occupancy;
-use crate::reproduction::{EvolutionCounters, ReproductionSettings, free_pose, remove_prey};
+use crate::reproduction::{
+    EvolutionCounters, ReproductionSettings, StepOccupancy, free_pose, remove_prey,
+};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
@@ -81,7 +82,7 @@ fn count_capture(world: &mut World, capture: &Capture) {
 pub fn move_the_captured(
     world: &mut World,
     mut cursor: Local<MessageCursor<Capture>>,
-    mut occupancy: Local<Occupancy>,
+    mut occupancy: Local<StepOccupancy>,
     mut captures: Local<Vec<Capture>>,
 ) {
     read_captures(world, &mut cursor, &mut captures);
@@ -110,7 +111,12 @@ pub fn move_the_captured(
             continue;
         };
         match free_pose(world, &mut occupancy, &body, settings.placement_tries) {
-            Some(pose) => move_creature(world, capture.prey, &body, pose, &torus),
+            Some(pose) => {
+                move_creature(world, capture.prey, &body, pose, &torus);
+                // Its old place is free again; the new one is its.
+                occupancy.boxes.remove_owner(capture.prey);
+                occupancy.boxes.own_last(capture.prey);
+            }
             None => world.resource_mut::<ContestScores>().placement_failures += 1,
         }
     }
@@ -143,7 +149,7 @@ fn move_creature(
 pub fn copy_the_winner(
     world: &mut World,
     mut cursor: Local<MessageCursor<Capture>>,
-    mut occupancy: Local<Occupancy>,
+    mut occupancy: Local<StepOccupancy>,
     mut captures: Local<Vec<Capture>>,
 ) {
     read_captures(world, &mut cursor, &mut captures);
@@ -160,6 +166,7 @@ pub fn copy_the_winner(
         if !remove_prey(world, capture, step) {
             continue;
         }
+        occupancy.remove(world, capture.prey);
         count_capture(world, capture);
         let Some(child) = world
             .resource::<TypeRegistry>()
@@ -170,7 +177,8 @@ pub fn copy_the_winner(
         };
         match free_pose(world, &mut occupancy, &child, settings.placement_tries) {
             Some(pose) => {
-                spawn_creature(world, &child, pose, capture.predator_type);
+                let child = spawn_creature(world, &child, pose, capture.predator_type);
+                occupancy.boxes.own_last(child);
                 world.resource_mut::<EvolutionCounters>().births += 1;
             }
             None => {

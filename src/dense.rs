@@ -324,6 +324,16 @@ impl Parallelism {
         }
     }
 
+    /// Runs `f` on one of the pool's threads (or here, without a pool). Stepping a world inside
+    /// it lets the thread that runs the sequential stages take part in the parallel ones, so a
+    /// pool of N threads keeps N cores busy, not N + 1 threads on N cores.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(pool) => pool.install(f),
+            None => f(),
+        }
+    }
+
     /// Threads the stages may use.
     pub fn threads(&self) -> usize {
         self.threads

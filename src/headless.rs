@@ -289,13 +289,18 @@ impl Simulation {
 
     /// Runs `n` steps.
     pub fn step(&mut self, n: u64) {
-        self.app
-            .world_mut()
-            .schedule_scope(SimulationStep, |world, schedule| {
+        let world = self.app.world_mut();
+        let parallelism = world
+            .get_resource::<crate::dense::Parallelism>()
+            .cloned()
+            .unwrap_or_default();
+        parallelism.install(|| {
+            world.schedule_scope(SimulationStep, |world, schedule| {
                 for _ in 0..n {
                     schedule.run(world);
                 }
-            });
+            })
+        });
     }
 
     /// Steps completed.

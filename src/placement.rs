@@ -5,6 +5,7 @@
 //! axis-aligned box overlaps no other creature's box, measured on the torus. After `tries`
 //! rejected positions it is not placed at all and the failure is counted.
 
+use bevy_ecs::entity::Entity;
 use glam::DVec2;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -87,6 +88,12 @@ impl TorusBox {
 #[derive(Debug, Default, Clone)]
 pub struct Occupancy {
     boxes: Vec<TorusBox>,
+    /// The creature each box belongs to (`Entity::PLACEHOLDER`: none recorded).
+    owners: Vec<Entity>,
+    /// Boxes of creatures that have gone or moved since.
+    dead: Vec<bool>,
+    /// Scratch for the cells of one box.
+    scratch: Vec<usize>,
     cells: Vec<Vec<u32>>,
     nx: usize,
     ny: usize,
@@ -110,6 +117,8 @@ impl Occupancy {
         }
         self.cell = DVec2::new(torus.width / nx as f64, torus.height / ny as f64);
         self.boxes.clear();
+        self.owners.clear();
+        self.dead.clear();
     }
 
     /// The cells a box covers (each once).
@@ -127,20 +136,47 @@ impl Occupancy {
         })
     }
 
+    /// Records a box that belongs to no creature in particular.
     pub fn insert(&mut self, b: TorusBox) {
+        self.insert_owned(b, Entity::PLACEHOLDER);
+    }
+
+    /// Records the box of creature `owner`.
+    pub fn insert_owned(&mut self, b: TorusBox, owner: Entity) {
         let index = self.boxes.len() as u32;
-        let cells: Vec<usize> = self.covered(&b).collect();
-        for c in cells {
+        let mut cells = std::mem::take(&mut self.scratch);
+        cells.clear();
+        cells.extend(self.covered(&b));
+        for &c in &cells {
             self.cells[c].push(index);
         }
+        self.scratch = cells;
         self.boxes.push(b);
+        self.owners.push(owner);
+        self.dead.push(false);
+    }
+
+    /// Forgets the boxes of `owner` (it died or is about to move).
+    pub fn remove_owner(&mut self, owner: Entity) {
+        for (k, o) in self.owners.iter().enumerate() {
+            if *o == owner {
+                self.dead[k] = true;
+            }
+        }
+    }
+
+    /// Records that the box placed last belongs to `owner`.
+    pub fn own_last(&mut self, owner: Entity) {
+        if let Some(o) = self.owners.last_mut() {
+            *o = owner;
+        }
     }
 
     pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {
         !self.covered(b).any(|c| {
             self.cells[c]
                 .iter()
-                .any(|&i| self.boxes[i as usize].overlaps(b, torus))
+                .any(|&i| !self.dead[i as usize] && self.boxes[i as usize].overlaps(b, torus))
         })
     }
 

@@ -119,9 +119,9 @@ impl Plugin for ReproductionPlugin {
 pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
     let torus = *world.resource::<Torus>();
     occupancy.clear(&torus);
-    let mut creatures = world.query_filtered::<&Points, With<Creature>>();
+    let mut creatures = world.query_filtered::<(Entity, &Points), With<Creature>>();
     let mut points = world.query::<&PointMass>();
-    for body in creatures.iter(world) {
+    for (owner, body) in creatures.iter(world) {
         let mut lo = DVec2::splat(f64::INFINITY);
         let mut hi = DVec2::splat(f64::NEG_INFINITY);
         let mut origin = None;
@@ -132,26 +132,57 @@ pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
             hi = hi.max(q);
         }
         if origin.is_some() {
-            occupancy.insert(TorusBox {
-                centre: torus.wrap((lo + hi) * 0.5),
-                half: (hi - lo) * 0.5,
-            });
+            occupancy.insert_owned(
+                TorusBox {
+                    centre: torus.wrap((lo + hi) * 0.5),
+                    half: (hi - lo) * 0.5,
+                },
+                owner,
+            );
         }
     }
 }
 
+/// The boxes of every creature alive, taken once per step (at its first capture) and then kept
+/// up to date capture by capture: O(creatures) per step with captures, not per capture.
+#[derive(Debug, Default)]
+pub struct StepOccupancy {
+    pub boxes: Occupancy,
+    step: Option<u64>,
+}
+
+impl StepOccupancy {
+    /// Takes every creature's box if this step has not yet.
+    pub fn ready(&mut self, world: &mut World) {
+        let step = world.resource::<SimClock>().step;
+        if self.step != Some(step) {
+            occupancy_of(world, &mut self.boxes);
+            self.step = Some(step);
+        }
+    }
+
+    /// Forgets the box of a creature that died or is about to move (after [`StepOccupancy::ready`]).
+    pub fn remove(&mut self, world: &mut World, creature: Entity) {
+        self.ready(world);
+        self.boxes.remove_owner(creature);
+    }
+}
+
 /// A random pose for `body` clear of every creature alive (at most `tries` positions), drawn
-/// from the world's generator.
+/// from the world's generator. On success the pose's box is recorded (without an owner: give it
+/// one with [`Occupancy::own_last`]).
 pub fn free_pose(
     world: &mut World,
-    occupancy: &mut Occupancy,
+    occupancy: &mut StepOccupancy,
     body: &CreatureDesc,
     tries: u32,
 ) -> Option<crate::spawn::Pose> {
     let torus = *world.resource::<Torus>();
-    occupancy_of(world, occupancy);
+    occupancy.ready(world);
     let mut rng = world.resource_mut::<SimRng>();
-    occupancy.place_randomly(body, tries, &torus, &mut rng)
+    occupancy
+        .boxes
+        .place_randomly(body, tries, &torus, &mut rng)
 }
 
 /// Removes a captured creature with its parts and counts the capture (for its predator's type,
@@ -172,7 +203,7 @@ pub fn remove_prey(world: &mut World, capture: &Capture, step: u64) -> bool {
 pub fn reproduce(
     world: &mut World,
     mut cursor: Local<MessageCursor<Capture>>,
-    mut occupancy: Local<Occupancy>,
+    mut occupancy: Local<StepOccupancy>,
     mut captures: Local<Vec<Capture>>,
 ) {
     read_captures(world, &mut cursor, &mut captures);
@@ -186,6 +217,7 @@ pub fn reproduce(
         if !remove_prey(world, capture, step) {
             continue;
         }
+        occupancy.remove(world, capture.prey);
 
         let Some(parent) = world
             .resource::<TypeRegistry>()
@@ -211,6 +243,7 @@ pub fn reproduce(
         let pose = free_pose(world, &mut occupancy, &child, settings.placement_tries);
         let placed = pose.map(|pose| {
             let entity = spawn_creature(world, &child, pose, species);
+            occupancy.boxes.own_last(entity);
             world.get::<Creature>(entity).map_or(0, |c| c.id)
         });
         {

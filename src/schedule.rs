@@ -158,10 +158,16 @@ pub fn drive_simulation(world: &mut World) {
     if driver.paused {
         return;
     }
-    world.schedule_scope(SimulationStep, |world, schedule| {
-        for _ in 0..driver.steps_per_run {
-            schedule.run(world);
-        }
+    let parallelism = world
+        .get_resource::<crate::dense::Parallelism>()
+        .cloned()
+        .unwrap_or_default();
+    parallelism.install(|| {
+        world.schedule_scope(SimulationStep, |world, schedule| {
+            for _ in 0..driver.steps_per_run {
+                schedule.run(world);
+            }
+        })
     });
 }
 
