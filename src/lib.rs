@@ -37,6 +37,15 @@
 //! | checkpoints and resume | [`checkpoint`] |
 //! | a body's solo speed, heading and sensor response | [`measure`] |
 //! | writing files safely | [`output`] |
+//! | a vector canvas written as SVG or PNG (built-in font) | [`canvas`] |
+//! | one colour per type | [`palette`] |
+//! | reading a run folder back | [`recording`] |
+//! | a world as a picture sees it | [`scene`] |
+//! | snapshots of a world | [`render`] |
+//! | galleries of bodies | [`gallery`] |
+//! | charts: scatter, line, area and band plots | [`plots`] |
+//! | a run's census, captures, lineage and speed as plots | [`run_plots`] |
+//! | the browser replay viewer | [`replay`] |
 //!
 //! ## Schedules and sets
 //!
@@ -49,6 +58,7 @@
 pub mod batch;
 pub mod body;
 pub mod bounds;
+pub mod canvas;
 pub mod capture;
 pub mod checkpoint;
 pub mod clock;
@@ -56,6 +66,7 @@ pub mod contest;
 pub mod creature;
 pub mod error;
 pub mod friction;
+pub mod gallery;
 pub mod grid;
 pub mod headless;
 pub mod import;
@@ -65,13 +76,20 @@ pub mod mutation;
 pub mod original;
 pub mod oscillation;
 pub mod output;
+pub mod palette;
 pub mod physics;
 pub mod placement;
+pub mod plots;
 pub mod progress;
+pub mod recording;
+pub mod render;
+pub mod replay;
 pub mod reproduction;
 pub mod rng;
 pub mod run;
+pub mod run_plots;
 pub mod scenario;
+pub mod scene;
 pub mod schedule;
 pub mod sensing;
 pub mod spawn;

@@ -62,6 +62,8 @@ pub struct Summary {
     pub steps: u64,
     /// Step this invocation started from (0, or the checkpoint's).
     pub resumed_from: u64,
+    /// The world's size.
+    pub world: crate::torus::Torus,
     pub dt: f64,
     pub integrator: &'static str,
     /// The physical constants the world ran with.
@@ -441,6 +443,7 @@ fn summarise(
         seed: scenario.seed,
         steps,
         resumed_from,
+        world: scenario.world,
         dt: scenario.physics.dt,
         integrator: scenario.physics.integrator.name(),
         physics: scenario.physics,
