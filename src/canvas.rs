@@ -403,9 +403,9 @@ impl Canvas {
     pub fn save(&self, path: &Path) -> Result<()> {
         let bytes = match ImageFormat::of(path)? {
             ImageFormat::Svg => self.to_svg().into_bytes(),
-            ImageFormat::Png => self
-                .to_png(1.0)
-                .map_err(|e| Error::Usage(format!("{}: cannot draw the PNG: {e}", path.display())))?,
+            ImageFormat::Png => self.to_png(1.0).map_err(|e| {
+                Error::Usage(format!("{}: cannot draw the PNG: {e}", path.display()))
+            })?,
         };
         crate::output::write_atomic(path, &bytes)
     }

@@ -16,7 +16,7 @@ use sticky_feet::scenario::LoadedScenario;
     name = "stickyfeet",
     version,
     about = "Headless simulator of Greg Turk's Sticky Feet (2010): creatures of point masses and oscillating springs that crawl by switching friction, capture each other mouth to heart, and evolve.",
-    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --out runs/demo\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron"
+    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --out runs/demo\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron\n  stickyfeet render runs/demo --out world.png\n  stickyfeet replay runs/demo --out replay.html"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -157,6 +157,71 @@ Examples:
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Draw a world as the paper does: segments, sticky points larger, mouth open, heart red.
+    #[command(
+        after_help = "PATH is a run folder (its positions.csv frame at --step, default the last; else its checkpoint\nat that step) or a checkpoint file. One colour per type (food grey); --sensors draws where each\nsensor looks; trails are the hearts' paths over the last --trail recorded frames (0: none).\nThe file's extension picks the format: .svg or .png.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --record-every 1000 --out runs/demo\n  stickyfeet render runs/demo --out world.png\n  stickyfeet render runs/demo --step 100000 --sensors --trail 0 --out world.svg\n  stickyfeet render runs/demo/checkpoints/step_0000200000.json --out world.png"
+    )]
+    Render {
+        path: PathBuf,
+        /// The step to draw (default: the last recorded).
+        #[arg(long)]
+        step: Option<u64>,
+        /// Picture file, .svg or .png.
+        #[arg(long)]
+        out: PathBuf,
+        /// Draw each sensor as a dashed circle where it looks.
+        #[arg(long)]
+        sensors: bool,
+        /// Trail length in recorded frames (0: no trails).
+        #[arg(long, default_value_t = 10)]
+        trail: usize,
+        /// Pixels per world unit.
+        #[arg(long, default_value_t = 12.0)]
+        scale: f64,
+    },
+    /// Draw the bodies of a run's most numerous types, or of each run's winner in a batch.
+    #[command(
+        after_help = "PATH is a run folder (its --top most numerous types with a mouth alive at the end) or a batch\nfolder (the most numerous such type of each seed_NNNN run, as in the paper's Figure 4). Each body\nis drawn at rest, at one scale for all, turned to crawl up the page, labelled with its type,\nsolo speed per 1,000 steps, captures, count alive and size.\n\nExamples:\n  stickyfeet gallery runs/demo --top 10 --out gallery.png\n  stickyfeet gallery runs/batch --columns 10 --out winners.svg"
+    )]
+    Gallery {
+        path: PathBuf,
+        /// Picture file, .svg or .png.
+        #[arg(long)]
+        out: PathBuf,
+        /// Most bodies drawn.
+        #[arg(long, default_value_t = 10)]
+        top: usize,
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+        columns: u64,
+        /// Draw each sensor where it looks.
+        #[arg(long)]
+        sensors: bool,
+    },
+    /// Plot a run: lineage (Muller) plot, captures and births over time, speed of the top type.
+    #[command(
+        after_help = "Writes DIR/lineage, DIR/captures and DIR/speed, each as .svg and .png (or --format). The\nlineage plot nests each type's band inside its parent's; populations are rebuilt from types.ron\nand events.csv. The speed plot measures the most numerous type with a mouth, alone.\n\nExample:\n  stickyfeet plot runs/demo --out runs/demo/plots"
+    )]
+    Plot {
+        run: PathBuf,
+        /// Output folder; default RUN/plots.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Formats::Both)]
+        format: Formats,
+    },
+    /// Write one self-contained HTML file that plays a recorded run in a browser.
+    #[command(
+        after_help = "The run must have recorded positions (run --record-every K). The page has play/pause,\nspeed, a scrubber, trails and sensors on or off, and shows a clicked creature's type, parent and\nparameters; it needs no network. Open it with any browser; FILE#frame=K opens it paused at frame K.\n\nExample:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 100000 --record-every 500 --out runs/short\n  stickyfeet replay runs/short --out replay.html"
+    )]
+    Replay {
+        run: PathBuf,
+        /// HTML file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Most frames kept (evenly spaced, always the last).
+        #[arg(long, default_value_t = 2000)]
+        max_frames: usize,
+    },
     /// Check scenario and creature files without running anything; print one line per file.
     #[command(
         after_help = "Example:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron"
@@ -231,6 +296,27 @@ fn main() -> ExitCode {
             force,
         } => import(&file, out, drop_mouth_on_heart, force),
         Command::Export { path, out } => export(&path, out),
+        Command::Render {
+            path,
+            step,
+            out,
+            sensors,
+            trail,
+            scale,
+        } => render(&path, step, &out, sensors, trail, scale),
+        Command::Gallery {
+            path,
+            out,
+            top,
+            columns,
+            sensors,
+        } => gallery(&path, &out, top, columns as usize, sensors),
+        Command::Plot { run, out, format } => plot(&run, out, format),
+        Command::Replay {
+            run,
+            out,
+            max_frames,
+        } => replay(&run, &out, max_frames),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -242,6 +328,95 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Formats {
+    Svg,
+    Png,
+    Both,
+}
+
+fn render(
+    path: &std::path::Path,
+    step: Option<u64>,
+    out: &std::path::Path,
+    sensors: bool,
+    trail: usize,
+    scale: f64,
+) -> Result<()> {
+    use sticky_feet::render::{RenderOptions, draw_scene};
+    sticky_feet::canvas::ImageFormat::of(out)?;
+    if !(scale.is_finite() && scale > 0.0 && scale <= 200.0) {
+        return Err(Error::Usage(format!(
+            "--scale {scale}: give pixels per world unit, more than 0 and at most 200"
+        )));
+    }
+    let scene = sticky_feet::scene::Scene::load(path, step, trail)?;
+    let options = RenderOptions {
+        scale,
+        sensors,
+        trails: trail > 0,
+        caption: true,
+    };
+    draw_scene(&scene, &options).save(out)?;
+    eprintln!(
+        "step {}: {} creatures; wrote {}",
+        scene.step,
+        scene.creatures.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn gallery(
+    path: &std::path::Path,
+    out: &std::path::Path,
+    top: usize,
+    columns: usize,
+    sensors: bool,
+) -> Result<()> {
+    use sticky_feet::gallery::{GalleryOptions, draw_gallery, entries};
+    sticky_feet::canvas::ImageFormat::of(out)?;
+    let entries = entries(path, top.max(1))?;
+    let title = format!(
+        "{}: {} bodies",
+        path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned()
+        ),
+        entries.len()
+    );
+    let options = GalleryOptions {
+        columns,
+        sensors,
+        ..GalleryOptions::default()
+    };
+    draw_gallery(&title, &entries, &options).save(out)?;
+    eprintln!("{} bodies; wrote {}", entries.len(), out.display());
+    Ok(())
+}
+
+fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Result<()> {
+    use sticky_feet::canvas::ImageFormat;
+    let formats = match format {
+        Formats::Svg => vec![ImageFormat::Svg],
+        Formats::Png => vec![ImageFormat::Png],
+        Formats::Both => vec![ImageFormat::Svg, ImageFormat::Png],
+    };
+    let out = out.unwrap_or_else(|| run.join("plots"));
+    let written = sticky_feet::run_plots::write_run_plots(run, &out, &formats)?;
+    for w in written {
+        println!("{}", w.display());
+    }
+    Ok(())
+}
+
+fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Result<()> {
+    let html = sticky_feet::replay::replay_html(run, max_frames.max(1))?;
+    sticky_feet::output::write_atomic(out, html.as_bytes())?;
+    eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
+    Ok(())
 }
 
 struct Overrides {

@@ -10,9 +10,10 @@
 //! - [`ScatterPlot`]`{ axes, points, colour, radius, diagonal, note }`; with `diagonal` both axes
 //!   get the same range and the line y = x is drawn. [`ScatterPlot::about_diagonal`] counts the
 //!   points above, below and on it.
-//! - [`LinePlot`]`{ axes, series }`, each [`Series`]`{ name, colour, points, fill, steps }`:
-//!   `fill` shades the area under the line, `steps` draws it as a staircase (a value that holds
-//!   until the next point). Named series get a legend.
+//! - [`LinePlot`]`{ axes, series, notes }`, each [`Series`]`{ name, colour, points, fill, steps,
+//!   dashed }`: `fill` shades the area under the line, `steps` draws it as a staircase (a value
+//!   that holds until the next point), `dashed` dashes it. Named series get a legend; `notes` are
+//!   short texts placed at data points (x, y, text).
 //! - [`BandPlot`]`{ axes, bands }`, each [`Band`]`{ name, colour, x, lower, upper }` drawn in
 //!   order (later bands over earlier ones); bands with a name are listed in the legend.
 //! - The [`Chart`] trait gives every plot `draw() -> Canvas`, `to_svg()`, `to_png()` and
@@ -135,6 +136,7 @@ pub struct Series {
     pub fill: bool,
     /// Draw as a staircase: each value holds until the next point.
     pub steps: bool,
+    pub dashed: bool,
 }
 
 impl Series {
@@ -145,6 +147,7 @@ impl Series {
             points,
             fill: false,
             steps: false,
+            dashed: false,
         }
     }
 }
@@ -154,6 +157,8 @@ impl Series {
 pub struct LinePlot {
     pub axes: Axes,
     pub series: Vec<Series>,
+    /// Texts at data points: (x, y, text), drawn just above and right of the point.
+    pub notes: Vec<(f64, f64, String)>,
 }
 
 impl LinePlot {
@@ -161,6 +166,7 @@ impl LinePlot {
         LinePlot {
             axes,
             series: Vec::new(),
+            notes: Vec::new(),
         }
     }
 }
@@ -275,9 +281,21 @@ impl Frame {
 }
 
 /// Draws the background, title, axes, ticks and labels; returns the canvas and frame.
-fn axes_frame(axes: &Axes, x: (f64, f64), y: (f64, f64), right_margin: f64, note: Option<&str>) -> (Canvas, Frame) {
+fn axes_frame(
+    axes: &Axes,
+    x: (f64, f64),
+    y: (f64, f64),
+    right_margin: f64,
+    note: Option<&str>,
+) -> (Canvas, Frame) {
     let mut c = Canvas::new(axes.width, axes.height);
-    c.rect(0.0, 0.0, axes.width, axes.height, &Style::fill(Colour::WHITE));
+    c.rect(
+        0.0,
+        0.0,
+        axes.width,
+        axes.height,
+        &Style::fill(Colour::WHITE),
+    );
     let top = if note.is_some() { 58.0 } else { 42.0 };
     let f = Frame {
         left: 72.0,
@@ -298,7 +316,9 @@ fn axes_frame(axes: &Axes, x: (f64, f64), y: (f64, f64), right_margin: f64, note
             axes.width / 2.0,
             44.0,
             n,
-            &TextStyle::new(12.0).anchor(Anchor::Middle).colour(Colour(70, 70, 70)),
+            &TextStyle::new(12.0)
+                .anchor(Anchor::Middle)
+                .colour(Colour(70, 70, 70)),
         );
     }
     let grid = Style::stroke(Colour::LIGHT_GREY, 1.0);
@@ -307,13 +327,23 @@ fn axes_frame(axes: &Axes, x: (f64, f64), y: (f64, f64), right_margin: f64, note
     for v in xt {
         let (px, _) = f.px((v, y.0));
         c.line((px, f.top), (px, f.bottom), &grid);
-        c.text(px, f.bottom + 16.0, &tick_label(v, xs), &label.clone().anchor(Anchor::Middle));
+        c.text(
+            px,
+            f.bottom + 16.0,
+            &tick_label(v, xs),
+            &label.clone().anchor(Anchor::Middle),
+        );
     }
     let (yt, ys) = ticks(y.0, y.1, 6);
     for v in yt {
         let (_, py) = f.px((x.0, v));
         c.line((f.left, py), (f.right, py), &grid);
-        c.text(f.left - 6.0, py + 4.0, &tick_label(v, ys), &label.clone().anchor(Anchor::End));
+        c.text(
+            f.left - 6.0,
+            py + 4.0,
+            &tick_label(v, ys),
+            &label.clone().anchor(Anchor::End),
+        );
     }
     c.rect(
         f.left,
@@ -421,7 +451,25 @@ impl Chart for LinePlot {
                 area.push(f.px((pts[0].0, 0f64.max(y.0))));
                 c.polygon(&area, &Style::fill(s.colour).with_opacity(0.35));
             }
-            c.polyline(&px, &Style::stroke(s.colour, 2.0));
+            let line = Style::stroke(s.colour, 2.0);
+            c.polyline(
+                &px,
+                &if s.dashed {
+                    line.dashed(6.0, 4.0)
+                } else {
+                    line
+                },
+            );
+        }
+        for (x, y, text) in &self.notes {
+            let (px, py) = f.px((*x, *y));
+            c.circle(px, py, 2.5, &Style::fill(Colour(60, 60, 60)), Some("note"));
+            c.text(
+                px + 3.0,
+                py - 5.0,
+                text,
+                &TextStyle::new(10.0).colour(Colour(60, 60, 60)),
+            );
         }
         c.end_group();
         legend(&mut c, f.right + 14.0, f.top + 10.0, &named);
@@ -431,7 +479,10 @@ impl Chart for LinePlot {
 
 impl Chart for BandPlot {
     fn draw(&self) -> Canvas {
-        let x = fit(self.bands.iter().flat_map(|b| b.x.iter().copied()), self.axes.x_range);
+        let x = fit(
+            self.bands.iter().flat_map(|b| b.x.iter().copied()),
+            self.axes.x_range,
+        );
         let y = fit(
             self.bands
                 .iter()
@@ -476,8 +527,16 @@ mod tests {
     #[test]
     fn a_line_plot_draws_each_series_and_names_it() {
         let mut p = LinePlot::new(Axes::new("t", "x", "y"));
-        p.series.push(Series::new("births", Colour::RED, vec![(0.0, 1.0), (1.0, 3.0)]));
-        p.series.push(Series::new("captures", Colour::BLACK, vec![(0.0, 2.0), (1.0, 0.0)]));
+        p.series.push(Series::new(
+            "births",
+            Colour::RED,
+            vec![(0.0, 1.0), (1.0, 3.0)],
+        ));
+        p.series.push(Series::new(
+            "captures",
+            Colour::BLACK,
+            vec![(0.0, 2.0), (1.0, 0.0)],
+        ));
         let svg = p.to_svg();
         assert_eq!(svg.matches("<polyline").count(), 2);
         assert!(svg.contains(">births</text>") && svg.contains(">captures</text>"));

@@ -52,7 +52,11 @@ impl RunFolder {
             )));
         }
         let text = std::fs::read_to_string(&summary).map_err(|e| {
-            Error::io(&summary, "read the run's summary (is this a run folder?)", e)
+            Error::io(
+                &summary,
+                "read the run's summary (is this a run folder?)",
+                e,
+            )
         })?;
         let head: SummaryHead = serde_json::from_str(&text)
             .map_err(|e| Error::input(&summary, Some((e.line(), e.column())), e.to_string()))?;
@@ -169,7 +173,11 @@ fn list_checkpoints(dir: &Path) -> Vec<(u64, PathBuf)> {
         .flatten()
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
-            let step = name.strip_prefix("step_")?.strip_suffix(".json")?.parse().ok()?;
+            let step = name
+                .strip_prefix("step_")?
+                .strip_suffix(".json")?
+                .parse()
+                .ok()?;
             Some((step, e.path()))
         })
         .collect();
@@ -229,12 +237,13 @@ pub fn read_positions(path: &Path) -> Result<Vec<Frame>> {
     let mut frames: Vec<Frame> = Vec::new();
     let mut current: BTreeMap<u64, RecordedCreature> = BTreeMap::new();
     let mut step = None;
-    let flush = |step: u64, current: &mut BTreeMap<u64, RecordedCreature>, frames: &mut Vec<Frame>| {
-        frames.push(Frame {
-            step,
-            creatures: std::mem::take(current).into_values().collect(),
-        });
-    };
+    let flush =
+        |step: u64, current: &mut BTreeMap<u64, RecordedCreature>, frames: &mut Vec<Frame>| {
+            frames.push(Frame {
+                step,
+                creatures: std::mem::take(current).into_values().collect(),
+            });
+        };
     for (n, line) in lines(path)? {
         let line = line?;
         if line.is_empty() {

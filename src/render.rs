@@ -1,7 +1,7 @@
 //! Drawing a world as the paper draws it (its Figures 1 and 3): each segment a line, each point
 //! a disc whose size grows with its stickiness (f_i), the mouth an open circle, the heart a red
-//! disc, one colour per type ([`crate::palette`]); optionally each sensor as a dashed circle
-//! where it looks and each heart's recent trail. A body that straddles the torus seam is drawn
+//! disc, one colour per type ([`crate::palette`]); optionally each live sensor (radius and
+//! strength not 0) as a dashed circle where it looks, and each heart's recent trail. A body that straddles the torus seam is drawn
 //! whole on both sides, clipped to the world. World y points up, as in the paper.
 //!
 //! In the SVG every creature is one `<g class="creature">` (holding its copies across the seam),
@@ -73,6 +73,8 @@ fn copies(lo: DVec2, hi: DVec2, torus: &Torus) -> Vec<DVec2> {
 #[derive(Debug, Clone, Copy)]
 pub struct View {
     pub scale: f64,
+    /// Size of points, hearts and mouths relative to the world's (1 in a snapshot).
+    pub marks: f64,
     pub origin: (f64, f64),
     /// The world height (y is flipped).
     pub height: f64,
@@ -99,8 +101,9 @@ pub fn draw_body(
     torus: &Torus,
 ) {
     let s = view.scale;
+    let m = view.scale * view.marks;
     if sensors {
-        for x in &c.sensors {
+        for x in c.sensors.iter().filter(|x| x.live()) {
             let Some(&(a, b)) = c.segments.get(x.segment) else {
                 continue;
             };
@@ -138,27 +141,27 @@ pub fn draw_body(
         let f = c.friction.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
         let r = POINT_SLIPPERY + (POINT_STICKY - POINT_SLIPPERY) * f;
         let (x, y) = view.px(p);
-        canvas.circle(x, y, r * s, &Style::fill(colour), Some("point"));
+        canvas.circle(x, y, r * m, &Style::fill(colour), Some("point"));
     }
     if let Some(&p) = points.get(c.heart) {
         let (x, y) = view.px(p);
         canvas.circle(
             x,
             y,
-            HEART_RADIUS * s,
+            HEART_RADIUS * m,
             &Style::fill(Colour::RED),
             Some("heart"),
         );
     }
-    if let Some(m) = c.mouth
-        && let Some(&p) = points.get(m)
+    if let Some(mouth) = c.mouth
+        && let Some(&p) = points.get(mouth)
     {
         let (x, y) = view.px(p);
         canvas.circle(
             x,
             y,
-            MOUTH_RADIUS * s,
-            &Style::stroke(Colour::BLACK, 0.09 * s).with_fill(Colour::WHITE),
+            MOUTH_RADIUS * m,
+            &Style::stroke(Colour::BLACK, 0.09 * m).with_fill(Colour::WHITE),
             Some("mouth"),
         );
     }
@@ -170,10 +173,17 @@ pub fn draw_scene(scene: &Scene, options: &RenderOptions) -> Canvas {
     let s = options.scale;
     let (w, h) = (torus.width * s, torus.height * s);
     let mut canvas = Canvas::new(w, h + if options.caption { CAPTION } else { 0.0 });
-    canvas.rect(0.0, 0.0, canvas.width(), canvas.height(), &Style::fill(Colour::WHITE));
+    canvas.rect(
+        0.0,
+        0.0,
+        canvas.width(),
+        canvas.height(),
+        &Style::fill(Colour::WHITE),
+    );
     canvas.clip_rect("world", 0.0, 0.0, w, h);
     let view = View {
         scale: s,
+        marks: 1.0,
         origin: (0.0, 0.0),
         height: torus.height,
     };
@@ -214,6 +224,7 @@ pub fn draw_scene(scene: &Scene, options: &RenderOptions) -> Canvas {
         let reach = if options.sensors {
             c.sensors
                 .iter()
+                .filter(|x| x.live())
                 .map(|x| x.sensor.distance + x.sensor.radius)
                 .fold(0.0, f64::max)
         } else {
@@ -235,13 +246,7 @@ pub fn draw_scene(scene: &Scene, options: &RenderOptions) -> Canvas {
         canvas.end_group();
     }
     canvas.end_group();
-    canvas.rect(
-        0.0,
-        0.0,
-        w,
-        h,
-        &Style::stroke(Colour::GREY, 1.0),
-    );
+    canvas.rect(0.0, 0.0, w, h, &Style::stroke(Colour::GREY, 1.0));
     if options.caption {
         let live: std::collections::BTreeSet<u32> =
             scene.creatures.iter().map(|c| c.species).collect();
@@ -270,7 +275,10 @@ mod tests {
     #[test]
     fn a_body_across_the_seam_is_drawn_on_both_sides() {
         let t = Torus::default();
-        assert_eq!(copies(DVec2::new(1.0, 1.0), DVec2::new(5.0, 5.0), &t).len(), 1);
+        assert_eq!(
+            copies(DVec2::new(1.0, 1.0), DVec2::new(5.0, 5.0), &t).len(),
+            1
+        );
         assert_eq!(
             copies(DVec2::new(-1.0, 1.0), DVec2::new(2.0, 5.0), &t),
             vec![DVec2::ZERO, DVec2::new(70.0, 0.0)]

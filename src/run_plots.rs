@@ -31,7 +31,11 @@ pub struct Populations {
 }
 
 /// Rebuilds the population of every type at `samples` + 1 evenly spaced steps.
-pub fn populations(run: &RunFolder, events: &[CaptureEvent], samples: usize) -> Result<Populations> {
+pub fn populations(
+    run: &RunFolder,
+    events: &[CaptureEvent],
+    samples: usize,
+) -> Result<Populations> {
     let n = run.types.len();
     let mut count: Vec<i64> = run.types.iter().map(|t| t.born as i64).collect();
     for e in events {
@@ -92,7 +96,12 @@ fn apply(count: &mut [i64], e: &CaptureEvent) {
 /// ancestor. The ten most abundant are named in the legend.
 pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPlot {
     let n = run.types.len();
-    let parent = |t: usize| run.types[t].parent.map(|p| p as usize).filter(|&p| p < n && p != t);
+    let parent = |t: usize| {
+        run.types[t]
+            .parent
+            .map(|p| p as usize)
+            .filter(|&p| p < n && p != t)
+    };
     let total: Vec<u64> = (0..n)
         .map(|t| pops.counts.iter().map(|c| u64::from(c[t])).sum())
         .collect();
@@ -174,7 +183,12 @@ pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPl
             }
         }
     }
-    let named: Vec<usize> = by_total.iter().copied().filter(|&t| keep[t]).take(10).collect();
+    let named: Vec<usize> = by_total
+        .iter()
+        .copied()
+        .filter(|&t| keep[t])
+        .take(10)
+        .collect();
     let x: Vec<f64> = pops.steps.iter().map(|&s| s as f64).collect();
     let mut plot = BandPlot::new(Axes::new(
         &format!("Lineage of {} (seed {})", run.scenario, run.seed),
@@ -242,6 +256,7 @@ pub fn captures_plot(run: &RunFolder, events: &[CaptureEvent]) -> LinePlot {
     c.fill = true;
     let mut b = Series::new("births", Colour(30, 90, 200), series(&births));
     b.steps = true;
+    b.dashed = true;
     plot.series = vec![c, b];
     plot
 }
@@ -262,8 +277,12 @@ pub fn dominant_speeds(run: &RunFolder, pops: &Populations) -> Vec<(u64, Option<
                 .map(|(t, _)| t as u32);
             let v = top.map(|t| {
                 let speed = *speeds.entry(t).or_insert_with(|| {
-                    crate::measure::solo_motion(&run.types[t as usize].description, run.physics, 2000)
-                        .speed
+                    crate::measure::solo_motion(
+                        &run.types[t as usize].description,
+                        run.physics,
+                        2000,
+                    )
+                    .speed
                 });
                 (t, speed)
             });
@@ -298,6 +317,17 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
     let mut s = Series::new("", Colour(20, 140, 60), pts);
     s.steps = true;
     plot.series = vec![s];
+    // Name the type where it takes over.
+    let mut previous = None;
+    for &(step, v) in dominant {
+        if let Some((t, speed)) = v
+            && previous != Some(t)
+        {
+            plot.notes
+                .push((step as f64, speed, run.types[t as usize].name.clone()));
+        }
+        previous = v.map(|v| v.0);
+    }
     plot
 }
 

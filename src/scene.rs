@@ -24,6 +24,13 @@ pub struct SceneSensor {
     pub sensor: Sensor,
 }
 
+impl SceneSensor {
+    /// Whether the sensor can ever fire (radius and strength not 0).
+    pub fn live(&self) -> bool {
+        self.sensor.radius > 0.0 && self.sensor.strength != 0.0
+    }
+}
+
 /// One creature as drawn.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneCreature {
@@ -115,7 +122,8 @@ impl Scene {
                     .iter()
                     .enumerate()
                     .filter_map(|(k, s)| {
-                        s.sensor.map(|(sensor, _)| SceneSensor { segment: k, sensor })
+                        s.sensor
+                            .map(|(sensor, _)| SceneSensor { segment: k, sensor })
                     })
                     .collect(),
             })
@@ -180,7 +188,11 @@ impl Scene {
                     .iter()
                     .filter_map(|&p| {
                         let e = world.get_entity(p).ok()?;
-                        Some((*e.get::<PointMass>()?, e.contains::<Heart>(), e.contains::<Mouth>()))
+                        Some((
+                            *e.get::<PointMass>()?,
+                            e.contains::<Heart>(),
+                            e.contains::<Mouth>(),
+                        ))
                     })
                     .collect();
                 pts.sort_by_key(|p| p.0.index);
@@ -200,11 +212,16 @@ impl Scene {
                     friction: pts.iter().map(|p| p.0.friction).collect(),
                     heart: pts.iter().position(|p| p.1).unwrap_or(0),
                     mouth: pts.iter().position(|p| p.2),
-                    segments: segs.iter().map(|(s, _)| (s.a as usize, s.b as usize)).collect(),
+                    segments: segs
+                        .iter()
+                        .map(|(s, _)| (s.a as usize, s.b as usize))
+                        .collect(),
                     sensors: segs
                         .iter()
                         .enumerate()
-                        .filter_map(|(k, (_, x))| x.map(|sensor| SceneSensor { segment: k, sensor }))
+                        .filter_map(|(k, (_, x))| {
+                            x.map(|sensor| SceneSensor { segment: k, sensor })
+                        })
                         .collect(),
                 }
             })
