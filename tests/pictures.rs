@@ -1,0 +1,263 @@
+//! `stickyfeet render`, `gallery` and `plot`: what the pictures hold, measured, and one clear
+//! error (nothing written) for bad input.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::*;
+use sticky_feet::recording::RunFolder;
+
+fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run stickyfeet")
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A lone-ancestor run of `steps` steps in `dir/run`, recording every 500 steps, with a
+/// checkpoint at the end.
+fn short_run(dir: &Path, steps: u64) {
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
+    let steps = steps.to_string();
+    ok(&stickyfeet(
+        &[
+            "run",
+            scenario.to_str().expect("utf-8 path"),
+            "--steps",
+            &steps,
+            "--record-every",
+            "500",
+            "--checkpoint-every",
+            &steps,
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        dir,
+    ));
+}
+
+/// Pixels of the PNG at `path`: (width, height, RGBA bytes).
+fn pixels(path: &Path) -> (u32, u32, Vec<u8>) {
+    let p = resvg::tiny_skia::Pixmap::load_png(path).expect("a PNG");
+    (p.width(), p.height(), p.data().to_vec())
+}
+
+fn count(svg: &str, class: &str) -> usize {
+    svg.matches(&format!(r#"class="{class}""#)).count()
+}
+
+#[test]
+fn a_snapshot_draws_every_recorded_creature_with_its_heart_and_mouth() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    short_run(dir.path(), 3000);
+    ok(&stickyfeet(
+        &["render", "run", "--step", "1500", "--out", "w.svg"],
+        dir.path(),
+    ));
+    let svg = std::fs::read_to_string(dir.path().join("w.svg")).expect("svg");
+    let run = RunFolder::open(&dir.path().join("run")).expect("run");
+    let frames = run.positions().expect("read").expect("positions");
+    let frame = frames.iter().find(|f| f.step == 1500).expect("step 1500");
+    let hunters = frame
+        .creatures
+        .iter()
+        .filter(|c| !run.is_food(c.species))
+        .count();
+    assert_eq!(count(&svg, "creature"), frame.creatures.len());
+    // A body across the seam is drawn twice, so at least one heart per creature.
+    assert!(count(&svg, "heart") >= frame.creatures.len());
+    assert!(count(&svg, "mouth") >= hunters && hunters >= 1);
+    assert!(svg.contains("step 1500"), "caption names the step");
+
+    // The PNG: the world at 12 px per unit plus the caption, hearts in red.
+    ok(&stickyfeet(
+        &["render", "run", "--out", "w.png"],
+        dir.path(),
+    ));
+    let (w, h, data) = pixels(&dir.path().join("w.png"));
+    assert_eq!((w, h), (840, 654));
+    let red = data
+        .chunks(4)
+        .filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60)
+        .count();
+    assert!(red > 100 * 30, "{red} red pixels: hearts missing");
+}
+
+#[test]
+fn a_checkpoint_renders_its_creatures_and_sensors() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    short_run(dir.path(), 2000);
+    let cp = "run/checkpoints/step_0000002000.json";
+    ok(&stickyfeet(
+        &["render", cp, "--sensors", "--out", "c.svg"],
+        dir.path(),
+    ));
+    let svg = std::fs::read_to_string(dir.path().join("c.svg")).expect("svg");
+    let checkpoint =
+        sticky_feet::checkpoint::Checkpoint::load(&dir.path().join(cp)).expect("checkpoint");
+    assert_eq!(count(&svg, "creature"), checkpoint.creatures.len());
+    // Only live sensors (radius and strength not 0: the ancestor's is inert) are drawn, at
+    // least once each (twice across the seam).
+    let live = checkpoint
+        .creatures
+        .iter()
+        .flat_map(|c| &c.segments)
+        .filter(|s| {
+            s.sensor
+                .is_some_and(|(x, _)| x.radius > 0.0 && x.strength != 0.0)
+        })
+        .count();
+    let drawn = count(&svg, "sensor");
+    assert!(
+        drawn >= live && (live > 0) == (drawn > 0),
+        "{drawn} drawn, {live} live"
+    );
+    ok(&stickyfeet(&["render", cp, "--out", "n.svg"], dir.path()));
+    let plain = std::fs::read_to_string(dir.path().join("n.svg")).expect("svg");
+    assert_eq!(count(&plain, "sensor"), 0, "sensors only with --sensors");
+    // The same step from the run folder draws the same creatures.
+    ok(&stickyfeet(
+        &["render", "run", "--step", "2000", "--out", "r.svg"],
+        dir.path(),
+    ));
+    let from_run = std::fs::read_to_string(dir.path().join("r.svg")).expect("svg");
+    assert_eq!(count(&from_run, "creature"), checkpoint.creatures.len());
+}
+
+#[test]
+fn bad_render_requests_fail_with_one_line_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    short_run(dir.path(), 1000);
+    let cases: [(&[&str], &str, i32); 4] = [
+        (
+            &["render", "nope", "--out", "x.png"],
+            "nope: not a run folder",
+            2,
+        ),
+        (
+            &["render", "run", "--out", "x.jpg"],
+            "x.jpg: name a picture file ending in .svg or .png",
+            2,
+        ),
+        (
+            &["render", "run", "--step", "777", "--out", "x.png"],
+            "nothing to draw at step 777",
+            2,
+        ),
+        (
+            &["render", "run", "--out", "missing/x.png"],
+            "missing/x.png: cannot write",
+            1,
+        ),
+    ];
+    for (args, message, code) in cases {
+        let out = stickyfeet(args, dir.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+    for f in ["x.png", "x.jpg", "missing"] {
+        assert!(!dir.path().join(f).exists(), "{f} written");
+    }
+    assert!(!dir.path().join("missing").exists());
+}
+
+#[test]
+fn a_gallery_shows_the_most_numerous_hunters_with_their_labels() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    short_run(dir.path(), 20000);
+    ok(&stickyfeet(
+        &["gallery", "run", "--top", "4", "--out", "g.svg"],
+        dir.path(),
+    ));
+    let svg = std::fs::read_to_string(dir.path().join("g.svg")).expect("svg");
+    let run = RunFolder::open(&dir.path().join("run")).expect("run");
+    let mut hunters: Vec<(u64, usize)> = run
+        .types
+        .iter()
+        .enumerate()
+        .filter(|(i, t)| t.alive > 0 && !run.is_food(*i as u32))
+        .map(|(i, t)| (t.alive, i))
+        .collect();
+    hunters.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    let shown = hunters.len().min(4);
+    assert!(shown >= 1);
+    assert_eq!(count(&svg, "creature"), shown);
+    let top = &run.types[hunters[0].1];
+    assert!(
+        svg.contains(&format!(">{}</text>", top.name)),
+        "{}",
+        top.name
+    );
+    assert!(svg.contains(&format!("{} captures", top.captures)));
+    assert!(svg.contains(&format!("{} alive", top.alive)));
+    ok(&stickyfeet(
+        &["gallery", "run", "--out", "g.png"],
+        dir.path(),
+    ));
+    let (w, _, _) = pixels(&dir.path().join("g.png"));
+    assert!(w >= 180);
+}
+
+#[test]
+fn plots_rebuild_the_populations_and_write_every_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    short_run(dir.path(), 20000);
+    let out = stickyfeet(&["plot", "run", "--out", "plots"], dir.path());
+    ok(&out);
+    for name in ["lineage", "captures", "speed"] {
+        for ext in ["svg", "png"] {
+            let f = dir.path().join("plots").join(format!("{name}.{ext}"));
+            assert!(f.exists(), "{} missing", f.display());
+        }
+        let (w, h, _) = pixels(&dir.path().join("plots").join(format!("{name}.png")));
+        assert_eq!((w, h), (720, 480));
+    }
+    let run = RunFolder::open(&dir.path().join("run")).expect("run");
+    let events = run.events().expect("events");
+    let pops = sticky_feet::run_plots::populations(&run, &events, 40).expect("populations");
+    // At the start: the ancestor and 99 food; at the end: what types.ron says is alive.
+    assert_eq!(pops.counts[0][0], 1);
+    assert_eq!(pops.counts[0][1], 99);
+    let end: Vec<u64> = pops.counts[40].iter().map(|&c| u64::from(c)).collect();
+    let alive: Vec<u64> = run.types.iter().map(|t| t.alive).collect();
+    assert_eq!(end, alive);
+    let captures = std::fs::read_to_string(dir.path().join("plots/captures.svg")).expect("svg");
+    assert!(captures.contains(&format!("{} captures", events.len())));
+}
+
+#[test]
+fn a_run_without_events_has_no_plots() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/waddler.ron");
+    ok(&stickyfeet(
+        &[
+            "run",
+            scenario.to_str().expect("utf-8"),
+            "--steps",
+            "100",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        dir.path(),
+    ));
+    let out = stickyfeet(&["plot", "run"], dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no events.csv"), "{err}");
+    assert!(!dir.path().join("run/plots").exists());
+}
