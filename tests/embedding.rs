@@ -2,6 +2,11 @@
 
 mod common;
 
+/// The host app of `examples/host_app.rs`, built the same way.
+#[path = "../examples/host_app.rs"]
+#[allow(dead_code)]
+mod host_app;
+
 use common::*;
 use sticky_feet::bevy_app::{App, PluginGroup, Update};
 use sticky_feet::bevy_ecs::prelude::*;
@@ -100,4 +105,62 @@ fn a_disabled_stage_is_left_out() {
         "{}",
         travel.displacement
     );
+}
+
+#[test]
+fn the_example_host_app_sees_every_capture_and_exits_after_its_steps() {
+    use sticky_feet::bevy_app::AppExit;
+    use sticky_feet::reproduction::EvolutionCounters;
+    let steps = 6000;
+    let mut app =
+        host_app::build(steps, &repo().join("scenarios/lone_ancestor.ron")).expect("host app");
+    let mut frames = 0;
+    while app.should_exit().is_none() {
+        app.update();
+        frames += 1;
+        assert!(frames < 2 * steps, "the host app never asked to exit");
+    }
+    assert_eq!(app.should_exit(), Some(AppExit::Success));
+    // The first update only starts Bevy's clock; every later one runs one step.
+    assert_eq!(app.world().resource::<SimClock>().step, steps);
+    assert_eq!(frames, steps + 1);
+
+    let tally = app.world().resource::<host_app::HostTally>().clone();
+    let counters = EvolutionCounters::of(app.world());
+    assert!(
+        tally.captures >= 1,
+        "the ancestor caught nothing in {steps} steps"
+    );
+    assert_eq!(
+        tally.captures, counters.captures,
+        "one message per capture, each read once"
+    );
+    assert_eq!(
+        tally.prey_gone, tally.captures,
+        "every prey was removed before the host looked"
+    );
+    assert_eq!(tally.by_type.values().sum::<u64>(), tally.captures);
+    let world = app.world_mut();
+    let alive = world.query::<&Creature>().iter(world).count() as u64;
+    assert_eq!(alive, 100 - counters.captures + counters.births);
+
+    // The same world as the headless runner's, step for step.
+    let mut sim = Simulation::from_scenario(&{
+        let mut s = scenario("lone_ancestor");
+        s.scenario.steps = steps;
+        s
+    });
+    sim.step(steps);
+    let headless = EvolutionCounters::of(sim.world());
+    assert_eq!(
+        (headless.captures, headless.births),
+        (counters.captures, counters.births)
+    );
+    assert_eq!(sim.creatures().len() as u64, alive);
+
+    // A snapshot of the host's world draws every creature it holds.
+    let scene = sticky_feet::scene::Scene::from_world(app.world_mut());
+    assert_eq!(scene.creatures.len() as u64, alive);
+    let svg = sticky_feet::render::draw_scene(&scene, &Default::default()).to_svg();
+    assert_eq!(svg.matches(r#"class="creature""#).count() as u64, alive);
 }
