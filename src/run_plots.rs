@@ -163,8 +163,9 @@ pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPl
     let mut clade = own.clone();
     for &t in order.iter().rev() {
         if let Some(p) = parent(t).map(|p| owner[p]) {
-            for k in 0..samples {
-                clade[p][k] += clade[t][k];
+            let add = clade[t].clone();
+            for (a, b) in clade[p].iter_mut().zip(&add) {
+                *a += b;
             }
         }
     }
