@@ -172,7 +172,8 @@ fn the_replay_page_draws_the_recorded_creatures_in_chromium() {
         hunter.id
     );
 
-    // A screenshot: the canvas is there and holds the creatures' colours, not a blank page.
+    // A screenshot: the canvas is there and holds the creatures' colours, not a blank page: every
+    // heart is a red disc of about 3.5 px radius (some 38 pixels) at this window size.
     let shot = dir.path().join("shot.png");
     let out = headless(
         &chromium,
@@ -199,7 +200,7 @@ fn the_replay_page_draws_the_recorded_creatures_in_chromium() {
         .map(|p| (p[0] & 0xf0, p[1] & 0xf0, p[2] & 0xf0))
         .collect();
     assert!(
-        red > 90 * 40,
+        red > frames[10].creatures.len() * 15,
         "only {red} heart-red pixels in the screenshot"
     );
     assert!(
