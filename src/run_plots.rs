@@ -9,8 +9,8 @@
 //! Populations over time are rebuilt from `types.ron` and `events.csv`: a type starts with the
 //! creatures placed at step 0 (its `born` minus the children of its type in the events), gains
 //! one per child placed and loses one per creature captured. The rebuilt final counts must equal
-//! `types.ron`'s `alive`, or the run is refused (a contest run, whose captured creatures are
-//! moved rather than removed, has no lineage plot).
+//! `types.ron`'s `alive`, or the run is refused (contest and tournament runs write no capture
+//! events, so they have no lineage plot).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -67,7 +67,7 @@ pub fn populations(
     for (t, info) in run.types.iter().enumerate().take(n) {
         if count[t] != info.alive as i64 {
             return Err(Error::Usage(format!(
-                "{}: the events do not add up to the types' counts (type {t}: {} from the events, {} in types.ron); a contest run has no lineage",
+                "{}: the events do not add up to the types' counts (type {t}: {} from the events, {} in types.ron); contest and tournament runs log no events, so have no lineage",
                 run.dir.display(),
                 count[t],
                 info.alive
