@@ -361,3 +361,120 @@ pub fn write_run_plots(dir: &Path, out: &Path, formats: &[ImageFormat]) -> Resul
     }
     Ok(written)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::creature::{CreatureDesc, PointDesc};
+    use crate::species::TypeInfo;
+
+    fn info(name: &str, parent: Option<u32>, born: u64, alive: u64, mouth: bool) -> TypeInfo {
+        TypeInfo {
+            name: name.into(),
+            parent,
+            description: CreatureDesc {
+                name: name.into(),
+                points: vec![
+                    PointDesc {
+                        x: 0.0,
+                        y: 0.0,
+                        mass: None,
+                    },
+                    PointDesc {
+                        x: 1.0,
+                        y: 0.0,
+                        mass: None,
+                    },
+                ],
+                segments: Vec::new(),
+                heart: 0,
+                mouth: mouth.then_some(1),
+            },
+            mutations: Vec::new(),
+            first_step: 0,
+            extinct_step: None,
+            alive,
+            peak: alive,
+            born,
+            captures: 0,
+        }
+    }
+
+    fn capture(step: u64, prey_type: u32, child_type: u32) -> CaptureEvent {
+        CaptureEvent {
+            step,
+            predator: 0,
+            predator_type: 0,
+            prey: 1,
+            prey_type,
+            child: Some((100 + step, child_type)),
+            mutations: String::new(),
+        }
+    }
+
+    /// Food (type 0, 4 at the start), a hunter A (type 1, 1 at the start), its mutant B (type 2)
+    /// and B's mutant C (type 3): each capture eats a food creature.
+    fn world() -> (RunFolder, Vec<CaptureEvent>) {
+        let events = vec![
+            capture(10, 0, 1),
+            capture(20, 0, 2),
+            capture(30, 0, 3),
+            capture(40, 1, 3),
+        ];
+        let run = RunFolder {
+            dir: "x".into(),
+            scenario: "t".into(),
+            seed: 0,
+            steps: 100,
+            torus: crate::torus::Torus::default(),
+            physics: crate::physics::Physics::default(),
+            types: vec![
+                info("food", None, 4, 1, false),
+                info("A", None, 2, 1, true),
+                info("B", Some(1), 1, 1, true),
+                info("C", Some(2), 2, 2, true),
+            ],
+        };
+        (run, events)
+    }
+
+    #[test]
+    fn populations_follow_the_events_and_end_at_the_types_counts() {
+        let (run, events) = world();
+        let p = populations(&run, &events, 10).expect("adds up");
+        assert_eq!(p.steps[..4], [0, 10, 20, 30]);
+        assert_eq!(p.counts[0], vec![4, 1, 0, 0]);
+        assert_eq!(p.counts[2], vec![3, 2, 0, 0]);
+        assert_eq!(p.counts[10], vec![1, 1, 1, 2]);
+        let mut wrong = run.clone();
+        wrong.types[3].alive = 5;
+        assert!(populations(&wrong, &events, 10).is_err());
+    }
+
+    #[test]
+    fn each_band_lies_inside_its_parents_and_the_stack_is_the_population() {
+        let (run, events) = world();
+        let p = populations(&run, &events, 10).expect("adds up");
+        let plot = lineage_plot(&run, &p, 10);
+        // Founders in index order, each followed by its descendants: food, then A, B, C.
+        let names: Vec<&str> = plot
+            .bands
+            .iter()
+            .map(|b| b.name.split(' ').next().unwrap_or(""))
+            .collect();
+        assert_eq!(names, ["food", "A", "B", "C"]);
+        let band = |k: usize| &plot.bands[k];
+        for k in 0..p.steps.len() {
+            let total: u32 = p.counts[k].iter().sum();
+            let top = band(0).upper[k].max(band(1).upper[k]);
+            assert_eq!(top, f64::from(total), "sample {k}");
+            // C inside B inside A.
+            for (child, parent) in [(3, 2), (2, 1)] {
+                assert!(band(child).lower[k] >= band(parent).lower[k] - 1e-12);
+                assert!(band(child).upper[k] <= band(parent).upper[k] + 1e-12);
+            }
+        }
+        // At the end A's band is A, B and C: 1 + 1 + 2 creatures tall.
+        assert_eq!(band(1).upper[10] - band(1).lower[10], 4.0);
+    }
+}

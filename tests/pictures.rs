@@ -93,6 +93,14 @@ fn a_snapshot_draws_every_recorded_creature_with_its_heart_and_mouth() {
         .filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60)
         .count();
     assert!(red > 100 * 30, "{red} red pixels: hearts missing");
+    // The same command gives the same bytes.
+    ok(&stickyfeet(
+        &["render", "run", "--out", "again.png"],
+        dir.path(),
+    ));
+    let first = std::fs::read(dir.path().join("w.png")).expect("png");
+    let again = std::fs::read(dir.path().join("again.png")).expect("png");
+    assert!(first == again, "two renders of one run differ");
 }
 
 #[test]
