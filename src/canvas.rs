@@ -10,7 +10,7 @@
 //! use sticky_feet::canvas::{Canvas, Colour, Style, TextStyle};
 //! let mut c = Canvas::new(200.0, 100.0);
 //! c.rect(0.0, 0.0, 200.0, 100.0, &Style::fill(Colour::WHITE));
-//! c.circle(50.0, 50.0, 20.0, &Style::fill(Colour::RED));
+//! c.circle(50.0, 50.0, 20.0, &Style::fill(Colour::RED), Some("heart"));
 //! c.text(120.0, 55.0, "hello", &TextStyle::new(14.0));
 //! assert!(c.to_svg().starts_with("<svg"));
 //! assert_eq!(c.to_png(1.0).map(|p| p.len() > 100), Ok(true));
