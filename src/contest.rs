@@ -197,6 +197,8 @@ pub fn copy_the_winner(
 /// The outcome of a contest or tournament, for `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContestResult {
+    /// The types' names in the order of the scenario's entries (the keys of the maps below).
+    pub types: Vec<String>,
     /// Captures of other types' creatures, by type name.
     pub captures: BTreeMap<String, u64>,
     /// Captures between creatures of one type, ignored.
@@ -260,6 +262,7 @@ impl ContestResult {
             }
         };
         Some(ContestResult {
+            types: founders.iter().map(|&t| name(t)).collect(),
             captures,
             same_type_captures: scores.same_type,
             alive,

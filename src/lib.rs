@@ -36,6 +36,7 @@
 //! | the headless runner and state hash | [`headless`] |
 //! | a whole run and its output files | [`run`] |
 //! | many seeds, resumable and sharded | [`batch`] |
+//! | the two-tier tournament and the paper's whole replication | [`replication`] |
 //! | checkpoints and resume | [`checkpoint`] |
 //! | a body's solo speed, heading and sensor response | [`measure`] |
 //! | writing files safely | [`output`] |
@@ -88,6 +89,7 @@ pub mod recording;
 pub mod reference;
 pub mod render;
 pub mod replay;
+pub mod replication;
 pub mod reproduction;
 pub mod rng;
 pub mod run;

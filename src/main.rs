@@ -117,6 +117,79 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
     },
+    /// The paper's two-tier tournament: groups of types, then the groups' winners in a final.
+    #[command(
+        after_help = "SOURCE is a batch folder (its runs' final most numerous types with a mouth, in seed order) or a
+replication file (its `tournament:` settings, entrants from its batch in OUT/runs). Each encounter
+runs in DIR/tier1_KK/ or DIR/final/ from a scenario file written there (rerun one with
+`stickyfeet contest DIR/tier1_01/scenario.ron`); DIR/bracket.md and bracket.json give the bracket.
+Finished encounters are skipped, so an interrupted tournament resumes.
+
+Examples:
+  stickyfeet tournament runs/batch --out runs/batch-tournament
+  stickyfeet tournament runs/batch --group 5 --copies 10 --steps 200000 --out runs/t5"
+    )]
+    Tournament {
+        source: PathBuf,
+        /// Types per first-tier encounter.
+        #[arg(long, default_value_t = 10)]
+        group: usize,
+        /// Copies of each type in an encounter.
+        #[arg(long, default_value_t = 10)]
+        copies: u32,
+        /// Step cap of an encounter (then the most numerous type wins, reported as such).
+        #[arg(long, default_value_t = 500_000)]
+        steps: u64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder; default SOURCE/tournament.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Encounters run at once; default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The paper's whole study: lone-ancestor runs, a between-generation contest per run, the
+    /// tournament over the runs' final winners, and a report.
+    #[command(
+        after_help = "FILE is a replication file (scenarios/replication.ron: the world, runs, steps, contest and
+tournament settings). Writes DIR/runs/seed_NNNN (the runs), DIR/contests/seed_NNNN (one
+contest each: the most numerous type at 25% of the run against the one at 100%), DIR/tournament/,
+and DIR/report/: report.md and report.json (later / earlier / tie counts, the share of later wins
+with Wilson's 95% interval), contests.csv (seed,early_step,early_type,early_name,late_step,
+late_type,late_name,early_captures,late_captures,outcome), figure5.svg/.png (captures by the
+earlier against the later creature, diagonal drawn), bracket.md, winners.svg/.png (the entrants'
+bodies, the champion first). Everything finished is kept, so running it again resumes.
+
+Examples:
+  stickyfeet replicate scenarios/replication.ron --out runs/replication
+  stickyfeet replicate scenarios/replication.ron --runs 10 --steps 400000 --out runs/small"
+    )]
+    Replicate {
+        file: PathBuf,
+        /// Runs instead of the file's `runs` (the paper: 100).
+        #[arg(long)]
+        runs: Option<u64>,
+        /// Steps per run instead of the file's (the paper: 2,000,000).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Steps per contest instead of the file's.
+        #[arg(long)]
+        contest_steps: Option<u64>,
+        /// Step cap of a tournament encounter instead of the file's.
+        #[arg(long)]
+        tournament_steps: Option<u64>,
+        /// Output folder; default runs/<name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worlds run at once; default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
         after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
@@ -298,6 +371,43 @@ fn main() -> ExitCode {
             threads,
         } => contest(scenario, steps, seed, out, force, quiet, threads),
         Command::Speed { path, steps, top } => speed(&path, steps, top),
+        Command::Tournament {
+            source,
+            group,
+            copies,
+            steps,
+            seed,
+            out,
+            jobs,
+            quiet,
+        } => tournament(
+            &source,
+            sticky_feet::replication::TournamentSpec {
+                group,
+                copies,
+                steps,
+                seed,
+            },
+            out,
+            jobs,
+            quiet,
+        ),
+        Command::Replicate {
+            file,
+            runs,
+            steps,
+            contest_steps,
+            tournament_steps,
+            out,
+            jobs,
+            quiet,
+        } => replicate(
+            &file,
+            (runs, steps, contest_steps, tournament_steps),
+            out,
+            jobs,
+            quiet,
+        ),
         Command::Import {
             file,
             out,
@@ -805,6 +915,129 @@ fn batch(
         eprintln!(
             "{rows} finished runs in {}",
             out.join("batch.csv").display()
+        );
+    }
+    Ok(())
+}
+
+fn cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+fn tournament(
+    source: &std::path::Path,
+    spec: sticky_feet::replication::TournamentSpec,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    use sticky_feet::replication::{batch_winners, run_tournament};
+    if spec.group < 2 || spec.copies == 0 || spec.steps == 0 {
+        return Err(Error::Usage(
+            "--group must be at least 2, --copies and --steps at least 1".into(),
+        ));
+    }
+    if !source.is_dir() {
+        return Err(Error::Usage(format!(
+            "{}: not a batch folder (a folder of seed_NNNN runs)",
+            source.display()
+        )));
+    }
+    let entrants = batch_winners(source)?;
+    let out = out.unwrap_or_else(|| source.join("tournament"));
+    let groups = entrants.len().div_ceil(spec.group) as u64;
+    let bar = sticky_feet::progress::bar(groups + u64::from(groups > 1), quiet);
+    let bracket = run_tournament(&entrants, &spec, &out, cores(jobs), &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    if !quiet {
+        eprintln!(
+            "{} entrants, {} first-tier encounters; champion: {}; wrote {}",
+            entrants.len(),
+            bracket.tier1.len(),
+            bracket.champion,
+            out.join("bracket.md").display()
+        );
+    }
+    Ok(())
+}
+
+struct Bars {
+    quiet: bool,
+    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl sticky_feet::replication::Progress for Bars {
+    fn stage(&self, name: &str, total: u64) {
+        if let Ok(mut b) = self.bar.lock() {
+            if let Some(old) = b.take() {
+                old.finish_and_clear();
+            }
+            if !self.quiet {
+                eprintln!("{name}: {total}");
+            }
+            *b = Some(sticky_feet::progress::bar(total, self.quiet));
+        }
+    }
+    fn tick(&self) {
+        if let Ok(b) = self.bar.lock()
+            && let Some(b) = b.as_ref()
+        {
+            b.inc(1);
+        }
+    }
+}
+
+fn replicate(
+    file: &std::path::Path,
+    (runs, steps, contest_steps, tournament_steps): (
+        Option<u64>,
+        Option<u64>,
+        Option<u64>,
+        Option<u64>,
+    ),
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    use sticky_feet::replication::{Replication, replicate};
+    let mut config = Replication::load(file)?;
+    if let Some(r) = runs {
+        config.runs = r.max(1);
+    }
+    if steps.is_some() {
+        config.steps = steps;
+    }
+    if let Some(s) = contest_steps {
+        config.contest.steps = s.max(1);
+    }
+    if let Some(s) = tournament_steps {
+        config.tournament.steps = s.max(1);
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&config.name));
+    let bars = Bars {
+        quiet,
+        bar: std::sync::Mutex::new(None),
+    };
+    let report = replicate(&config, file, &out, cores(jobs), &bars)?;
+    if let Ok(mut b) = bars.bar.lock()
+        && let Some(b) = b.take()
+    {
+        b.finish_and_clear();
+    }
+    if !quiet {
+        let (lo, hi) = report.later_share_95;
+        eprintln!(
+            "{} runs: later won {}, earlier {}, ties {} (share of later wins {:.2}, 95% {:.2}–{:.2}); champion {}; {:.0} s; wrote {}",
+            report.runs,
+            report.later_wins,
+            report.earlier_wins,
+            report.ties,
+            report.later_share,
+            lo,
+            hi,
+            report.champion,
+            report.wall_seconds,
+            out.join("report").display()
         );
     }
     Ok(())
