@@ -620,7 +620,22 @@ fn run(
 fn check(files: &[PathBuf]) -> Result<()> {
     for file in files {
         let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
-        if text.contains("population") {
+        if text.contains("tournament:") && text.contains("contest:") {
+            let r = sticky_feet::replication::Replication::load(file)?;
+            let world = file
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(&r.world);
+            let loaded = LoadedScenario::load(&world)?;
+            println!(
+                "{}: replication `{}` is valid: {} runs of {} steps of `{}`",
+                file.display(),
+                r.name,
+                r.runs,
+                r.steps.unwrap_or(loaded.scenario.steps),
+                loaded.scenario.name
+            );
+        } else if text.contains("population") {
             let loaded = LoadedScenario::from_ron(&text, file)?;
             println!(
                 "{}: scenario `{}` is valid: {} creatures of {} kinds, {} steps{}",

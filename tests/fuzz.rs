@@ -170,6 +170,10 @@ fn the_corpus_itself_reads() {
         {
             CreatureDesc::from_ron(&text, &path).unwrap_or_else(|e| panic!("{e}"));
         }
+        if path.ends_with("replication.ron") {
+            sticky_feet::replication::Replication::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            continue;
+        }
         if path.starts_with(repo().join("scenarios")) || path.ends_with("scenario-min.ron") {
             LoadedScenario::from_ron(&text, &path).unwrap_or_else(|e| panic!("{e}"));
         }
