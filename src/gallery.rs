@@ -70,19 +70,8 @@ pub fn entries_of_run(run: &RunFolder, top: usize) -> Vec<GalleryEntry> {
 /// The most numerous type with a mouth of each finished run (`seed_NNNN/` with a summary) in a
 /// batch folder, in seed order.
 pub fn entries_of_batch(dir: &Path) -> Result<Vec<GalleryEntry>> {
-    let listing = std::fs::read_dir(dir).map_err(|e| Error::io(dir, "read the batch folder", e))?;
-    let mut runs: Vec<_> = listing
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| {
-            p.file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with("seed_"))
-                && p.join(crate::output::SUMMARY).exists()
-        })
-        .collect();
-    runs.sort();
     let mut out = Vec::new();
-    for path in runs {
+    for path in crate::batch::finished_runs(dir)? {
         let run = RunFolder::open(&path)?;
         if let Some(e) = entries_of_run(&run, 1).into_iter().next() {
             out.push(GalleryEntry {

@@ -20,7 +20,7 @@ use crate::reproduction::ReproductionPlugin;
 use crate::rng::SimRng;
 use crate::scenario::LoadedScenario;
 use crate::scenario::{Evolution, Rule};
-use crate::schedule::{SimulationStep, StickyFeetPlugins};
+use crate::schedule::StickyFeetPlugins;
 use crate::sensing::SensingPlugin;
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
@@ -289,18 +289,7 @@ impl Simulation {
 
     /// Runs `n` steps.
     pub fn step(&mut self, n: u64) {
-        let world = self.app.world_mut();
-        let parallelism = world
-            .get_resource::<crate::dense::Parallelism>()
-            .cloned()
-            .unwrap_or_default();
-        parallelism.install(|| {
-            world.schedule_scope(SimulationStep, |world, schedule| {
-                for _ in 0..n {
-                    schedule.run(world);
-                }
-            })
-        });
+        crate::schedule::run_steps(self.app.world_mut(), n);
     }
 
     /// Steps completed.

@@ -444,20 +444,8 @@ pub fn run_tournament(
 /// The final most numerous type (with a mouth) of every finished run of a batch folder, in seed
 /// order, as entrants.
 pub fn batch_winners(batch: &Path) -> Result<Vec<Entrant>> {
-    let listing =
-        std::fs::read_dir(batch).map_err(|e| Error::io(batch, "read the batch folder", e))?;
-    let mut runs: Vec<PathBuf> = listing
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| {
-            p.file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with("seed_"))
-                && p.join(crate::output::SUMMARY).exists()
-        })
-        .collect();
-    runs.sort();
     let mut out = Vec::new();
-    for run in runs {
+    for run in crate::batch::finished_runs(batch)? {
         let Some(last) = last_checkpoint(&run)? else {
             continue;
         };

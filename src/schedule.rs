@@ -158,13 +158,19 @@ pub fn drive_simulation(world: &mut World) {
     if driver.paused {
         return;
     }
+    run_steps(world, u64::from(driver.steps_per_run));
+}
+
+/// Runs [`SimulationStep`] `n` times back to back, on the world's [`crate::dense::Parallelism`]
+/// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
+pub fn run_steps(world: &mut World, n: u64) {
     let parallelism = world
         .get_resource::<crate::dense::Parallelism>()
         .cloned()
         .unwrap_or_default();
     parallelism.install(|| {
         world.schedule_scope(SimulationStep, |world, schedule| {
-            for _ in 0..driver.steps_per_run {
+            for _ in 0..n {
                 schedule.run(world);
             }
         })
