@@ -255,23 +255,18 @@ impl Plugin for GridPlugin {
     }
 }
 
-/// The grid entry of the organ at dense slot `slot` of creature record `record`, and how far it
-/// moved in the last step.
+/// The grid entry of the organ at dense slot `slot` of creature record `record`.
 #[inline]
-fn entry(torus: &Torus, dense: &DenseWorld, record: u32, slot: usize) -> (GridEntry, f64) {
+fn entry(dense: &DenseWorld, record: u32, slot: usize) -> GridEntry {
     let c = &dense.creatures[record as usize];
     let p = &dense.points[slot];
-    let motion = torus.minimum_image(p.position - p.previous).length();
-    (
-        GridEntry {
-            creature: c.entity,
-            record,
-            id: c.id,
-            position: p.position,
-            previous: p.previous,
-        },
-        motion,
-    )
+    GridEntry {
+        creature: c.entity,
+        record,
+        id: c.id,
+        position: p.position,
+        previous: p.previous,
+    }
 }
 
 /// Rebuilds the grids the world needs from the positions after integration.
@@ -299,8 +294,9 @@ pub fn rebuild_grids(
         let mut max_motion: f64 = 0.0;
         grids.hearts.rebuild(dense.hearts.iter().filter_map(|&k| {
             let slot = dense.creatures[k as usize].heart_slot()?;
-            let (e, m) = entry(&torus, &dense, k, slot);
-            max_motion = max_motion.max(m);
+            let e = entry(&dense, k, slot);
+            // How far it moved in the step (only hearts' motion widens a capture query).
+            max_motion = max_motion.max(torus.minimum_image(e.position - e.previous).length());
             Some(e)
         }));
         grids.max_heart_motion = max_motion;
@@ -313,7 +309,7 @@ pub fn rebuild_grids(
             .configure(&torus, mouth_sensors, dense.mouths.len());
         grids.mouths.rebuild(dense.mouths.iter().filter_map(|&k| {
             let slot = dense.creatures[k as usize].mouth_slot()?;
-            Some(entry(&torus, &dense, k, slot).0)
+            Some(entry(&dense, k, slot))
         }));
     } else {
         grids.mouths.rebuild(std::iter::empty());

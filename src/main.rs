@@ -907,8 +907,7 @@ fn batch(
     if !merge_only {
         let seeds: Vec<u64> = (first..first.saturating_add(runs)).collect();
         let shard = shard.unwrap_or(Shard::WHOLE);
-        let jobs =
-            jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let jobs = cores(jobs);
         let mine = seeds
             .iter()
             .enumerate()

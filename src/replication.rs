@@ -562,13 +562,14 @@ pub fn replicate(
     let mut loaded = LoadedScenario::load(&base.join(&config.world))?;
     let steps = config.steps.unwrap_or(loaded.scenario.steps);
     let early_step = ((steps as f64 * config.early_fraction).round() as u64).clamp(1, steps);
+    if !steps.is_multiple_of(early_step) {
+        return Err(Error::Usage(format!(
+            "the early step {early_step} must divide the run's {steps} steps (choose early_fraction so)"
+        )));
+    }
     loaded.scenario.steps = steps;
-    // Checkpoints at the early step and at the end (every early step when it divides the run).
-    loaded.scenario.output.checkpoint_every = Some(if steps.is_multiple_of(early_step) {
-        early_step
-    } else {
-        steps
-    });
+    // Checkpoints every early step: at the early step and at the end.
+    loaded.scenario.output.checkpoint_every = Some(early_step);
     let seeds: Vec<u64> = (config.first_seed..config.first_seed + config.runs).collect();
     let runs_dir = out.join("runs");
     progress.stage("lone-ancestor runs", seeds.len() as u64);
@@ -581,11 +582,6 @@ pub fn replicate(
         &|_| progress.tick(),
     )?;
     crate::batch::merge(&runs_dir)?;
-    if !steps.is_multiple_of(early_step) {
-        return Err(Error::Usage(format!(
-            "the early step {early_step} must divide the run's {steps} steps (choose early_fraction so)"
-        )));
-    }
 
     // One contest per run: the most numerous type at the early step against the one at the end.
     progress.stage("between-generation contests", seeds.len() as u64);
