@@ -95,3 +95,17 @@ pub fn positive_count_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>
         other => Ok(other),
     }
 }
+
+/// The most substeps a step may be cut into.
+pub const MAX_SUBSTEPS: u32 = 4096;
+
+pub fn substep_count<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    if (1..=MAX_SUBSTEPS).contains(&v) {
+        Ok(v)
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "value {v} is out of range: substeps is a whole number from 1 to {MAX_SUBSTEPS}"
+        )))
+    }
+}

@@ -150,6 +150,10 @@ pub struct DenseCreature {
     pub moved: DVec2,
     /// Whether the last integration moved it (it has mass).
     pub moved_valid: bool,
+    /// A point that went non-finite or ran away in the last integration (see
+    /// [`crate::stability`]), and the substeps that integration used.
+    pub fault: Option<crate::stability::Fault>,
+    pub substeps: u32,
     seen: u32,
 }
 
@@ -551,6 +555,8 @@ pub fn gather(
             alive: true,
             moved: DVec2::ZERO,
             moved_valid: false,
+            fault: None,
+            substeps: 1,
             seen: epoch,
         });
         dense.live_points += n_points;

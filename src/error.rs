@@ -22,6 +22,12 @@ pub enum Error {
     /// A request that contradicts itself or the scenario (for example an output folder that
     /// already holds a run).
     Usage(String),
+    /// A run whose numbers blew up (see [`crate::stability`]): the scenario and what the guard
+    /// found.
+    Unstable {
+        file: PathBuf,
+        fault: Box<crate::stability::Unstable>,
+    },
 }
 
 impl Error {
@@ -84,6 +90,7 @@ impl fmt::Display for Error {
                 source,
             } => write!(f, "{}: cannot {action}: {source}", path.display()),
             Error::Usage(message) => f.write_str(message),
+            Error::Unstable { file, fault } => write!(f, "{}: {fault}", file.display()),
         }
     }
 }

@@ -33,20 +33,28 @@ pub fn accumulate_friction(
         &mut dense,
         &parallelism,
         &mut scratch,
-        |body, sums: &mut Vec<f64>| {
-            let (points, segments) = (body.points, body.segments);
-            sums.clear();
-            sums.resize(points.len(), 0.0);
-            for s in segments.iter() {
-                let (a, b) = (s.a as usize, s.b as usize);
-                if a < sums.len() && b < sums.len() {
-                    sums[a] += s.drive.friction_term;
-                    sums[b] -= s.drive.friction_term;
-                }
-            }
-            for (p, sum) in points.iter_mut().zip(sums.iter()) {
-                p.friction = sum.clamp(0.0, 1.0);
-            }
-        },
+        |body, sums: &mut Vec<f64>| accumulate_body(body.points, body.segments, sums),
     );
+}
+
+/// The friction stage for one body: each point's clamped sum of its segments' terms (`sums` is
+/// scratch).
+#[inline]
+pub fn accumulate_body(
+    points: &mut [crate::dense::DensePoint],
+    segments: &[crate::dense::DenseSegment],
+    sums: &mut Vec<f64>,
+) {
+    sums.clear();
+    sums.resize(points.len(), 0.0);
+    for s in segments.iter() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        if a < sums.len() && b < sums.len() {
+            sums[a] += s.drive.friction_term;
+            sums[b] -= s.drive.friction_term;
+        }
+    }
+    for (p, sum) in points.iter_mut().zip(sums.iter()) {
+        p.friction = sum.clamp(0.0, 1.0);
+    }
 }

@@ -85,8 +85,11 @@ impl Stages {
             }
         }
         let capture = evolution.is_some() && mouths;
-        let mutates =
-            capture && evolution.is_some_and(|e| e.reproduction.mutation_probability > 0.0);
+        // Only the lone-ancestor rule copies with mutation; contests and tournaments never do.
+        let mutates = capture
+            && evolution.is_some_and(|e| {
+                e.rule == Rule::LoneAncestor && e.reproduction.mutation_probability > 0.0
+            });
         let sensing = senses || mutates;
         Stages {
             oscillation: oscillates || sticks || sensing,
@@ -287,9 +290,48 @@ impl Simulation {
             .insert_resource(crate::dense::Parallelism::with_threads(threads));
     }
 
-    /// Runs `n` steps.
+    /// Runs `n` steps, or fewer if the stability guard stops the world (see
+    /// [`Simulation::instability`]).
     pub fn step(&mut self, n: u64) {
         crate::schedule::run_steps(self.app.world_mut(), n);
+    }
+
+    /// Runs `n` steps; the guard's finding if it stopped the world first.
+    pub fn try_step(&mut self, n: u64) -> Result<(), Box<crate::stability::Unstable>> {
+        self.step(n);
+        match self.instability() {
+            Some(fault) => Err(Box::new(fault.clone())),
+            None => Ok(()),
+        }
+    }
+
+    /// The systems one step runs, in the order it runs them (each by its function's name, e.g.
+    /// `integrate`).
+    pub fn system_names(&mut self) -> Vec<String> {
+        let world = self.app.world_mut();
+        world.schedule_scope(crate::schedule::SimulationStep, |world, schedule| {
+            schedule.initialize(world).ok();
+            schedule
+                .systems()
+                .map(|systems| {
+                    systems
+                        .map(|(_, system)| {
+                            let name = system.name().to_string();
+                            let short = name.split('<').next().unwrap_or(&name);
+                            short.rsplit("::").next().unwrap_or(short).to_string()
+                        })
+                        .collect()
+                })
+                .unwrap_or_default()
+        })
+    }
+
+    /// What the stability guard found, if it stopped the world.
+    pub fn instability(&self) -> Option<&crate::stability::Unstable> {
+        self.app
+            .world()
+            .get_resource::<crate::stability::Instability>()
+            .and_then(|i| i.0.as_deref())
     }
 
     /// Steps completed.

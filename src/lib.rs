@@ -17,6 +17,9 @@
 //! | stage 1: rest length and friction term | [`oscillation`] |
 //! | stage 2: friction accumulation | [`friction`] |
 //! | stage 3: springs, friction, integrator, wrap | [`integration`] |
+//! | the integrators and the continuous model they solve | [`integrators`] |
+//! | stability limits, the instability guard, automatic substeps | [`stability`] |
+//! | the work-precision study (`stickyfeet accuracy`) | [`accuracy`] |
 //! | stage 4: grids of hearts and mouths | [`grid`] |
 //! | stage 5: sensors | [`sensing`] |
 //! | stage 6: swept mouth–heart capture, capture messages | [`capture`] |
@@ -58,6 +61,7 @@
 //! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
 //! the host names); the headless [`headless::Simulation`] steps it directly.
 
+pub mod accuracy;
 pub mod batch;
 pub mod body;
 pub mod bounds;
@@ -75,6 +79,7 @@ pub mod grid;
 pub mod headless;
 pub mod import;
 pub mod integration;
+pub mod integrators;
 pub mod measure;
 pub mod mutation;
 pub mod original;
@@ -100,6 +105,7 @@ pub mod schedule;
 pub mod sensing;
 pub mod spawn;
 pub mod species;
+pub mod stability;
 pub mod torus;
 
 pub use bevy_app;

@@ -302,6 +302,27 @@ Examples:
         #[arg(long, default_value_t = 2000)]
         max_frames: usize,
     },
+    /// Work-precision report: every integrator at a sweep of dt on four one-body problems, error against run time.
+    #[command(
+        after_help = "Problems: ancestor and evolved (crawling, the original's physics), smooth (the evolved body\nwithout friction: no switches) and undamped (unactuated, kicked, energy conserved). Each integrator\nruns at dt = 1.6, 0.8, ..., 0.1/64 (or --dts) against RK4 with switch times at 1/16 of the finest\ndt. Writes DIR/accuracy.md (fitted orders, comparison with the original at dt = 0.1, every run,\nthe recommendation), DIR/accuracy.csv (problem,integrator,dt,steps,stable,position_error,\ncentre_error,energy_drift,micros_per_time,error_advantage,speedup), DIR/accuracy.json, and DIR/accuracy-PROBLEM.svg/.png\n(log-log error against run time). Run times are wall-clock: run it on an idle machine.\n\nExample:\n  stickyfeet accuracy --out docs/accuracy"
+    )]
+    Accuracy {
+        /// Output folder.
+        #[arg(long, default_value = "accuracy")]
+        out: PathBuf,
+        /// Simulated time of each run (a multiple of 1.6 and of every dt).
+        #[arg(long, default_value_t = 25.6)]
+        horizon: f64,
+        /// Time steps to sweep, comma-separated (default 1.6 down to 0.1/64 by halves).
+        #[arg(long, value_delimiter = ',')]
+        dts: Vec<f64>,
+        /// Problems to run, comma-separated (default all: ancestor,evolved,smooth,undamped).
+        #[arg(long, value_delimiter = ',')]
+        problems: Vec<String>,
+        /// Least wall time per timing, in seconds.
+        #[arg(long, default_value_t = 0.03)]
+        min_seconds: f64,
+    },
     /// Check scenario and creature files without running anything; print one line per file.
     #[command(
         after_help = "Example:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron"
@@ -436,6 +457,13 @@ fn main() -> ExitCode {
             out,
             max_frames,
         } => replay(&run, &out, max_frames),
+        Command::Accuracy {
+            out,
+            horizon,
+            dts,
+            problems,
+            min_seconds,
+        } => accuracy(&out, horizon, dts, problems, min_seconds),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -444,6 +472,7 @@ fn main() -> ExitCode {
             match e {
                 Error::Input { .. } | Error::Usage(_) => ExitCode::from(2),
                 Error::Io { .. } => ExitCode::from(1),
+                Error::Unstable { .. } => ExitCode::from(3),
             }
         }
     }
@@ -535,6 +564,64 @@ fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Re
     let html = sticky_feet::replay::replay_html(run, max_frames.max(1))?;
     sticky_feet::output::write_atomic(out, html.as_bytes())?;
     eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
+    Ok(())
+}
+
+fn accuracy(
+    out: &std::path::Path,
+    horizon: f64,
+    dts: Vec<f64>,
+    problems: Vec<String>,
+    min_seconds: f64,
+) -> Result<()> {
+    use sticky_feet::accuracy::{AccuracyOptions, SAMPLE_EVERY, study, write_report};
+    let mut options = AccuracyOptions {
+        horizon,
+        problems,
+        min_seconds,
+        ..AccuracyOptions::default()
+    };
+    if !dts.is_empty() {
+        options.dts = dts;
+    }
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
+    if !(horizon.is_finite() && horizon > 0.0 && whole(horizon / SAMPLE_EVERY)) {
+        return Err(Error::Usage(format!(
+            "--horizon {horizon}: give a positive multiple of {SAMPLE_EVERY}"
+        )));
+    }
+    if let Some(bad) = options.dts.iter().find(|&&dt| {
+        !(dt.is_finite()
+            && dt > 0.0
+            && whole(horizon / dt)
+            && whole(SAMPLE_EVERY / dt.min(SAMPLE_EVERY)))
+    }) {
+        return Err(Error::Usage(format!(
+            "--dts: {bad} does not divide the horizon {horizon} and {SAMPLE_EVERY} into whole steps; use 1.6 / 2^k"
+        )));
+    }
+    if !(min_seconds.is_finite() && min_seconds >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--min-seconds {min_seconds}: give a number ≥ 0"
+        )));
+    }
+    let report = study(&options, |what| eprintln!("accuracy: {what}"))?;
+    let written = write_report(&report, out)?;
+    for o in &report.orders {
+        if let Some(f) = o.fitted {
+            eprintln!(
+                "{:<9} {:<18} order {f:.2} (nominal {})",
+                o.problem, o.integrator, o.nominal
+            );
+        }
+    }
+    eprintln!(
+        "recommended: {} at dt = {} ({})",
+        report.choice.integrator, report.choice.dt, report.choice.reason
+    );
+    for w in written {
+        eprintln!("wrote {}", w.display());
+    }
     Ok(())
 }
 

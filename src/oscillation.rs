@@ -94,6 +94,18 @@ impl Oscillator {
         (self.sin, self.cos)
     }
 
+    /// (sin θ, cos θ) if the oscillator holds the value for `step`.
+    #[inline]
+    pub fn at_step(&self, step: u64) -> Option<(f64, f64)> {
+        (self.at == step).then_some((self.sin, self.cos))
+    }
+
+    /// (sin, cos) of the angle it turns by per step, f·dt (valid once it holds a value).
+    #[inline]
+    pub fn step_rotation(&self) -> (f64, f64) {
+        (self.step_sin, self.step_cos)
+    }
+
     #[inline]
     fn rotate(&mut self) {
         let (s, c) = (self.sin, self.cos);
@@ -138,14 +150,25 @@ pub fn oscillate(
         &mut dense,
         &parallelism,
         &mut scratch,
-        |body, _: &mut ()| {
-            for (o, s) in body.oscillations.iter_mut().zip(body.segments.iter_mut()) {
-                if restart {
-                    o.oscillator = Oscillator::UNSET;
-                }
-                let (sin, cos) = o.oscillator.advance_to(&o.segment, step, dt);
-                s.drive = drive_from(&o.segment, sin, cos, o.modulation);
-            }
-        },
+        |body, _: &mut ()| oscillate_body(step, dt, restart, body.oscillations, body.segments),
     );
+}
+
+/// The oscillation stage for one body: every segment's drive at `step` (`restart`: forget the
+/// rolling sin/cos, as after a change of dt).
+#[inline]
+pub fn oscillate_body(
+    step: u64,
+    dt: f64,
+    restart: bool,
+    oscillations: &mut [crate::dense::DenseOscillation],
+    segments: &mut [crate::dense::DenseSegment],
+) {
+    for (o, s) in oscillations.iter_mut().zip(segments.iter_mut()) {
+        if restart {
+            o.oscillator = Oscillator::UNSET;
+        }
+        let (sin, cos) = o.oscillator.advance_to(&o.segment, step, dt);
+        s.drive = drive_from(&o.segment, sin, cos, o.modulation);
+    }
 }

@@ -326,6 +326,17 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             next
         };
         sim.step(next - done);
+        if let Some(fault) = sim.instability() {
+            // Keep every row written so far; write no checkpoint of the broken state.
+            bar.finish_and_clear();
+            for t in [census, events, positions].into_iter().flatten() {
+                t.finish()?;
+            }
+            return Err(Error::Unstable {
+                file: std::path::PathBuf::from(&scenario_file),
+                fault: Box::new(fault.clone()),
+            });
+        }
         done = next;
         if let Some(t) = events.as_mut() {
             drain_events(t, &mut sim)?;

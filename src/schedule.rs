@@ -163,6 +163,8 @@ pub fn drive_simulation(world: &mut World) {
 
 /// Runs [`SimulationStep`] `n` times back to back, on the world's [`crate::dense::Parallelism`]
 /// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
+/// Stops early, and does not start, once the stability guard has found a fault
+/// ([`crate::stability::Instability`]).
 pub fn run_steps(world: &mut World, n: u64) {
     let parallelism = world
         .get_resource::<crate::dense::Parallelism>()
@@ -171,6 +173,12 @@ pub fn run_steps(world: &mut World, n: u64) {
     parallelism.install(|| {
         world.schedule_scope(SimulationStep, |world, schedule| {
             for _ in 0..n {
+                if world
+                    .get_resource::<crate::stability::Instability>()
+                    .is_some_and(|i| i.0.is_some())
+                {
+                    break;
+                }
                 schedule.run(world);
             }
         })

@@ -46,6 +46,14 @@ impl Torus {
         DVec2::new(wrap_1d(p.x, self.width), wrap_1d(p.y, self.height))
     }
 
+    /// How far a point may move in one step before the stability guard calls it a runaway: a
+    /// quarter of the shorter side (beyond it the minimum-image rule no longer holds for its
+    /// segments).
+    #[inline]
+    pub fn runaway_distance(&self) -> f64 {
+        0.25 * self.width.min(self.height)
+    }
+
     /// The area, for densities.
     pub fn area(&self) -> f64 {
         self.width * self.height

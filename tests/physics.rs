@@ -166,18 +166,27 @@ fn momentum_is_conserved_without_friction_and_damping() {
             p.mass = masses[p.index as usize];
         }
         let start = momentum(&sim, e);
+        // Modified Euler gains energy without damping and this body flies apart after about
+        // 1,500 steps (the stability guard stops it: see tests/numerics.rs), so it is held to
+        // 1,000.
+        let chunk = if integrator == Integrator::ModifiedEuler {
+            50
+        } else {
+            500
+        };
         for k in 1..=20 {
-            sim.step(500);
+            sim.step(chunk);
+            assert!(sim.instability().is_none(), "{integrator:?}");
             let now = momentum(&sim, e);
             // Round-off only: at most about one unit in the last place of |p| per step.
-            let bound = (500 * k) as f64 * f64::EPSILON * start.length();
+            let bound = (chunk * k) as f64 * f64::EPSILON * start.length();
             assert!(
                 (now - start).length() < bound,
                 "{integrator:?}: {start} → {now}"
             );
         }
         // The centre of mass drifts uniformly: momentum / total mass × time.
-        let expected = start / 4.0 * (10_000.0 * 0.1);
+        let expected = start / 4.0 * ((20 * chunk) as f64 * 0.1);
         let got = travel(&sim, e).displacement;
         assert!(
             (got - expected).length() < 1e-9,
