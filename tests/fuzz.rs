@@ -29,8 +29,13 @@ fn corpus(ext: &str) -> Vec<(PathBuf, String)> {
             let p = e.expect("entry").path();
             if p.extension().is_some_and(|x| x == ext) {
                 let text = std::fs::read_to_string(&p).expect("corpus file");
-                // The reference files are large: their first 3,000 characters are enough.
-                let cut = text.char_indices().nth(3000).map_or(text.len(), |(i, _)| i);
+                // The original program's files are large: their first 3,000 characters are
+                // enough (the shipped RON files are read whole, as they must parse).
+                let cut = if ext == "txt" {
+                    text.char_indices().nth(3000).map_or(text.len(), |(i, _)| i)
+                } else {
+                    text.len()
+                };
                 files.push((p, text[..cut].to_string()));
             }
         }
