@@ -27,8 +27,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn a_step_without_births_or_deaths_allocates_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // 100 hunting ladders with live sensors, every stage on.
     let mut sim = sticky_feet::reference::ladder_world(100, true, 4);
     sim.step(300);
@@ -59,4 +63,31 @@ fn a_step_without_births_or_deaths_allocates_nothing() {
         busy_steps as u64 <= captures,
         "{busy_steps} capture-free steps allocated ({captures} captures in all)"
     );
+}
+
+#[test]
+fn every_integrator_steps_without_allocating_once_warm() {
+    use sticky_feet::prelude::{Integrator, Physics};
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for integrator in Integrator::ALL {
+        for auto_substeps in [false, true] {
+            let mut sim = sticky_feet::reference::ladder_world(50, false, 2);
+            let physics = Physics {
+                integrator,
+                auto_substeps,
+                ..Physics::default()
+            };
+            sim.world_mut().insert_resource(physics);
+            // Warm-up: buffers reach their size, and friction switches come and go.
+            sim.step(200);
+            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            sim.step(300);
+            let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;
+            assert!(sim.instability().is_none(), "{integrator:?}");
+            assert_eq!(
+                allocated, 0,
+                "{integrator:?} (auto substeps {auto_substeps}) allocated {allocated} times in 300 steps"
+            );
+        }
+    }
 }
