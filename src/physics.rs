@@ -132,7 +132,9 @@ pub struct Physics {
     pub substeps: u32,
     /// Instead of a fixed count, give each creature each step as many substeps as its stiffest
     /// spring and strongest damping need to stay within the integrator's stability limit (see
-    /// [`crate::stability::substeps_needed`]), at least `substeps`.
+    /// [`crate::stability::substeps_needed`]), at least `substeps`. (Modified Euler gains
+    /// energy on undamped vibrations at any substep, so this cannot make it stable on stiff,
+    /// lightly damped springs: use another integrator there.)
     pub auto_substeps: bool,
 }
 

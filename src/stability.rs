@@ -267,20 +267,31 @@ impl std::fmt::Display for Unstable {
         let ratio = spring_ratio.max(damping_ratio);
         if ratio.is_finite() && ratio >= 1.0 {
             let factor = (ratio / AUTO_SUBSTEP_MARGIN).ceil().max(2.0);
-            write!(
-                f,
-                " Fix: set `substeps: {}` (or `auto_substeps: true`) in the scenario's physics, or \
-                 dt ≤ {:.3e}",
-                (f64::from(self.substeps) * factor) as u64,
-                p.dt / factor,
-            )?;
-            if damping_ratio >= spring_ratio {
+            let substeps = (f64::from(self.substeps) * factor) as u64;
+            if integrator == Integrator::ModifiedEuler {
                 write!(
                     f,
-                    ", or `integrator: SplitExactDamping`, which is stable for any damping"
+                    " Fix: `integrator: SplitExactDamping` (or SemiImplicitEuler, VelocityVerlet) \
+                     with `substeps: {substeps}` or `auto_substeps: true` in the scenario's \
+                     physics; modified Euler gains a factor √(1 + (h·ω)²/2) of amplitude per \
+                     substep on any vibration that damping does not outweigh, so substeps alone \
+                     rarely save it."
+                )
+            } else {
+                write!(
+                    f,
+                    " Fix: set `substeps: {substeps}` (or `auto_substeps: true`) in the \
+                     scenario's physics, or dt ≤ {:.3e}",
+                    p.dt / factor,
                 )?;
+                if damping_ratio >= spring_ratio && integrator != Integrator::SplitExactDamping {
+                    write!(
+                        f,
+                        ", or `integrator: SplitExactDamping`, which is stable for any damping"
+                    )?;
+                }
+                write!(f, ".")
             }
-            write!(f, ".")
         } else if integrator == Integrator::ModifiedEuler && p.base_damping == 0.0 {
             write!(
                 f,

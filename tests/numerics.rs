@@ -252,8 +252,34 @@ fn stiff_springs_and_tiny_masses_stay_bounded_with_automatic_substeps() {
             .unwrap_or_else(|| panic!("{integrator:?} at dt·ω ≈ 1,400 was not stopped"));
         assert_eq!(fault.entity, e);
         let message = fault.to_string();
-        for part in ["dt·√(k_s/μ) = 1414.2", "k_s = 1000000", "substeps:", "dt ≤"] {
+        for part in ["dt·√(k_s/μ) = 1414.2", "k_s = 1000000", "substeps:"] {
             assert!(message.contains(part), "{integrator:?}: {message}");
+        }
+        if integrator == Integrator::ModifiedEuler {
+            assert!(
+                message.contains("integrator: SplitExactDamping"),
+                "{message}"
+            );
+        } else {
+            assert!(message.contains("dt ≤"), "{integrator:?}: {message}");
+            // The suggested substeps do hold it.
+            let suggested: u32 = message
+                .split("substeps: ")
+                .nth(1)
+                .and_then(|rest| rest.split('`').next())
+                .and_then(|n| n.parse().ok())
+                .unwrap_or_else(|| panic!("no substep count in {message}"));
+            let physics = Physics {
+                substeps: suggested,
+                ..quiet(integrator)
+            };
+            let (mut sim, e) = kicked(&desc, physics, &KICKS);
+            sim.step(200);
+            assert!(
+                sim.instability().is_none(),
+                "{integrator:?} with {suggested}"
+            );
+            assert!(all_finite(&sim, e));
         }
         assert!(sim.steps_done() < 200, "the world kept stepping");
     }
@@ -644,6 +670,7 @@ fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
         "creature 0",
         "dt·√(k_s/μ) = 141.421",
         "ModifiedEuler is stable below h·ω = 2.000",
+        "`integrator: SplitExactDamping`",
         "substeps:",
     ] {
         assert!(err.contains(part), "{err} lacks {part}");
