@@ -775,19 +775,28 @@ fn colour(i: Integrator) -> Colour {
 /// The log-log plot of position error against run time for one problem.
 pub fn plot(report: &Report, problem: &str) -> LinePlot {
     let mut plot = LinePlot::new(Axes::new(
-        &format!("{problem}: error against run time (log₁₀ both; × unstable, ○ dt = 0.1)"),
+        &format!("{problem}: error against run time (ME the original; × unstable, ○ dt = 0.1)"),
         "log₁₀ µs per unit of simulated time",
         "log₁₀ position error / segment length",
     ));
+    // Room for the legend's names and orders.
+    plot.axes.width = 840.0;
     for i in Integrator::ALL {
         let order = report
             .orders
             .iter()
             .find(|o| o.problem == problem && o.integrator == i.name())
             .and_then(|o| o.fitted);
+        let short = match i {
+            Integrator::ModifiedEuler => "ME",
+            Integrator::SemiImplicitEuler => "SIE",
+            Integrator::VelocityVerlet => "VV",
+            Integrator::SplitExactDamping => "Split",
+            Integrator::RungeKutta4 => "RK4",
+        };
         let name = match order {
-            Some(o) => format!("{} (order {o:.2})", i.name()),
-            None => i.name().to_string(),
+            Some(o) => format!("{short}, order {o:.2}"),
+            None => short.to_string(),
         };
         let points: Vec<(f64, f64)> = curve(&report.rows, problem, i.name())
             .iter()
@@ -809,8 +818,7 @@ pub fn plot(report: &Report, problem: &str) -> LinePlot {
             .filter(|r| r.problem == problem && r.integrator == i.name())
         {
             if !r.stable {
-                plot.notes
-                    .push((r.micros_per_time.log10(), top, format!("× {}", r.dt)));
+                plot.notes.push((r.micros_per_time.log10(), top, "×".into()));
             } else if (r.dt - 0.1).abs() < 1e-12
                 && let Some(e) = r.position_error
             {
