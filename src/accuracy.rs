@@ -818,7 +818,8 @@ pub fn plot(report: &Report, problem: &str) -> LinePlot {
             .filter(|r| r.problem == problem && r.integrator == i.name())
         {
             if !r.stable {
-                plot.notes.push((r.micros_per_time.log10(), top, "×".into()));
+                plot.notes
+                    .push((r.micros_per_time.log10(), top, "×".into()));
             } else if (r.dt - 0.1).abs() < 1e-12
                 && let Some(e) = r.position_error
             {

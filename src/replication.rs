@@ -174,18 +174,22 @@ fn encounter(
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
     let file = dir.join("scenario.ron");
     let summary_path = dir.join(crate::output::SUMMARY);
-    if !summary_path.exists() {
-        let mut text = format!(
-            "// Written by stickyfeet; run it again with `stickyfeet contest scenario.ron`.\n(\n    name: \"{name}\",\n    seed: {seed},\n    steps: {steps},\n    evolution: (rule: {rule}),\n    population: [\n"
-        );
-        for (e, copies) in entrants {
-            text.push_str(&format!(
-                "        // {}\n        (creature: \"{}\", count: {copies}),\n",
-                e.label,
-                creature_ref(e, dir)
-            ));
-        }
-        text.push_str("    ],\n    output: (census_every: 10000),\n)\n");
+    let mut text = format!(
+        "// Written by stickyfeet; run it again with `stickyfeet contest scenario.ron`.\n(\n    name: \"{name}\",\n    seed: {seed},\n    steps: {steps},\n    evolution: (rule: {rule}),\n    population: [\n"
+    );
+    for (e, copies) in entrants {
+        text.push_str(&format!(
+            "        // {}\n        (creature: \"{}\", count: {copies}),\n",
+            e.label,
+            creature_ref(e, dir)
+        ));
+    }
+    text.push_str("    ],\n    output: (census_every: 10000),\n)\n");
+    // A finished encounter is reused only if it is this very encounter: a batch that grew since
+    // (more runs, so other entrants) or other settings run it again.
+    let same = summary_path.exists()
+        && std::fs::read_to_string(&file).is_ok_and(|written| written == text);
+    if !same {
         write_atomic(&file, text.as_bytes())?;
         let loaded = LoadedScenario::load(&file)?;
         let options = RunOptions {
@@ -814,7 +818,7 @@ fn write_report(
 
     let (lo, hi) = report.later_share_95;
     let md = format!(
-        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time: {:.0} s.\n",
+        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n",
         report.name,
         report.runs,
         report.steps,

@@ -176,4 +176,39 @@ fn a_tournament_of_a_batch_names_one_champion_from_each_tier() {
     assert!(winners.contains(&champion));
     assert_eq!(final_["winner"].as_str(), Some(champion));
     assert!(out.join("tier1_01/scenario.ron").exists() && out.join("final/summary.json").exists());
+    // Run again into the same folder with other settings: no finished encounter of the old
+    // settings is taken for one of the new.
+    let again = Command::new(common::bin())
+        .arg("tournament")
+        .arg(&batch)
+        .args([
+            "--group", "2", "--copies", "3", "--steps", "2000", "--quiet", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("tournament runs");
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    for encounter in ["tier1_01", "tier1_02", "final"] {
+        let scenario =
+            std::fs::read_to_string(out.join(encounter).join("scenario.ron")).expect("scenario");
+        assert!(
+            scenario.contains("count: 3") && !scenario.contains("count: 4"),
+            "{encounter}: {scenario}"
+        );
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(encounter).join("summary.json")).expect("summary"),
+        )
+        .expect("parses");
+        let alive: u64 = summary["contest"]["alive"]
+            .as_object()
+            .expect("alive")
+            .values()
+            .filter_map(|v| v.as_u64())
+            .sum();
+        assert!(alive <= 6, "{encounter}: {alive} alive from 2 × 3 copies");
+    }
 }
