@@ -4,7 +4,9 @@
 //! a test checks that both give the same bits.
 //!
 //! It takes a world's state once ([`FlatWorld::from_world`]) and steps on its own; it knows no
-//! sensors (they read 0), no capture and no reproduction.
+//! sensors (they read 0), no capture and no reproduction, and only the two Euler integrators
+//! (any other is stepped as semi-implicit Euler, without substeps): it is the kernel of the
+//! original's physics that the benchmarks compare against.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
