@@ -164,26 +164,44 @@ pub fn drive_simulation(world: &mut World) {
 /// Runs [`SimulationStep`] `n` times back to back, on the world's [`crate::dense::Parallelism`]
 /// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
 /// Stops early, and does not start, once the stability guard has found a fault
-/// ([`crate::stability::Instability`]).
+/// ([`crate::stability::Instability`]). Every [`TICK_CHECK_STEPS`] steps it lets the world
+/// check its change ticks, as a host app's `App::update` does.
 pub fn run_steps(world: &mut World, n: u64) {
     let parallelism = world
         .get_resource::<crate::dense::Parallelism>()
         .cloned()
         .unwrap_or_default();
     parallelism.install(|| {
-        world.schedule_scope(SimulationStep, |world, schedule| {
-            for _ in 0..n {
-                if world
-                    .get_resource::<crate::stability::Instability>()
-                    .is_some_and(|i| i.0.is_some())
-                {
-                    break;
+        let mut left = n;
+        while left > 0 {
+            let chunk = left.min(TICK_CHECK_STEPS);
+            let stopped = world.schedule_scope(SimulationStep, |world, schedule| {
+                for _ in 0..chunk {
+                    if world
+                        .get_resource::<crate::stability::Instability>()
+                        .is_some_and(|i| i.0.is_some())
+                    {
+                        return true;
+                    }
+                    schedule.run(world);
                 }
-                schedule.run(world);
+                false
+            });
+            // What `App::update` does for a host app: keep change ticks from wrapping (a u32
+            // counter, ~10 per step) on runs of billions of steps. A no-op until enough ticks
+            // have passed.
+            world.check_change_ticks();
+            if stopped {
+                break;
             }
-        })
+            left -= chunk;
+        }
     });
 }
+
+/// Steps between the headless runner's calls to `World::check_change_ticks` (which only works
+/// once about 500 million ticks have passed, so the call is nearly free).
+pub const TICK_CHECK_STEPS: u64 = 1 << 16;
 
 /// The plugins of the simulation, one per stage, in the style of Bevy physics plugin groups.
 ///

@@ -136,3 +136,19 @@ fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
     assert_eq!(k, 400);
     assert!(moved > 0.01, "the ladders move: {moved}");
 }
+
+#[test]
+fn one_long_call_equals_many_short_ones_across_tick_checks() {
+    // 140,000 steps in one call cross two of the runner's change-tick checks
+    // (TICK_CHECK_STEPS = 65,536); the same steps in calls of 1,000 give the same state.
+    assert!(140_000 > 2 * sticky_feet::schedule::TICK_CHECK_STEPS);
+    let loaded = common::scenario("ancestor_alone");
+    let mut long = Simulation::from_scenario(&loaded);
+    long.step(140_000);
+    let mut short = Simulation::from_scenario(&loaded);
+    for _ in 0..140 {
+        short.step(1_000);
+    }
+    assert_eq!(long.steps_done(), 140_000);
+    assert_eq!(long.state_hash(), short.state_hash());
+}
