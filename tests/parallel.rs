@@ -141,7 +141,7 @@ fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
 fn one_long_call_equals_many_short_ones_across_tick_checks() {
     // 140,000 steps in one call cross two of the runner's change-tick checks
     // (TICK_CHECK_STEPS = 65,536); the same steps in calls of 1,000 give the same state.
-    assert!(140_000 > 2 * sticky_feet::schedule::TICK_CHECK_STEPS);
+    const { assert!(140_000 > 2 * sticky_feet::schedule::TICK_CHECK_STEPS) };
     let loaded = common::scenario("ancestor_alone");
     let mut long = Simulation::from_scenario(&loaded);
     long.step(140_000);
