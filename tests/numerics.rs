@@ -778,3 +778,89 @@ fn each_scene_runs_only_the_systems_it_needs() {
         ["gather", "integrate", "publish", "advance_clock"]
     );
 }
+
+#[test]
+fn the_accuracy_command_writes_its_report_and_refuses_bad_sweeps() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |args: &[&str]| {
+        std::process::Command::new(bin())
+            .arg("accuracy")
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run")
+    };
+    let out = run(&[
+        "--out",
+        "acc",
+        "--problems",
+        "ancestor,undamped",
+        "--dts",
+        "0.2,0.1,0.05",
+        "--horizon",
+        "25.6",
+        "--min-seconds",
+        "0",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let acc = dir.path().join("acc");
+    let csv = std::fs::read_to_string(acc.join("accuracy.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "problem,integrator,dt,steps,stable,position_error,centre_error,energy_drift,micros_per_time,error_advantage,speedup"
+        )
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // 2 problems × 5 integrators × 3 time steps.
+    assert_eq!(rows.len(), 30);
+    for r in &rows {
+        assert_eq!(r.len(), 11, "{r:?}");
+        let dt: f64 = r[2].parse().expect("dt");
+        assert_eq!(
+            r[3].parse::<u64>().expect("steps"),
+            (25.6 / dt).round() as u64
+        );
+        // Energy drift only for the conservative problem, and for every run of it that the
+        // guard did not stop (those have no errors at all).
+        let finished = !r[5].is_empty();
+        assert_eq!(!r[7].is_empty(), r[0] == "undamped" && finished, "{r:?}");
+    }
+    // The original is unstable at dt = 0.2 on the crawling ancestor (sticky damping rate 10.5).
+    assert!(
+        rows.iter().any(|r| r[0] == "ancestor"
+            && r[1] == "ModifiedEuler"
+            && r[2] == "0.2"
+            && r[4] == "false"),
+        "{csv}"
+    );
+    let md = std::fs::read_to_string(acc.join("accuracy.md")).expect("md");
+    assert!(
+        md.contains("**Recommended:") && md.contains("## Fitted orders"),
+        "{md}"
+    );
+    for p in ["ancestor", "undamped"] {
+        for ext in ["svg", "png"] {
+            assert!(
+                acc.join(format!("accuracy-{p}.{ext}")).exists(),
+                "{p}.{ext}"
+            );
+        }
+    }
+    // A dt that does not divide the sample interval into whole steps, and an unknown problem.
+    let bad = run(&["--out", "bad", "--dts", "0.3"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--dts: 0.3"));
+    let bad = run(&["--out", "bad", "--problems", "pendulum", "--dts", "0.1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no problem called `pendulum`"));
+    assert!(
+        !dir.path().join("bad").exists(),
+        "nothing written for bad input"
+    );
+}
