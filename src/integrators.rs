@@ -204,6 +204,7 @@ impl SegmentClock {
 /// One step of one body (`points` with its `segments` and their `oscillations`) from the step
 /// that starts at `step`, by `physics.integrator`, with the segments' drives and the points'
 /// friction as the oscillation and friction stages left them.
+#[inline(always)]
 pub fn step_body(
     physics: &Physics,
     torus: &Torus,
@@ -274,31 +275,75 @@ pub fn step_body(
                 .for_each(SegmentClock::next_substep);
         }
     }
-    let limit = torus.runaway_distance();
-    let mut fault = None;
-    let mut moved = DVec2::ZERO;
-    let mut total_mass = 0.0;
+    let mut out = WriteBack::new(torus);
     for (i, p) in points.iter_mut().enumerate().take(n) {
-        let (position, velocity) = (scratch.x[i], scratch.v[i]);
-        if fault.is_none() {
-            fault = Fault::check(i, p.position, position, velocity, limit);
+        out.point(torus, i, p, scratch.x[i], scratch.v[i]);
+    }
+    out.finish(substeps)
+}
+
+/// Writes stepped points back into the arrays (previous position, wrapped position, velocity),
+/// checks each with the stability guard, and sums the body's mass-weighted displacement.
+struct WriteBack {
+    runaway: f64,
+    runaway_squared: f64,
+    fault: Option<Fault>,
+    moved: DVec2,
+    total_mass: f64,
+}
+
+impl WriteBack {
+    #[inline]
+    fn new(torus: &Torus) -> WriteBack {
+        let runaway = torus.runaway_distance();
+        WriteBack {
+            runaway,
+            runaway_squared: runaway * runaway,
+            fault: None,
+            moved: DVec2::ZERO,
+            total_mass: 0.0,
         }
-        moved += (position - p.position) * p.mass;
-        total_mass += p.mass;
+    }
+
+    /// Point `i` moved to the unwrapped `position` with `velocity`.
+    #[inline]
+    fn point(
+        &mut self,
+        torus: &Torus,
+        i: usize,
+        p: &mut DensePoint,
+        position: DVec2,
+        velocity: DVec2,
+    ) {
+        let delta = position - p.position;
+        // The guard's cheap test: `probe` is NaN or infinite when the position or the velocity
+        // is not finite (0 × ∞ is NaN), and above the bound for a runaway, so the test holds
+        // exactly when `Fault::check` finds a fault; only then is the full check run.
+        let probe = delta.length_squared() + 0.0 * (velocity.x + velocity.y);
+        if (probe > self.runaway_squared || probe.is_nan()) && self.fault.is_none() {
+            self.fault = Fault::check(i, p.position, position, velocity, self.runaway);
+        }
+        self.moved += delta * p.mass;
+        self.total_mass += p.mass;
         p.previous = p.position;
         p.position = torus.wrap(position);
         p.velocity = velocity;
     }
-    Stepped {
-        moved: (total_mass > 0.0).then(|| moved / total_mass),
-        fault,
-        substeps,
+
+    #[inline]
+    fn finish(self, substeps: u32) -> Stepped {
+        Stepped {
+            moved: (self.total_mass > 0.0).then(|| self.moved / self.total_mass),
+            fault: self.fault,
+            substeps,
+        }
     }
 }
 
 /// The original program's step (and semi-implicit Euler's): forces from the step's start, the
-/// stage's rest lengths and friction held; bit for bit the original's arithmetic.
-#[inline]
+/// stage's rest lengths and friction held; bit for bit the original's arithmetic. (Inlined into
+/// the stage's per-body loop: this is the hot path of every default world.)
+#[inline(always)]
 fn euler_step(
     physics: &Physics,
     torus: &Torus,
@@ -322,29 +367,15 @@ fn euler_step(
         force[b] -= f;
     }
     let dt = physics.dt;
-    let limit = torus.runaway_distance();
-    let mut fault = None;
-    let mut moved = DVec2::ZERO;
-    let mut total_mass = 0.0;
+    let mut out = WriteBack::new(torus);
     for (i, (p, f)) in points.iter_mut().zip(force.iter()).enumerate() {
         let damping = physics.base_damping + physics.friction * p.friction;
         let acceleration = (*f - p.velocity * damping) / p.mass;
         let (position, velocity) =
             advance(physics.integrator, p.position, p.velocity, acceleration, dt);
-        if fault.is_none() {
-            fault = Fault::check(i, p.position, position, velocity, limit);
-        }
-        moved += (position - p.position) * p.mass;
-        total_mass += p.mass;
-        p.previous = p.position;
-        p.position = torus.wrap(position);
-        p.velocity = velocity;
+        out.point(torus, i, p, position, velocity);
     }
-    Stepped {
-        moved: (total_mass > 0.0).then(|| moved / total_mass),
-        fault,
-        substeps: 1,
-    }
+    out.finish(1)
 }
 
 /// Spring forces (with spring damping when `damped`) at positions `x`, velocities `v` and rest
@@ -405,16 +436,15 @@ fn rest_lengths(clocks: &[SegmentClock], when: When, rest: &mut Vec<f64>) {
     rest.extend(clocks.iter().map(|c| c.rest_length(when)));
 }
 
-/// The damping coefficient c + k_f f_i(τ) of every point, into `coefficient` (`terms` is
-/// scratch).
-fn coefficients_at(
-    physics: &Physics,
+/// Each point's unclamped friction sum at τ, Σ g_k over the segments that start at it minus
+/// those that end at it (as the friction stage sums the step's terms), into `terms`.
+#[inline]
+fn friction_sums_at(
     segments: &[DenseSegment],
     clocks: &[SegmentClock],
     n: usize,
     tau: f64,
     terms: &mut Vec<f64>,
-    coefficient: &mut Vec<f64>,
 ) {
     terms.clear();
     terms.resize(n, 0.0);
@@ -426,6 +456,20 @@ fn coefficients_at(
             terms[b] -= g;
         }
     }
+}
+
+/// The damping coefficient c + k_f f_i(τ) of every point, into `coefficient` (`terms` is
+/// scratch).
+fn coefficients_at(
+    physics: &Physics,
+    segments: &[DenseSegment],
+    clocks: &[SegmentClock],
+    n: usize,
+    tau: f64,
+    terms: &mut Vec<f64>,
+    coefficient: &mut Vec<f64>,
+) {
+    friction_sums_at(segments, clocks, n, tau, terms);
     coefficient.clear();
     coefficient.extend(
         terms
@@ -525,17 +569,7 @@ fn friction_integrals(
     for k in 0..=switches.len() {
         let end = switches.get(k).copied().unwrap_or(to);
         if end > start {
-            let middle = 0.5 * (start + end);
-            terms.clear();
-            terms.resize(n, 0.0);
-            for (s, c) in segments.iter().zip(clocks) {
-                let (a, b) = (s.a as usize, s.b as usize);
-                if a < n && b < n {
-                    let g = c.friction_term(middle);
-                    terms[a] += g;
-                    terms[b] -= g;
-                }
-            }
+            friction_sums_at(segments, clocks, n, 0.5 * (start + end), terms);
             for (sum, f) in integral.iter_mut().zip(terms.iter()) {
                 *sum += f.clamp(0.0, 1.0) * (end - start);
             }
