@@ -99,7 +99,6 @@ impl Numbers {
     ) -> Numbers {
         let h = physics.dt / f64::from(substeps.max(1));
         let n = points.len();
-        let mut load = vec![[0.0f64; 2]; n];
         let mut worst: Option<(usize, f64)> = None;
         for (k, s) in segments.iter().enumerate() {
             let (a, b) = (s.a as usize, s.b as usize);
@@ -111,19 +110,8 @@ impl Numbers {
             if worst.is_none_or(|(_, w)| number > w || number.is_nan()) {
                 worst = Some((k, number));
             }
-            for i in [a, b] {
-                load[i][0] += s.stiffness / points[i].mass;
-                load[i][1] += s.damping / points[i].mass;
-            }
         }
-        let mut spring: f64 = 0.0;
-        let mut damping: f64 = 0.0;
-        for (p, [k, d]) in points.iter().zip(&load) {
-            spring = spring.max(2.0 * k);
-            damping = damping
-                .max(2.0 * d)
-                .max((physics.base_damping + physics.friction) / p.mass);
-        }
+        let (spring, damping) = body_rates(physics, points, segments, &mut Vec::new());
         Numbers {
             worst_segment: worst,
             body_spring: h * spring.sqrt(),
@@ -131,23 +119,18 @@ impl Numbers {
             h,
         }
     }
-
-    /// Whether these numbers are within `integrator`'s limits.
-    pub fn within(&self, integrator: Integrator) -> bool {
-        self.body_spring < integrator.spring_limit() && self.damping < integrator.damping_limit()
-    }
 }
 
-/// The substeps a body needs each step to keep its stability numbers below the integrator's
-/// limits (with [`AUTO_SUBSTEP_MARGIN`]), from 1 to [`MAX_SUBSTEPS`].
-pub fn substeps_needed(
+/// A body's bound ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin) and its strongest damping
+/// rate, maxᵢ of 2 Σ k_d / mᵢ and (c + k_f) / mᵢ (`load` is scratch). What both the guard's
+/// numbers and the automatic substeps are computed from.
+fn body_rates(
     physics: &Physics,
     points: &[DensePoint],
     segments: &[DenseSegment],
-    scratch: &mut Scratch,
-) -> u32 {
+    load: &mut Vec<[f64; 2]>,
+) -> (f64, f64) {
     let n = points.len();
-    let load = &mut scratch.load;
     load.clear();
     load.resize(n, [0.0; 2]);
     for s in segments {
@@ -165,6 +148,18 @@ pub fn substeps_needed(
         spring = spring.max(2.0 * k / p.mass);
         damping = damping.max((2.0 * d).max(physics.base_damping + physics.friction) / p.mass);
     }
+    (spring, damping)
+}
+
+/// The substeps a body needs each step to keep its stability numbers below the integrator's
+/// limits (with [`AUTO_SUBSTEP_MARGIN`]), from 1 to [`MAX_SUBSTEPS`].
+pub fn substeps_needed(
+    physics: &Physics,
+    points: &[DensePoint],
+    segments: &[DenseSegment],
+    scratch: &mut Scratch,
+) -> u32 {
+    let (spring, damping) = body_rates(physics, points, segments, &mut scratch.load);
     let integrator = physics.integrator;
     let dt = physics.dt;
     let need_spring = dt * spring.sqrt() / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
