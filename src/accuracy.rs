@@ -41,7 +41,7 @@ use crate::dense::{DenseOscillation, DensePoint, DenseSegment};
 use crate::error::{Error, Result};
 use crate::headless::{Simulation, Stages};
 use crate::integrators::{Scratch, step_body};
-use crate::oscillation::{Oscillator, oscillate_body};
+use crate::oscillation::oscillate_body;
 use crate::output::write_atomic;
 use crate::physics::{Integrator, Physics};
 use crate::plots::{Axes, Chart, LinePlot, Series};
@@ -217,18 +217,8 @@ impl Body {
         if let Some(list) = world.get::<Segments>(e) {
             for &s in list.entities() {
                 if let Some(segment) = world.get::<Segment>(s) {
-                    segments.push(DenseSegment {
-                        a: segment.a,
-                        b: segment.b,
-                        stiffness: segment.stiffness,
-                        damping: segment.damping,
-                        drive: Default::default(),
-                    });
-                    oscillations.push(DenseOscillation {
-                        segment: *segment,
-                        oscillator: Oscillator::UNSET,
-                        modulation: [0.0; 3],
-                    });
+                    segments.push(DenseSegment::of(segment, Default::default()));
+                    oscillations.push(DenseOscillation::of(segment, [0.0; 3]));
                 }
             }
         }
@@ -385,7 +375,10 @@ pub struct Choice {
     pub reason: String,
 }
 
-fn distance_error(a: &Trajectory, reference: &Trajectory, unit: f64) -> (f64, f64) {
+/// The report's two errors of `a` against `reference`: the largest distance of any point from
+/// the reference at any sample, and the centres of mass's distance at the last sample, both in
+/// units of `unit` (the body's mean segment length).
+pub fn distance_error(a: &Trajectory, reference: &Trajectory, unit: f64) -> (f64, f64) {
     let mut worst: f64 = 0.0;
     for (x, r) in a.positions.iter().zip(&reference.positions) {
         for (p, q) in x.iter().zip(r) {

@@ -102,6 +102,20 @@ pub struct DenseSegment {
     pub drive: SegmentDrive,
 }
 
+impl DenseSegment {
+    /// What the stages read of `segment`, with its current `drive`.
+    #[inline]
+    pub fn of(segment: &Segment, drive: SegmentDrive) -> DenseSegment {
+        DenseSegment {
+            a: segment.a,
+            b: segment.b,
+            stiffness: segment.stiffness,
+            damping: segment.damping,
+            drive,
+        }
+    }
+}
+
 /// What the oscillation stage reads and writes of a segment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DenseOscillation {
@@ -111,6 +125,18 @@ pub struct DenseOscillation {
     /// What the segment's sensor adds to (amplitude, friction magnitude, friction term) at its
     /// last reading (zeros without a sensor or while it reads 0).
     pub modulation: [f64; 3],
+}
+
+impl DenseOscillation {
+    /// `segment`'s oscillation, with no sin/cos yet and its sensor's `modulation`.
+    #[inline]
+    pub fn of(segment: &Segment, modulation: [f64; 3]) -> DenseOscillation {
+        DenseOscillation {
+            segment: *segment,
+            oscillator: Oscillator::UNSET,
+            modulation,
+        }
+    }
 }
 
 /// A segment's sensor, read by the sensing stage.
@@ -521,20 +547,13 @@ pub fn gather(
                 continue;
             };
             segment_slot.0 = dense.segments.len() as u32;
-            dense.segments.push(DenseSegment {
-                a: segment.a,
-                b: segment.b,
-                stiffness: segment.stiffness,
-                damping: segment.damping,
-                drive: *drive,
-            });
+            dense.segments.push(DenseSegment::of(&segment, *drive));
             let sensor_copy = sensor.as_ref().map(|(s, _)| **s);
             let reading = sensor.map_or(0.0, |(_, r)| r.value);
-            dense.oscillations.push(DenseOscillation {
-                segment: *segment,
-                oscillator: Oscillator::UNSET,
-                modulation: sensor_copy.map_or([0.0; 3], |s| s.modulation(reading)),
-            });
+            dense.oscillations.push(DenseOscillation::of(
+                &segment,
+                sensor_copy.map_or([0.0; 3], |s| s.modulation(reading)),
+            ));
             dense.sensors_of.push(DenseSensor {
                 sensor: sensor_copy,
                 turn: SensorTurn::of_optional(sensor_copy.as_ref()),

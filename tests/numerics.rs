@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use sticky_feet::accuracy::{AccuracyOptions, Body, Problem, simulate, study};
+use sticky_feet::accuracy::{AccuracyOptions, Body, Problem, distance_error, simulate, study};
 use sticky_feet::bevy_ecs::entity::Entity;
 use sticky_feet::body::{PointMass, Segment, Segments};
 use sticky_feet::creature::{CreatureDesc, PointDesc, SegmentDesc};
@@ -176,12 +176,8 @@ fn rk4_with_switch_times_at_dt_0_1_beats_the_original_at_an_eighth_of_its_step()
         let error = |physics: Physics| {
             let run = simulate(&body, &physics, horizon);
             assert!(run.stopped_at.is_none(), "{name} {physics:?}");
-            run.positions
-                .iter()
-                .zip(&reference.positions)
-                .flat_map(|(a, b)| a.iter().zip(b).map(|(p, q)| (*p - *q).length()))
-                .fold(0.0, f64::max)
-                / body.mean_length()
+            assert_eq!(run.positions.len(), reference.positions.len());
+            distance_error(&run, &reference, body.mean_length()).0
         };
         let rk4 = error(at(Integrator::RungeKutta4, 0.1));
         let original = error(at(Integrator::ModifiedEuler, 0.1));
