@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 /// A creature: the root entity that owns its points and segments.
 #[derive(Component, Debug, Clone, PartialEq, Eq)]
-#[require(crate::dense::CreatureSlot)]
+#[require(crate::dense::CreatureSlot, Travel)]
 pub struct Creature {
     /// Stable identity, unique in a world and increasing in birth order: the tie-breaker wherever
     /// order matters (capture order, output order, state hash).

@@ -97,7 +97,7 @@ pub fn detect_captures(
     radius: Res<HeartRadius>,
     grid: Res<OrganGrids>,
     clock: Res<crate::clock::SimClock>,
-    dense: Res<DenseWorld>,
+    mut dense: ResMut<DenseWorld>,
     mut writer: MessageWriter<Capture>,
     mut candidates: Local<Vec<Candidate>>,
     mut eaten: Local<Vec<Entity>>,
@@ -147,6 +147,8 @@ pub fn detect_captures(
             continue;
         }
         eaten.push(c.prey);
+        // Reproduction adds and removes creatures after this step's gather.
+        dense.mark_for_rescan();
         writer.write(Capture {
             predator: c.predator,
             prey: c.prey,

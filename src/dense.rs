@@ -180,6 +180,8 @@ pub struct DenseCreature {
     /// [`crate::stability`]), and the substeps that integration used.
     pub fault: Option<crate::stability::Fault>,
     pub substeps: u32,
+    /// Its [`Travel`], kept here step by step and written to the component by [`publish`].
+    pub travel: Travel,
     seen: u32,
 }
 
@@ -209,6 +211,36 @@ impl DenseCreature {
     }
 }
 
+/// What a step may skip of the copy in and out of the components, as the step runner knows it.
+///
+/// Inside one call of [`crate::schedule::run_steps`] no code outside the step's own stages runs
+/// between steps, so the components need not be read again at the start of a step unless a
+/// stage wrote them (reproduction does, on a capture), nor written at its end unless someone
+/// will look (the last step of the batch, a capture, a fault). The results are the same bits
+/// either way; only the work differs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepKind {
+    /// Nothing outside the stages has run since the last step.
+    pub continues: bool,
+    /// Nothing outside the stages will run before the next step.
+    pub interior: bool,
+}
+
+/// Whether the stepped state is written back to the components at every step, or only when
+/// someone can see it (the default).
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Publishing {
+    /// Only where it can be seen: at the end of every batch of steps the runner is asked for
+    /// (every run of a host's schedule, every `Simulation::step`), and in any step with a
+    /// capture or a fault. Systems of a host inside [`SimulationStep`] then see the parts as
+    /// they were at the start of the batch, and what they write there is not read back.
+    #[default]
+    WhenSeen,
+    /// At every step, with every part gathered afresh at the next: for hosts whose own systems
+    /// inside [`SimulationStep`] read or write parts.
+    EveryStep,
+}
+
 /// The world's points, segments and creatures as contiguous per-creature blocks. Buffers keep
 /// their capacity: in steady state a step allocates nothing.
 #[derive(Resource, Debug, Default)]
@@ -229,6 +261,16 @@ pub struct DenseWorld {
     sensor_radii: (f64, f64),
     /// The change tick at which [`publish`] last wrote the points.
     published: Option<Tick>,
+    /// What the step runner promised about this step ([`DenseWorld::begin_step`]).
+    step_kind: StepKind,
+    /// A stage of this step after [`StickyFeetSystems::Publish`] reads the components
+    /// ([`DenseWorld::request_publish`]).
+    publish_requested: bool,
+    /// A stage of the last step added, removed or wrote parts after the gather
+    /// ([`DenseWorld::mark_for_rescan`]): the next [`gather`] looks at every component.
+    rescan: bool,
+    /// The components are behind the arrays (a step skipped its publish).
+    stale: bool,
     live_points: usize,
     dead_points: usize,
     epoch: u32,
@@ -245,6 +287,41 @@ impl DenseWorld {
     /// and sensing mouths; 0 for none.
     pub fn sensor_radii(&self) -> (f64, f64) {
         self.sensor_radii
+    }
+
+    /// The points of `entity`, whose [`CreatureSlot`] is `slot`, if the arrays hold it (it has
+    /// been gathered and not forgotten). Inside a step they are at least as new as its
+    /// [`PointMass`] components.
+    pub fn points_of(&self, entity: Entity, slot: &CreatureSlot) -> Option<&[DensePoint]> {
+        let c = self.creatures.get(slot.0 as usize)?;
+        (c.alive && c.entity == entity).then(|| &self.points[c.point_range()])
+    }
+
+    /// Declares what the coming step may skip (see [`StepKind`]). The step runner
+    /// ([`crate::schedule::run_steps`]) calls it before every step it runs; a step run any
+    /// other way gathers and publishes everything.
+    pub fn begin_step(&mut self, kind: StepKind) {
+        self.step_kind = kind;
+    }
+
+    /// Asks for this step's [`publish`] to write the components even if the step is interior:
+    /// a stage after [`StickyFeetSystems::Publish`] will read them.
+    pub fn request_publish(&mut self) {
+        self.publish_requested = true;
+    }
+
+    /// Tells the next [`gather`] to look at every creature and part, even inside a batch: a
+    /// stage of this step will add or remove creatures or write parts (reproduction, on a
+    /// capture). Parts written since the last gather by anyone but [`publish`] are read back;
+    /// the others keep their state in the arrays, however far the components are behind.
+    pub fn mark_for_rescan(&mut self) {
+        self.rescan = true;
+    }
+
+    /// Whether the components are behind the arrays (inside a batch of steps, between
+    /// publishes). Always false between the step runner's batches.
+    pub fn components_stale(&self) -> bool {
+        self.stale
     }
 
     /// Number of live creatures' points.
@@ -415,6 +492,7 @@ impl Plugin for DenseWorldPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<DenseWorld>()
             .init_resource::<Parallelism>()
+            .init_resource::<Publishing>()
             .add_systems(
                 SimulationStep,
                 (
@@ -429,6 +507,7 @@ impl Plugin for DenseWorldPlugin {
 pub type GatherCreatures = (
     Entity,
     Ref<'static, Creature>,
+    Ref<'static, Travel>,
     &'static Points,
     &'static Segments,
     &'static mut CreatureSlot,
@@ -455,23 +534,34 @@ pub type GatherSegments = (
 /// Brings [`DenseWorld`] up to date with the components: new and removed creatures, then every
 /// point's state and every changed segment.
 pub fn gather(
+    publishing: Res<Publishing>,
     mut dense: ResMut<DenseWorld>,
     mut creatures: Query<GatherCreatures>,
     mut points: Query<GatherPoints>,
     mut segments: Query<GatherSegments>,
 ) {
     let dense = &mut *dense;
+    // Inside a batch, after a step that wrote no component, the arrays are the state: there is
+    // nothing to gather.
+    let rescan = std::mem::take(&mut dense.rescan);
+    if dense.step_kind.continues && !rescan && *publishing == Publishing::WhenSeen {
+        return;
+    }
+    let published = dense.published;
     dense.epoch = dense.epoch.wrapping_add(1);
     let epoch = dense.epoch;
     dense.pending.clear();
     let mut seen = 0usize;
-    for (entity, creature, _, _, slot) in &creatures {
+    for (entity, creature, travel, _, _, slot) in &creatures {
         match dense.creatures.get_mut(slot.0 as usize) {
             Some(record) if record.alive && record.entity == entity => {
                 record.seen = epoch;
                 if creature.is_changed() {
                     record.id = creature.id;
                     record.species = creature.species;
+                }
+                if travel.is_changed() && published != Some(travel.last_changed()) {
+                    record.travel = *travel;
                 }
                 seen += 1;
             }
@@ -490,7 +580,12 @@ pub fn gather(
         }
         changed = true;
     }
-    if dense.dead_points > dense.live_points.max(256) {
+    if dense.dead_points > dense.live_points.max(256) && dense.stale {
+        // Packing afresh reads every creature from its components: have them written at this
+        // step's publish, and pack at the next step.
+        dense.publish_requested = true;
+        dense.rescan = true;
+    } else if dense.dead_points > dense.live_points.max(256) {
         // More dead space than live: start again with every creature packed afresh.
         dense.clear();
         dense.pending.clear();
@@ -499,7 +594,8 @@ pub fn gather(
 
     let pending = std::mem::take(&mut dense.pending);
     for &entity in &pending {
-        let Ok((_, creature, body_points, body_segments, mut slot)) = creatures.get_mut(entity)
+        let Ok((_, creature, travel, body_points, body_segments, mut slot)) =
+            creatures.get_mut(entity)
         else {
             continue;
         };
@@ -576,6 +672,7 @@ pub fn gather(
             moved_valid: false,
             fault: None,
             substeps: 1,
+            travel: *travel,
             seen: epoch,
         });
         dense.live_points += n_points;
@@ -588,9 +685,8 @@ pub fn gather(
 
     // Every point's state that something other than the last publish wrote (a host or a rule
     // may have moved any of them), in one linear pass.
-    let published = dense.published;
     for (entity, point, slot, _, _) in &points {
-        if published.is_some_and(|t| point.last_changed() == t) {
+        if !point.is_changed() || published == Some(point.last_changed()) {
             continue;
         }
         let s = slot.0 as usize;
@@ -631,9 +727,14 @@ pub fn gather(
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct DrivesComputed(pub bool);
 
-/// Writes the stepped state back to the components.
+/// Adds the step's motion to every creature's [`Travel`] record, then writes the stepped state
+/// back to the components, unless no one can see them before the next step (see
+/// [`Publishing`] and [`StepKind`]).
+#[allow(clippy::too_many_arguments)]
 pub fn publish(
     ticks: SystemChangeTick,
+    publishing: Res<Publishing>,
+    instability: Option<Res<crate::stability::Instability>>,
     mut dense: ResMut<DenseWorld>,
     drives: Option<Res<DrivesComputed>>,
     mut points: Query<(Entity, &mut PointMass, &PointSlot)>,
@@ -641,6 +742,21 @@ pub fn publish(
     mut creatures: Query<(Entity, &CreatureSlot, &mut Travel)>,
 ) {
     let dense = &mut *dense;
+    for record in dense.creatures.iter_mut().filter(|c| c.alive) {
+        if record.moved_valid {
+            record.travel.displacement += record.moved;
+        }
+        record.travel.steps += 1;
+        record.moved_valid = false;
+    }
+    let kind = std::mem::take(&mut dense.step_kind);
+    let requested = std::mem::take(&mut dense.publish_requested);
+    let faulted = instability.is_some_and(|i| i.0.is_some());
+    if kind.interior && !requested && !faulted && *publishing == Publishing::WhenSeen {
+        dense.stale = true;
+        return;
+    }
+    dense.stale = false;
     // Points last written at this tick need not be gathered again.
     dense.published = Some(ticks.this_run());
     for (entity, mut point, slot) in &mut points {
@@ -662,15 +778,11 @@ pub fn publish(
         }
     }
     for (entity, slot, mut travel) in &mut creatures {
-        if let Some(record) = dense.creatures.get_mut(slot.0 as usize)
+        if let Some(record) = dense.creatures.get(slot.0 as usize)
             && record.alive
             && record.entity == entity
         {
-            if record.moved_valid {
-                travel.displacement += record.moved;
-            }
-            travel.steps += 1;
-            record.moved_valid = false;
+            *travel = record.travel;
         }
     }
 }

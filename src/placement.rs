@@ -90,6 +90,11 @@ pub struct Occupancy {
     boxes: Vec<TorusBox>,
     /// The creature each box belongs to (`Entity::PLACEHOLDER`: none recorded).
     owners: Vec<Entity>,
+    /// For each box, the box its owner held before it (`NONE` for none): with `latest`, every
+    /// owner's boxes form a chain, so forgetting an owner's boxes costs O(its boxes).
+    earlier: Vec<u32>,
+    /// The latest box of each owner, by entity index (`NONE` for none).
+    latest: Vec<u32>,
     /// Boxes of creatures that have gone or moved since.
     dead: Vec<bool>,
     /// Scratch for the cells of one box.
@@ -102,6 +107,9 @@ pub struct Occupancy {
 
 /// Side of the occupancy grid's cells: about one body.
 const OCCUPANCY_CELL: f64 = 4.0;
+
+/// No box.
+const NONE: u32 = u32::MAX;
 
 impl Occupancy {
     /// Empties it for a world of this size (keeping its buffers).
@@ -116,8 +124,14 @@ impl Occupancy {
             self.cells.iter_mut().for_each(Vec::clear);
         }
         self.cell = DVec2::new(torus.width / nx as f64, torus.height / ny as f64);
+        for o in &self.owners {
+            if let Some(l) = self.latest.get_mut(o.index_u32() as usize) {
+                *l = NONE;
+            }
+        }
         self.boxes.clear();
         self.owners.clear();
+        self.earlier.clear();
         self.dead.clear();
     }
 
@@ -152,24 +166,46 @@ impl Occupancy {
         }
         self.scratch = cells;
         self.boxes.push(b);
-        self.owners.push(owner);
+        self.owners.push(Entity::PLACEHOLDER);
+        self.earlier.push(NONE);
         self.dead.push(false);
+        self.own_last(owner);
     }
 
     /// Forgets the boxes of `owner` (it died or is about to move).
     pub fn remove_owner(&mut self, owner: Entity) {
-        for (k, o) in self.owners.iter().enumerate() {
-            if *o == owner {
-                self.dead[k] = true;
+        let mut k = self
+            .latest
+            .get(owner.index_u32() as usize)
+            .copied()
+            .unwrap_or(NONE);
+        while k != NONE {
+            let i = k as usize;
+            if self.owners[i] == owner {
+                self.dead[i] = true;
             }
+            k = self.earlier[i];
         }
     }
 
-    /// Records that the box placed last belongs to `owner`.
+    /// Records that the box placed last belongs to `owner` (a box without an owner, placed by
+    /// [`Occupancy::insert`], gets one this way).
     pub fn own_last(&mut self, owner: Entity) {
-        if let Some(o) = self.owners.last_mut() {
-            *o = owner;
+        let Some(k) = self.owners.len().checked_sub(1) else {
+            return;
+        };
+        if self.owners[k] != Entity::PLACEHOLDER || owner == Entity::PLACEHOLDER {
+            return;
         }
+        self.owners[k] = owner;
+        let slot = owner.index_u32() as usize;
+        if self.latest.len() <= slot {
+            self.latest.resize(slot + 1, NONE);
+        }
+        // Boxes of an entity index held by an earlier generation stay in the chain; the owner
+        // check in `remove_owner` passes over them.
+        self.earlier[k] = self.latest[slot];
+        self.latest[slot] = k as u32;
     }
 
     pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {

@@ -23,6 +23,7 @@ use crate::body::{Creature, PointMass, Points};
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::creature::CreatureDesc;
+use crate::dense::{CreatureSlot, DenseWorld};
 use crate::mutation::try_mutate_once;
 use crate::placement::{Occupancy, TorusBox};
 use crate::rng::SimRng;
@@ -115,23 +116,28 @@ impl Plugin for ReproductionPlugin {
 }
 
 /// The axis-aligned box of every creature alive, from its current points (unwrapped around its
-/// first point).
+/// first point): read from the dense arrays for creatures they hold (in one pass over
+/// contiguous blocks), from the components for any not gathered yet.
 pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
     let torus = *world.resource::<Torus>();
     occupancy.clear(&torus);
-    let mut creatures = world.query_filtered::<(Entity, &Points), With<Creature>>();
+    let mut creatures =
+        world.query_filtered::<(Entity, &Points, Option<&CreatureSlot>), With<Creature>>();
     let mut points = world.query::<&PointMass>();
-    for (owner, body) in creatures.iter(world) {
-        let mut lo = DVec2::splat(f64::INFINITY);
-        let mut hi = DVec2::splat(f64::NEG_INFINITY);
-        let mut origin = None;
-        for p in points.iter_many(world, body.entities()).flatten() {
-            let o = *origin.get_or_insert(p.position);
-            let q = o + torus.minimum_image(p.position - o);
-            lo = lo.min(q);
-            hi = hi.max(q);
-        }
-        if origin.is_some() {
+    let dense = world.get_resource::<DenseWorld>();
+    for (owner, body, slot) in creatures.iter(world) {
+        let held = dense.zip(slot).and_then(|(d, s)| d.points_of(owner, s));
+        let found = match held {
+            Some(block) => bounds(block.iter().map(|p| p.position), &torus),
+            None => bounds(
+                points
+                    .iter_many(world, body.entities())
+                    .flatten()
+                    .map(|p| p.position),
+                &torus,
+            ),
+        };
+        if let Some((lo, hi)) = found {
             occupancy.insert_owned(
                 TorusBox {
                     centre: torus.wrap((lo + hi) * 0.5),
@@ -141,6 +147,20 @@ pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
             );
         }
     }
+}
+
+/// The corners of the box around `positions`, unwrapped next to the first; `None` for none.
+fn bounds(positions: impl Iterator<Item = DVec2>, torus: &Torus) -> Option<(DVec2, DVec2)> {
+    let mut lo = DVec2::splat(f64::INFINITY);
+    let mut hi = DVec2::splat(f64::NEG_INFINITY);
+    let mut origin = None;
+    for p in positions {
+        let o = *origin.get_or_insert(p);
+        let q = o + torus.minimum_image(p - o);
+        lo = lo.min(q);
+        hi = hi.max(q);
+    }
+    origin.map(|_| (lo, hi))
 }
 
 /// The boxes of every creature alive, taken once per step (at its first capture) and then kept

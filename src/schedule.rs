@@ -11,10 +11,10 @@
 //! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
 //! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
 //! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
-//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | write positions, velocities, friction, drives and travel back to the components |
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
 //! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |
+//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | add the step's motion to every creature's travel; write positions, velocities, friction, drives and travel back to the components (at the end of a batch of steps, and in a step with a capture or a fault: [`crate::dense::Publishing`]) |
 //! | [`StickyFeetSystems::Reproduction`] | [`crate::reproduction::ReproductionPlugin`] | despawn the prey, place the (mutated) copy |
 //! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::capture::CapturePlugin`] | advance [`SimClock`] by one step; age capture messages |
 //!
@@ -57,14 +57,15 @@ pub enum StickyFeetSystems {
     FrictionAccumulation,
     /// Spring forces, friction and damping, the integrator, and the torus wrap.
     Integration,
-    /// The stepped state written back from the dense arrays to the components.
-    Publish,
     /// The uniform grid over the torus used by sensing and capture.
     GridRebuild,
     /// Which sensors fire, and their effect on their segments.
     Sensing,
     /// Mouth–heart captures along the step's paths.
     Capture,
+    /// The stepped state written back from the dense arrays to the components, in the steps
+    /// where someone can see them ([`crate::dense::Publishing`]).
+    Publish,
     /// Removal of captured creatures and placement of the winners' copies.
     Reproduction,
     /// The step counter advances; always last.
@@ -78,10 +79,10 @@ impl StickyFeetSystems {
         StickyFeetSystems::Oscillation,
         StickyFeetSystems::FrictionAccumulation,
         StickyFeetSystems::Integration,
-        StickyFeetSystems::Publish,
         StickyFeetSystems::GridRebuild,
         StickyFeetSystems::Sensing,
         StickyFeetSystems::Capture,
+        StickyFeetSystems::Publish,
         StickyFeetSystems::Reproduction,
         StickyFeetSystems::Clock,
     ];
@@ -163,6 +164,9 @@ pub fn drive_simulation(world: &mut World) {
 
 /// Runs [`SimulationStep`] `n` times back to back, on the world's [`crate::dense::Parallelism`]
 /// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
+/// No code outside the stages runs between these steps, so each tells the dense arrays what it
+/// may skip ([`crate::dense::StepKind`]): the components are read at the first step and written
+/// at the last (and at every [`TICK_CHECK_STEPS`]-th, and in steps with a capture or a fault).
 /// Stops early, and does not start, once the stability guard has found a fault
 /// ([`crate::stability::Instability`]). Every [`TICK_CHECK_STEPS`] steps it lets the world
 /// check its change ticks, as a host app's `App::update` does.
@@ -175,13 +179,20 @@ pub fn run_steps(world: &mut World, n: u64) {
         let mut left = n;
         while left > 0 {
             let chunk = left.min(TICK_CHECK_STEPS);
+            let first = left == n;
             let stopped = world.schedule_scope(SimulationStep, |world, schedule| {
-                for _ in 0..chunk {
+                for i in 0..chunk {
                     if world
                         .get_resource::<crate::stability::Instability>()
                         .is_some_and(|i| i.0.is_some())
                     {
                         return true;
+                    }
+                    if let Some(mut dense) = world.get_resource_mut::<crate::dense::DenseWorld>() {
+                        dense.begin_step(crate::dense::StepKind {
+                            continues: !(first && i == 0),
+                            interior: i + 1 < chunk,
+                        });
                     }
                     schedule.run(world);
                 }

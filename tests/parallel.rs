@@ -152,3 +152,93 @@ fn one_long_call_equals_many_short_ones_across_tick_checks() {
     assert_eq!(long.steps_done(), 140_000);
     assert_eq!(long.state_hash(), short.state_hash());
 }
+
+/// Every component of every part (points with their previous positions and friction, drives,
+/// sensor readings, travel), as a checkpoint holds them.
+fn components(sim: &mut Simulation) -> Vec<sticky_feet::checkpoint::SavedCreature> {
+    let loaded = common::scenario("lone_ancestor");
+    Checkpoint::capture(sim, &loaded.scenario, "busy.ron").creatures
+}
+
+#[test]
+fn a_batch_of_steps_publishes_the_same_components_as_steps_one_at_a_time() {
+    use sticky_feet::dense::Publishing;
+    // Inside one call the components are written only at its end (and where a fault or a
+    // stage asks); one call per step, or `Publishing::EveryStep`, writes them at every step.
+    // Same components either way, through captures, births and compactions inside the calls.
+    const STEPS: u64 = 24_000;
+    let mut one_by_one = busy_world();
+    for _ in 0..STEPS {
+        one_by_one.step(1);
+    }
+    let mut batched = busy_world();
+    let mut compacted_inside = false;
+    let mut records = 0;
+    for _ in 0..STEPS / 3_000 {
+        batched.step(3_000);
+        let dense = batched.world().resource::<DenseWorld>();
+        assert!(!dense.components_stale());
+        compacted_inside |= dense.creatures.len() < records;
+        records = dense.creatures.len();
+    }
+    let mut every = busy_world();
+    every.world_mut().insert_resource(Publishing::EveryStep);
+    every.step(STEPS);
+    let captures = one_by_one
+        .world()
+        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .captures;
+    assert!(captures >= 100, "the world should be busy: {captures}");
+    assert!(
+        compacted_inside,
+        "the arrays should be packed inside a call"
+    );
+    let want = components(&mut one_by_one);
+    assert!(want.iter().any(|c| c.travel.steps > 2_000));
+    for (name, sim) in [("batched", &mut batched), ("every step", &mut every)] {
+        let got = components(sim);
+        assert_eq!(got.len(), want.len(), "{name}: creatures");
+        let first_difference = got.iter().zip(&want).find(|(g, w)| g != w);
+        assert!(first_difference.is_none(), "{name}: {first_difference:?}");
+    }
+    assert_eq!(batched.state_hash(), one_by_one.state_hash());
+}
+
+#[test]
+fn a_host_write_between_batches_is_read_at_the_next_step() {
+    use sticky_feet::dense::Publishing;
+    // A point the host moves between two calls is where the host put it when the next call
+    // starts stepping, whatever the publishing mode; Travel the host resets starts again.
+    let mut finals = Vec::new();
+    for mode in [Publishing::WhenSeen, Publishing::EveryStep] {
+        let mut sim = busy_world();
+        sim.world_mut().insert_resource(mode);
+        sim.step(300);
+        let (e, _) = sim.creatures()[0];
+        let first_point = sim.world().get::<Points>(e).expect("points").entities()[0];
+        let at = {
+            let mut p = sim
+                .world_mut()
+                .get_mut::<PointMass>(first_point)
+                .expect("point");
+            p.position.x = (p.position.x + 0.5).rem_euclid(70.0);
+            p.position
+        };
+        sim.world_mut().get_mut::<Travel>(e).expect("travel").steps = 0;
+        sim.step(1);
+        let p = *sim.world().get::<PointMass>(first_point).expect("point");
+        // One step from where the host put it: it moved a little, not back to where it was.
+        assert!(
+            sim.world()
+                .resource::<sticky_feet::torus::Torus>()
+                .minimum_image(p.previous - at)
+                .length()
+                < 1e-12,
+            "{mode:?}: the step began at the host's position"
+        );
+        assert_eq!(sim.world().get::<Travel>(e).expect("travel").steps, 1);
+        sim.step(200);
+        finals.push(sim.state_hash());
+    }
+    assert_eq!(finals[0], finals[1]);
+}
