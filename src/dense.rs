@@ -149,6 +149,24 @@ pub struct DenseSensor {
     pub reading: f64,
 }
 
+/// What the sensing stage reads of one sensor of [`DenseWorld::sensors`], in one small record
+/// (so that reading a sensor touches its segment's two points and nothing else of the arrays).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorProbe {
+    /// The sensor's creature record, and the slots of its first point and of its segment's two
+    /// end points.
+    pub record: u32,
+    pub first: u32,
+    pub a: u32,
+    pub b: u32,
+    pub turn: SensorTurn,
+    pub distance: f64,
+    /// 0 for a sensor that is not read (no radius, strength 0, bad end points, or a plant
+    /// sensor): it reads 0.
+    pub radius: f64,
+    pub senses: SensedPart,
+}
+
 /// One body's part of the arrays, as the per-creature stages see it.
 pub struct BodyMut<'a> {
     pub creature: &'a mut DenseCreature,
@@ -257,6 +275,8 @@ pub struct DenseWorld {
     pub hearts: Vec<u32>,
     pub mouths: Vec<u32>,
     pub sensors: Vec<(u32, u32)>,
+    /// What sensing reads of each of `sensors`, in the same order.
+    pub probes: Vec<SensorProbe>,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
     /// The change tick at which [`publish`] last wrote the points.
@@ -346,6 +366,7 @@ impl DenseWorld {
         self.hearts.clear();
         self.mouths.clear();
         self.sensors.clear();
+        self.probes.clear();
         let (mut hearts, mut mouths) = (0.0f64, 0.0f64);
         for (k, c) in self.creatures.iter().enumerate() {
             if !c.alive {
@@ -360,6 +381,23 @@ impl DenseWorld {
             for s in c.segment_range() {
                 if let Some(sensor) = self.sensors_of[s].sensor {
                     self.sensors.push((k as u32, s as u32));
+                    let segment = &self.segments[s];
+                    let n = c.points.1 as usize;
+                    let read = sensor.radius > 0.0
+                        && sensor.strength != 0.0
+                        && (segment.a as usize) < n
+                        && (segment.b as usize) < n
+                        && sensor.senses != SensedPart::Plant;
+                    self.probes.push(SensorProbe {
+                        record: k as u32,
+                        first: c.points.0,
+                        a: c.points.0 + u32::from(segment.a),
+                        b: c.points.0 + u32::from(segment.b),
+                        turn: self.sensors_of[s].turn,
+                        distance: sensor.distance,
+                        radius: if read { sensor.radius } else { 0.0 },
+                        senses: sensor.senses,
+                    });
                     if sensor.radius > 0.0 && sensor.strength != 0.0 {
                         match sensor.senses {
                             SensedPart::Heart => hearts = hearts.max(sensor.radius),

@@ -52,6 +52,9 @@ pub struct PointGrid {
     starts: Vec<u32>,
     cursors: Vec<u32>,
     entries: Vec<GridEntry>,
+    /// Each entry's position and creature record again, packed (what sensing reads).
+    positions: Vec<DVec2>,
+    records: Vec<u32>,
     staging: Vec<(u32, GridEntry)>,
 }
 
@@ -109,6 +112,11 @@ impl PointGrid {
             self.entries[*slot as usize] = e;
             *slot += 1;
         }
+        self.positions.clear();
+        self.positions
+            .extend(self.entries.iter().map(|e| e.position));
+        self.records.clear();
+        self.records.extend(self.entries.iter().map(|e| e.record));
         self.staging = staging;
     }
 
@@ -140,6 +148,29 @@ impl PointGrid {
     /// on the entries of [`PointGrid::for_each_near`] in the same order and stopping at the
     /// first true.
     pub fn any_near(&self, p: DVec2, radius: f64, mut f: impl FnMut(&GridEntry) -> bool) -> bool {
+        self.any_run_near(p, radius, |a, b| self.entries[a..b].iter().any(&mut f))
+    }
+
+    /// As [`PointGrid::any_near`], with only each entry's position and creature record (read
+    /// from packed arrays: what a sensor needs).
+    pub fn any_position_near(
+        &self,
+        p: DVec2,
+        radius: f64,
+        mut f: impl FnMut(DVec2, u32) -> bool,
+    ) -> bool {
+        self.any_run_near(p, radius, |a, b| {
+            self.positions[a..b]
+                .iter()
+                .zip(&self.records[a..b])
+                .any(|(&q, &r)| f(q, r))
+        })
+    }
+
+    /// Whether `f` returns true for one of the runs of entries `a..b` (consecutive cells of one
+    /// row) that cover the cells within `radius` of `p`, in row order, stopping at the first.
+    #[inline]
+    fn any_run_near(&self, p: DVec2, radius: f64, mut f: impl FnMut(usize, usize) -> bool) -> bool {
         if self.entries.is_empty() {
             return false;
         }
@@ -187,10 +218,8 @@ impl PointGrid {
             for (x0, x1) in runs {
                 if x0 < x1 {
                     let (a, b) = self.cells_range(row + x0, row + x1);
-                    for e in &self.entries[a..b] {
-                        if f(e) {
-                            return true;
-                        }
+                    if a < b && f(a, b) {
+                        return true;
                     }
                 }
             }

@@ -14,8 +14,8 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::body::{SensedPart, Sensor, SensorReading};
-use crate::dense::{DenseWorld, Parallelism};
-use crate::grid::{GridEntry, GridNeeds, GridPlugin, OrganGrids};
+use crate::dense::{DenseWorld, Parallelism, SensorProbe};
+use crate::grid::{GridNeeds, GridPlugin, OrganGrids};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -131,9 +131,8 @@ pub fn sense(
     let (torus, response, wraps) = (*torus, *response, wraps.0);
     {
         let dense = &*dense;
-        parallelism.map_into(dense.live_points(), dense.sensors.len(), &mut values, |i| {
-            let (record, slot) = dense.sensors[i];
-            read_dense_sensor(dense, record, slot, &grids, &torus, wraps, response)
+        parallelism.map_into(dense.live_points(), dense.probes.len(), &mut values, |i| {
+            read_probe(dense, &dense.probes[i], &grids, &torus, wraps, response)
         });
     }
     let dense = &mut *dense;
@@ -150,88 +149,61 @@ pub fn sense(
     }
 }
 
-/// What the sensor on segment `slot` of creature `record` reads now.
+/// What the sensor of `probe` reads now: 1 or 0, or the count, of other creatures' hearts (or
+/// mouths) within its radius of its centre.
 #[inline]
-fn read_dense_sensor(
+fn read_probe(
     dense: &DenseWorld,
-    record: u32,
-    slot: u32,
+    probe: &SensorProbe,
     grids: &OrganGrids,
     torus: &Torus,
     wraps: bool,
     response: SensorResponse,
 ) -> f64 {
-    let c = &dense.creatures[record as usize];
-    let s = &dense.segments[slot as usize];
-    let d = &dense.sensors_of[slot as usize];
-    let Some(sensor) = d.sensor else {
-        return 0.0;
-    };
-    // A sensor of strength 0 changes nothing, whatever it reads: it is not read.
-    if !(sensor.radius > 0.0 && sensor.strength != 0.0) {
+    // A sensor of strength 0 changes nothing, whatever it reads: it is not read (radius 0).
+    if !(probe.radius > 0.0) {
         return 0.0;
     }
-    let first = c.points.0 as usize;
-    let (a, b) = (s.a as usize, s.b as usize);
-    if a >= c.points.1 as usize || b >= c.points.1 as usize {
-        return 0.0;
-    }
-    let (mut pa, mut pb) = (
-        dense.points[first + a].position,
-        dense.points[first + b].position,
-    );
-    if !wraps {
-        // Without wrapping, a body has one set of plain coordinates, as in the original: every
-        // point unwrapped next to the first.
-        let origin = dense.points[first].position;
-        pa = origin + torus.minimum_image(pa - origin);
-        pb = origin + torus.minimum_image(pb - origin);
-    }
-    read_sensor(
-        &sensor, d.turn, pa, pb, c.entity, grids, torus, wraps, response,
-    )
-}
-
-/// What `sensor` on the segment from `pa` to `pb` of creature `own` reads.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn read_sensor(
-    sensor: &Sensor,
-    turn: SensorTurn,
-    pa: DVec2,
-    pb: DVec2,
-    own: Entity,
-    grids: &OrganGrids,
-    torus: &Torus,
-    wraps: bool,
-    response: SensorResponse,
-) -> f64 {
-    let grid = match sensor.senses {
+    let grid = match probe.senses {
         SensedPart::Heart => &grids.hearts,
         SensedPart::Mouth => &grids.mouths,
         SensedPart::Plant => return 0.0,
     };
-    let Some(c) = sensor_centre_turned(turn, sensor.distance, pa, pb, torus) else {
+    let (mut pa, mut pb) = (
+        dense.points[probe.a as usize].position,
+        dense.points[probe.b as usize].position,
+    );
+    if !wraps {
+        // Without wrapping, a body has one set of plain coordinates, as in the original: every
+        // point unwrapped next to the first.
+        let origin = dense.points[probe.first as usize].position;
+        pa = origin + torus.minimum_image(pa - origin);
+        pb = origin + torus.minimum_image(pb - origin);
+    }
+    let Some(c) = sensor_centre_turned(probe.turn, probe.distance, pa, pb, torus) else {
         return 0.0;
     };
     let centre = if wraps { torus.wrap(c) } else { c };
-    let r2 = sensor.radius * sensor.radius;
-    let inside = |e: &GridEntry| {
+    let r2 = probe.radius * probe.radius;
+    let inside = |q: DVec2, record: u32| {
         let d = if wraps {
-            torus.minimum_image(e.position - centre)
+            torus.minimum_image(q - centre)
         } else {
-            e.position - centre
+            q - centre
         };
-        e.creature != own && d.length_squared() < r2
+        d.length_squared() < r2 && record != probe.record
     };
     match response {
-        SensorResponse::AllOrNothing => f64::from(grid.any_near(centre, sensor.radius, inside)),
+        SensorResponse::AllOrNothing => {
+            f64::from(grid.any_position_near(centre, probe.radius, inside))
+        }
         SensorResponse::Count => {
             let mut count = 0.0;
-            grid.for_each_near(centre, sensor.radius, |e| {
-                if inside(e) {
+            grid.any_position_near(centre, probe.radius, |q, record| {
+                if inside(q, record) {
                     count += 1.0;
                 }
+                false
             });
             count
         }
