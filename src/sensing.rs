@@ -160,8 +160,9 @@ fn read_probe(
     wraps: bool,
     response: SensorResponse,
 ) -> f64 {
-    // A sensor of strength 0 changes nothing, whatever it reads: it is not read (radius 0).
-    if !(probe.radius > 0.0) {
+    // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its probe's
+    // radius is 0; a read one's is positive).
+    if probe.radius == 0.0 {
         return 0.0;
     }
     let grid = match probe.senses {
