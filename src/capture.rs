@@ -14,7 +14,7 @@ use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::dense::DenseWorld;
+use crate::dense::{DenseWorld, Parallelism};
 use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
@@ -99,38 +99,30 @@ pub fn detect_captures(
     clock: Res<crate::clock::SimClock>,
     mut dense: ResMut<DenseWorld>,
     mut writer: MessageWriter<Capture>,
+    parallelism: Res<Parallelism>,
     mut candidates: Local<Vec<Candidate>>,
+    mut found: Local<Vec<Vec<Candidate>>>,
     mut eaten: Local<Vec<Entity>>,
 ) {
-    candidates.clear();
     let r = radius.0;
-    for &k in &dense.mouths {
-        let predator = &dense.creatures[k as usize];
-        let Some(slot) = predator.mouth_slot() else {
-            continue;
-        };
-        let mouth = &dense.points[slot];
-        let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
-        let reach = r + mouth_motion.length() + grid.max_heart_motion;
-        let start = mouth.previous;
-        grid.hearts.for_each_near(mouth.position, reach, |heart| {
-            if heart.creature == predator.entity {
-                return;
+    let torus = *torus;
+    let dense_ref = &*dense;
+    let grid = &*grid;
+    // Each mouth's swept test against the hearts near it, mouths split among the threads; the
+    // candidates are then put in one total order, so the split does not matter.
+    let parts = parallelism.collect_chunks(
+        dense_ref.live_points(),
+        dense_ref.mouths.len(),
+        &mut found,
+        |mouths, out| {
+            for &k in &dense_ref.mouths[mouths] {
+                find_candidates(dense_ref, grid, &torus, r, k, out);
             }
-            let o = torus.minimum_image(start - heart.previous);
-            let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
-            if let Some(time) = swept_hit(o, delta, r) {
-                candidates.push(Candidate {
-                    time,
-                    predator_id: predator.id,
-                    prey_id: heart.id,
-                    predator: predator.entity,
-                    prey: heart.creature,
-                    predator_type: predator.species,
-                    prey_type: dense.creatures[heart.record as usize].species,
-                });
-            }
-        });
+        },
+    );
+    candidates.clear();
+    for part in &found[..parts] {
+        candidates.extend_from_slice(part);
     }
     if candidates.is_empty() {
         return;
@@ -160,6 +152,45 @@ pub fn detect_captures(
             time: c.time,
         });
     }
+}
+
+/// The candidates of the mouth of creature record `k`: every other creature's heart its path
+/// meets in this step, with the time it meets it.
+#[inline]
+fn find_candidates(
+    dense: &DenseWorld,
+    grid: &OrganGrids,
+    torus: &Torus,
+    r: f64,
+    k: u32,
+    out: &mut Vec<Candidate>,
+) {
+    let predator = &dense.creatures[k as usize];
+    let Some(slot) = predator.mouth_slot() else {
+        return;
+    };
+    let mouth = &dense.points[slot];
+    let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
+    let reach = r + mouth_motion.length() + grid.max_heart_motion;
+    let start = mouth.previous;
+    grid.hearts.for_each_near(mouth.position, reach, |heart| {
+        if heart.creature == predator.entity {
+            return;
+        }
+        let o = torus.minimum_image(start - heart.previous);
+        let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
+        if let Some(time) = swept_hit(o, delta, r) {
+            out.push(Candidate {
+                time,
+                predator_id: predator.id,
+                prey_id: heart.id,
+                predator: predator.entity,
+                prey: heart.creature,
+                predator_type: predator.species,
+                prey_type: dense.creatures[heart.record as usize].species,
+            });
+        }
+    });
 }
 
 /// The capture messages `cursor` has not yet read, in the order they were written, into `into`

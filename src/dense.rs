@@ -164,6 +164,9 @@ pub struct SensorProbe {
     /// 0 for a sensor that is not read (no radius, strength 0, bad end points, or a plant
     /// sensor): it reads 0.
     pub radius: f64,
+    /// Its radius if it can fire (radius > 0, strength ≠ 0), else 0: what sizes the grids
+    /// ([`DenseWorld::sensor_radii`]).
+    pub reach: f64,
     pub senses: SensedPart,
 }
 
@@ -362,13 +365,21 @@ impl DenseWorld {
         self.dead_points = 0;
     }
 
+    /// Lists every live creature's heart, mouth and sensors afresh.
     fn rebuild_lists(&mut self) {
         self.hearts.clear();
         self.mouths.clear();
         self.sensors.clear();
         self.probes.clear();
-        let (mut hearts, mut mouths) = (0.0f64, 0.0f64);
-        for (k, c) in self.creatures.iter().enumerate() {
+        self.sensor_radii = (0.0, 0.0);
+        self.extend_lists(0);
+    }
+
+    /// Adds the hearts, mouths and sensors of the live records from `from` on (the lists stay
+    /// in record order when these are the newest).
+    fn extend_lists(&mut self, from: usize) {
+        let (mut hearts, mut mouths) = self.sensor_radii;
+        for (k, c) in self.creatures.iter().enumerate().skip(from) {
             if !c.alive {
                 continue;
             }
@@ -383,11 +394,12 @@ impl DenseWorld {
                     self.sensors.push((k as u32, s as u32));
                     let segment = &self.segments[s];
                     let n = c.points.1 as usize;
-                    let read = sensor.radius > 0.0
-                        && sensor.strength != 0.0
+                    let live = sensor.radius > 0.0 && sensor.strength != 0.0;
+                    let read = live
                         && (segment.a as usize) < n
                         && (segment.b as usize) < n
                         && sensor.senses != SensedPart::Plant;
+                    let reach = if live { sensor.radius } else { 0.0 };
                     self.probes.push(SensorProbe {
                         record: k as u32,
                         first: c.points.0,
@@ -396,16 +408,35 @@ impl DenseWorld {
                         turn: self.sensors_of[s].turn,
                         distance: sensor.distance,
                         radius: if read { sensor.radius } else { 0.0 },
+                        reach,
                         senses: sensor.senses,
                     });
-                    if sensor.radius > 0.0 && sensor.strength != 0.0 {
-                        match sensor.senses {
-                            SensedPart::Heart => hearts = hearts.max(sensor.radius),
-                            SensedPart::Mouth => mouths = mouths.max(sensor.radius),
-                            SensedPart::Plant => {}
-                        }
+                    match sensor.senses {
+                        SensedPart::Heart => hearts = hearts.max(reach),
+                        SensedPart::Mouth => mouths = mouths.max(reach),
+                        SensedPart::Plant => {}
                     }
                 }
+            }
+        }
+        self.sensor_radii = (hearts, mouths);
+    }
+
+    /// Takes the records that died out of the lists (keeping their order) and works the
+    /// largest sensor radii out again from the sensors left.
+    fn drop_dead_from_lists(&mut self) {
+        let creatures = &self.creatures;
+        let alive = |k: u32| creatures[k as usize].alive;
+        self.hearts.retain(|&k| alive(k));
+        self.mouths.retain(|&k| alive(k));
+        self.sensors.retain(|&(k, _)| alive(k));
+        self.probes.retain(|p| alive(p.record));
+        let (mut hearts, mut mouths) = (0.0f64, 0.0f64);
+        for p in &self.probes {
+            match p.senses {
+                SensedPart::Heart => hearts = hearts.max(p.reach),
+                SensedPart::Mouth => mouths = mouths.max(p.reach),
+                SensedPart::Plant => {}
             }
         }
         self.sensor_radii = (hearts, mouths);
@@ -522,6 +553,49 @@ impl Parallelism {
     }
 }
 
+impl Parallelism {
+    /// Calls `f(items, out)` on consecutive ranges of `0..n` that together cover it, each with
+    /// its own buffer of `outs` (cleared first, keeping its capacity), in parallel when the
+    /// world (`points`) is large enough; returns how many buffers hold results, in range
+    /// order.
+    pub fn collect_chunks<T: Send>(
+        &self,
+        points: usize,
+        n: usize,
+        outs: &mut Vec<Vec<T>>,
+        f: impl Fn(std::ops::Range<usize>, &mut Vec<T>) + Sync,
+    ) -> usize {
+        let (pool, parts) = match self.pool_for(points) {
+            Some(pool) if n > 1 => (Some(pool), (self.threads * 4).min(n)),
+            _ => (None, 1),
+        };
+        if outs.len() < parts {
+            outs.resize_with(parts, Vec::new);
+        }
+        let chunk = n.div_ceil(parts).max(1);
+        match pool {
+            None => {
+                outs[0].clear();
+                f(0..n, &mut outs[0]);
+            }
+            Some(pool) => {
+                use rayon::prelude::*;
+                pool.install(|| {
+                    outs[..parts]
+                        .par_iter_mut()
+                        .enumerate()
+                        .for_each(|(c, out)| {
+                            out.clear();
+                            let start = (c * chunk).min(n);
+                            f(start..(start + chunk).min(n), out);
+                        })
+                });
+            }
+        }
+        parts
+    }
+}
+
 /// Fills [`StickyFeetSystems::Gather`] with [`gather`] and [`StickyFeetSystems::Publish`] with
 /// [`publish`]. Part of [`crate::schedule::SimulationCorePlugin`].
 pub struct DenseWorldPlugin;
@@ -607,8 +681,8 @@ pub fn gather(
         }
     }
     let alive = dense.creatures.iter().filter(|c| c.alive).count();
-    let mut changed = !dense.pending.is_empty();
-    if seen != alive {
+    let deaths = seen != alive;
+    if deaths {
         for c in dense.creatures.iter_mut() {
             if c.alive && c.seen != epoch {
                 c.alive = false;
@@ -616,8 +690,8 @@ pub fn gather(
                 dense.dead_points += c.points.1 as usize;
             }
         }
-        changed = true;
     }
+    let mut packed = false;
     if dense.dead_points > dense.live_points.max(256) && dense.stale {
         // Packing afresh reads every creature from its components: have them written at this
         // step's publish, and pack at the next step.
@@ -626,11 +700,13 @@ pub fn gather(
     } else if dense.dead_points > dense.live_points.max(256) {
         // More dead space than live: start again with every creature packed afresh.
         dense.clear();
+        packed = true;
         dense.pending.clear();
         dense.pending.extend(creatures.iter().map(|(e, ..)| e));
     }
 
     let pending = std::mem::take(&mut dense.pending);
+    let first_new = dense.creatures.len();
     for &entity in &pending {
         let Ok((_, creature, travel, body_points, body_segments, mut slot)) =
             creatures.get_mut(entity)
@@ -714,11 +790,19 @@ pub fn gather(
             seen: epoch,
         });
         dense.live_points += n_points;
-        changed = true;
     }
     dense.pending = pending;
-    if changed {
+    // The lists follow: packed afresh, rebuilt; otherwise the dead taken out and the new
+    // (the newest records) added at the end, in the same record order a rebuild gives.
+    if packed {
         dense.rebuild_lists();
+    } else {
+        if deaths {
+            dense.drop_dead_from_lists();
+        }
+        if dense.creatures.len() > first_new {
+            dense.extend_lists(first_new);
+        }
     }
 
     // Every point's state that something other than the last publish wrote (a host or a rule

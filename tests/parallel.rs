@@ -90,6 +90,37 @@ fn the_dense_arrays_follow_births_deaths_and_compaction() {
         last_len = dense.creatures.len();
         // Dead space never exceeds the live blocks by much (compaction at half dead).
         assert!(dense.points.len() <= 2 * dense.live_points().max(256) + 64);
+        // The lists, kept up to date birth by birth and death by death, are what listing every
+        // live record afresh gives, in record order.
+        let alive = |k: usize| dense.creatures[k].alive;
+        let hearts: Vec<u32> = (0..dense.creatures.len())
+            .filter(|&k| alive(k) && dense.creatures[k].heart.is_some())
+            .map(|k| k as u32)
+            .collect();
+        let mouths: Vec<u32> = (0..dense.creatures.len())
+            .filter(|&k| alive(k) && dense.creatures[k].mouth.is_some())
+            .map(|k| k as u32)
+            .collect();
+        let sensors: Vec<(u32, u32)> = (0..dense.creatures.len())
+            .filter(|&k| alive(k))
+            .flat_map(|k| {
+                dense.creatures[k]
+                    .segment_range()
+                    .filter(|&s| dense.sensors_of[s].sensor.is_some())
+                    .map(move |s| (k as u32, s as u32))
+            })
+            .collect();
+        assert_eq!(dense.hearts, hearts);
+        assert_eq!(dense.mouths, mouths);
+        assert_eq!(dense.sensors, sensors);
+        assert_eq!(dense.probes.len(), sensors.len());
+        assert!(
+            dense
+                .probes
+                .iter()
+                .zip(&sensors)
+                .all(|(p, s)| p.record == s.0)
+        );
     }
     assert!(compacted, "40,000 busy steps should compact the arrays");
 }
