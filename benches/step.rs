@@ -2,14 +2,20 @@
 //! ladder with 4 live sensors), against the flat-array reference kernel, on 1 and 2 threads.
 //! See BENCHMARKS.md for how to run them and the results on the project's machine.
 //!
-//! - `physics/ecs/N`: the ECS step with only the physics stages;
+//! - `physics/ecs/N`: the ECS step with only the physics stages, in calls of [`BATCH`] steps
+//!   (as `stickyfeet run` and a host with `steps_per_run > 1` step: the components are read at
+//!   a call's first step and written at its last);
+//! - `physics/ecs_each_step/N`: the same, one call per step (components read and written at
+//!   every step, as a host that looks at every step sees it);
 //! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::reference`]);
-//! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads;
+//! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
-//!   copies), the world evolving as it is stepped;
-//! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`).
+//!   copies), the world evolving as it is stepped, in calls of [`BATCH`];
+//! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`), in calls of
+//!   [`BATCH`].
 //!
-//! Throughput is in creatures: criterion's "elem/s" is creature-steps per second.
+//! Throughput is in creature-steps: criterion's "elem/s" is creature-steps per second, and
+//! every time is for one step (a call's time divided by its steps).
 
 use std::time::Duration;
 
@@ -20,6 +26,9 @@ use sticky_feet::reference::{FlatWorld, ladder_world};
 use sticky_feet::scenario::LoadedScenario;
 
 const SIZES: [usize; 4] = [100, 1_000, 10_000, 100_000];
+
+/// Steps per call of `Simulation::step` in the batched benchmarks.
+const BATCH: u64 = 10;
 
 fn sizes() -> Vec<usize> {
     // STICKY_FEET_BENCH_MAX=10000 leaves out the largest world (it takes a minute to build).
@@ -55,12 +64,13 @@ fn physics(c: &mut Criterion) {
         sim.step(10);
         let mut flat = FlatWorld::from_world(sim.world_mut());
         group.bench_function(BenchmarkId::new("kernel", n), |b| b.iter(|| flat.step()));
-        group.bench_function(BenchmarkId::new("ecs", n), |b| b.iter(|| sim.step(1)));
+        group.bench_function(BenchmarkId::new("ecs_each_step", n), |b| {
+            b.iter(|| sim.step(1))
+        });
+        batched(&mut group, "ecs", n, &mut sim);
         if n >= 1_000 {
             threads(&mut sim, 2);
-            group.bench_function(BenchmarkId::new("ecs_2_threads", n), |b| {
-                b.iter(|| sim.step(1))
-            });
+            batched(&mut group, "ecs_2_threads", n, &mut sim);
         }
     }
     group.finish();
@@ -72,12 +82,10 @@ fn full(c: &mut Criterion) {
         group.throughput(Throughput::Elements(n as u64));
         let mut sim = ladder_world(n, true, 1);
         sim.step(10);
-        group.bench_function(BenchmarkId::new("ecs", n), |b| b.iter(|| sim.step(1)));
+        batched(&mut group, "ecs", n, &mut sim);
         if n >= 1_000 {
             threads(&mut sim, 2);
-            group.bench_function(BenchmarkId::new("ecs_2_threads", n), |b| {
-                b.iter(|| sim.step(1))
-            });
+            batched(&mut group, "ecs_2_threads", n, &mut sim);
         }
     }
     group.finish();
@@ -89,8 +97,34 @@ fn lone_ancestor(c: &mut Criterion) {
     let mut sim = Simulation::from_scenario(&loaded);
     let mut group = configure(c, "lone_ancestor");
     group.throughput(Throughput::Elements(100));
-    group.bench_function("step", |b| b.iter(|| sim.step(1)));
+    group.bench_function("step", |b| {
+        b.iter_custom(|iters| time_batches(&mut sim, iters))
+    });
     group.finish();
+}
+
+/// Benchmarks `sim` stepped in calls of [`BATCH`] steps, timed per step.
+fn batched(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    n: usize,
+    sim: &mut Simulation,
+) {
+    group.bench_function(BenchmarkId::new(name, n), |b| {
+        b.iter_custom(|iters| time_batches(sim, iters))
+    });
+}
+
+/// The time of `iters` steps of `sim`, run in calls of [`BATCH`] (the last call shorter).
+fn time_batches(sim: &mut Simulation, iters: u64) -> Duration {
+    let start = std::time::Instant::now();
+    let mut left = iters;
+    while left > 0 {
+        let k = left.min(BATCH);
+        sim.step(k);
+        left -= k;
+    }
+    start.elapsed()
 }
 
 criterion_group!(benches, physics, full, lone_ancestor);

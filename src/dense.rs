@@ -707,6 +707,9 @@ pub fn gather(
 
     let pending = std::mem::take(&mut dense.pending);
     let first_new = dense.creatures.len();
+    // Parts in slots from here on are copied from their components just now: the passes
+    // below pass over them.
+    let (new_points, new_segments) = (dense.points.len(), dense.segments.len());
     for &entity in &pending {
         let Ok((_, creature, travel, body_points, body_segments, mut slot)) =
             creatures.get_mut(entity)
@@ -812,7 +815,7 @@ pub fn gather(
             continue;
         }
         let s = slot.0 as usize;
-        if dense.point_entities.get(s) == Some(&entity) {
+        if s < new_points && dense.point_entities.get(s) == Some(&entity) {
             dense.points[s] = DensePoint::of(&point);
         }
     }
@@ -825,7 +828,7 @@ pub fn gather(
             continue;
         }
         let s = slot.0 as usize;
-        if dense.segment_entities.get(s) == Some(&entity) {
+        if s < new_segments && dense.segment_entities.get(s) == Some(&entity) {
             let hot = &mut dense.segments[s];
             (hot.a, hot.b) = (segment.a, segment.b);
             (hot.stiffness, hot.damping) = (segment.stiffness, segment.damping);
