@@ -139,8 +139,9 @@ pub fn detect_captures(
             continue;
         }
         eaten.push(c.prey);
-        // Reproduction adds and removes creatures after this step's gather.
-        dense.mark_for_rescan();
+        // Reproduction adds and removes creatures after this step's gather (a rule that also
+        // moves parts says so itself).
+        dense.mark_births_and_deaths();
         writer.write(Capture {
             predator: c.predator,
             prey: c.prey,

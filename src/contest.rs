@@ -133,6 +133,10 @@ fn move_creature(
     let Some(points) = world.get::<Points>(creature).map(|p| p.entities().to_vec()) else {
         return;
     };
+    // The next gather reads the moved points back.
+    if let Some(mut dense) = world.get_resource_mut::<crate::dense::DenseWorld>() {
+        dense.mark_for_rescan();
+    }
     for e in points {
         if let Some(mut p) = world.get_mut::<PointMass>(e)
             && let Some(d) = body.points.get(p.index as usize)

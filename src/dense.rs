@@ -289,9 +289,12 @@ pub struct DenseWorld {
     /// A stage of this step after [`StickyFeetSystems::Publish`] reads the components
     /// ([`DenseWorld::request_publish`]).
     publish_requested: bool,
-    /// A stage of the last step added, removed or wrote parts after the gather
-    /// ([`DenseWorld::mark_for_rescan`]): the next [`gather`] looks at every component.
+    /// A stage of the last step added or removed creatures after the gather
+    /// ([`DenseWorld::mark_births_and_deaths`]): the next [`gather`] looks at every creature.
     rescan: bool,
+    /// A stage of the last step wrote parts after the gather ([`DenseWorld::mark_for_rescan`]):
+    /// the next [`gather`] looks at every part too.
+    rescan_parts: bool,
     /// The components are behind the arrays (a step skipped its publish).
     stale: bool,
     live_points: usize,
@@ -338,6 +341,14 @@ impl DenseWorld {
     /// capture). Parts written since the last gather by anyone but [`publish`] are read back;
     /// the others keep their state in the arrays, however far the components are behind.
     pub fn mark_for_rescan(&mut self) {
+        self.rescan = true;
+        self.rescan_parts = true;
+    }
+
+    /// Tells the next [`gather`] to look at every creature (not at every part), even inside a
+    /// batch: a stage of this step will add or remove creatures without writing the parts of
+    /// the others (the lone-ancestor rule, on a capture).
+    pub fn mark_births_and_deaths(&mut self) {
         self.rescan = true;
     }
 
@@ -655,8 +666,10 @@ pub fn gather(
     let dense = &mut *dense;
     // Inside a batch, after a step that wrote no component, the arrays are the state: there is
     // nothing to gather.
-    let rescan = std::mem::take(&mut dense.rescan);
-    if dense.step_kind.continues && !rescan && *publishing == Publishing::WhenSeen {
+    let whole = !dense.step_kind.continues || *publishing == Publishing::EveryStep;
+    let rescan_creatures = std::mem::take(&mut dense.rescan) || whole;
+    let rescan_parts = std::mem::take(&mut dense.rescan_parts) || whole;
+    if !rescan_creatures {
         return;
     }
     let published = dense.published;
@@ -808,6 +821,9 @@ pub fn gather(
         }
     }
 
+    if !rescan_parts {
+        return;
+    }
     // Every point's state that something other than the last publish wrote (a host or a rule
     // may have moved any of them), in one linear pass.
     for (entity, point, slot, _, _) in &points {

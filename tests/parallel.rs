@@ -273,3 +273,27 @@ fn a_host_write_between_batches_is_read_at_the_next_step() {
     }
     assert_eq!(finals[0], finals[1]);
 }
+
+#[test]
+fn a_contest_stepped_in_one_call_moves_its_captured_as_one_stepped_call_by_call() {
+    // The contest rule moves each captured creature to a free place by writing its points'
+    // components after the step's publish; inside one call those are read back at the next
+    // step all the same.
+    let loaded = common::scenario("contest");
+    let mut one_by_one = Simulation::from_scenario(&loaded);
+    for _ in 0..4_000 {
+        one_by_one.step(1);
+    }
+    let mut batched = Simulation::from_scenario(&loaded);
+    batched.step(4_000);
+    let captures = one_by_one
+        .world()
+        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .captures;
+    assert!(captures >= 5, "the contest should see captures: {captures}");
+    assert_eq!(batched.state_hash(), one_by_one.state_hash());
+    let want = components(&mut one_by_one);
+    let got = components(&mut batched);
+    let first_difference = got.iter().zip(&want).find(|(g, w)| g != w);
+    assert!(first_difference.is_none(), "{first_difference:?}");
+}
