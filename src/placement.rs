@@ -99,7 +99,15 @@ pub struct Occupancy {
     dead: Vec<bool>,
     /// Scratch for the cells of one box.
     scratch: Vec<usize>,
+    /// The boxes of each cell inserted one by one ([`Occupancy::insert_owned`]), and the cells
+    /// that hold any (to empty them without visiting every cell).
     cells: Vec<Vec<u32>>,
+    touched: Vec<u32>,
+    /// The boxes of each cell filled at once ([`Occupancy::fill`]), as one counting sort: the
+    /// boxes of cell `c` are `base_items[base_start[c]..base_start[c + 1]]` (empty: none).
+    base_start: Vec<u32>,
+    base_items: Vec<u32>,
+    base_pairs: Vec<(u32, u32)>,
     nx: usize,
     ny: usize,
     cell: DVec2,
@@ -121,8 +129,13 @@ impl Occupancy {
             self.ny = ny;
             self.cells = vec![Vec::new(); nx * ny];
         } else {
-            self.cells.iter_mut().for_each(Vec::clear);
+            for &c in &self.touched {
+                self.cells[c as usize].clear();
+            }
         }
+        self.touched.clear();
+        self.base_start.clear();
+        self.base_items.clear();
         self.cell = DVec2::new(torus.width / nx as f64, torus.height / ny as f64);
         for o in &self.owners {
             if let Some(l) = self.latest.get_mut(o.index_u32() as usize) {
@@ -162,6 +175,9 @@ impl Occupancy {
         cells.clear();
         cells.extend(self.covered(&b));
         for &c in &cells {
+            if self.cells[c].is_empty() {
+                self.touched.push(c as u32);
+            }
             self.cells[c].push(index);
         }
         self.scratch = cells;
@@ -170,6 +186,59 @@ impl Occupancy {
         self.earlier.push(NONE);
         self.dead.push(false);
         self.own_last(owner);
+    }
+
+    /// Adds every box of `boxes` with its owner at once (one counting sort into cells rather
+    /// than a push per cell): what [`Occupancy::insert_owned`] on each would do, for a just
+    /// cleared occupancy. Boxes inserted later go in one by one beside them.
+    pub fn fill(&mut self, boxes: impl IntoIterator<Item = (TorusBox, Entity)>) {
+        let mut pairs = std::mem::take(&mut self.base_pairs);
+        let mut cells = std::mem::take(&mut self.scratch);
+        pairs.clear();
+        for (b, owner) in boxes {
+            let index = self.boxes.len() as u32;
+            cells.clear();
+            cells.extend(self.covered(&b));
+            pairs.extend(cells.iter().map(|&c| (c as u32, index)));
+            self.boxes.push(b);
+            self.owners.push(Entity::PLACEHOLDER);
+            self.earlier.push(NONE);
+            self.dead.push(false);
+            self.own_last(owner);
+        }
+        let n = self.nx * self.ny;
+        self.base_start.clear();
+        self.base_start.resize(n + 1, 0);
+        for &(c, _) in &pairs {
+            self.base_start[c as usize + 1] += 1;
+        }
+        for c in 0..n {
+            self.base_start[c + 1] += self.base_start[c];
+        }
+        self.base_items.clear();
+        self.base_items.resize(pairs.len(), 0);
+        // Fill each cell's run from its end (the counts become the runs' starts).
+        for &(c, i) in pairs.iter().rev() {
+            let end = &mut self.base_start[c as usize + 1];
+            *end -= 1;
+            self.base_items[*end as usize] = i;
+        }
+        // base_start[c + 1] now holds the start of cell c: shift back by one.
+        self.base_start.remove(0);
+        self.base_start.push(pairs.len() as u32);
+        self.scratch = cells;
+        self.base_pairs = pairs;
+    }
+
+    /// The boxes of cell `c`: those filled at once, then those inserted one by one.
+    #[inline]
+    fn boxes_in(&self, c: usize) -> impl Iterator<Item = u32> + '_ {
+        let base = if self.base_start.is_empty() {
+            &[][..]
+        } else {
+            &self.base_items[self.base_start[c] as usize..self.base_start[c + 1] as usize]
+        };
+        base.iter().chain(self.cells[c].iter()).copied()
     }
 
     /// Forgets the boxes of `owner` (it died or is about to move).
@@ -210,9 +279,8 @@ impl Occupancy {
 
     pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {
         !self.covered(b).any(|c| {
-            self.cells[c]
-                .iter()
-                .any(|&i| !self.dead[i as usize] && self.boxes[i as usize].overlaps(b, torus))
+            self.boxes_in(c)
+                .any(|i| !self.dead[i as usize] && self.boxes[i as usize].overlaps(b, torus))
         })
     }
 
@@ -239,5 +307,57 @@ impl Occupancy {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Boxes filled at once, then inserted one by one, some of their owners removed: every
+    /// query answers as a test against every live box does.
+    #[test]
+    fn filled_and_inserted_boxes_answer_as_a_brute_force_test() {
+        let torus = Torus {
+            width: 60.0,
+            height: 44.0,
+        };
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut random_box = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus| TorusBox {
+            centre: DVec2::new(
+                rng.random_range(0.0..torus.width),
+                rng.random_range(0.0..torus.height),
+            ),
+            half: DVec2::new(rng.random_range(0.1..3.0), rng.random_range(0.1..3.0)),
+        };
+        let owner = |k: u32| Entity::from_raw_u32(k + 1).expect("an entity index");
+        let mut occupancy = Occupancy::default();
+        let mut live: Vec<(TorusBox, Entity)> = Vec::new();
+        for round in 0..3 {
+            occupancy.clear(&torus);
+            live.clear();
+            let filled: Vec<(TorusBox, Entity)> =
+                (0..150).map(|k| (random_box(&mut rng), owner(k))).collect();
+            occupancy.fill(filled.iter().copied());
+            live.extend(filled.iter().copied());
+            for k in 150..200 {
+                let b = random_box(&mut rng);
+                occupancy.insert_owned(b, owner(k));
+                live.push((b, owner(k)));
+            }
+            for k in (0..200).step_by(3 + round) {
+                occupancy.remove_owner(owner(k));
+                live.retain(|(_, o)| *o != owner(k));
+            }
+            let mut clear = 0;
+            for _ in 0..2000 {
+                let q = random_box(&mut rng);
+                let want = !live.iter().any(|(b, _)| b.overlaps(&q, &torus));
+                assert_eq!(occupancy.is_clear(&q, &torus), want, "{q:?}");
+                clear += usize::from(want);
+            }
+            assert!((100..1900).contains(&clear), "both answers occur: {clear}");
+        }
     }
 }

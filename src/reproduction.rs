@@ -125,9 +125,9 @@ pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
         world.query_filtered::<(Entity, &Points, Option<&CreatureSlot>), With<Creature>>();
     let mut points = world.query::<&PointMass>();
     let dense = world.get_resource::<DenseWorld>();
-    for (owner, body, slot) in creatures.iter(world) {
+    occupancy.fill(creatures.iter(world).filter_map(|(owner, body, slot)| {
         let held = dense.zip(slot).and_then(|(d, s)| d.points_of(owner, s));
-        let found = match held {
+        let (lo, hi) = match held {
             Some(block) => bounds(block.iter().map(|p| p.position), &torus),
             None => bounds(
                 points
@@ -136,17 +136,13 @@ pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
                     .map(|p| p.position),
                 &torus,
             ),
+        }?;
+        let b = TorusBox {
+            centre: torus.wrap((lo + hi) * 0.5),
+            half: (hi - lo) * 0.5,
         };
-        if let Some((lo, hi)) = found {
-            occupancy.insert_owned(
-                TorusBox {
-                    centre: torus.wrap((lo + hi) * 0.5),
-                    half: (hi - lo) * 0.5,
-                },
-                owner,
-            );
-        }
-    }
+        Some((b, owner))
+    }));
 }
 
 /// The corners of the box around `positions`, unwrapped next to the first; `None` for none.
