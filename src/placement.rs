@@ -324,7 +324,7 @@ mod tests {
             height: 44.0,
         };
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        let mut random_box = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus| TorusBox {
+        let random_box = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus| TorusBox {
             centre: DVec2::new(
                 rng.random_range(0.0..torus.width),
                 rng.random_range(0.0..torus.height),
