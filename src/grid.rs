@@ -320,15 +320,20 @@ pub fn rebuild_grids(
     grids.max_heart_motion = 0.0;
     if let Some(cell) = heart_cell {
         grids.hearts.configure(&torus, cell, dense.hearts.len());
-        let mut max_motion: f64 = 0.0;
+        let mut max_motion_squared: f64 = 0.0;
         grids.hearts.rebuild(dense.hearts.iter().filter_map(|&k| {
             let slot = dense.creatures[k as usize].heart_slot()?;
             let e = entry(&dense, k, slot);
-            // How far it moved in the step (only hearts' motion widens a capture query).
-            max_motion = max_motion.max(torus.minimum_image(e.position - e.previous).length());
+            // How far it moved in the step (only hearts' motion widens a capture query). The
+            // square root of the largest square is the largest length, bit for bit (the root
+            // is correctly rounded and monotone): one root per step, not one per heart.
+            let moved = torus
+                .minimum_image(e.position - e.previous)
+                .length_squared();
+            max_motion_squared = max_motion_squared.max(moved);
             Some(e)
         }));
-        grids.max_heart_motion = max_motion;
+        grids.max_heart_motion = max_motion_squared.sqrt();
     } else {
         grids.hearts.rebuild(std::iter::empty());
     }
