@@ -27,8 +27,10 @@ use sticky_feet::scenario::LoadedScenario;
 
 const SIZES: [usize; 4] = [100, 1_000, 10_000, 100_000];
 
-/// Steps per call of `Simulation::step` in the batched benchmarks.
-const BATCH: u64 = 10;
+/// Steps per call of `Simulation::step` in the batched benchmarks: what `stickyfeet run`
+/// steps at a time in a tournament, its shortest calls (otherwise up to the next census, record
+/// or checkpoint row, at most 10,000).
+const BATCH: u64 = 100;
 
 fn sizes() -> Vec<usize> {
     // STICKY_FEET_BENCH_MAX=10000 leaves out the largest world (it takes a minute to build).

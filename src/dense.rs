@@ -7,12 +7,24 @@
 //! one contiguous block, in local-index order — and the stages compute on those blocks:
 //!
 //! - [`StickyFeetSystems::Gather`]: [`gather`] registers new creatures (a block each, appended),
-//!   forgets despawned ones, compacts the arrays when more than half is dead, and copies every
-//!   point's state and every changed segment's parameters in, in one linear pass over each query;
-//! - the oscillation, friction and integration stages work on the blocks only;
-//! - [`StickyFeetSystems::Publish`]: [`publish`] writes positions, velocities, friction, drives and
-//!   [`Travel`] back, in one linear pass over each query, so that grid, sensing, capture,
-//!   reproduction and the host see the stepped world.
+//!   forgets despawned ones, compacts the arrays when more than half is dead, and copies in every
+//!   part that someone other than [`publish`] wrote since the last step, in one linear pass over
+//!   each query;
+//! - the oscillation, friction, integration, grid, sensing and capture stages work on the arrays
+//!   only;
+//! - [`StickyFeetSystems::Publish`] (after capture, before reproduction): [`publish`] adds the
+//!   step's motion to every creature's [`Travel`] record and writes positions, velocities,
+//!   friction, drives and travel back, in one linear pass over each query, so that the host
+//!   (and any later stage that asks, [`DenseWorld::request_publish`]) sees the stepped world.
+//!   Reproduction needs no fresh components: it places copies by the arrays' positions.
+//!
+//! Inside one call of [`crate::schedule::run_steps`] both copies are skipped where no one can
+//! see them ([`StepKind`], [`Publishing`]): the components are written at the call's last step
+//! (and where a fault or a stage asks), and read again only at its first step and after a step in
+//! which a stage added, removed or wrote parts ([`DenseWorld::mark_births_and_deaths`],
+//! [`DenseWorld::mark_for_rescan`]). A part is read back if it changed since the last gather
+//! and not at the last publish, so whatever a host or a rule wrote wins, and everything else
+//! keeps its state in the arrays, however far the components are behind.
 //!
 //! Every creature's arithmetic runs over its own block in its own order (points by local index,
 //! segments in file order), so the result does not depend on where a block sits, on the order of
@@ -252,8 +264,9 @@ pub struct StepKind {
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Publishing {
     /// Only where it can be seen: at the end of every batch of steps the runner is asked for
-    /// (every run of a host's schedule, every `Simulation::step`), and in any step with a
-    /// capture or a fault. Systems of a host inside [`SimulationStep`] then see the parts as
+    /// (every run of a host's schedule, every `Simulation::step`), at every
+    /// [`crate::schedule::TICK_CHECK_STEPS`]-th step, in a step with a fault, and where a stage
+    /// asks ([`DenseWorld::request_publish`]). Systems of a host inside [`SimulationStep`] then see the parts as
     /// they were at the start of the batch, and what they write there is not read back.
     #[default]
     WhenSeen,

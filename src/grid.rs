@@ -177,6 +177,11 @@ impl PointGrid {
         let (cx, cy) = self.cell_coords(p);
         // Rings of cells each side: ⌈r / cell⌉, at least 1 (without a call to `ceil`).
         let rings = |r: f64, cell: f64, n: usize| -> (usize, usize) {
+            if r <= cell {
+                // The common case (cells are at least the largest sensor's radius): one ring,
+                // as below for q ≤ 1, without the division.
+                return if 3 >= n { (n, 0) } else { (3, 1) };
+            }
             let q = r / cell;
             if q.is_nan() || q >= n as f64 {
                 return (n, 0);

@@ -14,7 +14,7 @@
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
 //! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |
-//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | add the step's motion to every creature's travel; write positions, velocities, friction, drives and travel back to the components (at the end of a batch of steps, and in a step with a capture or a fault: [`crate::dense::Publishing`]) |
+//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | add the step's motion to every creature's travel; write positions, velocities, friction, drives and travel back to the components (at the end of a batch of steps, and in a step with a fault: [`crate::dense::Publishing`]) |
 //! | [`StickyFeetSystems::Reproduction`] | [`crate::reproduction::ReproductionPlugin`] | despawn the prey, place the (mutated) copy |
 //! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::capture::CapturePlugin`] | advance [`SimClock`] by one step; age capture messages |
 //!
@@ -166,7 +166,7 @@ pub fn drive_simulation(world: &mut World) {
 /// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
 /// No code outside the stages runs between these steps, so each tells the dense arrays what it
 /// may skip ([`crate::dense::StepKind`]): the components are read at the first step and written
-/// at the last (and at every [`TICK_CHECK_STEPS`]-th, and in steps with a capture or a fault).
+/// at the last (and at every [`TICK_CHECK_STEPS`]-th, and in a step with a fault).
 /// Stops early, and does not start, once the stability guard has found a fault
 /// ([`crate::stability::Instability`]). Every [`TICK_CHECK_STEPS`] steps it lets the world
 /// check its change ticks, as a host app's `App::update` does.
