@@ -126,19 +126,23 @@ pub fn sense(
     parallelism: Res<Parallelism>,
     mut dense: ResMut<DenseWorld>,
     mut readings: Query<&mut SensorReading>,
-    mut values: Local<Vec<f64>>,
+    mut values: Local<Vec<(f64, bool)>>,
 ) {
     let (torus, response, wraps) = (*torus, *response, wraps.0);
     {
+        // Each reading, and whether it differs from the last (so that the pass below, on one
+        // thread, touches only the sensors whose reading changed).
         let dense = &*dense;
         parallelism.map_into(dense.live_points(), dense.probes.len(), &mut values, |i| {
-            read_probe(dense, &dense.probes[i], &grids, &torus, wraps, response)
+            let value = read_probe(dense, &dense.probes[i], &grids, &torus, wraps, response);
+            let slot = dense.sensors[i].1 as usize;
+            (value, dense.sensors_of[slot].reading != value)
         });
     }
     let dense = &mut *dense;
-    for (&(_, slot), &value) in dense.sensors.iter().zip(values.iter()) {
-        let s = &mut dense.sensors_of[slot as usize];
-        if s.reading != value {
+    for (&(_, slot), &(value, changed)) in dense.sensors.iter().zip(values.iter()) {
+        if changed {
+            let s = &mut dense.sensors_of[slot as usize];
             s.reading = value;
             dense.oscillations[slot as usize].modulation =
                 s.sensor.map_or([0.0; 3], |x| x.modulation(value));
