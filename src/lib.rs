@@ -122,6 +122,7 @@ pub mod prelude {
     pub use crate::capture::{Capture, CapturePlugin};
     pub use crate::clock::SimClock;
     pub use crate::creature::CreatureDesc;
+    pub use crate::dense::Publishing;
     pub use crate::friction::FrictionPlugin;
     pub use crate::grid::{GridPlugin, HeartRadius};
     pub use crate::headless::{Simulation, Stages};
