@@ -95,23 +95,14 @@ impl PointGrid {
             let (cx, cy) = self.cell_coords(e.position);
             ((cy * self.nx + cx) as u32, e)
         }));
-        self.starts.clear();
-        self.starts.resize(cells + 1, 0);
-        for &(c, _) in &staging {
-            self.starts[c as usize + 1] += 1;
-        }
-        for c in 0..cells {
-            self.starts[c + 1] += self.starts[c];
-        }
-        self.cursors.clear();
-        self.cursors.extend_from_slice(&self.starts[..cells]);
-        self.entries.clear();
-        self.entries.resize(staging.len(), PLACEHOLDER);
-        for &(c, e) in &staging {
-            let slot = &mut self.cursors[c as usize];
-            self.entries[*slot as usize] = e;
-            *slot += 1;
-        }
+        sort_into_cells(
+            cells,
+            &staging,
+            &mut self.starts,
+            &mut self.cursors,
+            &mut self.entries,
+            PLACEHOLDER,
+        );
         self.positions.clear();
         self.positions
             .extend(self.entries.iter().map(|e| e.position));
@@ -239,6 +230,36 @@ impl PointGrid {
     /// Every entry, in cell order.
     pub fn entries(&self) -> &[GridEntry] {
         &self.entries
+    }
+}
+
+/// Sorts `(cell, item)` pairs (cells below `cells`) by cell into `items`, keeping the pairs'
+/// order within a cell; the items of cell `c` are then `items[starts[c]..starts[c + 1]]`. A
+/// counting sort into buffers that keep their capacity (`cursors` is scratch; `fill` any item).
+pub fn sort_into_cells<T: Copy>(
+    cells: usize,
+    pairs: &[(u32, T)],
+    starts: &mut Vec<u32>,
+    cursors: &mut Vec<u32>,
+    items: &mut Vec<T>,
+    fill: T,
+) {
+    starts.clear();
+    starts.resize(cells + 1, 0);
+    for &(c, _) in pairs {
+        starts[c as usize + 1] += 1;
+    }
+    for c in 0..cells {
+        starts[c + 1] += starts[c];
+    }
+    cursors.clear();
+    cursors.extend_from_slice(&starts[..cells]);
+    items.clear();
+    items.resize(pairs.len(), fill);
+    for &(c, item) in pairs {
+        let slot = &mut cursors[c as usize];
+        items[*slot as usize] = item;
+        *slot += 1;
     }
 }
 

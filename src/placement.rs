@@ -108,6 +108,7 @@ pub struct Occupancy {
     base_start: Vec<u32>,
     base_items: Vec<u32>,
     base_pairs: Vec<(u32, u32)>,
+    base_cursors: Vec<u32>,
     nx: usize,
     ny: usize,
     cell: DVec2,
@@ -206,26 +207,14 @@ impl Occupancy {
             self.dead.push(false);
             self.own_last(owner);
         }
-        let n = self.nx * self.ny;
-        self.base_start.clear();
-        self.base_start.resize(n + 1, 0);
-        for &(c, _) in &pairs {
-            self.base_start[c as usize + 1] += 1;
-        }
-        for c in 0..n {
-            self.base_start[c + 1] += self.base_start[c];
-        }
-        self.base_items.clear();
-        self.base_items.resize(pairs.len(), 0);
-        // Fill each cell's run from its end (the counts become the runs' starts).
-        for &(c, i) in pairs.iter().rev() {
-            let end = &mut self.base_start[c as usize + 1];
-            *end -= 1;
-            self.base_items[*end as usize] = i;
-        }
-        // base_start[c + 1] now holds the start of cell c: shift back by one.
-        self.base_start.remove(0);
-        self.base_start.push(pairs.len() as u32);
+        crate::grid::sort_into_cells(
+            self.nx * self.ny,
+            &pairs,
+            &mut self.base_start,
+            &mut self.base_cursors,
+            &mut self.base_items,
+            0,
+        );
         self.scratch = cells;
         self.base_pairs = pairs;
     }
