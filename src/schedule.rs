@@ -7,7 +7,7 @@
 //!
 //! | set | filled by | what it does |
 //! |---|---|---|
-//! | [`StickyFeetSystems::Gather`] | [`crate::dense::DenseWorldPlugin`] (part of [`SimulationCorePlugin`]) | copy new creatures and every point's state into the dense arrays |
+//! | [`StickyFeetSystems::Gather`] | [`crate::dense::DenseWorldPlugin`] (part of [`SimulationCorePlugin`]) | copy new creatures, and every part someone other than the stages wrote, into the dense arrays (nothing inside a batch after a step without captures) |
 //! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
 //! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
 //! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
