@@ -48,8 +48,8 @@ pub struct SimulationStep;
 /// The stages of a step, chained in declaration order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum StickyFeetSystems {
-    /// New and removed creatures, and every point's state, copied into the dense arrays the
-    /// stages compute on.
+    /// New and removed creatures, and every part written by someone other than the stages,
+    /// copied into the dense arrays the stages compute on.
     Gather,
     /// Rest length L_seg (1 + a sin θ) and friction term ±m_k of every segment.
     Oscillation,
