@@ -161,13 +161,14 @@ pub struct DenseSensor {
     pub reading: f64,
 }
 
-/// What the sensing stage reads of one sensor of [`DenseWorld::sensors`], in one small record
-/// (so that reading a sensor touches its segment's two points and nothing else of the arrays).
+/// What the sensing stage reads of one sensor on a live creature, in one small record (so that
+/// reading a sensor touches its segment's two points and nothing else of the arrays).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorProbe {
-    /// The sensor's creature record, and the slots of its first point and of its segment's two
-    /// end points.
+    /// The sensor's creature record, its segment's slot, and the slots of the creature's first
+    /// point and of the segment's two end points.
     pub record: u32,
+    pub slot: u32,
     pub first: u32,
     pub a: u32,
     pub b: u32,
@@ -286,12 +287,10 @@ pub struct DenseWorld {
     pub sensors_of: Vec<DenseSensor>,
     pub segment_entities: Vec<Entity>,
     pub creatures: Vec<DenseCreature>,
-    /// Records of live creatures with a heart, with a mouth, and (record, segment slot) of every
-    /// sensor on a live creature; rebuilt when creatures come or go.
+    /// Records of live creatures with a heart, with a mouth, and the probe of every sensor on a
+    /// live creature, in record order; kept up to date as creatures come and go.
     pub hearts: Vec<u32>,
     pub mouths: Vec<u32>,
-    pub sensors: Vec<(u32, u32)>,
-    /// What sensing reads of each of `sensors`, in the same order.
     pub probes: Vec<SensorProbe>,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
@@ -393,7 +392,6 @@ impl DenseWorld {
     fn rebuild_lists(&mut self) {
         self.hearts.clear();
         self.mouths.clear();
-        self.sensors.clear();
         self.probes.clear();
         self.sensor_radii = (0.0, 0.0);
         self.extend_lists(0);
@@ -402,7 +400,7 @@ impl DenseWorld {
     /// Adds the hearts, mouths and sensors of the live records from `from` on (the lists stay
     /// in record order when these are the newest).
     fn extend_lists(&mut self, from: usize) {
-        let (mut hearts, mut mouths) = self.sensor_radii;
+        let first_probe = self.probes.len();
         for (k, c) in self.creatures.iter().enumerate().skip(from) {
             if !c.alive {
                 continue;
@@ -415,7 +413,6 @@ impl DenseWorld {
             }
             for s in c.segment_range() {
                 if let Some(sensor) = self.sensors_of[s].sensor {
-                    self.sensors.push((k as u32, s as u32));
                     let segment = &self.segments[s];
                     let n = c.points.1 as usize;
                     let live = sensor.radius > 0.0 && sensor.strength != 0.0;
@@ -426,6 +423,7 @@ impl DenseWorld {
                     let reach = if live { sensor.radius } else { 0.0 };
                     self.probes.push(SensorProbe {
                         record: k as u32,
+                        slot: s as u32,
                         first: c.points.0,
                         a: c.points.0 + u32::from(segment.a),
                         b: c.points.0 + u32::from(segment.b),
@@ -435,15 +433,10 @@ impl DenseWorld {
                         reach,
                         senses: sensor.senses,
                     });
-                    match sensor.senses {
-                        SensedPart::Heart => hearts = hearts.max(reach),
-                        SensedPart::Mouth => mouths = mouths.max(reach),
-                        SensedPart::Plant => {}
-                    }
                 }
             }
         }
-        self.sensor_radii = (hearts, mouths);
+        self.sensor_radii = widest_reach(&self.probes[first_probe..], self.sensor_radii);
     }
 
     /// Takes the records that died out of the lists (keeping their order) and works the
@@ -453,18 +446,21 @@ impl DenseWorld {
         let alive = |k: u32| creatures[k as usize].alive;
         self.hearts.retain(|&k| alive(k));
         self.mouths.retain(|&k| alive(k));
-        self.sensors.retain(|&(k, _)| alive(k));
         self.probes.retain(|p| alive(p.record));
-        let (mut hearts, mut mouths) = (0.0f64, 0.0f64);
-        for p in &self.probes {
-            match p.senses {
-                SensedPart::Heart => hearts = hearts.max(p.reach),
-                SensedPart::Mouth => mouths = mouths.max(p.reach),
-                SensedPart::Plant => {}
-            }
-        }
-        self.sensor_radii = (hearts, mouths);
+        self.sensor_radii = widest_reach(&self.probes, (0.0, 0.0));
     }
+}
+
+/// The larger of `radii` (hearts, mouths) and the widest reach among `probes` of sensors of
+/// hearts, and of mouths.
+fn widest_reach(probes: &[SensorProbe], radii: (f64, f64)) -> (f64, f64) {
+    probes
+        .iter()
+        .fold(radii, |(hearts, mouths), p| match p.senses {
+            SensedPart::Heart => (hearts.max(p.reach), mouths),
+            SensedPart::Mouth => (hearts, mouths.max(p.reach)),
+            SensedPart::Plant => (hearts, mouths),
+        })
 }
 
 /// How many threads the stages may use, and from what size of world. Results are the same
@@ -718,13 +714,14 @@ pub fn gather(
         }
     }
     let mut packed = false;
-    if dense.dead_points > dense.live_points.max(256) && dense.stale {
+    // More dead space than live: pack every creature afresh.
+    let crowded = dense.dead_points > dense.live_points.max(256);
+    if crowded && dense.stale {
         // Packing afresh reads every creature from its components: have them written at this
         // step's publish, and pack at the next step.
         dense.publish_requested = true;
         dense.rescan = true;
-    } else if dense.dead_points > dense.live_points.max(256) {
-        // More dead space than live: start again with every creature packed afresh.
+    } else if crowded {
         dense.clear();
         packed = true;
         dense.pending.clear();

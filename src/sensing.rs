@@ -135,12 +135,13 @@ pub fn sense(
         let dense = &*dense;
         parallelism.map_into(dense.live_points(), dense.probes.len(), &mut values, |i| {
             let value = read_probe(dense, &dense.probes[i], &grids, &torus, wraps, response);
-            let slot = dense.sensors[i].1 as usize;
+            let slot = dense.probes[i].slot as usize;
             (value, dense.sensors_of[slot].reading != value)
         });
     }
     let dense = &mut *dense;
-    for (&(_, slot), &(value, changed)) in dense.sensors.iter().zip(values.iter()) {
+    for (probe, &(value, changed)) in dense.probes.iter().zip(values.iter()) {
+        let slot = probe.slot;
         if changed {
             let s = &mut dense.sensors_of[slot as usize];
             s.reading = value;

@@ -112,15 +112,8 @@ fn the_dense_arrays_follow_births_deaths_and_compaction() {
             .collect();
         assert_eq!(dense.hearts, hearts);
         assert_eq!(dense.mouths, mouths);
-        assert_eq!(dense.sensors, sensors);
-        assert_eq!(dense.probes.len(), sensors.len());
-        assert!(
-            dense
-                .probes
-                .iter()
-                .zip(&sensors)
-                .all(|(p, s)| p.record == s.0)
-        );
+        let probed: Vec<(u32, u32)> = dense.probes.iter().map(|p| (p.record, p.slot)).collect();
+        assert_eq!(probed, sensors);
     }
     assert!(compacted, "40,000 busy steps should compact the arrays");
 }
