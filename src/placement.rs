@@ -182,6 +182,11 @@ impl Occupancy {
             self.cells[c].push(index);
         }
         self.scratch = cells;
+        self.push_box(b, owner);
+    }
+
+    /// Records box `b` (its cells aside) as the newest, owned by `owner`.
+    fn push_box(&mut self, b: TorusBox, owner: Entity) {
         self.boxes.push(b);
         self.owners.push(Entity::PLACEHOLDER);
         self.earlier.push(NONE);
@@ -194,18 +199,11 @@ impl Occupancy {
     /// cleared occupancy. Boxes inserted later go in one by one beside them.
     pub fn fill(&mut self, boxes: impl IntoIterator<Item = (TorusBox, Entity)>) {
         let mut pairs = std::mem::take(&mut self.base_pairs);
-        let mut cells = std::mem::take(&mut self.scratch);
         pairs.clear();
         for (b, owner) in boxes {
             let index = self.boxes.len() as u32;
-            cells.clear();
-            cells.extend(self.covered(&b));
-            pairs.extend(cells.iter().map(|&c| (c as u32, index)));
-            self.boxes.push(b);
-            self.owners.push(Entity::PLACEHOLDER);
-            self.earlier.push(NONE);
-            self.dead.push(false);
-            self.own_last(owner);
+            pairs.extend(self.covered(&b).map(|c| (c as u32, index)));
+            self.push_box(b, owner);
         }
         crate::grid::sort_into_cells(
             self.nx * self.ny,
@@ -215,7 +213,6 @@ impl Occupancy {
             &mut self.base_items,
             0,
         );
-        self.scratch = cells;
         self.base_pairs = pairs;
     }
 
