@@ -641,6 +641,17 @@ fn choose(rows: &[Row]) -> Choice {
     }
 }
 
+impl Row {
+    /// Whether this run is at the original program's dt (the default physics' step).
+    fn at_original_dt(&self) -> bool {
+        (self.dt - Physics::default().dt).abs() < 1e-12
+    }
+}
+
+fn advantage_text(r: &Row) -> String {
+    r.error_advantage.map_or("–".into(), |x| format!("{x:.1}×"))
+}
+
 fn speedup_text(r: &Row) -> String {
     match r.speedup {
         Some(x) if r.speedup_at_least => format!("≥ {x:.1}×"),
@@ -680,17 +691,17 @@ pub fn markdown(report: &Report) -> String {
         ));
     }
     s.push_str("\n## Against the original at equal run time and equal error (dt = 0.1 runs)\n\nError advantage: the original's error at the same run time ÷ this error. Speed-up: the original's run time to reach this error ÷ this run time. Both interpolated along the original's sweep.\n\n| problem | integrator | error advantage | speed-up at equal error |\n|---|---|---|---|\n");
-    for r in report.rows.iter().filter(|r| (r.dt - 0.1).abs() < 1e-12) {
+    for r in report.rows.iter().filter(|r| r.at_original_dt()) {
         s.push_str(&format!(
             "| {} | {} | {} | {} |\n",
             r.problem,
             r.integrator,
-            r.error_advantage.map_or("–".into(), |x| format!("{x:.1}×")),
+            advantage_text(r),
             speedup_text(r)
         ));
     }
     s.push_str("\n## Error at the original's dt = 0.1\n\n| problem | integrator | position error | centre-of-mass error | energy drift | µs per time unit |\n|---|---|---|---|---|---|\n");
-    for r in report.rows.iter().filter(|r| (r.dt - 0.1).abs() < 1e-12) {
+    for r in report.rows.iter().filter(|r| r.at_original_dt()) {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} | {:.2} |\n",
             r.problem,
@@ -722,7 +733,7 @@ pub fn markdown(report: &Report) -> String {
             fmt_opt(r.centre_error),
             fmt_opt(r.energy_drift),
             r.micros_per_time,
-            r.error_advantage.map_or("–".into(), |x| format!("{x:.1}×")),
+            advantage_text(r),
             speedup_text(r)
         ));
     }
@@ -813,7 +824,7 @@ pub fn plot(report: &Report, problem: &str) -> LinePlot {
             if !r.stable {
                 plot.notes
                     .push((r.micros_per_time.log10(), top, "×".into()));
-            } else if (r.dt - 0.1).abs() < 1e-12
+            } else if r.at_original_dt()
                 && let Some(e) = r.position_error
             {
                 plot.notes
