@@ -39,13 +39,7 @@ fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
                         w - rng.random_range(1e-9..0.3)
                     };
                 }
-                GridEntry {
-                    creature: Entity::PLACEHOLDER,
-                    record: i as u32,
-                    id: i,
-                    position: p,
-                    previous: p,
-                }
+                still_entry(i, p)
             })
             .collect();
         let mut grid = PointGrid::default();
@@ -59,22 +53,7 @@ fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
             }
             // Radii up to three cells: queries of one ring and of several.
             let r = radius * rng.random_range(0.2..3.0);
-            let mut brute: Vec<u64> = points
-                .iter()
-                .filter(|e| torus.minimum_image(e.position - p).length() < r)
-                .map(|e| e.id)
-                .collect();
-            let mut found = Vec::new();
-            grid.for_each_near(p, r, |e| {
-                if torus.minimum_image(e.position - p).length() < r {
-                    found.push(e.id);
-                }
-            });
-            brute.sort();
-            let len = found.len();
-            found.sort();
-            found.dedup();
-            assert_eq!(found.len(), len, "an entry was visited twice");
+            let (brute, found) = near_both_ways(&grid, &points, &torus, p, r);
             assert_eq!(found, brute, "world {w}×{h}, {n} points, query {p} r {r}");
             let any = grid.any_near(p, r, |e| torus.minimum_image(e.position - p).length() < r);
             assert_eq!(any, !brute.is_empty(), "any_near at {p} r {r}");

@@ -560,13 +560,7 @@ fn ten_thousand_creatures_in_one_grid_cell_are_found_as_brute_force_finds_them()
             let p = torus.wrap(
                 centre + DVec2::new(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2)),
             );
-            GridEntry {
-                creature: Entity::PLACEHOLDER,
-                record: i as u32,
-                id: i,
-                position: p,
-                previous: p,
-            }
+            still_entry(i, p)
         })
         .collect();
     let mut grid = PointGrid::default();
@@ -576,15 +570,7 @@ fn ten_thousand_creatures_in_one_grid_cell_are_found_as_brute_force_finds_them()
         let q = torus
             .wrap(centre + DVec2::new(rng.random_range(-0.8..0.8), rng.random_range(-0.8..0.8)));
         let r = rng.random_range(0.05..0.6);
-        let near = |e: &GridEntry| torus.minimum_image(e.position - q).length() < r;
-        let brute: Vec<u64> = entries.iter().filter(|e| near(e)).map(|e| e.id).collect();
-        let mut found = Vec::new();
-        grid.for_each_near(q, r, |e| {
-            if near(e) {
-                found.push(e.id);
-            }
-        });
-        found.sort();
+        let (brute, found) = near_both_ways(&grid, &entries, &torus, q, r);
         assert_eq!(found, brute, "query {q} radius {r}");
     }
 }

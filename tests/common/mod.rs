@@ -45,3 +45,49 @@ pub fn travel(sim: &Simulation, e: sticky_feet::bevy_ecs::entity::Entity) -> Tra
 pub fn bin() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_stickyfeet"))
 }
+
+/// A grid entry `i` (record and id) standing still at `p`, of no creature.
+pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::grid::GridEntry {
+    sticky_feet::grid::GridEntry {
+        creature: sticky_feet::bevy_ecs::entity::Entity::PLACEHOLDER,
+        record: i as u32,
+        id: i,
+        position: p,
+        previous: p,
+    }
+}
+
+/// The ids of `entries` within `r` of `p` on `torus` (sorted), by brute force and as `grid`
+/// finds them; asserts that the grid visits no entry twice and that its packed-position query
+/// agrees on whether there is any.
+pub fn near_both_ways(
+    grid: &sticky_feet::grid::PointGrid,
+    entries: &[sticky_feet::grid::GridEntry],
+    torus: &Torus,
+    p: DVec2,
+    r: f64,
+) -> (Vec<u64>, Vec<u64>) {
+    let near = |q: DVec2| torus.minimum_image(q - p).length() < r;
+    let mut brute: Vec<u64> = entries
+        .iter()
+        .filter(|e| near(e.position))
+        .map(|e| e.id)
+        .collect();
+    brute.sort();
+    let mut found = Vec::new();
+    grid.for_each_near(p, r, |e| {
+        if near(e.position) {
+            found.push(e.id);
+        }
+    });
+    let visits = found.len();
+    found.sort();
+    found.dedup();
+    assert_eq!(found.len(), visits, "an entry was visited twice");
+    assert_eq!(
+        grid.any_position_near(p, r, |q, _| near(q)),
+        !brute.is_empty(),
+        "any_position_near at {p} r {r}"
+    );
+    (brute, found)
+}
