@@ -49,7 +49,7 @@ use crate::body::{
 };
 use crate::oscillation::Oscillator;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
-use crate::sensing::SensorTurn;
+use crate::sensing::{SensorMemo, SensorTurn};
 
 /// No slot yet.
 const UNASSIGNED: u32 = u32::MAX;
@@ -181,6 +181,8 @@ pub struct SensorProbe {
     /// ([`DenseWorld::sensor_radii`]).
     pub reach: f64,
     pub senses: SensedPart,
+    /// Its last reading, and what the sensing stage needs to know whether it still holds.
+    pub memo: SensorMemo,
 }
 
 /// One body's part of the arrays, as the per-creature stages see it.
@@ -292,6 +294,14 @@ pub struct DenseWorld {
     pub hearts: Vec<u32>,
     pub mouths: Vec<u32>,
     pub probes: Vec<SensorProbe>,
+    /// Hearts and mouths of the creatures that came (born or added) and went (died or
+    /// removed) since the last sensing stage, where they were then: the sensing stage checks
+    /// its kept readings against them ([`crate::sensing`]).
+    pub arrivals: Vec<(SensedPart, DVec2)>,
+    pub departures: Vec<(SensedPart, DVec2)>,
+    /// Parts were moved by someone other than the stages since the last sensing stage: no
+    /// kept reading holds.
+    pub parts_moved: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
     /// The change tick at which [`publish`] last wrote the points.
@@ -432,6 +442,7 @@ impl DenseWorld {
                         radius: if read { sensor.radius } else { 0.0 },
                         reach,
                         senses: sensor.senses,
+                        memo: SensorMemo::NONE,
                     });
                 }
             }
@@ -574,6 +585,22 @@ impl Parallelism {
 }
 
 impl Parallelism {
+    /// Calls `f` on every item, in parallel when the world (`points`) is large enough.
+    pub fn for_each_mut<T: Send>(&self, points: usize, items: &mut [T], f: impl Fn(&mut T) + Sync) {
+        match self.pool_for(points) {
+            None => items.iter_mut().for_each(f),
+            Some(pool) => {
+                use rayon::prelude::*;
+                let chunk = items.len().div_ceil(self.threads * 4).max(64);
+                pool.install(|| {
+                    items
+                        .par_chunks_mut(chunk)
+                        .for_each(|slice| slice.iter_mut().for_each(&f))
+                });
+            }
+        }
+    }
+
     /// Calls `f(items, out)` on consecutive ranges of `0..n` that together cover it, each with
     /// its own buffer of `outs` (cleared first, keeping its capacity), in parallel when the
     /// world (`points`) is large enough; returns how many buffers hold results, in range
@@ -704,12 +731,15 @@ pub fn gather(
     }
     let alive = dense.creatures.iter().filter(|c| c.alive).count();
     let deaths = seen != alive;
+    dense.arrivals.clear();
+    dense.departures.clear();
     if deaths {
         for c in dense.creatures.iter_mut() {
             if c.alive && c.seen != epoch {
                 c.alive = false;
                 dense.live_points -= c.points.1 as usize;
                 dense.dead_points += c.points.1 as usize;
+                push_organs(c, &dense.points, &mut dense.departures);
             }
         }
     }
@@ -818,6 +848,11 @@ pub fn gather(
         dense.live_points += n_points;
     }
     dense.pending = pending;
+    if !packed {
+        for c in &dense.creatures[first_new..] {
+            push_organs(c, &dense.points, &mut dense.arrivals);
+        }
+    }
     // The lists follow: packed afresh, rebuilt; otherwise the dead taken out and the new
     // (the newest records) added at the end, in the same record order a rebuild gives.
     if packed {
@@ -843,6 +878,7 @@ pub fn gather(
         let s = slot.0 as usize;
         if s < new_points && dense.point_entities.get(s) == Some(&entity) {
             dense.points[s] = DensePoint::of(&point);
+            dense.parts_moved = true;
         }
     }
     // Segment parameters and sensors that something changed since they were copied.
@@ -871,6 +907,16 @@ pub fn gather(
     }
     if changed_sensors {
         dense.rebuild_lists();
+    }
+}
+
+/// Adds where `c`'s heart and mouth are to `into`.
+fn push_organs(c: &DenseCreature, points: &[DensePoint], into: &mut Vec<(SensedPart, DVec2)>) {
+    if let Some(slot) = c.heart_slot() {
+        into.push((SensedPart::Heart, points[slot].position));
+    }
+    if let Some(slot) = c.mouth_slot() {
+        into.push((SensedPart::Mouth, points[slot].position));
     }
 }
 

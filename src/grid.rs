@@ -286,6 +286,11 @@ pub struct OrganGrids {
     pub mouths: PointGrid,
     /// The largest distance any heart moved in the last step (minimum image).
     pub max_heart_motion: f64,
+    /// The sums over all steps so far of the largest distance any heart, and any mouth, moved
+    /// in the step: no heart moved further than `heart_travel` now less `heart_travel` then
+    /// (while the grid is built). What lets sensing keep a reading ([`crate::sensing`]).
+    pub heart_travel: f64,
+    pub mouth_travel: f64,
 }
 
 /// Which grids the world needs (set by the plugins that read them).
@@ -360,6 +365,7 @@ pub fn rebuild_grids(
             Some(e)
         }));
         grids.max_heart_motion = max_motion_squared.sqrt();
+        grids.heart_travel += grids.max_heart_motion;
     } else {
         grids.hearts.rebuild(std::iter::empty());
     }
@@ -367,10 +373,17 @@ pub fn rebuild_grids(
         grids
             .mouths
             .configure(&torus, mouth_sensors, dense.mouths.len());
+        let mut max_motion_squared: f64 = 0.0;
         grids.mouths.rebuild(dense.mouths.iter().filter_map(|&k| {
             let slot = dense.creatures[k as usize].mouth_slot()?;
-            Some(entry(&dense, k, slot))
+            let e = entry(&dense, k, slot);
+            let moved = torus
+                .minimum_image(e.position - e.previous)
+                .length_squared();
+            max_motion_squared = max_motion_squared.max(moved);
+            Some(e)
         }));
+        grids.mouth_travel += max_motion_squared.sqrt();
     } else {
         grids.mouths.rebuild(std::iter::empty());
     }

@@ -7,6 +7,10 @@
 //! parts inside ([`SensorResponse::Count`], the original program's); the next oscillation stage
 //! adds `strength × reading` to the sensor's target. Sensors of strength 0 (the ancestor's, and
 //! its descendants' until a mutation gives them one) are not read: they read 0.
+//!
+//! A reading is kept from one step to the next while no sensed part can have crossed the edge
+//! of the sensor's circle ([`SensorMemo`]): the same bits as reading it afresh, at a fraction
+//! of the cost (in an evolved world about four readings in five are kept).
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
@@ -15,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::{SensedPart, Sensor, SensorReading};
 use crate::dense::{DenseWorld, Parallelism, SensorProbe};
-use crate::grid::{GridNeeds, GridPlugin, OrganGrids};
+use crate::grid::{GridNeeds, GridPlugin, OrganGrids, PointGrid};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -104,6 +108,28 @@ pub fn sensor_centre_turned(
     pb: DVec2,
     torus: &Torus,
 ) -> Option<DVec2> {
+    sensor_frame(turn, distance, pa, pb, torus).map(|f| f.centre)
+}
+
+/// A sensor's centre (unwrapped) with the segment vector it was worked out from (minimum
+/// image, `a` − `b`) and that vector's length.
+#[derive(Debug, Clone, Copy)]
+struct SensorFrame {
+    centre: DVec2,
+    span: DVec2,
+    length: f64,
+    /// The centre wrapped into the torus (filled in by the sensing stage).
+    wrapped: DVec2,
+}
+
+#[inline]
+fn sensor_frame(
+    turn: SensorTurn,
+    distance: f64,
+    pa: DVec2,
+    pb: DVec2,
+    torus: &Torus,
+) -> Option<SensorFrame> {
     let d = torus.minimum_image(pa - pb);
     let length = d.length();
     if length == 0.0 {
@@ -112,7 +138,123 @@ pub fn sensor_centre_turned(
     let u = d / length;
     let SensorTurn { sin, cos } = turn;
     let dir = DVec2::new(u.x * cos - u.y * sin, u.x * sin + u.y * cos);
-    Some(pb + d * 0.5 + dir * distance)
+    let centre = pb + d * 0.5 + dir * distance;
+    Some(SensorFrame {
+        centre,
+        span: d,
+        length,
+        wrapped: centre,
+    })
+}
+
+/// A sensor's last reading, and what it takes to know that it still holds.
+///
+/// A reading (1 or 0, or the count) changes only when a sensed part crosses the edge of the
+/// sensor's circle, or comes or goes. When a sensor is read in full, `margin` is the least
+/// distance from the circle's edge to a sensed part of another creature, capped at how far the
+/// query looked past the edge. At a later step no part can have crossed the edge if the centre
+/// has moved by less than the margin less how far the fastest sensed part can have moved since
+/// ([`OrganGrids::heart_travel`]; distances on the torus obey the triangle inequality): then
+/// the reading is kept, the same bits as a full reading, without the square root, the
+/// divisions and the grid query of one.
+///
+/// The centre's motion is bounded from the segment's end points alone
+/// ([`SensorMemo::holds_at`]): the centre is the midpoint plus `distance` along the segment's
+/// direction u = span / |span| turned by a fixed angle, so it moves by at most the midpoint's
+/// motion plus |distance| · |u − u₀|. While the span changes by e with |e| < |span₀| / 4, the
+/// angle θ between span and span₀ has sin θ = |span₀ × e| / (|span₀| |span|) ≤ 1/3, and
+/// |u − u₀| = 2 sin(θ/2) ≤ sin θ / cos(θ/2) ≤ 1.0146 · (4/3) |span₀ × e| / |span₀|², under
+/// `swing` = 1.36 |distance| / |span₀|² times |span₀ × e|. Parts that came or went are checked
+/// against `centre` ([`DenseWorld::arrivals`]); anything else that moved parts voids every
+/// kept reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorMemo {
+    /// The reading.
+    pub value: f64,
+    /// The centre (wrapped), the segment's midpoint and vector (minimum image) at the full
+    /// reading.
+    centre: DVec2,
+    middle: DVec2,
+    span: DVec2,
+    /// 1.36 |distance| / |span|².
+    swing: f64,
+    /// A quarter of the span's length: how much (x and y summed) the span may change.
+    slack: f64,
+    /// The distance from the edge to the nearest part; −∞ when the reading is not kept.
+    margin: f64,
+    /// [`OrganGrids::heart_travel`] (or `mouth_travel`) at the full reading.
+    travel: f64,
+}
+
+impl SensorMemo {
+    /// A reading of 0 that does not hold.
+    pub const NONE: SensorMemo = SensorMemo {
+        value: 0.0,
+        centre: DVec2::ZERO,
+        middle: DVec2::ZERO,
+        span: DVec2::ZERO,
+        swing: 0.0,
+        slack: 0.0,
+        margin: f64::NEG_INFINITY,
+        travel: 0.0,
+    };
+
+    /// The memo of a full reading `value` of a sensor `distance` from its segment's midpoint,
+    /// at `frame` (from end point `pb`), whose nearest sensed part is `margin` from the edge,
+    /// when the sensed parts' travel was `travel`.
+    fn of(
+        value: f64,
+        frame: &SensorFrame,
+        pb: DVec2,
+        distance: f64,
+        margin: f64,
+        travel: f64,
+    ) -> Self {
+        SensorMemo {
+            value,
+            centre: frame.wrapped,
+            middle: pb + frame.span * 0.5,
+            span: frame.span,
+            swing: 1.36 * distance.abs() / (frame.length * frame.length),
+            slack: 0.25 * frame.length,
+            margin,
+            travel,
+        }
+    }
+
+    /// Whether the reading is kept (until a part comes or goes).
+    pub fn holds(&self) -> bool {
+        self.margin > 0.0
+    }
+
+    /// Whether the reading still holds with the segment's end points at `pa` and `pb` and
+    /// the sensed parts' travel at `travel`, allowing `tolerance` for rounding.
+    #[inline]
+    pub fn holds_at(
+        &self,
+        pa: DVec2,
+        pb: DVec2,
+        travel: f64,
+        tolerance: f64,
+        torus: &Torus,
+    ) -> bool {
+        let span = torus.minimum_image(pa - pb);
+        let middle = torus.minimum_image(pb + span * 0.5 - self.middle);
+        let change = span - self.span;
+        // What is left of the margin once the turn of the sensor about the midpoint and the
+        // sensed parts' motion are taken off, against the midpoint's motion.
+        let left = self.margin
+            - self.swing * self.span.perp_dot(change).abs()
+            - (travel - self.travel)
+            - tolerance;
+        left > 0.0
+            && middle.length_squared() < left * left
+            && change.x.abs() + change.y.abs() < self.slack
+    }
+
+    fn forget(&mut self) {
+        self.margin = f64::NEG_INFINITY;
+    }
 }
 
 /// Reads every live sensor from the positions after this step's integration, into the dense
@@ -126,92 +268,260 @@ pub fn sense(
     parallelism: Res<Parallelism>,
     mut dense: ResMut<DenseWorld>,
     mut readings: Query<&mut SensorReading>,
-    mut values: Local<Vec<(f64, bool)>>,
 ) {
-    let (torus, response, wraps) = (*torus, *response, wraps.0);
-    {
-        // Each reading, and whether it differs from the last (so that the pass below, on one
-        // thread, touches only the sensors whose reading changed).
-        let dense = &*dense;
-        parallelism.map_into(dense.live_points(), dense.probes.len(), &mut values, |i| {
-            let value = read_probe(dense, &dense.probes[i], &grids, &torus, wraps, response);
-            let slot = dense.probes[i].slot as usize;
-            (value, dense.sensors_of[slot].reading != value)
-        });
-    }
     let dense = &mut *dense;
-    for (probe, &(value, changed)) in dense.probes.iter().zip(values.iter()) {
-        let slot = probe.slot;
-        if changed {
-            let s = &mut dense.sensors_of[slot as usize];
+    let live_points = dense.live_points();
+    let moved = std::mem::take(&mut dense.parts_moved)
+        || torus.is_changed()
+        || response.is_changed()
+        || wraps.is_changed();
+    let (arrivals, departures) = (
+        std::mem::take(&mut dense.arrivals),
+        std::mem::take(&mut dense.departures),
+    );
+    let reader = Reader {
+        torus: *torus,
+        response: *response,
+        wraps: wraps.0,
+        grids: &grids,
+        points: &dense.points,
+        // Rounding in positions (up to the torus' size) and in the sums of motion.
+        tolerance: 1e-9
+            + 1e-12 * (torus.width + torus.height + grids.heart_travel.max(grids.mouth_travel)),
+    };
+    parallelism.for_each_mut(live_points, &mut dense.probes, |probe| {
+        if moved {
+            probe.memo.forget();
+        } else if probe.memo.holds() {
+            reader.amend(probe, &arrivals, &departures);
+        }
+        reader.read(probe);
+    });
+    // Checked: empty them (keeping their capacity).
+    let (mut arrivals, mut departures) = (arrivals, departures);
+    arrivals.clear();
+    departures.clear();
+    dense.arrivals = arrivals;
+    dense.departures = departures;
+    for probe in &dense.probes {
+        let slot = probe.slot as usize;
+        let value = probe.memo.value;
+        let s = &mut dense.sensors_of[slot];
+        if s.reading != value {
             s.reading = value;
-            dense.oscillations[slot as usize].modulation =
+            dense.oscillations[slot].modulation =
                 s.sensor.map_or([0.0; 3], |x| x.modulation(value));
-            if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot as usize]) {
+            if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
                 reading.value = value;
             }
         }
     }
 }
 
-/// What the sensor of `probe` reads now: 1 or 0, or the count, of other creatures' hearts (or
-/// mouths) within its radius of its centre.
-#[inline]
-fn read_probe(
-    dense: &DenseWorld,
-    probe: &SensorProbe,
-    grids: &OrganGrids,
-    torus: &Torus,
-    wraps: bool,
+/// What reading a sensor needs, shared by every sensor of a step.
+struct Reader<'a> {
+    torus: Torus,
     response: SensorResponse,
-) -> f64 {
-    // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its probe's
-    // radius is 0; a read one's is positive).
-    if probe.radius == 0.0 {
-        return 0.0;
-    }
-    let grid = match probe.senses {
-        SensedPart::Heart => &grids.hearts,
-        SensedPart::Mouth => &grids.mouths,
-        SensedPart::Plant => return 0.0,
-    };
-    let (mut pa, mut pb) = (
-        dense.points[probe.a as usize].position,
-        dense.points[probe.b as usize].position,
-    );
-    if !wraps {
-        // Without wrapping, a body has one set of plain coordinates, as in the original: every
-        // point unwrapped next to the first.
-        let origin = dense.points[probe.first as usize].position;
-        pa = origin + torus.minimum_image(pa - origin);
-        pb = origin + torus.minimum_image(pb - origin);
-    }
-    let Some(c) = sensor_centre_turned(probe.turn, probe.distance, pa, pb, torus) else {
-        return 0.0;
-    };
-    let centre = if wraps { torus.wrap(c) } else { c };
-    let r2 = probe.radius * probe.radius;
-    let inside = |q: DVec2, record: u32| {
-        let d = if wraps {
-            torus.minimum_image(q - centre)
-        } else {
-            q - centre
-        };
-        d.length_squared() < r2 && record != probe.record
-    };
-    match response {
-        SensorResponse::AllOrNothing => {
-            f64::from(grid.any_position_near(centre, probe.radius, inside))
+    wraps: bool,
+    grids: &'a OrganGrids,
+    points: &'a [crate::dense::DensePoint],
+    tolerance: f64,
+}
+
+impl Reader<'_> {
+    /// The grid of the parts `probe` senses and how far they can have moved in all, if it
+    /// senses any.
+    #[inline]
+    fn sensed(&self, probe: &SensorProbe) -> Option<(&PointGrid, f64)> {
+        match probe.senses {
+            SensedPart::Heart => Some((&self.grids.hearts, self.grids.heart_travel)),
+            SensedPart::Mouth => Some((&self.grids.mouths, self.grids.mouth_travel)),
+            SensedPart::Plant => None,
         }
-        SensorResponse::Count => {
+    }
+
+    /// Checks the kept reading of `probe` against the hearts or mouths that came and went: one
+    /// that comes narrows the margin to its distance from the edge (or voids the reading if it
+    /// is inside); one that goes voids it if it may have been inside.
+    fn amend(
+        &self,
+        probe: &mut SensorProbe,
+        arrivals: &[(SensedPart, DVec2)],
+        departures: &[(SensedPart, DVec2)],
+    ) {
+        let memo = &mut probe.memo;
+        let r = probe.radius;
+        for &(part, q) in departures {
+            let near = r + memo.margin;
+            if part == probe.senses
+                && self.torus.minimum_image(q - memo.centre).length_squared() < near * near
+            {
+                memo.forget();
+                return;
+            }
+        }
+        for &(part, q) in arrivals {
+            if part == probe.senses {
+                let gap = self.torus.minimum_image(q - memo.centre).length() - r;
+                memo.margin = memo.margin.min(gap);
+            }
+        }
+    }
+
+    /// Updates `probe.memo` to what the sensor reads now: 1 or 0, or the count, of other
+    /// creatures' hearts (or mouths) within its radius of its centre. Reads it in full unless
+    /// its kept reading holds.
+    #[inline]
+    fn read(&self, probe: &mut SensorProbe) {
+        // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its
+        // probe's radius is 0; a read one's is positive).
+        if probe.radius == 0.0 {
+            probe.memo = SensorMemo::NONE;
+            return;
+        }
+        let Some((grid, travel)) = self.sensed(probe) else {
+            probe.memo = SensorMemo::NONE;
+            return;
+        };
+        let (mut pa, mut pb) = (
+            self.points[probe.a as usize].position,
+            self.points[probe.b as usize].position,
+        );
+        let torus = &self.torus;
+        if self.wraps {
+            if probe.memo.holds() && probe.memo.holds_at(pa, pb, travel, self.tolerance, torus) {
+                return;
+            }
+        } else {
+            // Without wrapping, a body has one set of plain coordinates, as in the original:
+            // every point unwrapped next to the first. (Such readings are not kept.)
+            let origin = self.points[probe.first as usize].position;
+            pa = origin + torus.minimum_image(pa - origin);
+            pb = origin + torus.minimum_image(pb - origin);
+        }
+        let Some(mut frame) = sensor_frame(probe.turn, probe.distance, pa, pb, torus) else {
+            probe.memo = SensorMemo::NONE;
+            return;
+        };
+        if self.wraps {
+            frame.wrapped = torus.wrap(frame.centre);
+        }
+        let centre = frame.wrapped;
+        let r = probe.radius;
+        let r2 = r * r;
+        let own = probe.record;
+        let distance_squared = |q: DVec2| {
+            if self.wraps {
+                torus.minimum_image(q - centre)
+            } else {
+                q - centre
+            }
+            .length_squared()
+        };
+        if !self.wraps {
             let mut count = 0.0;
-            grid.any_position_near(centre, probe.radius, |q, record| {
-                if inside(q, record) {
+            grid.any_position_near(centre, r, |q, record| {
+                if record != own && distance_squared(q) < r2 {
                     count += 1.0;
+                    return self.response == SensorResponse::AllOrNothing;
                 }
                 false
             });
-            count
+            probe.memo = SensorMemo {
+                value: count,
+                ..SensorMemo::NONE
+            };
+            return;
         }
+        // Look past the edge as far as the 3 × 3 cells around the centre reach (at least a
+        // quarter of the radius), for the margin.
+        let cell = grid.cell_size();
+        let beyond = (cell.x.min(cell.y) - r).max(0.25 * r);
+        let (mut inside, mut farthest_inside, mut nearest_outside) = (0u32, 0.0f64, f64::INFINITY);
+        grid.any_position_near(centre, r + beyond, |q, record| {
+            if record != own {
+                let d2 = distance_squared(q);
+                if d2 < r2 {
+                    inside += 1;
+                    farthest_inside = farthest_inside.max(d2);
+                } else {
+                    nearest_outside = nearest_outside.min(d2);
+                }
+            }
+            false
+        });
+        let value = match self.response {
+            SensorResponse::AllOrNothing => f64::from(inside > 0),
+            SensorResponse::Count => f64::from(inside),
+        };
+        let mut margin = beyond.min(nearest_outside.sqrt() - r);
+        if inside > 0 {
+            margin = margin.min(r - farthest_inside.sqrt());
+        }
+        probe.memo = SensorMemo::of(value, &frame, pb, probe.distance, margin, travel);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// Wherever [`SensorMemo::holds_at`] says a reading holds, the sensor's centre has moved by
+    /// less than the margin less the parts' travel: the bound of the module docs, tried on
+    /// random segments (across the seam too) moved by random amounts around the margin.
+    #[test]
+    fn a_kept_reading_means_the_centre_moved_less_than_its_margin() {
+        let torus = Torus::default();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let (mut held, mut refused) = (0, 0);
+        let mut closest: f64 = 0.0;
+        for _ in 0..200_000 {
+            let pb = DVec2::new(rng.random_range(0.0..70.0), rng.random_range(0.0..52.5));
+            let length = rng.random_range(0.05..3.0);
+            let angle: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let pa = torus.wrap(pb + DVec2::from_angle(angle) * length);
+            let turn = SensorTurn {
+                sin: rng.random_range(-1.0..1.0),
+                cos: 0.0,
+            };
+            let turn = SensorTurn {
+                cos: (1.0 - turn.sin * turn.sin).sqrt()
+                    * if rng.random_bool(0.5) { 1.0 } else { -1.0 },
+                ..turn
+            };
+            let distance = rng.random_range(-4.0..4.0);
+            let margin = rng.random_range(0.01..1.5);
+            let travel = rng.random_range(0.0..0.5 * margin);
+            let Some(mut frame) = sensor_frame(turn, distance, pa, pb, &torus) else {
+                continue;
+            };
+            frame.wrapped = torus.wrap(frame.centre);
+            let memo = SensorMemo::of(0.0, &frame, pb, distance, margin, 0.0);
+            // Move the ends by up to the margin each, sometimes mostly along the segment.
+            let scale = margin * rng.random_range(0.0..1.2);
+            let mut nudge =
+                || DVec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)) * scale;
+            let (qa, qb) = (torus.wrap(pa + nudge()), torus.wrap(pb + nudge()));
+            if memo.holds_at(qa, qb, travel, 1e-9, &torus) {
+                held += 1;
+                let moved_to = sensor_frame(turn, distance, qa, qb, &torus).expect("a segment");
+                let moved = torus.minimum_image(moved_to.centre - memo.centre).length();
+                assert!(
+                    moved + travel < margin,
+                    "centre moved {moved} + travel {travel} ≥ margin {margin}: {pa} {pb} → {qa} {qb}, distance {distance}"
+                );
+                closest = closest.max((moved + travel) / margin);
+            } else {
+                refused += 1;
+            }
+        }
+        assert!(
+            held > 20_000 && refused > 20_000,
+            "held {held}, refused {refused}"
+        );
+        // The bound is not so loose that it keeps only readings far inside their margin.
+        assert!(closest > 0.9, "at most {closest} of the margin used");
     }
 }

@@ -639,3 +639,162 @@ fn under_the_original_preset_sensors_count_and_do_not_see_across_the_seam() {
         assert_eq!(reading(&sim, inner), near, "wraps: {wraps}");
     }
 }
+
+/// Every sensor's reading, read each step from the published components by brute force (each
+/// sensor's centre against every other creature's heart or mouth).
+fn readings_by_brute_force(
+    sim: &mut Simulation,
+    response: SensorResponse,
+) -> Vec<(Entity, f64, f64)> {
+    let torus = *sim.world().resource::<Torus>();
+    let creatures: Vec<Entity> = sim.creatures().into_iter().map(|(e, _)| e).collect();
+    // Each creature's heart and mouth.
+    let organs: Vec<(Entity, Option<DVec2>, Option<DVec2>)> = creatures
+        .iter()
+        .map(|&e| {
+            let world = sim.world();
+            let points = world
+                .get::<Points>(e)
+                .map(|p| p.entities().to_vec())
+                .unwrap_or_default();
+            let find = |is: &dyn Fn(Entity) -> bool| {
+                points
+                    .iter()
+                    .find(|&&p| is(p))
+                    .and_then(|&p| world.get::<PointMass>(p))
+                    .map(|m| m.position)
+            };
+            (
+                e,
+                find(&|p| world.get::<Heart>(p).is_some()),
+                find(&|p| world.get::<Mouth>(p).is_some()),
+            )
+        })
+        .collect();
+    let mut out = Vec::new();
+    for &me in &creatures {
+        let points = sim.points_of(me);
+        let segments = sim
+            .world()
+            .get::<Segments>(me)
+            .expect("segments")
+            .entities()
+            .to_vec();
+        for s in segments {
+            let world = sim.world();
+            let (Some(segment), Some(sensor), Some(reading)) = (
+                world.get::<Segment>(s),
+                world.get::<Sensor>(s),
+                world.get::<SensorReading>(s),
+            ) else {
+                continue;
+            };
+            let mut want = 0.0;
+            if sensor.strength != 0.0 && sensor.radius > 0.0 {
+                let (pa, pb) = (
+                    points[segment.a as usize].position,
+                    points[segment.b as usize].position,
+                );
+                if let Some(centre) = sticky_feet::sensing::sensor_centre(sensor, pa, pb, &torus) {
+                    let inside = organs
+                        .iter()
+                        .filter(|(other, ..)| *other != me)
+                        .filter_map(|&(_, heart, mouth)| match sensor.senses {
+                            SensedPart::Heart => heart,
+                            SensedPart::Mouth => mouth,
+                            SensedPart::Plant => None,
+                        })
+                        .filter(|&q| {
+                            torus.minimum_image(q - centre).length_squared()
+                                < sensor.radius * sensor.radius
+                        })
+                        .count();
+                    want = match response {
+                        SensorResponse::AllOrNothing => f64::from(inside > 0),
+                        SensorResponse::Count => inside as f64,
+                    };
+                }
+            }
+            out.push((s, reading.value, want));
+        }
+    }
+    out
+}
+
+/// A sensor keeps its reading while nothing can have crossed its edge (`SensorMemo`): every
+/// reading, kept or read in full, is the brute-force one, step after step in a crowded world
+/// of ladders (sensors of hearts and of mouths) that captures and copies as it goes, and whose
+/// creatures the host moves now and then.
+#[test]
+fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
+    for response in [SensorResponse::AllOrNothing, SensorResponse::Count] {
+        let evolution = Evolution {
+            sensor_response: Some(response),
+            ..Evolution::default()
+        };
+        let mut sim = Simulation::with_evolution(
+            Torus::default(),
+            Physics::default(),
+            &evolution,
+            5,
+            Stages::ALL,
+        );
+        let desc = sticky_feet::reference::ladder();
+        let species = sim.found_type(&desc);
+        for _ in 0..100 {
+            sim.place(&desc, Placement::Random { tries: 100 }, species);
+        }
+        sim.prime_sensors();
+        let mut last: std::collections::HashMap<Entity, f64> = Default::default();
+        let (mut changes, mut firing) = (0usize, 0usize);
+        let mut captured = 0;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        for step in 0..1500 {
+            if step % 25 == 0 {
+                // The host moves a few creatures between calls: kept readings must not survive
+                // that.
+                let torus = *sim.world().resource::<Torus>();
+                let all = sim.creatures();
+                for _ in 0..4 {
+                    let (e, _) = all[rng.random_range(0..all.len())];
+                    let shift =
+                        DVec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+                    let points = sim
+                        .world()
+                        .get::<Points>(e)
+                        .expect("points")
+                        .entities()
+                        .to_vec();
+                    for p in points {
+                        let world = sim.world_mut();
+                        let mut m = world.get_mut::<PointMass>(p).expect("point");
+                        m.position = torus.wrap(m.position + shift);
+                        m.previous = torus.wrap(m.previous + shift);
+                    }
+                }
+            }
+            sim.step(1);
+            // Sensing comes before capture: in a step with captures the readings are of the
+            // world before the prey went and the copies came.
+            let captures = sim.world().resource::<EvolutionCounters>().captures;
+            if std::mem::replace(&mut captured, captures) != captures {
+                continue;
+            }
+            for (segment, got, want) in readings_by_brute_force(&mut sim, response) {
+                assert_eq!(got, want, "{response:?}, step {step}, segment {segment:?}");
+                if last.insert(segment, got).is_some_and(|was| was != got) {
+                    changes += 1;
+                }
+                firing += usize::from(got > 0.0);
+            }
+        }
+        let captures = captured;
+        // Readings came and went, and creatures were eaten and copied, while it ran.
+        assert!(
+            changes > 1_000,
+            "{response:?}: {changes} changes of reading"
+        );
+        assert!(firing > 50_000, "{response:?}: {firing} firing readings");
+        assert!(captures > 20, "{response:?}: {captures} captures");
+    }
+}
