@@ -222,6 +222,14 @@ impl SensorMemo {
         }
     }
 
+    /// A reading `value` that does not hold (to be read afresh).
+    pub const fn unread(value: f64) -> SensorMemo {
+        SensorMemo {
+            value,
+            ..SensorMemo::NONE
+        }
+    }
+
     /// Whether the reading is kept (until a part comes or goes).
     pub fn holds(&self) -> bool {
         self.margin > 0.0
@@ -268,6 +276,7 @@ pub fn sense(
     parallelism: Res<Parallelism>,
     mut dense: ResMut<DenseWorld>,
     mut readings: Query<&mut SensorReading>,
+    mut changed: Local<Vec<Vec<u32>>>,
 ) {
     let dense = &mut *dense;
     let live_points = dense.live_points();
@@ -289,31 +298,41 @@ pub fn sense(
         tolerance: 1e-9
             + 1e-12 * (torus.width + torus.height + grids.heart_travel.max(grids.mouth_travel)),
     };
-    parallelism.for_each_mut(live_points, &mut dense.probes, |probe| {
-        if moved {
-            probe.memo.forget();
-        } else if probe.memo.holds() {
-            reader.amend(probe, &arrivals, &departures);
-        }
-        reader.read(probe);
-    });
+    // Each probe read, and the ones whose reading changed listed (so that the pass below, on
+    // one thread, touches only those). A probe's memo holds the reading of its sensor: the
+    // last one, or the one its segment came with.
+    let parts = parallelism.for_each_mut_collect(
+        live_points,
+        &mut dense.probes,
+        &mut changed,
+        |i, probe, changed| {
+            if moved {
+                probe.memo.forget();
+            } else if probe.memo.holds() {
+                reader.amend(probe, &arrivals, &departures);
+            }
+            let before = probe.memo.value;
+            reader.read(probe);
+            if probe.memo.value != before {
+                changed.push(i as u32);
+            }
+        },
+    );
     // Checked: empty them (keeping their capacity).
     let (mut arrivals, mut departures) = (arrivals, departures);
     arrivals.clear();
     departures.clear();
     dense.arrivals = arrivals;
     dense.departures = departures;
-    for probe in &dense.probes {
+    for &i in changed[..parts].iter().flatten() {
+        let probe = &dense.probes[i as usize];
         let slot = probe.slot as usize;
         let value = probe.memo.value;
         let s = &mut dense.sensors_of[slot];
-        if s.reading != value {
-            s.reading = value;
-            dense.oscillations[slot].modulation =
-                s.sensor.map_or([0.0; 3], |x| x.modulation(value));
-            if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
-                reading.value = value;
-            }
+        s.reading = value;
+        dense.oscillations[slot].modulation = s.sensor.map_or([0.0; 3], |x| x.modulation(value));
+        if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
+            reading.value = value;
         }
     }
 }
@@ -427,10 +446,7 @@ impl Reader<'_> {
                 }
                 false
             });
-            probe.memo = SensorMemo {
-                value: count,
-                ..SensorMemo::NONE
-            };
+            probe.memo = SensorMemo::unread(count);
             return;
         }
         // Look past the edge as far as the 3 × 3 cells around the centre reach (at least a
