@@ -345,6 +345,12 @@ impl DenseWorld {
         (c.alive && c.entity == entity).then(|| &self.points[c.point_range()])
     }
 
+    /// The record of `entity`, whose [`CreatureSlot`] is `slot`, if the arrays hold it.
+    pub fn record_of(&self, entity: Entity, slot: &CreatureSlot) -> Option<usize> {
+        let c = self.creatures.get(slot.0 as usize)?;
+        (c.alive && c.entity == entity).then_some(slot.0 as usize)
+    }
+
     /// Declares what the coming step may skip (see [`StepKind`]). The step runner
     /// ([`crate::schedule::run_steps`]) calls it before every step it runs; a step run any
     /// other way gathers and publishes everything.

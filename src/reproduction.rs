@@ -23,7 +23,7 @@ use crate::body::{Creature, PointMass, Points};
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::creature::CreatureDesc;
-use crate::dense::{CreatureSlot, DenseWorld};
+use crate::dense::{CreatureSlot, DenseWorld, Parallelism};
 use crate::mutation::try_mutate_once;
 use crate::placement::{Occupancy, TorusBox};
 use crate::rng::SimRng;
@@ -116,33 +116,55 @@ impl Plugin for ReproductionPlugin {
 }
 
 /// The axis-aligned box of every creature alive, from its current points (unwrapped around its
-/// first point): read from the dense arrays for creatures they hold (in one pass over
-/// contiguous blocks), from the components for any not gathered yet.
-pub fn occupancy_of(world: &mut World, occupancy: &mut Occupancy) {
+/// first point): worked out from the dense arrays for creatures they hold (on the threads,
+/// into `held`: one per record), from the components for any not gathered yet.
+pub fn occupancy_of(
+    world: &mut World,
+    occupancy: &mut Occupancy,
+    held: &mut Vec<Option<TorusBox>>,
+) {
     let torus = *world.resource::<Torus>();
     occupancy.clear(&torus);
+    held.clear();
+    if let (Some(dense), Some(parallelism)) = (
+        world.get_resource::<DenseWorld>(),
+        world.get_resource::<Parallelism>(),
+    ) {
+        parallelism.map_into(dense.live_points(), dense.creatures.len(), held, |k| {
+            let c = dense.creatures[k].alive.then_some(&dense.creatures[k])?;
+            let (lo, hi) = bounds(
+                dense.points[c.point_range()].iter().map(|p| p.position),
+                &torus,
+            )?;
+            Some(box_around(lo, hi, &torus))
+        });
+    }
     let mut creatures =
         world.query_filtered::<(Entity, &Points, Option<&CreatureSlot>), With<Creature>>();
     let mut points = world.query::<&PointMass>();
     let dense = world.get_resource::<DenseWorld>();
+    let held = &*held;
     occupancy.fill(creatures.iter(world).filter_map(|(owner, body, slot)| {
-        let held = dense.zip(slot).and_then(|(d, s)| d.points_of(owner, s));
-        let (lo, hi) = match held {
-            Some(block) => bounds(block.iter().map(|p| p.position), &torus),
-            None => bounds(
-                points
-                    .iter_many(world, body.entities())
-                    .flatten()
-                    .map(|p| p.position),
-                &torus,
-            ),
-        }?;
-        let b = TorusBox {
-            centre: torus.wrap((lo + hi) * 0.5),
-            half: (hi - lo) * 0.5,
-        };
-        Some((b, owner))
+        if let Some(k) = dense.zip(slot).and_then(|(d, s)| d.record_of(owner, s)) {
+            return held.get(k).copied().flatten().map(|b| (b, owner));
+        }
+        let (lo, hi) = bounds(
+            points
+                .iter_many(world, body.entities())
+                .flatten()
+                .map(|p| p.position),
+            &torus,
+        )?;
+        Some((box_around(lo, hi, &torus), owner))
     }));
+}
+
+/// The box with corners `lo` and `hi` (unwrapped).
+fn box_around(lo: DVec2, hi: DVec2, torus: &Torus) -> TorusBox {
+    TorusBox {
+        centre: torus.wrap((lo + hi) * 0.5),
+        half: (hi - lo) * 0.5,
+    }
 }
 
 /// The corners of the box around `positions`, unwrapped next to the first; `None` for none.
@@ -165,6 +187,8 @@ fn bounds(positions: impl Iterator<Item = DVec2>, torus: &Torus) -> Option<(DVec
 pub struct StepOccupancy {
     pub boxes: Occupancy,
     step: Option<u64>,
+    /// Scratch: the box of every dense record.
+    held: Vec<Option<TorusBox>>,
 }
 
 impl StepOccupancy {
@@ -172,7 +196,7 @@ impl StepOccupancy {
     pub fn ready(&mut self, world: &mut World) {
         let step = world.resource::<SimClock>().step;
         if self.step != Some(step) {
-            occupancy_of(world, &mut self.boxes);
+            occupancy_of(world, &mut self.boxes, &mut self.held);
             self.step = Some(step);
         }
     }
