@@ -591,6 +591,19 @@ impl Parallelism {
 }
 
 impl Parallelism {
+    /// Runs `a` and `b`, side by side when the world (`points`) is large enough.
+    pub fn join<A: Send, B: Send>(
+        &self,
+        points: usize,
+        a: impl FnOnce() -> A + Send,
+        b: impl FnOnce() -> B + Send,
+    ) -> (A, B) {
+        match self.pool_for(points) {
+            None => (a(), b()),
+            Some(pool) => pool.install(|| rayon::join(a, b)),
+        }
+    }
+
     /// Calls `f(i, &mut items[i], out)` for every item, in parallel when the world (`points`)
     /// is large enough, each consecutive run of items with its own buffer of `outs` (cleared
     /// first, keeping its capacity); returns how many buffers hold results, in item order.

@@ -12,7 +12,7 @@ use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::dense::DenseWorld;
+use crate::dense::{DenseCreature, DenseWorld, Parallelism};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -329,12 +329,14 @@ fn entry(dense: &DenseWorld, record: u32, slot: usize) -> GridEntry {
     }
 }
 
-/// Rebuilds the grids the world needs from the positions after integration.
+/// Rebuilds the grids the world needs from the positions after integration (the two side by
+/// side in a large world).
 pub fn rebuild_grids(
     torus: Res<Torus>,
     needs: Res<GridNeeds>,
     radius: Res<HeartRadius>,
     dense: Res<DenseWorld>,
+    parallelism: Res<Parallelism>,
     mut grids: ResMut<OrganGrids>,
 ) {
     let grids = &mut *grids;
@@ -348,43 +350,62 @@ pub fn rebuild_grids(
         (false, true) => Some(heart_sensors),
         (false, false) => None,
     };
-    grids.max_heart_motion = 0.0;
-    if let Some(cell) = heart_cell {
-        grids.hearts.configure(&torus, cell, dense.hearts.len());
-        let mut max_motion_squared: f64 = 0.0;
-        grids.hearts.rebuild(dense.hearts.iter().filter_map(|&k| {
-            let slot = dense.creatures[k as usize].heart_slot()?;
-            let e = entry(&dense, k, slot);
-            // How far it moved in the step (only hearts' motion widens a capture query). The
-            // square root of the largest square is the largest length, bit for bit (the root
-            // is correctly rounded and monotone): one root per step, not one per heart.
-            let moved = torus
-                .minimum_image(e.position - e.previous)
-                .length_squared();
-            max_motion_squared = max_motion_squared.max(moved);
-            Some(e)
-        }));
-        grids.max_heart_motion = max_motion_squared.sqrt();
-        grids.heart_travel += grids.max_heart_motion;
-    } else {
-        grids.hearts.rebuild(std::iter::empty());
-    }
-    if mouth_sensors > 0.0 {
-        grids
-            .mouths
-            .configure(&torus, mouth_sensors, dense.mouths.len());
-        let mut max_motion_squared: f64 = 0.0;
-        grids.mouths.rebuild(dense.mouths.iter().filter_map(|&k| {
-            let slot = dense.creatures[k as usize].mouth_slot()?;
-            let e = entry(&dense, k, slot);
-            let moved = torus
-                .minimum_image(e.position - e.previous)
-                .length_squared();
-            max_motion_squared = max_motion_squared.max(moved);
-            Some(e)
-        }));
-        grids.mouth_travel += max_motion_squared.sqrt();
-    } else {
-        grids.mouths.rebuild(std::iter::empty());
-    }
+    let mouth_cell = (mouth_sensors > 0.0).then_some(mouth_sensors);
+    let (torus, dense) = (&*torus, &*dense);
+    let (heart_motion, mouth_motion) = parallelism.join(
+        dense.live_points(),
+        || {
+            organ_grid(
+                &mut grids.hearts,
+                torus,
+                dense,
+                heart_cell,
+                &dense.hearts,
+                DenseCreature::heart_slot,
+            )
+        },
+        || {
+            organ_grid(
+                &mut grids.mouths,
+                torus,
+                dense,
+                mouth_cell,
+                &dense.mouths,
+                DenseCreature::mouth_slot,
+            )
+        },
+    );
+    grids.max_heart_motion = heart_motion.unwrap_or(0.0);
+    grids.heart_travel += grids.max_heart_motion;
+    grids.mouth_travel += mouth_motion.unwrap_or(0.0);
+}
+
+/// Fills `grid` with the organ at `slot` of each of the creature records `records`, in cells at
+/// least `cell` wide (empties it for `None`); returns the largest distance one of them moved in
+/// the step (minimum image), if it was built.
+fn organ_grid(
+    grid: &mut PointGrid,
+    torus: &Torus,
+    dense: &DenseWorld,
+    cell: Option<f64>,
+    records: &[u32],
+    slot: fn(&DenseCreature) -> Option<usize>,
+) -> Option<f64> {
+    let Some(cell) = cell else {
+        grid.rebuild(std::iter::empty());
+        return None;
+    };
+    grid.configure(torus, cell, records.len());
+    let mut max_motion_squared: f64 = 0.0;
+    grid.rebuild(records.iter().filter_map(|&k| {
+        let e = entry(dense, k, slot(&dense.creatures[k as usize])?);
+        // The square root of the largest square is the largest length, bit for bit (the root
+        // is correctly rounded and monotone): one root per step, not one per organ.
+        let moved = torus
+            .minimum_image(e.position - e.previous)
+            .length_squared();
+        max_motion_squared = max_motion_squared.max(moved);
+        Some(e)
+    }));
+    Some(max_motion_squared.sqrt())
 }
