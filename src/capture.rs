@@ -8,12 +8,16 @@
 //! then prey id); a creature already eaten in this step neither captures nor is eaten again.
 //! Each applied capture is written as a [`Capture`] message, in that order, for the
 //! reproduction stage and for any host system.
+//!
+//! A mouth far from every heart is not tested again until a heart could have come within the
+//! radius ([`MouthMemo`]): the same captures, bit for bit, with fewer grid queries.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::body::SensedPart;
 use crate::dense::{DenseWorld, Parallelism};
 use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
@@ -77,6 +81,39 @@ pub fn swept_hit(o: DVec2, delta: DVec2, r: f64) -> Option<f64> {
     (0.0..=1.0).contains(&t).then_some(t)
 }
 
+/// What the capture stage keeps of a mouth from step to step, to pass over it while it is far
+/// from every heart.
+///
+/// When a mouth is tested in full, `gap` is the distance from it to the nearest heart of
+/// another creature, less the heart radius (capped at how far the query looked). Over later
+/// steps the mouth moves along its paths by at most `moved` in all, and any heart by at most
+/// [`OrganGrids::heart_travel`] now less `hearts` (distances on the torus obey the triangle
+/// inequality): while the two sum to less than the gap, no heart comes within the radius of
+/// the mouth at any moment of a step, so no swept test can find a capture, and the mouth is
+/// not tested (the same captures, bit for bit, as testing it). A heart that arrives is
+/// checked against `at`; anything else that moves parts voids every memo.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MouthMemo {
+    /// The mouth's position at the full test.
+    at: DVec2,
+    /// Distance to the nearest heart less the radius; −∞ when nothing is kept.
+    gap: f64,
+    /// How far the mouth has moved since (summed step by step).
+    moved: f64,
+    /// [`OrganGrids::heart_travel`] at the full test.
+    hearts: f64,
+}
+
+impl MouthMemo {
+    /// Nothing kept: the mouth is tested in full.
+    pub const NONE: MouthMemo = MouthMemo {
+        at: DVec2::ZERO,
+        gap: f64::NEG_INFINITY,
+        moved: 0.0,
+        hearts: 0.0,
+    };
+}
+
 /// A capture found this step, before resolution (kept between steps only for its buffer).
 #[derive(Debug, Clone, Copy)]
 pub struct Candidate {
@@ -103,23 +140,42 @@ pub fn detect_captures(
     mut candidates: Local<Vec<Candidate>>,
     mut found: Local<Vec<Vec<Candidate>>>,
     mut eaten: Local<Vec<Entity>>,
+    mut last_torus: Local<Option<Torus>>,
 ) {
     let r = radius.0;
     let torus = *torus;
+    let moved = dense.parts_moved || torus_changed(&torus, &mut last_torus) || radius.is_changed();
+    let mut memos = std::mem::take(&mut dense.mouth_memos);
     let dense_ref = &*dense;
     let grid = &*grid;
+    let test = MouthTest {
+        torus,
+        r,
+        // Look past the radius as far as the 3 × 3 cells around the mouth reach.
+        beyond: (grid.hearts.cell_size().min_element() - r).max(0.25 * r),
+        hearts: grid.heart_travel,
+        tolerance: 1e-9 + 1e-12 * (torus.width + torus.height + grid.heart_travel),
+    };
     // Each mouth's swept test against the hearts near it, mouths split among the threads; the
     // candidates are then put in one total order, so the split does not matter.
-    let parts = parallelism.collect_chunks(
+    let parts = parallelism.for_each_mut_collect(
         dense_ref.live_points(),
-        dense_ref.mouths.len(),
+        &mut memos,
         &mut found,
-        |mouths, out| {
-            for &k in &dense_ref.mouths[mouths] {
-                find_candidates(dense_ref, grid, &torus, r, k, out);
+        |i, memo, out| {
+            if moved {
+                *memo = MouthMemo::NONE;
+            } else if memo.gap > 0.0 {
+                for &(part, q) in &dense_ref.arrivals {
+                    if part == SensedPart::Heart {
+                        test.arrival(memo, q);
+                    }
+                }
             }
+            test.mouth(dense_ref, grid, dense_ref.mouths[i], memo, out);
         },
     );
+    dense.mouth_memos = memos;
     candidates.clear();
     for part in &found[..parts] {
         candidates.extend_from_slice(part);
@@ -155,43 +211,89 @@ pub fn detect_captures(
     }
 }
 
-/// The candidates of the mouth of creature record `k`: every other creature's heart its path
-/// meets in this step, with the time it meets it.
-#[inline]
-fn find_candidates(
-    dense: &DenseWorld,
-    grid: &OrganGrids,
-    torus: &Torus,
+/// Whether the torus differs from the one of the last step (and remembers it).
+fn torus_changed(torus: &Torus, last: &mut Option<Torus>) -> bool {
+    last.replace(*torus) != Some(*torus)
+}
+
+/// What testing a mouth needs, shared by every mouth of a step.
+struct MouthTest {
+    torus: Torus,
     r: f64,
-    k: u32,
-    out: &mut Vec<Candidate>,
-) {
-    let predator = &dense.creatures[k as usize];
-    let Some(slot) = predator.mouth_slot() else {
-        return;
-    };
-    let mouth = &dense.points[slot];
-    let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
-    let reach = r + mouth_motion.length() + grid.max_heart_motion;
-    let start = mouth.previous;
-    grid.hearts.for_each_near(mouth.position, reach, |heart| {
-        if heart.creature == predator.entity {
+    /// How far past the radius a full test looks for the nearest heart.
+    beyond: f64,
+    /// [`OrganGrids::heart_travel`] now.
+    hearts: f64,
+    tolerance: f64,
+}
+
+impl MouthTest {
+    /// The candidates of the mouth of creature record `k` (every other creature's heart its
+    /// path meets in this step, with the time it meets it) into `out`, unless `memo` shows it
+    /// far from every heart; `memo` brought up to date.
+    #[inline]
+    fn mouth(
+        &self,
+        dense: &DenseWorld,
+        grid: &OrganGrids,
+        k: u32,
+        memo: &mut MouthMemo,
+        out: &mut Vec<Candidate>,
+    ) {
+        let predator = &dense.creatures[k as usize];
+        let Some(slot) = predator.mouth_slot() else {
+            return;
+        };
+        let torus = &self.torus;
+        let mouth = &dense.points[slot];
+        let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
+        let mouth_moved = mouth_motion.length();
+        memo.moved += mouth_moved;
+        if memo.moved + (self.hearts - memo.hearts) + self.tolerance < memo.gap {
             return;
         }
-        let o = torus.minimum_image(start - heart.previous);
-        let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
-        if let Some(time) = swept_hit(o, delta, r) {
-            out.push(Candidate {
-                time,
-                predator_id: predator.id,
-                prey_id: heart.id,
-                predator: predator.entity,
-                prey: heart.creature,
-                predator_type: predator.species,
-                prey_type: dense.creatures[heart.record as usize].species,
-            });
-        }
-    });
+        let r = self.r;
+        let reach = (r + mouth_moved + grid.max_heart_motion).max(r + self.beyond);
+        let start = mouth.previous;
+        let mut nearest = f64::INFINITY;
+        grid.hearts.for_each_near(mouth.position, reach, |heart| {
+            if heart.creature == predator.entity {
+                return;
+            }
+            nearest = nearest.min(
+                torus
+                    .minimum_image(heart.position - mouth.position)
+                    .length_squared(),
+            );
+            let o = torus.minimum_image(start - heart.previous);
+            let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
+            if let Some(time) = swept_hit(o, delta, r) {
+                out.push(Candidate {
+                    time,
+                    predator_id: predator.id,
+                    prey_id: heart.id,
+                    predator: predator.entity,
+                    prey: heart.creature,
+                    predator_type: predator.species,
+                    prey_type: dense.creatures[heart.record as usize].species,
+                });
+            }
+        });
+        *memo = MouthMemo {
+            at: mouth.position,
+            gap: self.beyond.min(nearest.sqrt() - r),
+            moved: 0.0,
+            hearts: self.hearts,
+        };
+    }
+
+    /// Narrows the gap of `memo` to a heart that arrived at `q`.
+    #[inline]
+    fn arrival(&self, memo: &mut MouthMemo, q: DVec2) {
+        memo.gap = memo
+            .gap
+            .min(self.torus.minimum_image(q - memo.at).length() - self.r);
+    }
 }
 
 /// The capture messages `cursor` has not yet read, in the order they were written, into `into`

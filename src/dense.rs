@@ -47,6 +47,7 @@ use crate::body::{
     Creature, Heart, Mouth, PointMass, Points, Segment, SegmentDrive, Segments, SensedPart, Sensor,
     SensorReading, Travel,
 };
+use crate::capture::MouthMemo;
 use crate::oscillation::Oscillator;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::sensing::{SensorMemo, SensorTurn};
@@ -294,13 +295,16 @@ pub struct DenseWorld {
     pub hearts: Vec<u32>,
     pub mouths: Vec<u32>,
     pub probes: Vec<SensorProbe>,
+    /// The memo of each mouth of `mouths` (same order): what lets the capture stage pass over
+    /// a mouth far from every heart ([`crate::capture::MouthMemo`]).
+    pub mouth_memos: Vec<MouthMemo>,
     /// Hearts and mouths of the creatures that came (born or added) and went (died or
-    /// removed) since the last sensing stage, where they were then: the sensing stage checks
-    /// its kept readings against them ([`crate::sensing`]).
+    /// removed) at this step's [`gather`], where they were then: sensing and capture check
+    /// what they keep from step to step against them ([`crate::sensing::SensorMemo`]).
     pub arrivals: Vec<(SensedPart, DVec2)>,
     pub departures: Vec<(SensedPart, DVec2)>,
-    /// Parts were moved by someone other than the stages since the last sensing stage: no
-    /// kept reading holds.
+    /// This step's [`gather`] read parts that someone other than the stages moved: nothing
+    /// kept from the last step holds.
     pub parts_moved: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
@@ -408,6 +412,7 @@ impl DenseWorld {
     fn rebuild_lists(&mut self) {
         self.hearts.clear();
         self.mouths.clear();
+        self.mouth_memos.clear();
         self.probes.clear();
         self.sensor_radii = (0.0, 0.0);
         self.extend_lists(0);
@@ -426,6 +431,7 @@ impl DenseWorld {
             }
             if c.mouth.is_some() {
                 self.mouths.push(k as u32);
+                self.mouth_memos.push(MouthMemo::NONE);
             }
             for s in c.segment_range() {
                 if let Some(sensor) = self.sensors_of[s].sensor {
@@ -462,6 +468,9 @@ impl DenseWorld {
         let creatures = &self.creatures;
         let alive = |k: u32| creatures[k as usize].alive;
         self.hearts.retain(|&k| alive(k));
+        let mut mouths = self.mouths.iter();
+        self.mouth_memos
+            .retain(|_| mouths.next().is_some_and(|&k| alive(k)));
         self.mouths.retain(|&k| alive(k));
         self.probes.retain(|p| alive(p.record));
         self.sensor_radii = widest_reach(&self.probes, (0.0, 0.0));
@@ -750,6 +759,9 @@ pub fn gather(
     mut segments: Query<GatherSegments>,
 ) {
     let dense = &mut *dense;
+    dense.arrivals.clear();
+    dense.departures.clear();
+    dense.parts_moved = false;
     // Inside a batch, after a step that wrote no component, the arrays are the state: there is
     // nothing to gather.
     let whole = !dense.step_kind.continues || *publishing == Publishing::EveryStep;
@@ -781,8 +793,6 @@ pub fn gather(
     }
     let alive = dense.creatures.iter().filter(|c| c.alive).count();
     let deaths = seen != alive;
-    dense.arrivals.clear();
-    dense.departures.clear();
     if deaths {
         for c in dense.creatures.iter_mut() {
             if c.alive && c.seen != epoch {

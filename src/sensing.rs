@@ -280,20 +280,21 @@ pub fn sense(
 ) {
     let dense = &mut *dense;
     let live_points = dense.live_points();
-    let moved = std::mem::take(&mut dense.parts_moved)
-        || torus.is_changed()
-        || response.is_changed()
-        || wraps.is_changed();
-    let (arrivals, departures) = (
-        std::mem::take(&mut dense.arrivals),
-        std::mem::take(&mut dense.departures),
-    );
+    let moved =
+        dense.parts_moved || torus.is_changed() || response.is_changed() || wraps.is_changed();
+    let DenseWorld {
+        probes,
+        points,
+        arrivals,
+        departures,
+        ..
+    } = dense;
     let reader = Reader {
         torus: *torus,
         response: *response,
         wraps: wraps.0,
         grids: &grids,
-        points: &dense.points,
+        points,
         // Rounding in positions (up to the torus' size) and in the sums of motion.
         tolerance: 1e-9
             + 1e-12 * (torus.width + torus.height + grids.heart_travel.max(grids.mouth_travel)),
@@ -301,29 +302,19 @@ pub fn sense(
     // Each probe read, and the ones whose reading changed listed (so that the pass below, on
     // one thread, touches only those). A probe's memo holds the reading of its sensor: the
     // last one, or the one its segment came with.
-    let parts = parallelism.for_each_mut_collect(
-        live_points,
-        &mut dense.probes,
-        &mut changed,
-        |i, probe, changed| {
+    let parts =
+        parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
             if moved {
                 probe.memo.forget();
             } else if probe.memo.holds() {
-                reader.amend(probe, &arrivals, &departures);
+                reader.amend(probe, arrivals, departures);
             }
             let before = probe.memo.value;
             reader.read(probe);
             if probe.memo.value != before {
                 changed.push(i as u32);
             }
-        },
-    );
-    // Checked: empty them (keeping their capacity).
-    let (mut arrivals, mut departures) = (arrivals, departures);
-    arrivals.clear();
-    departures.clear();
-    dense.arrivals = arrivals;
-    dense.departures = departures;
+        });
     for &i in changed[..parts].iter().flatten() {
         let probe = &dense.probes[i as usize];
         let slot = probe.slot as usize;

@@ -798,3 +798,74 @@ fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
         assert!(captures > 20, "{response:?}: {captures} captures");
     }
 }
+
+/// What sensing and capture keep from step to step (`SensorMemo`, `MouthMemo`) changes no
+/// result: a world in which the host touches a point before every step (which voids every
+/// memo) ends in the same state, with the same captures, as one left alone.
+#[test]
+fn memos_kept_from_step_to_step_change_nothing() {
+    let world = || {
+        let mut sim = sticky_feet::reference::ladder_world(100, true, 9);
+        sim.step(1);
+        sim
+    };
+    let (mut kept, mut voided) = (world(), world());
+    let touched = {
+        let (e, _) = voided.creatures()[0];
+        voided.world().get::<Points>(e).expect("points").entities()[0]
+    };
+    for _ in 0..2_000 {
+        kept.step(1);
+        // A write that changes nothing but marks the point changed: the next gather reads it
+        // back and so voids every memo.
+        if let Some(mut p) = voided.world_mut().get_mut::<PointMass>(touched) {
+            sticky_feet::bevy_ecs::change_detection::DetectChangesMut::set_changed(&mut p);
+        }
+        voided.step(1);
+    }
+    let captures = |sim: &Simulation| sim.world().resource::<EvolutionCounters>().captures;
+    assert!(captures(&kept) > 30, "{} captures", captures(&kept));
+    assert_eq!(captures(&kept), captures(&voided));
+    assert_eq!(kept.state_hash(), voided.state_hash());
+}
+
+/// A mouth far from every heart is passed over from step to step (`MouthMemo`), but a heart
+/// that arrives next to it is caught at the next step, as is one that glides up to it.
+#[test]
+fn a_resting_mouth_catches_a_heart_that_arrives_or_comes_near() {
+    for arrives in [true, false] {
+        let mut sim = gliding_world();
+        let hunter = launch(&mut sim, &stick(true), DVec2::new(30.0, 30.0), DVec2::ZERO);
+        // Its mouth is at (31, 30); the prey's heart will be 0.2 past it.
+        let start = if arrives {
+            DVec2::new(31.2, 30.0)
+        } else {
+            DVec2::new(41.2, 30.0)
+        };
+        sim.step(50);
+        assert_eq!(sim.world().resource::<EvolutionCounters>().captures, 0);
+        let prey = launch(&mut sim, &stick(false), start, DVec2::ZERO);
+        if !arrives {
+            // Placed far away, it glides up to the mouth over 100 steps (0.1 per step).
+            sim.step(20);
+            assert_eq!(sim.world().resource::<EvolutionCounters>().captures, 0);
+            set_velocity(&mut sim, prey, DVec2::new(-1.0, 0.0));
+            sim.step(95);
+            assert_eq!(
+                sim.world().resource::<EvolutionCounters>().captures,
+                0,
+                "not yet"
+            );
+            sim.step(10);
+        } else {
+            sim.step(1);
+        }
+        let counters = *sim.world().resource::<EvolutionCounters>();
+        assert_eq!(counters.captures, 1, "arrives: {arrives}");
+        let alive: Vec<Entity> = sim.creatures().into_iter().map(|(e, _)| e).collect();
+        assert!(
+            alive.contains(&hunter) && !alive.contains(&prey),
+            "arrives: {arrives}"
+        );
+    }
+}
