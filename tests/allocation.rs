@@ -27,12 +27,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The counter is global: the tests take turns.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
+/// The counter is global, and counts any thread's allocations: the checks run one after the
+/// other in one test, so that no other test (nor the harness reporting one) allocates while
+/// one of them counts.
 #[test]
+fn steady_steps_allocate_nothing() {
+    a_step_without_births_or_deaths_allocates_nothing();
+    every_integrator_steps_without_allocating_once_warm();
+}
+
 fn a_step_without_births_or_deaths_allocates_nothing() {
-    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // 100 hunting ladders with live sensors, every stage on.
     let mut sim = sticky_feet::reference::ladder_world(100, true, 4);
     sim.step(300);
@@ -65,10 +69,8 @@ fn a_step_without_births_or_deaths_allocates_nothing() {
     );
 }
 
-#[test]
 fn every_integrator_steps_without_allocating_once_warm() {
     use sticky_feet::prelude::{Integrator, Physics};
-    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for integrator in Integrator::ALL {
         for auto_substeps in [false, true] {
             let mut sim = sticky_feet::reference::ladder_world(50, false, 2);
