@@ -10,7 +10,8 @@
 //! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::reference`]);
 //! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
-//!   copies), the world evolving as it is stepped, in calls of [`BATCH`];
+//!   copies), the world evolving as it is stepped (each from the same state), in calls of
+//!   [`BATCH`];
 //! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`), in calls of
 //!   [`BATCH`].
 //!
@@ -86,7 +87,12 @@ fn full(c: &mut Criterion) {
         sim.step(10);
         batched(&mut group, "ecs", n, &mut sim);
         if n >= 1_000 {
+            // The same world afresh (the same bits on any number of threads): an evolving
+            // world's cost drifts as it is stepped, so both are timed from the same state.
+            drop(sim);
+            let mut sim = ladder_world(n, true, 1);
             threads(&mut sim, 2);
+            sim.step(10);
             batched(&mut group, "ecs_2_threads", n, &mut sim);
         }
     }
