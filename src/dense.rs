@@ -659,47 +659,6 @@ impl Parallelism {
             }
         }
     }
-
-    /// Calls `f(items, out)` on consecutive ranges of `0..n` that together cover it, each with
-    /// its own buffer of `outs` (cleared first, keeping its capacity), in parallel when the
-    /// world (`points`) is large enough; returns how many buffers hold results, in range
-    /// order.
-    pub fn collect_chunks<T: Send>(
-        &self,
-        points: usize,
-        n: usize,
-        outs: &mut Vec<Vec<T>>,
-        f: impl Fn(std::ops::Range<usize>, &mut Vec<T>) + Sync,
-    ) -> usize {
-        let (pool, parts) = match self.pool_for(points) {
-            Some(pool) if n > 1 => (Some(pool), (self.threads * 4).min(n)),
-            _ => (None, 1),
-        };
-        if outs.len() < parts {
-            outs.resize_with(parts, Vec::new);
-        }
-        let chunk = n.div_ceil(parts).max(1);
-        match pool {
-            None => {
-                outs[0].clear();
-                f(0..n, &mut outs[0]);
-            }
-            Some(pool) => {
-                use rayon::prelude::*;
-                pool.install(|| {
-                    outs[..parts]
-                        .par_iter_mut()
-                        .enumerate()
-                        .for_each(|(c, out)| {
-                            out.clear();
-                            let start = (c * chunk).min(n);
-                            f(start..(start + chunk).min(n), out);
-                        })
-                });
-            }
-        }
-        parts
-    }
 }
 
 /// Fills [`StickyFeetSystems::Gather`] with [`gather`] and [`StickyFeetSystems::Publish`] with
