@@ -19,7 +19,7 @@ use glam::DVec2;
 
 use crate::body::SensedPart;
 use crate::dense::{DenseWorld, Parallelism};
-use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids};
+use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -140,21 +140,19 @@ pub fn detect_captures(
     mut candidates: Local<Vec<Candidate>>,
     mut found: Local<Vec<Vec<Candidate>>>,
     mut eaten: Local<Vec<Entity>>,
-    mut last_torus: Local<Option<Torus>>,
 ) {
+    let moved = dense.parts_moved || torus.is_changed() || radius.is_changed();
     let r = radius.0;
     let torus = *torus;
-    let moved = dense.parts_moved || torus_changed(&torus, &mut last_torus) || radius.is_changed();
     let mut memos = std::mem::take(&mut dense.mouth_memos);
     let dense_ref = &*dense;
     let grid = &*grid;
     let test = MouthTest {
         torus,
         r,
-        // Look past the radius as far as the 3 × 3 cells around the mouth reach.
-        beyond: (grid.hearts.cell_size().min_element() - r).max(0.25 * r),
+        beyond: grid.hearts.one_ring_beyond(r),
         hearts: grid.heart_travel,
-        tolerance: 1e-9 + 1e-12 * (torus.width + torus.height + grid.heart_travel),
+        tolerance: rounding_allowance(&torus, grid.heart_travel),
     };
     // Each mouth's swept test against the hearts near it, mouths split among the threads; the
     // candidates are then put in one total order, so the split does not matter.
@@ -209,11 +207,6 @@ pub fn detect_captures(
             time: c.time,
         });
     }
-}
-
-/// Whether the torus differs from the one of the last step (and remembers it).
-fn torus_changed(torus: &Torus, last: &mut Option<Torus>) -> bool {
-    last.replace(*torus) != Some(*torus)
 }
 
 /// What testing a mouth needs, shared by every mouth of a step.

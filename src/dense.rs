@@ -345,8 +345,8 @@ impl DenseWorld {
     /// been gathered and not forgotten). Inside a step they are at least as new as its
     /// [`PointMass`] components.
     pub fn points_of(&self, entity: Entity, slot: &CreatureSlot) -> Option<&[DensePoint]> {
-        let c = self.creatures.get(slot.0 as usize)?;
-        (c.alive && c.entity == entity).then(|| &self.points[c.point_range()])
+        let k = self.record_of(entity, slot)?;
+        Some(&self.points[self.creatures[k].point_range()])
     }
 
     /// The record of `entity`, whose [`CreatureSlot`] is `slot`, if the arrays hold it.

@@ -78,6 +78,13 @@ impl PointGrid {
         self.cell
     }
 
+    /// How far past a radius `r` a query can look and still take only the 3 × 3 cells around
+    /// its point (at least `r` / 4, which may take more): what sensing and capture look at to
+    /// know how far the nearest organ is.
+    pub fn one_ring_beyond(&self, r: f64) -> f64 {
+        (self.cell.min_element() - r).max(0.25 * r)
+    }
+
     #[inline]
     fn cell_coords(&self, p: DVec2) -> (usize, usize) {
         let cx = ((p.x / self.cell.x) as usize).min(self.nx - 1);
@@ -291,6 +298,12 @@ pub struct OrganGrids {
     /// (while the grid is built). What lets sensing keep a reading ([`crate::sensing`]).
     pub heart_travel: f64,
     pub mouth_travel: f64,
+}
+
+/// What a bound kept from step to step allows for rounding: in positions (up to the torus'
+/// size) and in `travel`, a sum of motion ([`OrganGrids::heart_travel`]).
+pub fn rounding_allowance(torus: &Torus, travel: f64) -> f64 {
+    1e-9 + 1e-12 * (torus.width + torus.height + travel)
 }
 
 /// Which grids the world needs (set by the plugins that read them).

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::{SensedPart, Sensor, SensorReading};
 use crate::dense::{DenseWorld, Parallelism, SensorProbe};
-use crate::grid::{GridNeeds, GridPlugin, OrganGrids, PointGrid};
+use crate::grid::{GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -118,8 +118,6 @@ struct SensorFrame {
     centre: DVec2,
     span: DVec2,
     length: f64,
-    /// The centre wrapped into the torus (filled in by the sensing stage).
-    wrapped: DVec2,
 }
 
 #[inline]
@@ -138,12 +136,10 @@ fn sensor_frame(
     let u = d / length;
     let SensorTurn { sin, cos } = turn;
     let dir = DVec2::new(u.x * cos - u.y * sin, u.x * sin + u.y * cos);
-    let centre = pb + d * 0.5 + dir * distance;
     Some(SensorFrame {
-        centre,
+        centre: pb + d * 0.5 + dir * distance,
         span: d,
         length,
-        wrapped: centre,
     })
 }
 
@@ -200,11 +196,12 @@ impl SensorMemo {
     };
 
     /// The memo of a full reading `value` of a sensor `distance` from its segment's midpoint,
-    /// at `frame` (from end point `pb`), whose nearest sensed part is `margin` from the edge,
-    /// when the sensed parts' travel was `travel`.
+    /// at `frame` (from end point `pb`; its centre wrapped, `centre`), whose nearest sensed
+    /// part is `margin` from the edge, when the sensed parts' travel was `travel`.
     fn of(
         value: f64,
         frame: &SensorFrame,
+        centre: DVec2,
         pb: DVec2,
         distance: f64,
         margin: f64,
@@ -212,7 +209,7 @@ impl SensorMemo {
     ) -> Self {
         SensorMemo {
             value,
-            centre: frame.wrapped,
+            centre,
             middle: pb + frame.span * 0.5,
             span: frame.span,
             swing: 1.36 * distance.abs() / (frame.length * frame.length),
@@ -295,9 +292,7 @@ pub fn sense(
         wraps: wraps.0,
         grids: &grids,
         points,
-        // Rounding in positions (up to the torus' size) and in the sums of motion.
-        tolerance: 1e-9
-            + 1e-12 * (torus.width + torus.height + grids.heart_travel.max(grids.mouth_travel)),
+        tolerance: rounding_allowance(&torus, grids.heart_travel.max(grids.mouth_travel)),
     };
     // Each probe read, and the ones whose reading changed listed (so that the pass below, on
     // one thread, touches only those). A probe's memo holds the reading of its sensor: the
@@ -409,14 +404,15 @@ impl Reader<'_> {
             pa = origin + torus.minimum_image(pa - origin);
             pb = origin + torus.minimum_image(pb - origin);
         }
-        let Some(mut frame) = sensor_frame(probe.turn, probe.distance, pa, pb, torus) else {
+        let Some(frame) = sensor_frame(probe.turn, probe.distance, pa, pb, torus) else {
             probe.memo = SensorMemo::NONE;
             return;
         };
-        if self.wraps {
-            frame.wrapped = torus.wrap(frame.centre);
-        }
-        let centre = frame.wrapped;
+        let centre = if self.wraps {
+            torus.wrap(frame.centre)
+        } else {
+            frame.centre
+        };
         let r = probe.radius;
         let r2 = r * r;
         let own = probe.record;
@@ -442,8 +438,7 @@ impl Reader<'_> {
         }
         // Look past the edge as far as the 3 × 3 cells around the centre reach (at least a
         // quarter of the radius), for the margin.
-        let cell = grid.cell_size();
-        let beyond = (cell.x.min(cell.y) - r).max(0.25 * r);
+        let beyond = grid.one_ring_beyond(r);
         let (mut inside, mut farthest_inside, mut nearest_outside) = (0u32, 0.0f64, f64::INFINITY);
         grid.any_position_near(centre, r + beyond, |q, record| {
             if record != own {
@@ -465,7 +460,7 @@ impl Reader<'_> {
         if inside > 0 {
             margin = margin.min(r - farthest_inside.sqrt());
         }
-        probe.memo = SensorMemo::of(value, &frame, pb, probe.distance, margin, travel);
+        probe.memo = SensorMemo::of(value, &frame, centre, pb, probe.distance, margin, travel);
     }
 }
 
@@ -501,11 +496,11 @@ mod tests {
             let distance = rng.random_range(-4.0..4.0);
             let margin = rng.random_range(0.01..1.5);
             let travel = rng.random_range(0.0..0.5 * margin);
-            let Some(mut frame) = sensor_frame(turn, distance, pa, pb, &torus) else {
+            let Some(frame) = sensor_frame(turn, distance, pa, pb, &torus) else {
                 continue;
             };
-            frame.wrapped = torus.wrap(frame.centre);
-            let memo = SensorMemo::of(0.0, &frame, pb, distance, margin, 0.0);
+            let centre = torus.wrap(frame.centre);
+            let memo = SensorMemo::of(0.0, &frame, centre, pb, distance, margin, 0.0);
             // Move the ends by up to the margin each, sometimes mostly along the segment.
             let scale = margin * rng.random_range(0.0..1.2);
             let mut nudge =
