@@ -185,6 +185,7 @@ impl Problem {
 #[derive(Debug, Clone)]
 pub struct Body {
     pub points: Vec<DensePoint>,
+    pub frictions: Vec<f64>,
     pub segments: Vec<DenseSegment>,
     pub oscillations: Vec<DenseOscillation>,
 }
@@ -208,6 +209,7 @@ impl Body {
             .iter()
             .map(DensePoint::of)
             .collect::<Vec<_>>();
+        let frictions = sim.points_of(e).iter().map(|p| p.friction).collect();
         for (p, k) in points.iter_mut().zip(&problem.kicks) {
             p.velocity = *k;
         }
@@ -224,6 +226,7 @@ impl Body {
         }
         Body {
             points,
+            frictions,
             segments,
             oscillations,
         }
@@ -234,7 +237,7 @@ impl Body {
         let n = self.oscillations.len().max(1) as f64;
         self.oscillations
             .iter()
-            .map(|o| o.segment.length)
+            .map(|o| o.swing.length)
             .sum::<f64>()
             / n
     }
@@ -254,7 +257,7 @@ impl Body {
                 let d = torus.minimum_image(
                     self.points[s.a as usize].position - self.points[s.b as usize].position,
                 );
-                0.5 * s.stiffness * (d.length() - o.segment.length).powi(2)
+                0.5 * s.stiffness * (d.length() - o.swing.length).powi(2)
             })
             .sum();
         kinetic + spring
@@ -287,12 +290,13 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
     let mut out = Trajectory::default();
     for step in 0..steps {
         oscillate_body(step, dt, false, &mut body.oscillations, &mut body.segments);
-        crate::friction::accumulate_body(&mut body.points, &body.segments, &mut sums);
+        crate::friction::accumulate_body(&mut body.frictions, &body.segments, &mut sums);
         let stepped = step_body(
             physics,
             &WORLD,
             step,
             &mut body.points,
+            &body.frictions,
             &body.segments,
             &body.oscillations,
             &mut scratch,

@@ -48,7 +48,7 @@ use crate::body::{
     SensorReading, Travel,
 };
 use crate::capture::MouthMemo;
-use crate::oscillation::Oscillator;
+use crate::oscillation::{Oscillator, Swing};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::sensing::{SensorMemo, SensorTurn};
 
@@ -78,14 +78,14 @@ macro_rules! unassigned_default {
 }
 unassigned_default!(PointSlot, SegmentSlot, CreatureSlot);
 
-/// A point's state in the arrays.
+/// A point's state in the arrays (its friction accumulation is in [`DenseWorld::frictions`]:
+/// the friction stage writes that alone, not these 56 bytes).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DensePoint {
     pub position: DVec2,
     pub previous: DVec2,
     pub velocity: DVec2,
     pub mass: f64,
-    pub friction: f64,
 }
 
 impl DensePoint {
@@ -97,7 +97,6 @@ impl DensePoint {
             previous: point.previous,
             velocity: point.velocity,
             mass: point.mass,
-            friction: point.friction,
         }
     }
 }
@@ -129,15 +128,13 @@ impl DenseSegment {
     }
 }
 
-/// What the oscillation stage reads and writes of a segment.
+/// What the oscillation stage reads and writes of a segment (88 bytes).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DenseOscillation {
-    pub segment: Segment,
+    /// The segment's oscillation, with its sensor's modulation at its last reading.
+    pub swing: Swing,
     /// sin θ and cos θ, advanced step by step.
     pub oscillator: Oscillator,
-    /// What the segment's sensor adds to (amplitude, friction magnitude, friction term) at its
-    /// last reading (zeros without a sensor or while it reads 0).
-    pub modulation: [f64; 3],
 }
 
 impl DenseOscillation {
@@ -145,9 +142,8 @@ impl DenseOscillation {
     #[inline]
     pub fn of(segment: &Segment, modulation: [f64; 3]) -> DenseOscillation {
         DenseOscillation {
-            segment: *segment,
+            swing: Swing::of(segment, modulation),
             oscillator: Oscillator::UNSET,
-            modulation,
         }
     }
 }
@@ -190,6 +186,7 @@ pub struct SensorProbe {
 pub struct BodyMut<'a> {
     pub creature: &'a mut DenseCreature,
     pub points: &'a mut [DensePoint],
+    pub frictions: &'a mut [f64],
     pub segments: &'a mut [DenseSegment],
     pub oscillations: &'a mut [DenseOscillation],
 }
@@ -284,10 +281,15 @@ pub enum Publishing {
 #[derive(Resource, Debug, Default)]
 pub struct DenseWorld {
     pub points: Vec<DensePoint>,
+    /// Each point's friction accumulation f_i (clamped to [0, 1]), slot by slot as `points`.
+    pub frictions: Vec<f64>,
     pub point_entities: Vec<Entity>,
     pub segments: Vec<DenseSegment>,
     pub oscillations: Vec<DenseOscillation>,
     pub sensors_of: Vec<DenseSensor>,
+    /// Each segment slot's parameters as its component holds them (cold: read when a sensor's
+    /// reading changes what it adds to its segment's [`Swing`]).
+    pub segment_params: Vec<Segment>,
     pub segment_entities: Vec<Entity>,
     pub creatures: Vec<DenseCreature>,
     /// Records of live creatures with a heart, with a mouth, and the probe of every sensor on a
@@ -398,10 +400,12 @@ impl DenseWorld {
     /// Forgets everything (the next [`gather`] registers every creature afresh).
     fn clear(&mut self) {
         self.points.clear();
+        self.frictions.clear();
         self.point_entities.clear();
         self.segments.clear();
         self.oscillations.clear();
         self.sensors_of.clear();
+        self.segment_params.clear();
         self.segment_entities.clear();
         self.creatures.clear();
         self.live_points = 0;
@@ -800,9 +804,9 @@ pub fn gather(
                 previous: DVec2::ZERO,
                 velocity: DVec2::ZERO,
                 mass: 1.0,
-                friction: 0.0,
             },
         );
+        dense.frictions.resize(first_point as usize + n_points, 0.0);
         dense
             .point_entities
             .resize(first_point as usize + n_points, Entity::PLACEHOLDER);
@@ -817,6 +821,7 @@ pub fn gather(
             let s = first_point as usize + local;
             dense.point_entities[s] = e;
             dense.points[s] = DensePoint::of(&point);
+            dense.frictions[s] = point.friction;
             point_slot.0 = s as u32;
             if is_heart {
                 heart = Some(point.index);
@@ -844,6 +849,7 @@ pub fn gather(
                 turn: SensorTurn::of_optional(sensor_copy.as_ref()),
                 reading,
             });
+            dense.segment_params.push(*segment);
             dense.segment_entities.push(e);
             n_segments += 1;
         }
@@ -897,6 +903,7 @@ pub fn gather(
         let s = slot.0 as usize;
         if s < new_points && dense.point_entities.get(s) == Some(&entity) {
             dense.points[s] = DensePoint::of(&point);
+            dense.frictions[s] = point.friction;
             dense.parts_moved = true;
         }
     }
@@ -914,13 +921,14 @@ pub fn gather(
             (hot.a, hot.b) = (segment.a, segment.b);
             (hot.stiffness, hot.damping) = (segment.stiffness, segment.damping);
             let sensor_copy = sensor.as_ref().map(|(s, _)| **s);
-            let o = &mut dense.oscillations[s];
-            o.segment = *segment;
-            o.oscillator = Oscillator::UNSET;
+            dense.segment_params[s] = *segment;
             let d = &mut dense.sensors_of[s];
             d.sensor = sensor_copy;
             d.turn = SensorTurn::of_optional(sensor_copy.as_ref());
-            o.modulation = sensor_copy.map_or([0.0; 3], |x| x.modulation(d.reading));
+            dense.oscillations[s] = DenseOscillation::of(
+                &segment,
+                sensor_copy.map_or([0.0; 3], |x| x.modulation(d.reading)),
+            );
             changed_sensors = true;
         }
     }
@@ -982,7 +990,7 @@ pub fn publish(
             point.position = p.position;
             point.previous = p.previous;
             point.velocity = p.velocity;
-            point.friction = p.friction;
+            point.friction = dense.frictions[s];
         }
     }
     if drives.is_some_and(|d| d.0) {
@@ -1017,6 +1025,7 @@ pub fn for_each_body<S: Default + Send>(
 ) {
     let DenseWorld {
         points,
+        frictions,
         segments,
         oscillations,
         creatures,
@@ -1029,7 +1038,7 @@ pub fn for_each_body<S: Default + Send>(
         }
         run_bodies(
             creatures,
-            points,
+            (points, frictions),
             0,
             segments,
             oscillations,
@@ -1061,6 +1070,7 @@ pub fn for_each_body<S: Default + Send>(
     pool.scope(|scope| {
         let mut rest_c: &mut [DenseCreature] = creatures;
         let mut rest_p: &mut [DensePoint] = points;
+        let mut rest_f: &mut [f64] = frictions;
         let mut rest_s: &mut [DenseSegment] = segments;
         let mut rest_o: &mut [DenseOscillation] = oscillations;
         let (mut p0, mut s0) = (0usize, 0usize);
@@ -1074,9 +1084,11 @@ pub fn for_each_body<S: Default + Send>(
                 .first()
                 .map_or(s0 + rest_s.len(), |c| c.segments.0 as usize);
             let (chunk_p, tail_p) = rest_p.split_at_mut(p1 - p0);
+            let (chunk_f, tail_f) = rest_f.split_at_mut(p1 - p0);
             let (chunk_s, tail_s) = rest_s.split_at_mut(s1 - s0);
             let (chunk_o, tail_o) = rest_o.split_at_mut(s1 - s0);
             rest_p = tail_p;
+            rest_f = tail_f;
             rest_s = tail_s;
             rest_o = tail_o;
             let f = &f;
@@ -1086,7 +1098,14 @@ pub fn for_each_body<S: Default + Send>(
             };
             scope.spawn(move |_| {
                 run_bodies(
-                    chunk_c, chunk_p, base_p, chunk_s, chunk_o, base_s, f, scratch,
+                    chunk_c,
+                    (chunk_p, chunk_f),
+                    base_p,
+                    chunk_s,
+                    chunk_o,
+                    base_s,
+                    f,
+                    scratch,
                 );
             });
             p0 = p1;
@@ -1129,7 +1148,7 @@ mod smallvec_cuts {
 #[inline]
 fn run_bodies<S>(
     creatures: &mut [DenseCreature],
-    points: &mut [DensePoint],
+    (points, frictions): (&mut [DensePoint], &mut [f64]),
     base_p: usize,
     segments: &mut [DenseSegment],
     oscillations: &mut [DenseOscillation],
@@ -1142,12 +1161,14 @@ fn run_bodies<S>(
             continue;
         }
         let p = c.point_range();
+        let p = p.start - base_p..p.end - base_p;
         let s = c.segment_range();
         let s = s.start - base_s..s.end - base_s;
         f(
             BodyMut {
                 creature: c,
-                points: &mut points[p.start - base_p..p.end - base_p],
+                points: &mut points[p.clone()],
+                frictions: &mut frictions[p],
                 segments: &mut segments[s.clone()],
                 oscillations: &mut oscillations[s],
             },

@@ -33,20 +33,20 @@ pub fn accumulate_friction(
         &mut dense,
         &parallelism,
         &mut scratch,
-        |body, sums: &mut Vec<f64>| accumulate_body(body.points, body.segments, sums),
+        |body, sums: &mut Vec<f64>| accumulate_body(body.frictions, body.segments, sums),
     );
 }
 
-/// The friction stage for one body: each point's clamped sum of its segments' terms (`sums` is
-/// scratch).
+/// The friction stage for one body: each point's clamped sum of its segments' terms, into
+/// `frictions` (one per point; `sums` is scratch).
 #[inline]
 pub fn accumulate_body(
-    points: &mut [crate::dense::DensePoint],
+    frictions: &mut [f64],
     segments: &[crate::dense::DenseSegment],
     sums: &mut Vec<f64>,
 ) {
     sums.clear();
-    sums.resize(points.len(), 0.0);
+    sums.resize(frictions.len(), 0.0);
     for s in segments.iter() {
         let (a, b) = (s.a as usize, s.b as usize);
         if a < sums.len() && b < sums.len() {
@@ -54,7 +54,7 @@ pub fn accumulate_body(
             sums[b] -= s.drive.friction_term;
         }
     }
-    for (p, sum) in points.iter_mut().zip(sums.iter()) {
-        p.friction = sum.clamp(0.0, 1.0);
+    for (f, sum) in frictions.iter_mut().zip(sums.iter()) {
+        *f = sum.clamp(0.0, 1.0);
     }
 }

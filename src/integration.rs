@@ -94,6 +94,7 @@ pub fn integrate(
                 &torus,
                 step,
                 body.points,
+                body.frictions,
                 body.segments,
                 body.oscillations,
                 scratch,

@@ -106,8 +106,7 @@ impl SegmentClock {
     /// The clock of `o` for the step that starts at `step`, in substeps of `h`; `half`: also
     /// prepare mid-substep values (for RK4).
     pub fn new(o: &DenseOscillation, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
-        let s = &o.segment;
-        let [amplitude, magnitude, term] = o.modulation;
+        let s = &o.swing;
         let start = phase_cycles(step, cycles_per_step(s.frequency, dt), s.phase);
         let (sin, cos) = o
             .oscillator
@@ -128,9 +127,9 @@ impl SegmentClock {
             start,
             rate: s.frequency / TAU,
             length: s.length,
-            amplitude: s.amplitude + amplitude,
-            magnitude: s.friction + magnitude,
-            term,
+            amplitude: s.amplitude,
+            magnitude: s.magnitude,
+            term: s.term,
             sin,
             cos,
             full,
@@ -210,6 +209,7 @@ pub fn step_body(
     torus: &Torus,
     step: u64,
     points: &mut [DensePoint],
+    frictions: &[f64],
     segments: &[DenseSegment],
     oscillations: &[DenseOscillation],
     scratch: &mut Scratch,
@@ -220,7 +220,7 @@ pub fn step_body(
     }
     let method = physics.integrator;
     if !method.follows_switches() && substeps == 1 {
-        return euler_step(physics, torus, points, segments, scratch);
+        return euler_step(physics, torus, points, frictions, segments, scratch);
     }
     let n = points.len();
     let Scratch { x, v, .. } = scratch;
@@ -256,7 +256,7 @@ pub fn step_body(
         let (from, to) = (f64::from(j) * h, f64::from(j + 1) * h);
         match method {
             Integrator::ModifiedEuler | Integrator::SemiImplicitEuler => {
-                held_euler_substep(physics, torus, points, segments, scratch, h)
+                held_euler_substep(physics, torus, points, frictions, segments, scratch, h)
             }
             Integrator::VelocityVerlet => {
                 verlet_substep(physics, torus, points, segments, scratch, from, to)
@@ -348,6 +348,7 @@ fn euler_step(
     physics: &Physics,
     torus: &Torus,
     points: &mut [DensePoint],
+    frictions: &[f64],
     segments: &[DenseSegment],
     scratch: &mut Scratch,
 ) -> Stepped {
@@ -368,8 +369,13 @@ fn euler_step(
     }
     let dt = physics.dt;
     let mut out = WriteBack::new(torus);
-    for (i, (p, f)) in points.iter_mut().zip(force.iter()).enumerate() {
-        let damping = physics.base_damping + physics.friction * p.friction;
+    for (i, ((p, f), friction)) in points
+        .iter_mut()
+        .zip(force.iter())
+        .zip(frictions)
+        .enumerate()
+    {
+        let damping = physics.base_damping + physics.friction * friction;
         let acceleration = (*f - p.velocity * damping) / p.mass;
         let (position, velocity) =
             advance(physics.integrator, p.position, p.velocity, acceleration, dt);
@@ -492,6 +498,7 @@ fn held_euler_substep(
     physics: &Physics,
     torus: &Torus,
     points: &[DensePoint],
+    frictions: &[f64],
     segments: &[DenseSegment],
     scratch: &mut Scratch,
     h: f64,
@@ -502,8 +509,8 @@ fn held_euler_substep(
     rest.clear();
     rest.extend(segments.iter().map(|s| s.drive.rest_length));
     spring_forces(torus, segments, x, v, rest, true, force);
-    for (i, p) in points.iter().enumerate() {
-        let damping = physics.base_damping + physics.friction * p.friction;
+    for (i, (p, friction)) in points.iter().zip(frictions).enumerate() {
+        let damping = physics.base_damping + physics.friction * friction;
         let a = (force[i] - v[i] * damping) / p.mass;
         (x[i], v[i]) = advance(physics.integrator, x[i], v[i], a, h);
     }

@@ -67,17 +67,16 @@ impl Oscillator {
     /// at a block start or with no previous value, the exact value at the block start rotated
     /// forward. The result is a function of (segment, step, dt) alone.
     #[inline]
-    pub fn advance_to(&mut self, segment: &Segment, step: u64, dt: f64) -> (f64, f64) {
+    pub fn advance_to(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) -> (f64, f64) {
         if self.at != u64::MAX
             && step == self.at.wrapping_add(1)
             && !step.is_multiple_of(RESYNC_STEPS)
         {
             self.rotate();
         } else if self.at != step {
-            let c = cycles_per_step(segment.frequency, dt);
+            let c = cycles_per_step(frequency, dt);
             let start = step - step % RESYNC_STEPS;
-            let (sin, cos) =
-                libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, segment.phase));
+            let (sin, cos) = libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, phase));
             let (step_sin, step_cos) = libm::sincos(std::f64::consts::TAU * c);
             *self = Oscillator {
                 sin,
@@ -114,25 +113,58 @@ impl Oscillator {
     }
 }
 
-/// The rest length and friction term of a segment whose phase has sine `sin` and cosine `cos`,
-/// with `modulation` (what a firing sensor adds to amplitude, friction magnitude and friction
-/// term; zeros for none).
-#[inline]
-pub fn drive_from(segment: &Segment, sin: f64, cos: f64, modulation: [f64; 3]) -> SegmentDrive {
-    let [amplitude, magnitude, term] = modulation;
-    let m = segment.friction + magnitude;
-    SegmentDrive {
-        rest_length: segment.length * (1.0 + (segment.amplitude + amplitude) * sin),
-        friction_term: if cos > 0.0 { m } else { -m } + term,
+/// What the oscillation stage reads of a segment at every step: its base length, frequency and
+/// phase, and its amplitude and friction magnitude with what its sensor adds to them at its last
+/// reading already added, and the friction term the sensor adds (see [`Swing::of`]). Sensing
+/// works the sums out again when a reading changes; the stage reads this alone (48 bytes, not
+/// the whole [`Segment`] and the modulation: these arrays are streamed every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Swing {
+    pub length: f64,
+    /// a plus the sensor's amplitude modulation.
+    pub amplitude: f64,
+    /// m_k plus the sensor's friction-magnitude modulation.
+    pub magnitude: f64,
+    /// The sensor's friction-term modulation.
+    pub term: f64,
+    pub frequency: f64,
+    pub phase: f64,
+}
+
+impl Swing {
+    /// `segment` with `modulation` (what a firing sensor adds to amplitude, friction magnitude
+    /// and friction term; zeros for none).
+    #[inline]
+    pub fn of(segment: &Segment, modulation: [f64; 3]) -> Swing {
+        let [amplitude, magnitude, term] = modulation;
+        Swing {
+            length: segment.length,
+            amplitude: segment.amplitude + amplitude,
+            magnitude: segment.friction + magnitude,
+            term,
+            frequency: segment.frequency,
+            phase: segment.phase,
+        }
+    }
+
+    /// The rest length and friction term when the phase has sine `sin` and cosine `cos`.
+    #[inline]
+    pub fn drive(&self, sin: f64, cos: f64) -> SegmentDrive {
+        let m = self.magnitude;
+        SegmentDrive {
+            rest_length: self.length * (1.0 + self.amplitude * sin),
+            friction_term: if cos > 0.0 { m } else { -m } + self.term,
+        }
     }
 }
 
 /// The rest length and friction term of one segment at `step`, exactly as the oscillation stage
-/// computes them, with `modulation` (see [`drive_from`]).
+/// computes them, with `modulation` (see [`Swing::of`]).
 pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
+    let swing = Swing::of(segment, modulation);
     let mut oscillator = Oscillator::UNSET;
-    let (sin, cos) = oscillator.advance_to(segment, step, dt);
-    drive_from(segment, sin, cos, modulation)
+    let (sin, cos) = oscillator.advance_to(swing.frequency, swing.phase, step, dt);
+    swing.drive(sin, cos)
 }
 
 /// Writes every live segment's drive for the current step into the dense arrays (published to
@@ -168,7 +200,8 @@ pub fn oscillate_body(
         if restart {
             o.oscillator = Oscillator::UNSET;
         }
-        let (sin, cos) = o.oscillator.advance_to(&o.segment, step, dt);
-        s.drive = drive_from(&o.segment, sin, cos, o.modulation);
+        let w = &o.swing;
+        let (sin, cos) = o.oscillator.advance_to(w.frequency, w.phase, step, dt);
+        s.drive = w.drive(sin, cos);
     }
 }

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::body::{SensedPart, Sensor, SensorReading};
 use crate::dense::{DenseWorld, Parallelism, SensorProbe};
 use crate::grid::{GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
+use crate::oscillation::Swing;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -316,7 +317,10 @@ pub fn sense(
         let value = probe.memo.value;
         let s = &mut dense.sensors_of[slot];
         s.reading = value;
-        dense.oscillations[slot].modulation = s.sensor.map_or([0.0; 3], |x| x.modulation(value));
+        dense.oscillations[slot].swing = Swing::of(
+            &dense.segment_params[slot],
+            s.sensor.map_or([0.0; 3], |x| x.modulation(value)),
+        );
         if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
             reading.value = value;
         }

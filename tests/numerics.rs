@@ -289,7 +289,6 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
             previous: DVec2::ZERO,
             velocity: DVec2::ZERO,
             mass: 0.01,
-            friction: 0.0,
         };
         3
     ];
