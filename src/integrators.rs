@@ -203,6 +203,7 @@ impl SegmentClock {
 /// One step of one body (`points` with its `segments` and their `oscillations`) from the step
 /// that starts at `step`, by `physics.integrator`, with the segments' drives and the points'
 /// friction as the oscillation and friction stages left them.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn step_body(
     physics: &Physics,
