@@ -19,7 +19,9 @@ use glam::DVec2;
 
 use crate::body::SensedPart;
 use crate::dense::{DenseWorld, Parallelism};
-use crate::grid::{GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance};
+use crate::grid::{
+    ChangeMarks, GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance,
+};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -140,10 +142,19 @@ pub fn detect_captures(
     mut candidates: Local<Vec<Candidate>>,
     mut found: Local<Vec<Vec<Candidate>>>,
     mut eaten: Local<Vec<Entity>>,
+    mut near: Local<ChangeMarks>,
 ) {
-    let moved = dense.parts_moved || torus.is_changed() || radius.is_changed();
+    let mut moved = dense.parts_moved || torus.is_changed() || radius.is_changed();
     let r = radius.0;
     let torus = *torus;
+    // Where hearts arrived, so that a kept memo checks them only if one is near it.
+    moved |= near.widen(r + grid.hearts.one_ring_beyond(r), moved);
+    let arrivals = dense.arrivals.iter().any(|c| c.0 == SensedPart::Heart);
+    if arrivals {
+        let hearts = dense.arrivals.iter().filter(|c| c.0 == SensedPart::Heart);
+        near.mark(&torus, hearts.map(|c| c.1));
+    }
+    let near = &*near;
     let mut memos = std::mem::take(&mut dense.mouth_memos);
     let dense_ref = &*dense;
     let grid = &*grid;
@@ -163,7 +174,7 @@ pub fn detect_captures(
         |i, memo, out| {
             if moved {
                 *memo = MouthMemo::NONE;
-            } else if memo.gap > 0.0 {
+            } else if arrivals && memo.gap > 0.0 && near.near(memo.at) {
                 for &(part, q) in &dense_ref.arrivals {
                     if part == SensedPart::Heart {
                         test.arrival(memo, q);

@@ -306,6 +306,116 @@ pub fn rounding_allowance(torus: &Torus, travel: f64) -> f64 {
     1e-9 + 1e-12 * (torus.width + torus.height + travel)
 }
 
+/// Which places lie near one of a few points (the hearts and mouths that came and went at a
+/// step): a bitmap of cells at least `reach` wide, in which each point marks the 3 × 3 cells
+/// around its own. Every place within `reach` of a marked point (on the torus) is in a marked
+/// cell, so [`NearMarks::near`] is one bit: what lets each kept sensor reading and mouth memo
+/// pass over the step's arrivals and departures unless one is near it, instead of checking
+/// every one (which made the cost per creature grow with the world).
+#[derive(Debug, Default)]
+pub struct NearMarks {
+    nx: usize,
+    ny: usize,
+    /// Cells per unit of length, across and up.
+    scale: DVec2,
+    words: Vec<u64>,
+    /// Whether any point is marked.
+    any: bool,
+}
+
+impl NearMarks {
+    /// Unmarks everything and lays out cells at least `reach` wide over `torus`.
+    pub fn reset(&mut self, torus: &Torus, reach: f64) {
+        let across = |side: f64| {
+            if reach > 0.0 && reach.is_finite() {
+                ((side / reach).floor() as usize).clamp(1, 1 << 12)
+            } else {
+                1
+            }
+        };
+        (self.nx, self.ny) = (across(torus.width), across(torus.height));
+        self.scale = DVec2::new(self.nx as f64 / torus.width, self.ny as f64 / torus.height);
+        self.words.clear();
+        self.words.resize((self.nx * self.ny).div_ceil(64), 0);
+        self.any = false;
+    }
+
+    #[inline]
+    fn cell(&self, p: DVec2) -> (usize, usize) {
+        let cx = ((p.x * self.scale.x).max(0.0) as usize).min(self.nx - 1);
+        let cy = ((p.y * self.scale.y).max(0.0) as usize).min(self.ny - 1);
+        (cx, cy)
+    }
+
+    /// Marks the cells around `p` (inside the torus).
+    pub fn mark(&mut self, p: DVec2) {
+        let (cx, cy) = self.cell(p);
+        for dy in [self.ny - 1, 0, 1] {
+            let y = (cy + dy) % self.ny;
+            for dx in [self.nx - 1, 0, 1] {
+                let i = y * self.nx + (cx + dx) % self.nx;
+                self.words[i / 64] |= 1 << (i % 64);
+            }
+        }
+        self.any = true;
+    }
+
+    /// Whether `p` (inside the torus) may lie within `reach` of a marked point: false for
+    /// every place farther.
+    #[inline]
+    pub fn near(&self, p: DVec2) -> bool {
+        if !self.any {
+            return false;
+        }
+        let (cx, cy) = self.cell(p);
+        let i = cy * self.nx + cx;
+        self.words[i / 64] & (1 << (i % 64)) != 0
+    }
+}
+
+/// The places near this step's arrivals and departures of one kind of sensed part
+/// ([`NearMarks`]), and how near a change must be to matter to any kept reading or memo.
+///
+/// A kept sensor reading (or mouth memo) changes with a part that came or went only if it is
+/// within the radius plus the margin of its centre, and its margin is at most
+/// [`PointGrid::one_ring_beyond`] the radius at its full reading: so within `reach`, the largest
+/// radius plus that over every step since all were voided. Should the grid shrink to less than half of it, every kept reading is read
+/// afresh and `reach` starts again (so that a grid that was once coarse does not keep marking
+/// wide).
+#[derive(Debug, Default)]
+pub struct ChangeMarks {
+    marks: NearMarks,
+    reach: f64,
+}
+
+impl ChangeMarks {
+    /// Takes in this step's `reach`; `voided`: nothing is kept. Returns whether everything kept
+    /// must be voided.
+    pub fn widen(&mut self, reach: f64, voided: bool) -> bool {
+        if voided || reach < 0.5 * self.reach {
+            self.reach = reach;
+            return !voided;
+        }
+        self.reach = self.reach.max(reach);
+        false
+    }
+
+    /// Marks the places near `changes` (positions inside `torus`).
+    pub fn mark(&mut self, torus: &Torus, changes: impl Iterator<Item = DVec2>) {
+        // A hair wider than the reach, for the rounding of the cell of a place.
+        self.marks.reset(torus, self.reach * (1.0 + 1e-6) + 1e-9);
+        for q in changes {
+            self.marks.mark(q);
+        }
+    }
+
+    /// Whether a change may lie within the reach of `p`.
+    #[inline]
+    pub fn near(&self, p: DVec2) -> bool {
+        self.marks.near(p)
+    }
+}
+
 /// Which grids the world needs (set by the plugins that read them).
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GridNeeds {
@@ -421,4 +531,71 @@ fn organ_grid(
         Some(e)
     }));
     Some(max_motion_squared.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// Every place within the reach of a marked point is near (across the seam too), and no
+    /// place more than three reaches from every point is.
+    #[test]
+    fn near_marks_cover_every_place_within_reach() {
+        let torus = Torus {
+            width: 70.0,
+            height: 52.5,
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        let mut marks = NearMarks::default();
+        let place = |rng: &mut Xoshiro256PlusPlus| {
+            DVec2::new(rng.random_range(0.0..70.0), rng.random_range(0.0..52.5))
+        };
+        let (mut close, mut far, mut far_near) = (0, 0, 0);
+        for round in 0..200 {
+            let reach = rng.random_range(0.2..8.0);
+            marks.reset(&torus, reach);
+            let points: Vec<DVec2> = (0..(round % 4)).map(|_| place(&mut rng)).collect();
+            for &q in &points {
+                marks.mark(q);
+            }
+            for _ in 0..2_000 {
+                // Places just inside the reach of a point (across the seam too), and anywhere.
+                let p = match points.first() {
+                    Some(&q) if rng.random_bool(0.5) => {
+                        let turn = rng.random_range(0.0..std::f64::consts::TAU);
+                        let d = reach * rng.random_range(0.9..1.0);
+                        torus.wrap(q + DVec2::from_angle(turn) * d)
+                    }
+                    _ => place(&mut rng),
+                };
+                let nearest = points
+                    .iter()
+                    .map(|&q| torus.minimum_image(p - q).length())
+                    .fold(f64::INFINITY, f64::min);
+                if nearest < reach {
+                    close += 1;
+                    assert!(marks.near(p), "{p} is {nearest} < {reach} from a mark");
+                } else if nearest > 3.0 * reach {
+                    far += 1;
+                    far_near += usize::from(marks.near(p));
+                }
+            }
+        }
+        assert!(close > 50_000 && far > 50_000, "{close} close, {far} far");
+        assert_eq!(far_near, 0, "places far from every mark were near");
+    }
+
+    /// A reach that shrinks to less than half voids what is kept and starts again; one that
+    /// grows is taken in.
+    #[test]
+    fn change_marks_void_when_the_reach_halves() {
+        let mut marks = ChangeMarks::default();
+        assert!(!marks.widen(2.0, true));
+        assert!(!marks.widen(3.0, false));
+        assert!(!marks.widen(1.6, false), "1.6 is more than half of 3");
+        assert!(marks.widen(1.4, false), "1.4 is less than half of 3");
+        assert!(!marks.widen(0.8, false), "0.8 is more than half of 1.4");
+    }
 }

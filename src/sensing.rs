@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::{SensedPart, Sensor, SensorReading};
 use crate::dense::{DenseWorld, Parallelism, SensorProbe};
-use crate::grid::{GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
+use crate::grid::{ChangeMarks, GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
 use crate::oscillation::Swing;
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
@@ -275,11 +275,32 @@ pub fn sense(
     mut dense: ResMut<DenseWorld>,
     mut readings: Query<&mut SensorReading>,
     mut changed: Local<Vec<Vec<u32>>>,
+    mut near: Local<[ChangeMarks; 2]>,
 ) {
     let dense = &mut *dense;
     let live_points = dense.live_points();
-    let moved =
+    let mut moved =
         dense.parts_moved || torus.is_changed() || response.is_changed() || wraps.is_changed();
+    // Where hearts and mouths came and went, so that a kept reading checks them only if one is
+    // near it.
+    let (heart_radius, mouth_radius) = dense.sensor_radii();
+    let changes = !dense.arrivals.is_empty() || !dense.departures.is_empty();
+    let [near_hearts, near_mouths] = &mut *near;
+    for (marks, grid, r, part) in [
+        (near_hearts, &grids.hearts, heart_radius, SensedPart::Heart),
+        (near_mouths, &grids.mouths, mouth_radius, SensedPart::Mouth),
+    ] {
+        let reach = if r > 0.0 {
+            r + grid.one_ring_beyond(r)
+        } else {
+            0.0
+        };
+        moved |= marks.widen(reach, moved);
+        if changes {
+            let changed = dense.arrivals.iter().chain(&dense.departures);
+            marks.mark(&torus, changed.filter(|c| c.0 == part).map(|c| c.1));
+        }
+    }
     let DenseWorld {
         probes,
         points,
@@ -302,7 +323,10 @@ pub fn sense(
         parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
             if moved {
                 probe.memo.forget();
-            } else if probe.memo.holds() {
+            } else if changes
+                && probe.memo.holds()
+                && near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
+            {
                 reader.amend(probe, arrivals, departures);
             }
             let before = probe.memo.value;
