@@ -71,7 +71,8 @@ pub fn advance(
 
 /// Steps every live creature's points by one time step in the dense arrays (published to the
 /// components right after, in [`StickyFeetSystems::Publish`]), and keeps the first
-/// [`crate::stability::Unstable`] fault in [`Instability`].
+/// [`crate::stability::Unstable`] fault in [`Instability`] (of the lowest creature id, when
+/// several creatures fault at one step).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
     physics: Res<Physics>,
@@ -111,11 +112,14 @@ pub fn integrate(
     );
     if faulty.into_inner() && instability.0.is_none() {
         let dense = &*dense;
+        // The faulty creature of lowest id (not the first record: where a record sits is no
+        // part of the result).
         let first = dense
             .creatures
             .iter()
             .filter(|c| c.alive)
-            .find_map(|c| c.fault.map(|f| (c, f)));
+            .filter_map(|c| c.fault.map(|f| (c, f)))
+            .min_by_key(|(c, _)| c.id);
         if let Some((c, fault)) = first {
             instability.0 = Some(Box::new(Unstable::new(
                 step,
