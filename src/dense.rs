@@ -216,7 +216,6 @@ pub struct DenseCreature {
     pub substeps: u32,
     /// Its [`Travel`], kept here step by step and written to the component by [`publish`].
     pub travel: Travel,
-    seen: u32,
 }
 
 impl DenseCreature {
@@ -292,6 +291,11 @@ pub struct DenseWorld {
     pub segment_params: Vec<Segment>,
     pub segment_entities: Vec<Entity>,
     pub creatures: Vec<DenseCreature>,
+    /// The entity of each record while it lives (`Entity::PLACEHOLDER` once it is gone), and
+    /// the epoch of the gather that last saw it: what finding a creature's record reads, 12
+    /// bytes rather than the whole record (in a large world the records are met out of order).
+    record_entities: Vec<Entity>,
+    record_seen: Vec<u32>,
     /// Records of live creatures with a heart, with a mouth, and the probe of every sensor on a
     /// live creature, in record order; kept up to date as creatures come and go.
     pub hearts: Vec<u32>,
@@ -327,6 +331,8 @@ pub struct DenseWorld {
     stale: bool,
     live_points: usize,
     dead_points: usize,
+    /// Number of live records.
+    live_records: usize,
     epoch: u32,
     pending: Vec<Entity>,
     /// Scratch of packing: each creature's [`pack_key`] and entity.
@@ -369,8 +375,8 @@ impl DenseWorld {
 
     /// The record of `entity`, whose [`CreatureSlot`] is `slot`, if the arrays hold it.
     pub fn record_of(&self, entity: Entity, slot: &CreatureSlot) -> Option<usize> {
-        let c = self.creatures.get(slot.0 as usize)?;
-        (c.alive && c.entity == entity).then_some(slot.0 as usize)
+        let k = slot.0 as usize;
+        (self.record_entities.get(k) == Some(&entity)).then_some(k)
     }
 
     /// Declares what the coming step may skip (see [`StepKind`]). The step runner
@@ -424,8 +430,11 @@ impl DenseWorld {
         self.segment_params.clear();
         self.segment_entities.clear();
         self.creatures.clear();
+        self.record_entities.clear();
+        self.record_seen.clear();
         self.live_points = 0;
         self.dead_points = 0;
+        self.live_records = 0;
     }
 
     /// Lists every live creature's heart, mouth and sensors afresh.
@@ -755,26 +764,28 @@ pub fn gather(
     dense.pending.clear();
     let mut seen = 0usize;
     for (entity, creature, travel, _, _, slot) in &creatures {
-        match dense.creatures.get_mut(slot.0 as usize) {
-            Some(record) if record.alive && record.entity == entity => {
-                record.seen = epoch;
-                if creature.is_changed() {
-                    record.id = creature.id;
-                    record.species = creature.species;
-                }
-                if travel.is_changed() && published != Some(travel.last_changed()) {
-                    record.travel = *travel;
-                }
-                seen += 1;
-            }
-            _ => dense.pending.push(entity),
+        let k = slot.0 as usize;
+        if dense.record_entities.get(k) != Some(&entity) {
+            dense.pending.push(entity);
+            continue;
+        }
+        dense.record_seen[k] = epoch;
+        seen += 1;
+        let record = &mut dense.creatures[k];
+        if creature.is_changed() {
+            record.id = creature.id;
+            record.species = creature.species;
+        }
+        if travel.is_changed() && published != Some(travel.last_changed()) {
+            record.travel = *travel;
         }
     }
-    let alive = dense.creatures.iter().filter(|c| c.alive).count();
-    let deaths = seen != alive;
+    let deaths = seen != dense.live_records;
     if deaths {
-        for c in dense.creatures.iter_mut() {
-            if c.alive && c.seen != epoch {
+        for (k, c) in dense.creatures.iter_mut().enumerate() {
+            if dense.record_entities[k] != Entity::PLACEHOLDER && dense.record_seen[k] != epoch {
+                dense.record_entities[k] = Entity::PLACEHOLDER;
+                dense.live_records -= 1;
                 c.alive = false;
                 dense.live_points -= c.points.1 as usize;
                 dense.dead_points += c.points.1 as usize;
@@ -902,8 +913,10 @@ pub fn gather(
             fault: None,
             substeps: 1,
             travel: *travel,
-            seen: epoch,
         });
+        dense.record_entities.push(entity);
+        dense.record_seen.push(epoch);
+        dense.live_records += 1;
         dense.live_points += n_points;
     }
     dense.pending = pending;
