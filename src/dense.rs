@@ -335,22 +335,6 @@ pub struct DenseWorld {
     live_records: usize,
     epoch: u32,
     pending: Vec<Entity>,
-    /// Scratch of packing: each creature's [`pack_key`] and entity.
-    pack_keys: Vec<(u64, Entity)>,
-}
-
-/// The height of the bands in which packing lays creatures out ([`pack_key`]).
-const PACK_BAND: f64 = 2.0;
-
-/// Where packing puts a creature whose first point is at `p`: in bands [`PACK_BAND`] high
-/// across the world, bottom to top, and left to right along each, so that creatures near each
-/// other sit near each other in the arrays and the grid, sensing and capture stages, which look
-/// at each creature's neighbourhood, read memory mostly in order. (Where a record sits changes
-/// no result: every stage is independent of the order of the records.)
-fn pack_key(p: DVec2) -> u64 {
-    let band = (p.y / PACK_BAND).clamp(0.0, f64::from(u32::MAX)) as u64;
-    let along = (p.x * 64.0).clamp(0.0, f64::from(u32::MAX)) as u64;
-    (band << 32) | along
 }
 
 impl DenseWorld {
@@ -806,24 +790,6 @@ pub fn gather(
         packed = true;
         dense.pending.clear();
         dense.pending.extend(creatures.iter().map(|(e, ..)| e));
-    }
-    if dense.creatures.is_empty() && dense.pending.len() > 1 {
-        // Packing afresh (or the first gather): in bands across the world, left to right
-        // along each (see `pack_key`).
-        let keys = &mut dense.pack_keys;
-        keys.clear();
-        keys.extend(dense.pending.iter().map(|&e| {
-            let at = creatures
-                .get(e)
-                .ok()
-                .and_then(|(_, _, _, body_points, ..)| body_points.entities().first().copied())
-                .and_then(|p| points.get(p).ok())
-                .map_or(DVec2::ZERO, |(_, point, ..)| point.position);
-            (pack_key(at), e)
-        }));
-        keys.sort_unstable();
-        dense.pending.clear();
-        dense.pending.extend(keys.iter().map(|&(_, e)| e));
     }
 
     let pending = std::mem::take(&mut dense.pending);
