@@ -148,12 +148,9 @@ pub fn detect_captures(
     let r = radius.0;
     let torus = *torus;
     // Where hearts arrived, so that a kept memo checks them only if one is near it.
-    moved |= near.widen(r + grid.hearts.one_ring_beyond(r), moved);
-    let arrivals = dense.arrivals.iter().any(|c| c.0 == SensedPart::Heart);
-    if arrivals {
-        let hearts = dense.arrivals.iter().filter(|c| c.0 == SensedPart::Heart);
-        near.mark(&torus, hearts.map(|c| c.1));
-    }
+    let arrived = dense.arrivals.iter().filter(|c| c.0 == SensedPart::Heart);
+    let reach = r + grid.hearts.one_ring_beyond(r);
+    moved |= near.follow(&torus, reach, moved, arrived.map(|c| c.1));
     let near = &*near;
     let mut memos = std::mem::take(&mut dense.mouth_memos);
     let dense_ref = &*dense;
@@ -174,7 +171,7 @@ pub fn detect_captures(
         |i, memo, out| {
             if moved {
                 *memo = MouthMemo::NONE;
-            } else if arrivals && memo.gap > 0.0 && near.near(memo.at) {
+            } else if memo.gap > 0.0 && near.near(memo.at) {
                 for &(part, q) in &dense_ref.arrivals {
                     if part == SensedPart::Heart {
                         test.arrival(memo, q);

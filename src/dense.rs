@@ -158,6 +158,15 @@ pub struct DenseSensor {
     pub reading: f64,
 }
 
+impl DenseSensor {
+    /// What the sensor adds to its segment's (amplitude, friction magnitude, friction term) at
+    /// its reading (zeros without a sensor or while it reads 0).
+    #[inline]
+    pub fn modulation(&self) -> [f64; 3] {
+        self.sensor.map_or([0.0; 3], |s| s.modulation(self.reading))
+    }
+}
+
 /// What the sensing stage reads of one sensor on a live creature, in one small record (so that
 /// reading a sensor touches its segment's two points and nothing else of the arrays).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -850,16 +859,15 @@ pub fn gather(
             segment_slot.0 = dense.segments.len() as u32;
             dense.segments.push(DenseSegment::of(&segment, *drive));
             let sensor_copy = sensor.as_ref().map(|(s, _)| **s);
-            let reading = sensor.map_or(0.0, |(_, r)| r.value);
-            dense.oscillations.push(DenseOscillation::of(
-                &segment,
-                sensor_copy.map_or([0.0; 3], |s| s.modulation(reading)),
-            ));
-            dense.sensors_of.push(DenseSensor {
+            let d = DenseSensor {
                 sensor: sensor_copy,
                 turn: SensorTurn::of_optional(sensor_copy.as_ref()),
-                reading,
-            });
+                reading: sensor.map_or(0.0, |(_, r)| r.value),
+            };
+            dense
+                .oscillations
+                .push(DenseOscillation::of(&segment, d.modulation()));
+            dense.sensors_of.push(d);
             dense.segment_params.push(*segment);
             dense.segment_entities.push(e);
             n_segments += 1;
@@ -938,10 +946,7 @@ pub fn gather(
             let d = &mut dense.sensors_of[s];
             d.sensor = sensor_copy;
             d.turn = SensorTurn::of_optional(sensor_copy.as_ref());
-            dense.oscillations[s] = DenseOscillation::of(
-                &segment,
-                sensor_copy.map_or([0.0; 3], |x| x.modulation(d.reading)),
-            );
+            dense.oscillations[s] = DenseOscillation::of(&segment, d.modulation());
             changed_sensors = true;
         }
     }

@@ -378,10 +378,10 @@ impl NearMarks {
 ///
 /// A kept sensor reading (or mouth memo) changes with a part that came or went only if it is
 /// within the radius plus the margin of its centre, and its margin is at most
-/// [`PointGrid::one_ring_beyond`] the radius at its full reading: so within `reach`, the largest
-/// radius plus that over every step since all were voided. Should the grid shrink to less than half of it, every kept reading is read
-/// afresh and `reach` starts again (so that a grid that was once coarse does not keep marking
-/// wide).
+/// [`PointGrid::one_ring_beyond`] the radius at its full reading: so within `reach`, the
+/// largest radius plus that over every step since all were voided. Should this step's reach
+/// be less than half of it, everything kept is voided and `reach` starts again (so that a grid
+/// that was once coarse does not keep marking wide).
 #[derive(Debug, Default)]
 pub struct ChangeMarks {
     marks: NearMarks,
@@ -389,9 +389,35 @@ pub struct ChangeMarks {
 }
 
 impl ChangeMarks {
-    /// Takes in this step's `reach`; `voided`: nothing is kept. Returns whether everything kept
-    /// must be voided.
-    pub fn widen(&mut self, reach: f64, voided: bool) -> bool {
+    /// Marks the places near this step's `changes` (positions inside `torus`; none marked for
+    /// none), taking in this step's `reach` (0: nothing of this kind is kept); `voided`:
+    /// nothing is kept. Returns whether everything kept must be voided.
+    pub fn follow(
+        &mut self,
+        torus: &Torus,
+        reach: f64,
+        voided: bool,
+        changes: impl Iterator<Item = DVec2>,
+    ) -> bool {
+        let void = self.widen(reach, voided);
+        let mut changes = changes.peekable();
+        if changes.peek().is_none() {
+            self.marks.any = false;
+        } else {
+            // A hair wider than the reach, for the rounding of the cell of a place.
+            self.marks.reset(torus, self.reach * (1.0 + 1e-6) + 1e-9);
+            changes.for_each(|q| self.marks.mark(q));
+        }
+        void
+    }
+
+    /// Takes in this step's `reach`; returns whether everything kept must be voided.
+    fn widen(&mut self, reach: f64, voided: bool) -> bool {
+        if reach == 0.0 {
+            // Nothing of this kind can be kept: there is nothing to void.
+            self.reach = 0.0;
+            return false;
+        }
         if voided || reach < 0.5 * self.reach {
             self.reach = reach;
             return !voided;
@@ -400,16 +426,7 @@ impl ChangeMarks {
         false
     }
 
-    /// Marks the places near `changes` (positions inside `torus`).
-    pub fn mark(&mut self, torus: &Torus, changes: impl Iterator<Item = DVec2>) {
-        // A hair wider than the reach, for the rounding of the cell of a place.
-        self.marks.reset(torus, self.reach * (1.0 + 1e-6) + 1e-9);
-        for q in changes {
-            self.marks.mark(q);
-        }
-    }
-
-    /// Whether a change may lie within the reach of `p`.
+    /// Whether a change may lie within the reach of `p` (false when none was marked).
     #[inline]
     pub fn near(&self, p: DVec2) -> bool {
         self.marks.near(p)
@@ -588,14 +605,37 @@ mod tests {
     }
 
     /// A reach that shrinks to less than half voids what is kept and starts again; one that
-    /// grows is taken in.
+    /// grows is taken in; a reach of 0 (nothing of the kind kept) voids nothing. A step without
+    /// changes marks nothing, whatever an earlier step marked.
     #[test]
     fn change_marks_void_when_the_reach_halves() {
+        let torus = Torus::default();
         let mut marks = ChangeMarks::default();
-        assert!(!marks.widen(2.0, true));
-        assert!(!marks.widen(3.0, false));
-        assert!(!marks.widen(1.6, false), "1.6 is more than half of 3");
-        assert!(marks.widen(1.4, false), "1.4 is less than half of 3");
-        assert!(!marks.widen(0.8, false), "0.8 is more than half of 1.4");
+        let none = || std::iter::empty::<DVec2>();
+        assert!(!marks.follow(&torus, 2.0, true, none()));
+        assert!(!marks.follow(&torus, 3.0, false, none()));
+        assert!(
+            !marks.follow(&torus, 1.6, false, none()),
+            "1.6 is more than half of 3"
+        );
+        assert!(
+            marks.follow(&torus, 1.4, false, none()),
+            "1.4 is less than half of 3"
+        );
+        assert!(
+            !marks.follow(&torus, 0.8, false, none()),
+            "0.8 is more than half of 1.4"
+        );
+        assert!(
+            !marks.follow(&torus, 0.0, false, none()),
+            "nothing kept, nothing to void"
+        );
+        assert!(!marks.follow(&torus, 1.0, false, none()), "growing from 0");
+        let q = DVec2::new(10.0, 10.0);
+        marks.follow(&torus, 1.0, false, std::iter::once(q));
+        assert!(marks.near(q + DVec2::new(0.9, 0.0)));
+        assert!(!marks.near(q + DVec2::new(5.0, 0.0)));
+        marks.follow(&torus, 1.0, false, none());
+        assert!(!marks.near(q), "a step without changes marks nothing");
     }
 }

@@ -284,7 +284,6 @@ pub fn sense(
     // Where hearts and mouths came and went, so that a kept reading checks them only if one is
     // near it.
     let (heart_radius, mouth_radius) = dense.sensor_radii();
-    let changes = !dense.arrivals.is_empty() || !dense.departures.is_empty();
     let [near_hearts, near_mouths] = &mut *near;
     for (marks, grid, r, part) in [
         (near_hearts, &grids.hearts, heart_radius, SensedPart::Heart),
@@ -295,11 +294,9 @@ pub fn sense(
         } else {
             0.0
         };
-        moved |= marks.widen(reach, moved);
-        if changes {
-            let changed = dense.arrivals.iter().chain(&dense.departures);
-            marks.mark(&torus, changed.filter(|c| c.0 == part).map(|c| c.1));
-        }
+        let changed = dense.arrivals.iter().chain(&dense.departures);
+        let changed = changed.filter(|c| c.0 == part).map(|c| c.1);
+        moved |= marks.follow(&torus, reach, moved, changed);
     }
     let DenseWorld {
         probes,
@@ -323,8 +320,7 @@ pub fn sense(
         parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
             if moved {
                 probe.memo.forget();
-            } else if changes
-                && probe.memo.holds()
+            } else if probe.memo.holds()
                 && near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
             {
                 reader.amend(probe, arrivals, departures);
@@ -341,10 +337,7 @@ pub fn sense(
         let value = probe.memo.value;
         let s = &mut dense.sensors_of[slot];
         s.reading = value;
-        dense.oscillations[slot].swing = Swing::of(
-            &dense.segment_params[slot],
-            s.sensor.map_or([0.0; 3], |x| x.modulation(value)),
-        );
+        dense.oscillations[slot].swing = Swing::of(&dense.segment_params[slot], s.modulation());
         if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
             reading.value = value;
         }
