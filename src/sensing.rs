@@ -149,7 +149,9 @@ fn sensor_frame(
 /// A reading (1 or 0, or the count) changes only when a sensed part crosses the edge of the
 /// sensor's circle, or comes or goes. When a sensor is read in full, `margin` is the least
 /// distance from the circle's edge to a sensed part of another creature, capped at how far the
-/// query looked past the edge. At a later step no part can have crossed the edge if the centre
+/// query looked past the edge; for an all-or-nothing reading of 1, it is how far inside the
+/// edge the nearest part is (the reading stays 1 while that part stays inside, whatever the
+/// others do, and whatever comes). At a later step no part can have crossed the edge if the centre
 /// has moved by less than the margin less how far the fastest sensed part can have moved since
 /// ([`OrganGrids::heart_travel`]; distances on the torus obey the triangle inequality): then
 /// the reading is kept, the same bits as a full reading, without the square root, the
@@ -386,6 +388,10 @@ impl Reader<'_> {
                 return;
             }
         }
+        if self.response == SensorResponse::AllOrNothing && memo.value > 0.0 {
+            // A reading of 1 stays 1 whatever comes: only its nearest part leaving ends it.
+            return;
+        }
         for &(part, q) in arrivals {
             if part == probe.senses {
                 let gap = self.torus.minimum_image(q - memo.centre).length() - r;
@@ -460,12 +466,14 @@ impl Reader<'_> {
         // Look past the edge as far as the 3 × 3 cells around the centre reach (at least a
         // quarter of the radius), for the margin.
         let beyond = grid.one_ring_beyond(r);
-        let (mut inside, mut farthest_inside, mut nearest_outside) = (0u32, 0.0f64, f64::INFINITY);
+        let (mut inside, mut nearest_inside, mut farthest_inside, mut nearest_outside) =
+            (0u32, f64::INFINITY, 0.0f64, f64::INFINITY);
         grid.any_position_near(centre, r + beyond, |q, record| {
             if record != own {
                 let d2 = distance_squared(q);
                 if d2 < r2 {
                     inside += 1;
+                    nearest_inside = nearest_inside.min(d2);
                     farthest_inside = farthest_inside.max(d2);
                 } else {
                     nearest_outside = nearest_outside.min(d2);
@@ -477,10 +485,17 @@ impl Reader<'_> {
             SensorResponse::AllOrNothing => f64::from(inside > 0),
             SensorResponse::Count => f64::from(inside),
         };
-        let mut margin = beyond.min(nearest_outside.sqrt() - r);
-        if inside > 0 {
-            margin = margin.min(r - farthest_inside.sqrt());
-        }
+        let margin = match (inside, self.response) {
+            // Nothing inside: 0 until a part comes within the radius.
+            (0, _) => beyond.min(nearest_outside.sqrt() - r),
+            // All or nothing, something inside: 1 while the nearest part stays inside, whatever
+            // the others do.
+            (_, SensorResponse::AllOrNothing) => r - nearest_inside.sqrt(),
+            // A count: the same while no part crosses the edge either way.
+            (_, SensorResponse::Count) => beyond
+                .min(nearest_outside.sqrt() - r)
+                .min(r - farthest_inside.sqrt()),
+        };
         probe.memo = SensorMemo::of(value, &frame, centre, pb, probe.distance, margin, travel);
     }
 }
