@@ -401,7 +401,9 @@ impl ChangeMarks {
     ) -> bool {
         let void = self.widen(reach, voided);
         let mut changes = changes.peekable();
-        if changes.peek().is_none() {
+        if self.reach == 0.0 || changes.peek().is_none() {
+            // Nothing kept, or nothing changed: nothing to mark (and no bitmap of cells a
+            // hair wide, millions of them, to clear).
             self.marks.any = false;
         } else {
             // A hair wider than the reach, for the rounding of the cell of a place.
@@ -637,5 +639,11 @@ mod tests {
         assert!(!marks.near(q + DVec2::new(5.0, 0.0)));
         marks.follow(&torus, 1.0, false, none());
         assert!(!marks.near(q), "a step without changes marks nothing");
+        // With nothing kept, a change marks nothing, and lays out no cells a hair wide (which
+        // made every capture step clear a 2 MB bitmap in worlds without mouth sensors).
+        let words = marks.marks.words.len();
+        marks.follow(&torus, 0.0, false, std::iter::once(q));
+        assert!(!marks.near(q), "nothing kept, nothing marked");
+        assert_eq!(marks.marks.words.len(), words, "cells laid out for a reach of 0");
     }
 }
