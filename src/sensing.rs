@@ -327,6 +327,10 @@ pub fn sense(
             {
                 reader.amend(probe, arrivals, departures);
             }
+            // The common case, a kept reading that still holds, on its own short path.
+            if probe.memo.holds() && reader.still_holds(probe) {
+                return;
+            }
             let before = probe.memo.value;
             reader.read(probe);
             if probe.memo.value != before {
@@ -357,6 +361,25 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// Whether the kept reading of `probe` (one that [`SensorMemo::holds`]) still holds at
+    /// this step's positions.
+    #[inline]
+    fn still_holds(&self, probe: &SensorProbe) -> bool {
+        let travel = match probe.senses {
+            SensedPart::Heart => self.grids.heart_travel,
+            SensedPart::Mouth => self.grids.mouth_travel,
+            // Never kept.
+            SensedPart::Plant => return false,
+        };
+        let (pa, pb) = (
+            self.points[probe.a as usize].position,
+            self.points[probe.b as usize].position,
+        );
+        probe
+            .memo
+            .holds_at(pa, pb, travel, self.tolerance, &self.torus)
+    }
+
     /// The grid of the parts `probe` senses and how far they can have moved in all, if it
     /// senses any.
     #[inline]
@@ -400,9 +423,8 @@ impl Reader<'_> {
         }
     }
 
-    /// Updates `probe.memo` to what the sensor reads now: 1 or 0, or the count, of other
-    /// creatures' hearts (or mouths) within its radius of its centre. Reads it in full unless
-    /// its kept reading holds.
+    /// Updates `probe.memo` to what the sensor reads now, in full: 1 or 0, or the count, of
+    /// other creatures' hearts (or mouths) within its radius of its centre.
     #[inline]
     fn read(&self, probe: &mut SensorProbe) {
         // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its
@@ -420,11 +442,7 @@ impl Reader<'_> {
             self.points[probe.b as usize].position,
         );
         let torus = &self.torus;
-        if self.wraps {
-            if probe.memo.holds() && probe.memo.holds_at(pa, pb, travel, self.tolerance, torus) {
-                return;
-            }
-        } else {
+        if !self.wraps {
             // Without wrapping, a body has one set of plain coordinates, as in the original:
             // every point unwrapped next to the first. (Such readings are not kept.)
             let origin = self.points[probe.first as usize].position;
