@@ -201,9 +201,10 @@ pub fn detect_captures(
             continue;
         }
         eaten.push(c.prey);
-        // Reproduction adds and removes creatures after this step's gather (a rule that also
-        // moves parts says so itself).
-        dense.mark_births_and_deaths();
+        // Reproduction adds and removes creatures after this step's gather (a rule that says
+        // exactly which spares the next gather a look at every creature; one that also moves
+        // parts says so itself).
+        dense.mark_captures();
         writer.write(Capture {
             predator: c.predator,
             prey: c.prey,
@@ -242,7 +243,7 @@ impl MouthTest {
         out: &mut Vec<Candidate>,
     ) {
         let predator = &dense.creatures[k as usize];
-        let Some(slot) = predator.mouth_slot() else {
+        let Some(slot) = predator.mouth_slot().filter(|_| predator.alive) else {
             return;
         };
         let torus = &self.torus;

@@ -305,8 +305,11 @@ pub struct DenseWorld {
     /// bytes rather than the whole record (in a large world the records are met out of order).
     record_entities: Vec<Entity>,
     record_seen: Vec<u32>,
-    /// Records of live creatures with a heart, with a mouth, and the probe of every sensor on a
-    /// live creature, in record order; kept up to date as creatures come and go.
+    /// Records of creatures with a heart, with a mouth, and the probe of every sensor of a
+    /// creature, in record order; kept up to date as creatures come and go. A creature that
+    /// dies stays listed (its record no longer `alive`, its probes unread) until the dead are
+    /// an eighth of the live ([`DenseWorld::listed_dead`]): the users of the lists pass over
+    /// dead records.
     pub hearts: Vec<u32>,
     pub mouths: Vec<u32>,
     pub probes: Vec<SensorProbe>,
@@ -336,6 +339,18 @@ pub struct DenseWorld {
     /// A stage of the last step wrote parts after the gather ([`DenseWorld::mark_for_rescan`]):
     /// the next [`gather`] looks at every part too.
     rescan_parts: bool,
+    /// The capture stage wrote captures ([`DenseWorld::mark_captures`]): the next [`gather`]
+    /// looks at every creature, unless the rule that applied them said what it added and
+    /// removed ([`DenseWorld::note_capture_outcomes`]).
+    rescan_for_captures: bool,
+    /// How many dead records the lists still hold. Taking each one out at once meant moving
+    /// every later entry of every list (at 100,000 creatures, with a dozen deaths at every
+    /// step, 60 MB of probes a step).
+    listed_dead: usize,
+    /// What that rule said: creatures added since the last gather, and the records of
+    /// creatures removed (with their entities).
+    noted_births: Vec<Entity>,
+    noted_deaths: Vec<(Entity, u32)>,
     /// The components are behind the arrays (a step skipped its publish).
     stale: bool,
     live_points: usize,
@@ -401,6 +416,33 @@ impl DenseWorld {
         self.rescan = true;
     }
 
+    /// Tells the next [`gather`] to look at every creature, even inside a batch, because this
+    /// step wrote captures (what the capture stage calls): unless the rule that applies them
+    /// says exactly what it added and removed ([`DenseWorld::note_capture_outcomes`]), a rule
+    /// may add and remove creatures for them.
+    pub fn mark_captures(&mut self) {
+        self.rescan_for_captures = true;
+    }
+
+    /// What the rule that applied this step's captures added (`births`) and removed
+    /// (`deaths`, each creature with its [`CreatureSlot`] as it was), and all it did to the
+    /// creatures: the next [`gather`] takes in just these, not every creature (which at
+    /// 100,000 creatures, with a dozen captures at every step, cost a pass over them all at
+    /// every step). Clears [`DenseWorld::mark_captures`].
+    pub fn note_capture_outcomes(
+        &mut self,
+        births: impl IntoIterator<Item = Entity>,
+        deaths: impl IntoIterator<Item = (Entity, CreatureSlot)>,
+    ) {
+        self.rescan_for_captures = false;
+        self.noted_births.extend(births);
+        for (entity, slot) in deaths {
+            if let Some(k) = self.record_of(entity, &slot) {
+                self.noted_deaths.push((entity, k as u32));
+            }
+        }
+    }
+
     /// Whether the components are behind the arrays (inside a batch of steps, between
     /// publishes). Always false between the step runner's batches.
     pub fn components_stale(&self) -> bool {
@@ -437,6 +479,7 @@ impl DenseWorld {
         self.mouth_memos.clear();
         self.probes.clear();
         self.sensor_radii = (0.0, 0.0);
+        self.listed_dead = 0;
         self.extend_lists(0);
     }
 
@@ -484,9 +527,15 @@ impl DenseWorld {
         self.sensor_radii = widest_reach(&self.probes[first_probe..], self.sensor_radii);
     }
 
-    /// Takes the records that died out of the lists (keeping their order) and works the
-    /// largest sensor radii out again from the sensors left.
+    /// Takes the records that died out of the lists (keeping their order) once they are an
+    /// eighth of the live, and works the largest sensor radii out again from the sensors left.
+    /// Until then the radii may be those of sensors that died: wider than need be, which
+    /// changes how coarse the grids are, never what a step computes.
     fn drop_dead_from_lists(&mut self) {
+        if self.listed_dead * 8 <= self.live_records.max(64) {
+            return;
+        }
+        self.listed_dead = 0;
         let creatures = &self.creatures;
         let alive = |k: u32| creatures[k as usize].alive;
         self.hearts.retain(|&k| alive(k));
@@ -746,46 +795,75 @@ pub fn gather(
     // Inside a batch, after a step that wrote no component, the arrays are the state: there is
     // nothing to gather.
     let whole = !dense.step_kind.continues || *publishing == Publishing::EveryStep;
-    let rescan_creatures = std::mem::take(&mut dense.rescan) || whole;
+    let rescan_creatures = std::mem::take(&mut dense.rescan)
+        || std::mem::take(&mut dense.rescan_for_captures)
+        || whole;
     let rescan_parts = std::mem::take(&mut dense.rescan_parts) || whole;
-    if !rescan_creatures {
+    let mut births = std::mem::take(&mut dense.noted_births);
+    let mut noted_deaths = std::mem::take(&mut dense.noted_deaths);
+    let noted = !(births.is_empty() && noted_deaths.is_empty());
+    if !rescan_creatures && !noted {
+        dense.noted_births = births;
+        dense.noted_deaths = noted_deaths;
         return;
     }
     let published = dense.published;
-    dense.epoch = dense.epoch.wrapping_add(1);
-    let epoch = dense.epoch;
     dense.pending.clear();
-    let mut seen = 0usize;
-    for (entity, creature, travel, _, _, slot) in &creatures {
-        let k = slot.0 as usize;
-        if dense.record_entities.get(k) != Some(&entity) {
-            dense.pending.push(entity);
-            continue;
+    let mut deaths = false;
+    // Only the creatures a rule said it added and removed, if that is all that changed: the
+    // count of creatures says whether something else added or removed some too.
+    let only_noted = !rescan_creatures && {
+        let dying = noted_deaths
+            .iter()
+            .filter(|&&(entity, k)| dense.record_entities[k as usize] == entity)
+            .count();
+        dense.live_records - dying + births.len() == creatures.iter().len()
+    };
+    if only_noted {
+        for &(entity, k) in &noted_deaths {
+            let k = k as usize;
+            if dense.record_entities[k] == entity {
+                deaths = true;
+                dense.kill_record(k);
+            }
         }
-        dense.record_seen[k] = epoch;
-        seen += 1;
-        let record = &mut dense.creatures[k];
-        if creature.is_changed() {
-            record.id = creature.id;
-            record.species = creature.species;
+        dense.pending.append(&mut births);
+    } else {
+        dense.epoch = dense.epoch.wrapping_add(1);
+        let epoch = dense.epoch;
+        let mut seen = 0usize;
+        for (entity, creature, travel, _, _, slot) in &creatures {
+            let k = slot.0 as usize;
+            if dense.record_entities.get(k) != Some(&entity) {
+                dense.pending.push(entity);
+                continue;
+            }
+            dense.record_seen[k] = epoch;
+            seen += 1;
+            let record = &mut dense.creatures[k];
+            if creature.is_changed() {
+                record.id = creature.id;
+                record.species = creature.species;
+            }
+            if travel.is_changed() && published != Some(travel.last_changed()) {
+                record.travel = *travel;
+            }
         }
-        if travel.is_changed() && published != Some(travel.last_changed()) {
-            record.travel = *travel;
-        }
-    }
-    let deaths = seen != dense.live_records;
-    if deaths {
-        for (k, c) in dense.creatures.iter_mut().enumerate() {
-            if dense.record_entities[k] != Entity::PLACEHOLDER && dense.record_seen[k] != epoch {
-                dense.record_entities[k] = Entity::PLACEHOLDER;
-                dense.live_records -= 1;
-                c.alive = false;
-                dense.live_points -= c.points.1 as usize;
-                dense.dead_points += c.points.1 as usize;
-                push_organs(c, &dense.points, &mut dense.departures);
+        deaths = seen != dense.live_records;
+        if deaths {
+            for k in 0..dense.creatures.len() {
+                if dense.record_entities[k] != Entity::PLACEHOLDER && dense.record_seen[k] != epoch
+                {
+                    dense.kill_record(k);
+                }
             }
         }
     }
+    births.clear();
+    noted_deaths.clear();
+    dense.noted_births = births;
+    dense.noted_deaths = noted_deaths;
+    let epoch = dense.epoch;
     let mut packed = false;
     // More dead space than live: pack every creature afresh.
     let crowded = dense.dead_points > dense.live_points.max(256);
@@ -952,6 +1030,28 @@ pub fn gather(
     }
     if changed_sensors {
         dense.rebuild_lists();
+    }
+}
+
+impl DenseWorld {
+    /// Takes record `k` (live) out: its creature is gone.
+    fn kill_record(&mut self, k: usize) {
+        let c = &mut self.creatures[k];
+        self.record_entities[k] = Entity::PLACEHOLDER;
+        self.live_records -= 1;
+        c.alive = false;
+        self.live_points -= c.points.1 as usize;
+        self.dead_points += c.points.1 as usize;
+        push_organs(c, &self.points, &mut self.departures);
+        // Its probes (the lists are in record order) read nothing from now on.
+        let first = self.probes.partition_point(|p| (p.record as usize) < k);
+        for probe in self.probes[first..].iter_mut() {
+            if probe.record as usize != k {
+                break;
+            }
+            (probe.radius, probe.reach, probe.memo) = (0.0, 0.0, SensorMemo::NONE);
+        }
+        self.listed_dead += 1;
     }
 }
 

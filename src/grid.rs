@@ -540,7 +540,11 @@ fn organ_grid(
     grid.configure(torus, cell, records.len());
     let mut max_motion_squared: f64 = 0.0;
     grid.rebuild(records.iter().filter_map(|&k| {
-        let e = entry(dense, k, slot(&dense.creatures[k as usize])?);
+        let c = &dense.creatures[k as usize];
+        if !c.alive {
+            return None;
+        }
+        let e = entry(dense, k, slot(c)?);
         // The square root of the largest square is the largest length, bit for bit (the root
         // is correctly rounded and monotone): one root per step, not one per organ.
         let moved = torus
@@ -644,6 +648,10 @@ mod tests {
         let words = marks.marks.words.len();
         marks.follow(&torus, 0.0, false, std::iter::once(q));
         assert!(!marks.near(q), "nothing kept, nothing marked");
-        assert_eq!(marks.marks.words.len(), words, "cells laid out for a reach of 0");
+        assert_eq!(
+            marks.marks.words.len(),
+            words,
+            "cells laid out for a reach of 0"
+        );
     }
 }

@@ -239,12 +239,16 @@ pub fn remove_prey(world: &mut World, capture: &Capture, step: u64) -> bool {
     true
 }
 
+/// The creatures a step's captures added, and those they removed with their slots (scratch).
+type CaptureOutcomes = (Vec<Entity>, Vec<(Entity, CreatureSlot)>);
+
 /// Applies this step's captures under the lone-ancestor rules.
 pub fn reproduce(
     world: &mut World,
     mut cursor: Local<MessageCursor<Capture>>,
     mut occupancy: Local<StepOccupancy>,
     mut captures: Local<Vec<Capture>>,
+    mut outcomes: Local<CaptureOutcomes>,
 ) {
     read_captures(world, &mut cursor, &mut captures);
     if captures.is_empty() {
@@ -252,11 +256,15 @@ pub fn reproduce(
     }
     let settings = *world.resource::<ReproductionSettings>();
     let step = world.resource::<SimClock>().step;
+    // What was added and removed, for the next gather.
+    let (births, deaths) = &mut *outcomes;
     for capture in captures.iter() {
         // The prey goes first, so its place is free for the child.
+        let slot = world.get::<CreatureSlot>(capture.prey).copied();
         if !remove_prey(world, capture, step) {
             continue;
         }
+        deaths.extend(slot.map(|slot| (capture.prey, slot)));
         occupancy.remove(world, capture.prey);
 
         let Some(parent) = world
@@ -283,6 +291,7 @@ pub fn reproduce(
         let pose = free_pose(world, &mut occupancy, &child, settings.placement_tries);
         let placed = pose.map(|pose| {
             let entity = spawn_creature(world, &child, pose, species);
+            births.push(entity);
             occupancy.boxes.own_last(entity);
             world.get::<Creature>(entity).map_or(0, |c| c.id)
         });
@@ -307,6 +316,9 @@ pub fn reproduce(
                 mutations: mutations.iter().map(|m| m.to_string()).collect(),
             });
         }
+    }
+    if let Some(mut dense) = world.get_resource_mut::<DenseWorld>() {
+        dense.note_capture_outcomes(births.drain(..), deaths.drain(..));
     }
 }
 

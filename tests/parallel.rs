@@ -54,6 +54,7 @@ fn the_dense_arrays_follow_births_deaths_and_compaction() {
     let mut compacted = false;
     let mut last_len = 0;
     let mut checks_after = 0;
+    let mut most_dead_listed = 0;
     for _ in 0..800 {
         if compacted {
             checks_after += 1;
@@ -110,12 +111,39 @@ fn the_dense_arrays_follow_births_deaths_and_compaction() {
                     .map(move |s| (k as u32, s as u32))
             })
             .collect();
-        assert_eq!(dense.hearts, hearts);
-        assert_eq!(dense.mouths, mouths);
-        let probed: Vec<(u32, u32)> = dense.probes.iter().map(|p| (p.record, p.slot)).collect();
+        // The dead stay listed until they are an eighth of the live, their probes unread.
+        let listed = |list: &[u32]| -> Vec<u32> {
+            assert!(list.is_sorted(), "a list out of record order");
+            list.iter()
+                .copied()
+                .filter(|&k| alive(k as usize))
+                .collect()
+        };
+        assert_eq!(listed(&dense.hearts), hearts);
+        assert_eq!(listed(&dense.mouths), mouths);
+        let dead_listed = dense.hearts.len() - hearts.len();
+        assert!(
+            dead_listed * 8 <= live.len().max(64) + 8,
+            "{dead_listed} dead hearts listed among {} live",
+            live.len()
+        );
+        most_dead_listed = most_dead_listed.max(dead_listed);
+        for p in dense.probes.iter().filter(|p| !alive(p.record as usize)) {
+            assert_eq!((p.radius, p.reach, p.memo.value), (0.0, 0.0, 0.0));
+        }
+        let probed: Vec<(u32, u32)> = dense
+            .probes
+            .iter()
+            .filter(|p| alive(p.record as usize))
+            .map(|p| (p.record, p.slot))
+            .collect();
         assert_eq!(probed, sensors);
     }
     assert!(compacted, "40,000 busy steps should compact the arrays");
+    assert!(
+        most_dead_listed > 0,
+        "the dead should stay listed for a while"
+    );
 }
 
 #[test]
