@@ -367,6 +367,11 @@ impl DenseWorld {
         self.creatures.iter().filter(|c| c.alive)
     }
 
+    /// Number of live records.
+    pub fn live_records(&self) -> usize {
+        self.live_records
+    }
+
     /// The largest radius of a sensor that can fire (radius > 0, strength ≠ 0) sensing hearts,
     /// and sensing mouths; 0 for none.
     pub fn sensor_radii(&self) -> (f64, f64) {
@@ -1172,12 +1177,11 @@ pub fn for_each_body<S: Default + Send>(
     let total = points.len().max(1);
     let mut cuts: smallvec_cuts::Cuts = smallvec_cuts::Cuts::new();
     cuts.push(0);
-    let mut next = 1;
-    for (k, c) in creatures.iter().enumerate() {
-        if next < parts && c.points.0 as usize >= total * next / parts {
-            cuts.push(k);
-            next += 1;
-        }
+    // Records are in block order (their first points rise), so each cut is a binary search,
+    // not a pass over every record on one thread (three times a step).
+    for next in 1..parts {
+        let point = total * next / parts;
+        cuts.push(creatures.partition_point(|c| (c.points.0 as usize) < point));
     }
     cuts.push(creatures.len());
     let runs = cuts.as_slice().len() - 1;

@@ -144,6 +144,20 @@ pub fn occupancy_of(
     let mut points = world.query::<&PointMass>();
     let dense = world.get_resource::<DenseWorld>();
     let held = &*held;
+    if let Some(dense) = dense
+        && dense.live_records() == creatures.iter(world).len()
+    {
+        // Every creature is in the arrays (as many as there are records alive): the boxes in
+        // record order, without meeting the records out of order from the components.
+        occupancy.fill(
+            dense
+                .creatures
+                .iter()
+                .zip(held)
+                .filter_map(|(c, b)| c.alive.then_some((*b)?).map(|b| (b, c.entity))),
+        );
+        return;
+    }
     occupancy.fill(creatures.iter(world).filter_map(|(owner, body, slot)| {
         if let Some(k) = dense.zip(slot).and_then(|(d, s)| d.record_of(owner, s)) {
             return held.get(k).copied().flatten().map(|b| (b, owner));
@@ -259,6 +273,8 @@ pub fn reproduce(
     // What was added and removed, for the next gather.
     let (births, deaths) = &mut *outcomes;
     for capture in captures.iter() {
+        // The boxes are taken while every creature is in the arrays (at the first capture).
+        occupancy.ready(world);
         // The prey goes first, so its place is free for the child.
         let slot = world.get::<CreatureSlot>(capture.prey).copied();
         if !remove_prey(world, capture, step) {
