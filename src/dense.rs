@@ -22,7 +22,10 @@
 //! see them ([`StepKind`], [`Publishing`]): the components are written at the call's last step
 //! (and where a fault or a stage asks), and read again only at its first step and after a step in
 //! which a stage added, removed or wrote parts ([`DenseWorld::mark_births_and_deaths`],
-//! [`DenseWorld::mark_for_rescan`]). A part is read back if it changed since the last gather
+//! [`DenseWorld::mark_for_rescan`], [`DenseWorld::mark_captures`]). A rule that says exactly which
+//! creatures its captures added and removed ([`DenseWorld::note_capture_outcomes`], as the
+//! lone-ancestor rule does) spares that gather a look at every creature: it takes in just those,
+//! if the count of creatures agrees. A part is read back if it changed since the last gather
 //! and not at the last publish, so whatever a host or a rule wrote wins, and everything else
 //! keeps its state in the arrays, however far the components are behind.
 //!
