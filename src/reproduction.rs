@@ -148,7 +148,10 @@ pub fn occupancy_of(
         && dense.live_records() == creatures.iter(world).len()
     {
         // Every creature is in the arrays (as many as there are records alive): the boxes in
-        // record order, without meeting the records out of order from the components.
+        // record order, without meeting the records out of order from the components. (A host
+        // system that, within one step, both spawns a creature and despawns another before
+        // this stage would pass the count with a stale box and without the new one; it should
+        // mark the change, `DenseWorld::mark_births_and_deaths`, as any stage must.)
         occupancy.fill(
             dense
                 .creatures
