@@ -807,14 +807,12 @@ pub fn gather(
         || std::mem::take(&mut dense.rescan_for_captures)
         || whole;
     let rescan_parts = std::mem::take(&mut dense.rescan_parts) || whole;
-    let mut births = std::mem::take(&mut dense.noted_births);
-    let mut noted_deaths = std::mem::take(&mut dense.noted_deaths);
-    let noted = !(births.is_empty() && noted_deaths.is_empty());
+    let noted = !(dense.noted_births.is_empty() && dense.noted_deaths.is_empty());
     if !rescan_creatures && !noted {
-        dense.noted_births = births;
-        dense.noted_deaths = noted_deaths;
         return;
     }
+    let mut births = std::mem::take(&mut dense.noted_births);
+    let mut noted_deaths = std::mem::take(&mut dense.noted_deaths);
     let published = dense.published;
     dense.pending.clear();
     let mut deaths = false;

@@ -275,9 +275,9 @@ pub fn reproduce(
     let step = world.resource::<SimClock>().step;
     // What was added and removed, for the next gather.
     let (births, deaths) = &mut *outcomes;
+    // The boxes are taken while every creature is still in the arrays, before a prey goes.
+    occupancy.ready(world);
     for capture in captures.iter() {
-        // The boxes are taken while every creature is in the arrays (at the first capture).
-        occupancy.ready(world);
         // The prey goes first, so its place is free for the child.
         let slot = world.get::<CreatureSlot>(capture.prey).copied();
         if !remove_prey(world, capture, step) {

@@ -365,11 +365,8 @@ impl Reader<'_> {
     /// this step's positions.
     #[inline]
     fn still_holds(&self, probe: &SensorProbe) -> bool {
-        let travel = match probe.senses {
-            SensedPart::Heart => self.grids.heart_travel,
-            SensedPart::Mouth => self.grids.mouth_travel,
-            // Never kept.
-            SensedPart::Plant => return false,
+        let Some((_, travel)) = self.sensed(probe) else {
+            return false;
         };
         let (pa, pb) = (
             self.points[probe.a as usize].position,
