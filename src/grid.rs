@@ -256,8 +256,12 @@ pub fn sort_into_cells<T: Copy>(
     for &(c, _) in pairs {
         starts[c as usize + 1] += 1;
     }
-    for c in 0..cells {
-        starts[c + 1] += starts[c];
+    // The running sum in a register: summing in place (`starts[c + 1] += starts[c]`) makes each
+    // cell wait for the store of the one before, which was most of the sort in a small world.
+    let mut sum = 0;
+    for start in starts.iter_mut() {
+        sum += *start;
+        *start = sum;
     }
     cursors.clear();
     cursors.extend_from_slice(&starts[..cells]);
