@@ -26,7 +26,7 @@ fn a_killed_run_resumes_to_the_same_state() {
         "--seed",
         "21",
         "--steps",
-        "30000",
+        "60000",
         "--checkpoint-every",
         "3000",
         "--census-every",
@@ -75,8 +75,8 @@ fn a_killed_run_resumes_to_the_same_state() {
     let status = child.wait().expect("wait");
     let killed = dir.path().join("killed");
 
-    // Every file under its final name is complete: checkpoints parse, and no summary unless
-    // the run had finished.
+    // Every file under its final name is complete: checkpoints parse, and the other outputs
+    // are renamed into place only once the run has finished.
     let mut checkpoints: Vec<_> = std::fs::read_dir(killed.join("checkpoints"))
         .expect("checkpoints")
         .map(|e| e.expect("entry").path())
@@ -88,13 +88,30 @@ fn a_killed_run_resumes_to_the_same_state() {
         sticky_feet::checkpoint::Checkpoint::load(c)
             .unwrap_or_else(|e| panic!("{}: {e}", c.display()));
     }
+    let straight_dir = dir.path().join("straight");
     for e in std::fs::read_dir(&killed).expect("dir") {
         let p = e.expect("entry").path();
         let name = p.file_name().expect("name").to_string_lossy().into_owned();
-        assert!(
-            name.ends_with(".partial") || name == "checkpoints" || status.success(),
-            "a killed run left {name} under its final name"
-        );
+        if name.ends_with(".partial") || name == "checkpoints" || status.success() {
+            continue;
+        }
+        // The kill came after the last step, while the files were being renamed into place
+        // one by one: each one already there is whole, the uninterrupted run's own.
+        if name == "summary.json" {
+            assert_eq!(hash(&killed), hash(&straight_dir), "{name}");
+        } else {
+            let (got, whole) = (
+                std::fs::read(&p).expect("file"),
+                std::fs::read(straight_dir.join(&name)).expect("file"),
+            );
+            assert!(
+                got == whole,
+                "a killed run left {name} under its final name, not whole ({} bytes, the \
+                 uninterrupted run's {})",
+                got.len(),
+                whole.len()
+            );
+        }
     }
 
     let last = checkpoints.last().expect("a checkpoint");
@@ -108,7 +125,7 @@ fn a_killed_run_resumes_to_the_same_state() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
-    assert_eq!(hash(&killed), hash(&dir.path().join("straight")));
+    assert_eq!(hash(&killed), hash(&straight_dir));
     for file in ["census.csv", "events.csv", "types.ron"] {
         assert_eq!(
             std::fs::read_to_string(killed.join(file)).expect("file"),
