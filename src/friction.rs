@@ -7,6 +7,7 @@
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
+use crate::body_pass::{BodyPass, DeferredStages};
 use crate::dense::{DenseWorld, Parallelism, for_each_body};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 
@@ -23,12 +24,20 @@ impl Plugin for FrictionPlugin {
 }
 
 /// Writes every live point's clamped friction accumulation into the dense arrays (published to
-/// [`crate::body::PointMass::friction`] after integration).
+/// [`crate::body::PointMass::friction`] after integration), or, in a body-by-body pass
+/// ([`crate::body_pass::BodyPass`]), leaves that to the integration stage's pass.
 pub fn accumulate_friction(
     mut dense: ResMut<DenseWorld>,
     parallelism: Res<Parallelism>,
+    pass: Option<Res<BodyPass>>,
+    mut deferred: Option<ResMut<DeferredStages>>,
     mut scratch: Local<Vec<Vec<f64>>>,
 ) {
+    if let Some(deferred) = deferred.as_mut().filter(|d| d.defers(pass.as_deref())) {
+        // The integration stage's pass does it, body by body.
+        deferred.friction = true;
+        return;
+    }
     for_each_body(
         &mut dense,
         &parallelism,

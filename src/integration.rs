@@ -15,9 +15,12 @@ use glam::DVec2;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::body_pass::{BodyPass, DeferredStages};
 use crate::clock::SimClock;
 use crate::dense::{DenseWorld, Parallelism, for_each_body};
+use crate::friction::accumulate_body;
 use crate::integrators::{Scratch, step_body};
+use crate::oscillation::oscillate_body;
 use crate::physics::{Integrator, Physics};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::stability::{Instability, Unstable};
@@ -28,10 +31,13 @@ pub struct IntegrationPlugin;
 
 impl Plugin for IntegrationPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<Instability>().add_systems(
-            SimulationStep,
-            integrate.in_set(StickyFeetSystems::Integration),
-        );
+        app.init_resource::<Instability>()
+            .init_resource::<BodyPass>()
+            .init_resource::<DeferredStages>()
+            .add_systems(
+                SimulationStep,
+                integrate.in_set(StickyFeetSystems::Integration),
+            );
     }
 }
 
@@ -69,27 +75,50 @@ pub fn advance(
     (new_position, new_velocity)
 }
 
+/// What one run of bodies needs of its own for the integration stage's pass.
+#[derive(Debug, Default)]
+pub struct BodyScratch {
+    integrator: Scratch,
+    /// Friction sums (when the friction stage is done in this pass).
+    sums: Vec<f64>,
+}
+
 /// Steps every live creature's points by one time step in the dense arrays (published to the
-/// components right after, in [`StickyFeetSystems::Publish`]), and keeps the first
+/// components later, in [`StickyFeetSystems::Publish`]), and keeps the first
 /// [`crate::stability::Unstable`] fault in [`Instability`] (of the lowest creature id, when
 /// several creatures fault at one step).
+///
+/// In a body-by-body pass ([`BodyPass`]) it first does, for each body, the oscillation and the
+/// friction accumulation that their stages left to it ([`DeferredStages`]).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
     physics: Res<Physics>,
     torus: Res<Torus>,
     clock: Res<SimClock>,
     parallelism: Res<Parallelism>,
+    mut deferred: ResMut<DeferredStages>,
     mut dense: ResMut<DenseWorld>,
     mut instability: ResMut<Instability>,
-    mut scratch: Local<Vec<Scratch>>,
+    mut scratch: Local<Vec<BodyScratch>>,
 ) {
     let (physics, torus, step) = (*physics, *torus, clock.step);
+    let DeferredStages {
+        oscillation,
+        friction,
+    } = deferred.take();
     let faulty = AtomicBool::new(false);
     for_each_body(
         &mut dense,
         &parallelism,
         &mut scratch,
-        |body, scratch: &mut Scratch| {
+        |body, BodyScratch { integrator, sums }: &mut BodyScratch| {
+            if let Some(o) = oscillation {
+                oscillate_body(o.step, o.dt, o.restart, body.oscillations, body.segments);
+            }
+            if friction {
+                accumulate_body(body.frictions, body.segments, sums);
+            }
+            let scratch = integrator;
             let stepped = step_body(
                 &physics,
                 &torus,

@@ -57,13 +57,14 @@
 //!
 //! One step is one run of [`schedule::SimulationStep`], single-threaded, its sets
 //! [`schedule::StickyFeetSystems`] chained: `Gather → Oscillation → FrictionAccumulation →
-//! Integration → Publish → GridRebuild → Sensing → Capture → Reproduction → Clock`. A host app adds
+//! Integration → GridRebuild → Sensing → Capture → Publish → Reproduction → Clock`. A host app adds
 //! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
 //! the host names); the headless [`headless::Simulation`] steps it directly.
 
 pub mod accuracy;
 pub mod batch;
 pub mod body;
+pub mod body_pass;
 pub mod bounds;
 pub mod canvas;
 pub mod capture;
@@ -119,6 +120,7 @@ pub mod prelude {
         Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf,
         Segments, SensedPart, Sensor, SensorReading, SensorTarget, Travel,
     };
+    pub use crate::body_pass::BodyPass;
     pub use crate::capture::{Capture, CapturePlugin};
     pub use crate::clock::SimClock;
     pub use crate::creature::CreatureDesc;

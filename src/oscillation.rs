@@ -11,6 +11,7 @@ use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
 use crate::body::{Segment, SegmentDrive};
+use crate::body_pass::{BodyPass, DeferredStages, OscillationWork};
 use crate::clock::{SimClock, cycles_per_step, phase_cycles};
 use crate::dense::{DenseWorld, DrivesComputed, Parallelism, for_each_body};
 use crate::physics::Physics;
@@ -168,16 +169,25 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
 }
 
 /// Writes every live segment's drive for the current step into the dense arrays (published to
-/// [`SegmentDrive`] after integration).
+/// [`SegmentDrive`] after integration), or, in a body-by-body pass
+/// ([`crate::body_pass::BodyPass`]), leaves that to the integration stage's pass.
+#[allow(clippy::too_many_arguments)]
 pub fn oscillate(
     clock: Res<SimClock>,
     physics: Res<Physics>,
     parallelism: Res<Parallelism>,
+    pass: Option<Res<BodyPass>>,
+    mut deferred: Option<ResMut<DeferredStages>>,
     mut dense: ResMut<DenseWorld>,
     mut scratch: Local<Vec<()>>,
 ) {
     let (step, dt) = (clock.step, physics.dt);
     let restart = physics.is_changed();
+    if let Some(deferred) = deferred.as_mut().filter(|d| d.defers(pass.as_deref())) {
+        // The integration stage's pass does it, body by body.
+        deferred.oscillation = Some(OscillationWork { step, dt, restart });
+        return;
+    }
     for_each_body(
         &mut dense,
         &parallelism,

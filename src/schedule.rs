@@ -8,9 +8,9 @@
 //! | set | filled by | what it does |
 //! |---|---|---|
 //! | [`StickyFeetSystems::Gather`] | [`crate::dense::DenseWorldPlugin`] (part of [`SimulationCorePlugin`]) | copy new creatures, and every part someone other than the stages wrote, into the dense arrays (nothing inside a batch after a step without captures) |
-//! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment |
-//! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction |
-//! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap |
+//! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment (by default left to the integration stage's pass, body by body: [`crate::body_pass`]) |
+//! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction (the same) |
+//! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap; first, for each body, the work the two stages before left to it |
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
 //! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |

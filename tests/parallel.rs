@@ -3,6 +3,7 @@
 
 mod common;
 
+use sticky_feet::bevy_ecs::prelude::*;
 use sticky_feet::checkpoint::Checkpoint;
 use sticky_feet::dense::{DenseWorld, Parallelism};
 use sticky_feet::prelude::*;
@@ -46,6 +47,93 @@ fn any_number_of_threads_gives_the_same_bits() {
     );
     assert!(hashes.iter().all(|&h| h == hashes[0]), "{hashes:x?}");
     assert!(captures.iter().all(|&c| c == captures[0]), "{captures:?}");
+}
+
+/// The physics stages passed over the world body by body (the default) and stage by stage give
+/// the same bits, on one thread and on two, through captures, births and sensor changes.
+#[test]
+fn a_body_by_body_pass_gives_the_same_bits_as_a_pass_per_stage() {
+    let mut results = Vec::new();
+    for threads in [1, 2] {
+        for pass in [BodyPass::BodyByBody, BodyPass::StageByStage] {
+            let mut sim = busy_world();
+            on_threads(&mut sim, threads);
+            sim.world_mut().insert_resource(pass);
+            sim.step(3000);
+            let captures = sim
+                .world()
+                .resource::<sticky_feet::reproduction::EvolutionCounters>()
+                .captures;
+            results.push((threads, pass, sim.state_hash(), captures));
+        }
+    }
+    assert!(
+        results[0].3 >= 20,
+        "the test world should be busy: {results:?}"
+    );
+    assert!(
+        results
+            .iter()
+            .all(|r| (r.2, r.3) == (results[0].2, results[0].3)),
+        "{results:x?}"
+    );
+}
+
+/// The drive of every live segment as a host system between the oscillation and the friction
+/// stages sees it in the dense arrays, step by step.
+#[derive(Resource, Default)]
+struct DrivesBetweenStages(Vec<Vec<f64>>);
+
+fn note_drives(dense: Res<DenseWorld>, mut seen: ResMut<DrivesBetweenStages>) {
+    seen.0
+        .push(dense.segments.iter().map(|s| s.drive.rest_length).collect());
+}
+
+/// What [`BodyPass`] promises a host system placed between two physics stages: stage by stage it
+/// sees the drives of the step being computed (the ones that step publishes); body by body it
+/// sees the step before's, the oscillation being done later, in the integration stage's pass.
+#[test]
+fn a_system_between_the_physics_stages_sees_this_steps_drives_only_stage_by_stage() {
+    for pass in [BodyPass::StageByStage, BodyPass::BodyByBody] {
+        // Oscillating bodies and no births (which would add segments between two looks).
+        let mut sim = sticky_feet::reference::ladder_world(20, false, 1);
+        sim.world_mut().insert_resource(pass);
+        sim.world_mut().init_resource::<DrivesBetweenStages>();
+        sim.world_mut()
+            .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
+            .add_systems(
+                SimulationStep,
+                note_drives
+                    .after(StickyFeetSystems::Oscillation)
+                    .before(StickyFeetSystems::FrictionAccumulation),
+            );
+        let mut published = Vec::new();
+        for _ in 0..5 {
+            sim.step(1);
+            let dense = sim.world().resource::<DenseWorld>();
+            published.push(
+                dense
+                    .segments
+                    .iter()
+                    .map(|s| s.drive.rest_length)
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let seen = &sim.world().resource::<DrivesBetweenStages>().0;
+        assert_eq!(seen.len(), 5);
+        for step in 1..5 {
+            assert_ne!(
+                published[step],
+                published[step - 1],
+                "the drives should change"
+            );
+            let expected = match pass {
+                BodyPass::StageByStage => &published[step],
+                BodyPass::BodyByBody => &published[step - 1],
+            };
+            assert_eq!(&seen[step], expected, "{pass:?}, step {step}");
+        }
+    }
 }
 
 #[test]
