@@ -577,6 +577,8 @@ pub struct Parallelism {
     /// costs more than a small world's whole step).
     pub min_points: usize,
     pool: Option<Arc<rayon::ThreadPool>>,
+    /// Whether the machine has a core for every thread (see [`Parallelism::install_warm`]).
+    cores_enough: bool,
 }
 
 impl std::fmt::Debug for Parallelism {
@@ -595,6 +597,7 @@ impl Default for Parallelism {
             threads: 1,
             min_points: 4096,
             pool: None,
+            cores_enough: true,
         }
     }
 }
@@ -603,11 +606,8 @@ impl Parallelism {
     /// Up to `threads` threads (0: one per core), in a pool of this world's own. Falls back to
     /// one thread if the pool cannot be made.
     pub fn with_threads(threads: usize) -> Parallelism {
-        let threads = if threads == 0 {
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        } else {
-            threads
-        };
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = if threads == 0 { cores } else { threads };
         let pool = (threads > 1)
             .then(|| {
                 rayon::ThreadPoolBuilder::new()
@@ -621,6 +621,7 @@ impl Parallelism {
         Parallelism {
             threads: if pool.is_some() { threads } else { 1 },
             pool,
+            cores_enough: threads <= cores,
             ..Parallelism::default()
         }
     }
@@ -632,6 +633,23 @@ impl Parallelism {
         match &self.pool {
             Some(pool) => pool.install(f),
             None => f(),
+        }
+    }
+
+    /// As [`Parallelism::install`], and while `f` runs on a world of `points` live points that
+    /// is large enough to use the other threads, they poll for work instead of going to sleep
+    /// between the parallel stages.
+    ///
+    /// A pool thread that finds no work sleeps within some 10 µs, and waking it took about
+    /// 90 µs on the machine of BENCHMARKS.md (a virtual one): a step has several parallel
+    /// stages with sequential ones between, so each paid for a wake-up. Polling costs the
+    /// other cores their idle time during `f`, nothing else; it is not done when the pool has
+    /// more threads than the machine has cores (polling threads would take the cores from the
+    /// one doing the work).
+    pub fn install_warm<R: Send>(&self, points: usize, f: impl FnOnce() -> R + Send) -> R {
+        match self.pool_for(points) {
+            Some(pool) if self.cores_enough => pool.install(|| warm_helpers(self.threads, f)),
+            _ => self.install(f),
         }
     }
 
@@ -676,6 +694,45 @@ impl Parallelism {
             }
         }
     }
+}
+
+/// Runs `f` on this pool thread while the pool's `threads − 1` others poll for work
+/// ([`Parallelism::install_warm`]).
+fn warm_helpers<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    /// Stops the helpers however `f` ends (a panic too), so the scope can end.
+    struct Stop<'a>(&'a AtomicBool);
+    impl Drop for Stop<'_> {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+    let stop = AtomicBool::new(false);
+    let started = AtomicUsize::new(0);
+    rayon::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|_| {
+                started.fetch_add(1, Ordering::AcqRel);
+                while !stop.load(Ordering::Acquire) {
+                    if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                        for _ in 0..64 {
+                            std::hint::spin_loop();
+                        }
+                        std::thread::yield_now();
+                    }
+                }
+            });
+        }
+        // Until every helper has been taken by another thread, this thread does nothing of the
+        // pool's: a helper still in its own queue could be popped by `f`'s first join and poll
+        // here for ever.
+        while started.load(Ordering::Acquire) + 1 < threads {
+            std::hint::spin_loop();
+            std::thread::yield_now();
+        }
+        let _stop = Stop(&stop);
+        f()
+    })
 }
 
 impl Parallelism {
@@ -1297,5 +1354,47 @@ fn run_bodies<S>(
             },
             scratch,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two threads that poll for work while a closure runs: its joins are run, their halves on
+    /// both threads, and the closure's panic comes out of `install_warm` (which would hang if
+    /// the helpers were not told to stop).
+    #[test]
+    fn warm_helpers_take_work_and_stop_on_a_panic() {
+        let mut p = Parallelism::with_threads(2);
+        p.min_points = 0;
+        p.cores_enough = true;
+        let (sum, threads) = p.install_warm(1, || {
+            let mut seen = std::collections::BTreeSet::new();
+            let mut sum = 0u64;
+            for i in 0..200u64 {
+                let ((a, ta), (b, tb)) = rayon::join(
+                    || {
+                        std::thread::sleep(std::time::Duration::from_micros(50));
+                        (i, rayon::current_thread_index())
+                    },
+                    || (2 * i, rayon::current_thread_index()),
+                );
+                sum += a + b;
+                seen.extend([ta, tb]);
+            }
+            (sum, seen.len())
+        });
+        assert_eq!(sum, 3 * (0..200).sum::<u64>());
+        assert_eq!(
+            threads, 2,
+            "both threads should have run halves of the joins"
+        );
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            p.install_warm(1, || panic!("a stage failed"))
+        }));
+        assert!(outcome.is_err());
+        // The pool is usable afterwards.
+        assert_eq!(p.install_warm(1, || rayon::join(|| 1, || 2)), (1, 2));
     }
 }

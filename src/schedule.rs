@@ -175,7 +175,10 @@ pub fn run_steps(world: &mut World, n: u64) {
         .get_resource::<crate::dense::Parallelism>()
         .cloned()
         .unwrap_or_default();
-    parallelism.install(|| {
+    let points = world
+        .get_resource::<crate::dense::DenseWorld>()
+        .map_or(0, |d| d.live_points());
+    parallelism.install_warm(points, || {
         let mut left = n;
         while left > 0 {
             let chunk = left.min(TICK_CHECK_STEPS);
