@@ -118,7 +118,6 @@ pub fn integrate(
             if friction {
                 accumulate_body(body.frictions, body.segments, sums);
             }
-            let scratch = integrator;
             let stepped = step_body(
                 &physics,
                 &torus,
@@ -127,7 +126,7 @@ pub fn integrate(
                 body.frictions,
                 body.segments,
                 body.oscillations,
-                scratch,
+                integrator,
             );
             let creature = body.creature;
             creature.moved = stepped.moved.unwrap_or(DVec2::ZERO);

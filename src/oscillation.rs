@@ -171,7 +171,6 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
 /// Writes every live segment's drive for the current step into the dense arrays (published to
 /// [`SegmentDrive`] after integration), or, in a body-by-body pass
 /// ([`crate::body_pass::BodyPass`]), leaves that to the integration stage's pass.
-#[allow(clippy::too_many_arguments)]
 pub fn oscillate(
     clock: Res<SimClock>,
     physics: Res<Physics>,
