@@ -12,8 +12,8 @@
 //! - [`BodyPass::BodyByBody`] (the default): the oscillation and friction systems leave their
 //!   work to the integration stage ([`DeferredStages`]), whose one pass over the world then runs,
 //!   for each body, its oscillation, its friction and its step, while that body's arrays are in
-//!   cache. Three passes through memory become one: the physics of 100,000 creatures costs about
-//!   a third less, of 100 about a tenth (BENCHMARKS.md, item 29).
+//!   cache. Three passes through memory become one: the physics of 10,000 and 100,000
+//!   creatures costs about a quarter less, of 100 a few per cent (BENCHMARKS.md, item 29).
 //! - [`BodyPass::StageByStage`]: each system passes over every body itself. A host system placed
 //!   between two physics stages that reads or writes [`crate::dense::DenseWorld`] needs this (in
 //!   the body-by-body pass it would see the drives and friction of the step before).
