@@ -259,7 +259,7 @@ impl MouthTest {
         let start = mouth.previous;
         let mut nearest = f64::INFINITY;
         grid.hearts.for_each_near(mouth.position, reach, |heart| {
-            if heart.creature == predator.entity {
+            if heart.record == k {
                 return;
             }
             nearest = nearest.min(
@@ -267,17 +267,24 @@ impl MouthTest {
                     .minimum_image(heart.position - mouth.position)
                     .length_squared(),
             );
-            let o = torus.minimum_image(start - heart.previous);
-            let delta = mouth_motion - torus.minimum_image(heart.position - heart.previous);
+            // The grid holds each heart of a live record, at its point.
+            let Some((prey, previous)) = dense.creatures.get(heart.record as usize).and_then(|c| {
+                let p = dense.points.get(c.heart_slot()?)?;
+                Some((c, p.previous))
+            }) else {
+                return;
+            };
+            let o = torus.minimum_image(start - previous);
+            let delta = mouth_motion - torus.minimum_image(heart.position - previous);
             if let Some(time) = swept_hit(o, delta, r) {
                 out.push(Candidate {
                     time,
                     predator_id: predator.id,
-                    prey_id: heart.id,
+                    prey_id: prey.id,
                     predator: predator.entity,
-                    prey: heart.creature,
+                    prey: prey.entity,
                     predator_type: predator.species,
-                    prey_type: dense.creatures[heart.record as usize].species,
+                    prey_type: prey.species,
                 });
             }
         });

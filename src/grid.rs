@@ -17,23 +17,18 @@ use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
 const PLACEHOLDER: GridEntry = GridEntry {
-    creature: Entity::PLACEHOLDER,
-    record: u32::MAX,
-    id: 0,
     position: DVec2::ZERO,
-    previous: DVec2::ZERO,
+    record: u32::MAX,
 };
 
-/// One organ (heart or mouth) in a grid.
+/// One organ (heart or mouth) in a grid: where it is and its creature's record in
+/// [`DenseWorld::creatures`] (which has the rest: the creature's entity and id, and the organ's
+/// point). 24 bytes: a grid is rebuilt every step, and at 100,000 creatures copying whole
+/// records into it was a fifth of the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
-    pub creature: Entity,
-    /// Its creature's record in [`DenseWorld::creatures`].
-    pub record: u32,
-    /// [`crate::body::Creature::id`] of its creature.
-    pub id: u64,
     pub position: DVec2,
-    pub previous: DVec2,
+    pub record: u32,
 }
 
 /// A uniform grid over the torus holding points, rebuilt by a counting sort into buffers that
@@ -52,9 +47,6 @@ pub struct PointGrid {
     starts: Vec<u32>,
     cursors: Vec<u32>,
     entries: Vec<GridEntry>,
-    /// Each entry's position and creature record again, packed (what sensing reads).
-    positions: Vec<DVec2>,
-    records: Vec<u32>,
     staging: Vec<(u32, GridEntry)>,
 }
 
@@ -110,11 +102,6 @@ impl PointGrid {
             &mut self.entries,
             PLACEHOLDER,
         );
-        self.positions.clear();
-        self.positions
-            .extend(self.entries.iter().map(|e| e.position));
-        self.records.clear();
-        self.records.extend(self.entries.iter().map(|e| e.record));
         self.staging = staging;
     }
 
@@ -149,8 +136,7 @@ impl PointGrid {
         self.any_run_near(p, radius, |a, b| self.entries[a..b].iter().any(&mut f))
     }
 
-    /// As [`PointGrid::any_near`], with only each entry's position and creature record (read
-    /// from packed arrays: what a sensor needs).
+    /// As [`PointGrid::any_near`], with each entry's position and creature record.
     pub fn any_position_near(
         &self,
         p: DVec2,
@@ -158,10 +144,7 @@ impl PointGrid {
         mut f: impl FnMut(DVec2, u32) -> bool,
     ) -> bool {
         self.any_run_near(p, radius, |a, b| {
-            self.positions[a..b]
-                .iter()
-                .zip(&self.records[a..b])
-                .any(|(&q, &r)| f(q, r))
+            self.entries[a..b].iter().any(|e| f(e.position, e.record))
         })
     }
 
@@ -461,20 +444,6 @@ impl Plugin for GridPlugin {
     }
 }
 
-/// The grid entry of the organ at dense slot `slot` of creature record `record`.
-#[inline]
-fn entry(dense: &DenseWorld, record: u32, slot: usize) -> GridEntry {
-    let c = &dense.creatures[record as usize];
-    let p = &dense.points[slot];
-    GridEntry {
-        creature: c.entity,
-        record,
-        id: c.id,
-        position: p.position,
-        previous: p.previous,
-    }
-}
-
 /// Rebuilds the grids the world needs from the positions after integration (the two side by
 /// side in a large world).
 pub fn rebuild_grids(
@@ -548,14 +517,17 @@ fn organ_grid(
         if !c.alive {
             return None;
         }
-        let e = entry(dense, k, slot(c)?);
+        let p = dense.points.get(slot(c)?)?;
         // The square root of the largest square is the largest length, bit for bit (the root
         // is correctly rounded and monotone): one root per step, not one per organ.
         let moved = torus
-            .minimum_image(e.position - e.previous)
+            .minimum_image(p.position - p.previous)
             .length_squared();
         max_motion_squared = max_motion_squared.max(moved);
-        Some(e)
+        Some(GridEntry {
+            position: p.position,
+            record: k,
+        })
     }));
     Some(max_motion_squared.sqrt())
 }

@@ -46,14 +46,11 @@ pub fn bin() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_stickyfeet"))
 }
 
-/// A grid entry `i` (record and id) standing still at `p`, of no creature.
+/// A grid entry of record `i` at `p`.
 pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::grid::GridEntry {
     sticky_feet::grid::GridEntry {
-        creature: sticky_feet::bevy_ecs::entity::Entity::PLACEHOLDER,
-        record: i as u32,
-        id: i,
         position: p,
-        previous: p,
+        record: i as u32,
     }
 }
 
@@ -71,13 +68,13 @@ pub fn near_both_ways(
     let mut brute: Vec<u64> = entries
         .iter()
         .filter(|e| near(e.position))
-        .map(|e| e.id)
+        .map(|e| u64::from(e.record))
         .collect();
     brute.sort();
     let mut found = Vec::new();
     grid.for_each_near(p, r, |e| {
         if near(e.position) {
-            found.push(e.id);
+            found.push(u64::from(e.record));
         }
     });
     let visits = found.len();
