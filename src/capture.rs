@@ -243,12 +243,15 @@ impl MouthTest {
         out: &mut Vec<Candidate>,
     ) {
         let predator = &dense.creatures[k as usize];
-        let Some(slot) = predator.mouth_slot().filter(|_| predator.alive) else {
+        let fresh = dense.organs_fresh;
+        let Some([mouth_at, mouth_before]) = predator
+            .mouth_at(fresh, &dense.points)
+            .filter(|_| predator.alive)
+        else {
             return;
         };
         let torus = &self.torus;
-        let mouth = &dense.points[slot];
-        let mouth_motion = torus.minimum_image(mouth.position - mouth.previous);
+        let mouth_motion = torus.minimum_image(mouth_at - mouth_before);
         let mouth_moved = mouth_motion.length();
         memo.moved += mouth_moved;
         if memo.moved + (self.hearts - memo.hearts) + self.tolerance < memo.gap {
@@ -256,22 +259,23 @@ impl MouthTest {
         }
         let r = self.r;
         let reach = (r + mouth_moved + grid.max_heart_motion).max(r + self.beyond);
-        let start = mouth.previous;
+        let start = mouth_before;
         let mut nearest = f64::INFINITY;
-        grid.hearts.for_each_near(mouth.position, reach, |heart| {
+        grid.hearts.for_each_near(mouth_at, reach, |heart| {
             if heart.record == k {
                 return;
             }
             nearest = nearest.min(
                 torus
-                    .minimum_image(heart.position - mouth.position)
+                    .minimum_image(heart.position - mouth_at)
                     .length_squared(),
             );
             // The grid holds each heart of a live record, at its point.
-            let Some((prey, previous)) = dense.creatures.get(heart.record as usize).and_then(|c| {
-                let p = dense.points.get(c.heart_slot()?)?;
-                Some((c, p.previous))
-            }) else {
+            let Some((prey, previous)) = dense
+                .creatures
+                .get(heart.record as usize)
+                .and_then(|c| Some((c, c.heart_at(fresh, &dense.points)?[1])))
+            else {
                 return;
             };
             let o = torus.minimum_image(start - previous);
@@ -289,7 +293,7 @@ impl MouthTest {
             }
         });
         *memo = MouthMemo {
-            at: mouth.position,
+            at: mouth_at,
             gap: self.beyond.min(nearest.sqrt() - r),
             moved: 0.0,
             hearts: self.hearts,

@@ -228,9 +228,61 @@ pub struct DenseCreature {
     pub substeps: u32,
     /// Its [`Travel`], kept here step by step and written to the component by [`publish`].
     pub travel: Travel,
+    /// Where its heart and mouth are, and were before, after the integration stage's pass
+    /// (while [`DenseWorld::organs_fresh`]).
+    pub organs: OrganPoints,
+}
+
+/// A creature's heart and mouth after the integration stage's pass, as it left them in the
+/// arrays: each `[position, previous]` (zeros for an organ it lacks). The grid rebuild and the
+/// capture stage read these instead of the points: in a large world the points have left the
+/// cache by then, and each organ cost a miss.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OrganPoints {
+    pub heart: [DVec2; 2],
+    pub mouth: [DVec2; 2],
+}
+
+impl OrganPoints {
+    /// The organs of a creature with heart and mouth at local indices `heart` and `mouth` of
+    /// `points`.
+    #[inline]
+    pub fn of(heart: Option<u16>, mouth: Option<u16>, points: &[DensePoint]) -> OrganPoints {
+        let at = |i: Option<u16>| {
+            i.and_then(|i| points.get(i as usize))
+                .map_or([DVec2::ZERO; 2], |p| [p.position, p.previous])
+        };
+        OrganPoints {
+            heart: at(heart),
+            mouth: at(mouth),
+        }
+    }
 }
 
 impl DenseCreature {
+    /// Its heart's `[position, previous]`, from `organs` while `fresh`
+    /// ([`DenseWorld::organs_fresh`]), else from `points`.
+    #[inline]
+    pub fn heart_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
+        if fresh {
+            self.heart.map(|_| self.organs.heart)
+        } else {
+            let p = points.get(self.heart_slot()?)?;
+            Some([p.position, p.previous])
+        }
+    }
+
+    /// Its mouth's `[position, previous]`, as [`DenseCreature::heart_at`].
+    #[inline]
+    pub fn mouth_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
+        if fresh {
+            self.mouth.map(|_| self.organs.mouth)
+        } else {
+            let p = points.get(self.mouth_slot()?)?;
+            Some([p.position, p.previous])
+        }
+    }
+
     /// Range of its points.
     #[inline]
     pub fn point_range(&self) -> std::ops::Range<usize> {
@@ -327,6 +379,10 @@ pub struct DenseWorld {
     /// This step's [`gather`] read parts that someone other than the stages moved: nothing
     /// kept from the last step holds.
     pub parts_moved: bool,
+    /// Every live record's [`DenseCreature::organs`] is where its points are: set by the
+    /// integration stage's pass, cleared by [`gather`]. (A system that moves points in the
+    /// arrays between the integration and the capture stage must clear it.)
+    pub organs_fresh: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
     /// The change tick at which [`publish`] last wrote the points.
@@ -857,6 +913,7 @@ pub fn gather(
     dense.arrivals.clear();
     dense.departures.clear();
     dense.parts_moved = false;
+    dense.organs_fresh = false;
     // Inside a batch, after a step that wrote no component, the arrays are the state: there is
     // nothing to gather.
     let whole = !dense.step_kind.continues || *publishing == Publishing::EveryStep;
@@ -1028,6 +1085,7 @@ pub fn gather(
             fault: None,
             substeps: 1,
             travel: *travel,
+            organs: OrganPoints::default(),
         });
         dense.record_entities.push(entity);
         dense.record_seen.push(epoch);

@@ -12,7 +12,7 @@ use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::dense::{DenseCreature, DenseWorld, Parallelism};
+use crate::dense::{DenseCreature, DensePoint, DenseWorld, Parallelism};
 use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
@@ -476,7 +476,7 @@ pub fn rebuild_grids(
                 dense,
                 heart_cell,
                 &dense.hearts,
-                DenseCreature::heart_slot,
+                DenseCreature::heart_at,
             )
         },
         || {
@@ -486,7 +486,7 @@ pub fn rebuild_grids(
                 dense,
                 mouth_cell,
                 &dense.mouths,
-                DenseCreature::mouth_slot,
+                DenseCreature::mouth_at,
             )
         },
     );
@@ -504,7 +504,7 @@ fn organ_grid(
     dense: &DenseWorld,
     cell: Option<f64>,
     records: &[u32],
-    slot: fn(&DenseCreature) -> Option<usize>,
+    organ: fn(&DenseCreature, bool, &[DensePoint]) -> Option<[DVec2; 2]>,
 ) -> Option<f64> {
     let Some(cell) = cell else {
         grid.rebuild(std::iter::empty());
@@ -517,15 +517,13 @@ fn organ_grid(
         if !c.alive {
             return None;
         }
-        let p = dense.points.get(slot(c)?)?;
+        let [position, previous] = organ(c, dense.organs_fresh, &dense.points)?;
         // The square root of the largest square is the largest length, bit for bit (the root
         // is correctly rounded and monotone): one root per step, not one per organ.
-        let moved = torus
-            .minimum_image(p.position - p.previous)
-            .length_squared();
+        let moved = torus.minimum_image(position - previous).length_squared();
         max_motion_squared = max_motion_squared.max(moved);
         Some(GridEntry {
-            position: p.position,
+            position,
             record: k,
         })
     }));

@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::body_pass::{BodyPass, DeferredStages};
 use crate::clock::SimClock;
-use crate::dense::{DenseWorld, Parallelism, for_each_body};
+use crate::dense::{DenseWorld, OrganPoints, Parallelism, for_each_body};
 use crate::friction::accumulate_body;
 use crate::integrators::{Scratch, step_body};
 use crate::oscillation::oscillate_body;
@@ -129,6 +129,7 @@ pub fn integrate(
                 integrator,
             );
             let creature = body.creature;
+            creature.organs = OrganPoints::of(creature.heart, creature.mouth, body.points);
             creature.moved = stepped.moved.unwrap_or(DVec2::ZERO);
             creature.moved_valid = stepped.moved.is_some();
             creature.substeps = stepped.substeps;
@@ -138,6 +139,7 @@ pub fn integrate(
             }
         },
     );
+    dense.organs_fresh = true;
     if faulty.into_inner() && instability.0.is_none() {
         let dense = &*dense;
         // The faulty creature of lowest id (not the first record: where a record sits is no

@@ -136,6 +136,58 @@ fn a_system_between_the_physics_stages_sees_this_steps_drives_only_stage_by_stag
     }
 }
 
+fn forget_organs(mut dense: ResMut<DenseWorld>) {
+    dense.organs_fresh = false;
+}
+
+/// The grid and capture stages read each heart and mouth from the copy the integration stage's
+/// pass leaves in its creature's record (`DenseCreature::organs`): the same world, capture for
+/// capture, as reading them from the points, on 1 and 2 threads; and after every step each
+/// live record's copy is its points.
+#[test]
+fn the_organs_the_integration_leaves_are_the_points_the_grid_would_read() {
+    for threads in [1, 2] {
+        let mut ends = Vec::new();
+        for from_points in [false, true] {
+            let mut sim = busy_world();
+            on_threads(&mut sim, threads);
+            if from_points {
+                sim.world_mut()
+                    .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
+                    .add_systems(
+                        SimulationStep,
+                        forget_organs
+                            .after(StickyFeetSystems::Integration)
+                            .before(StickyFeetSystems::GridRebuild),
+                    );
+            }
+            for _ in 0..30 {
+                sim.step(100);
+                let dense = sim.world().resource::<DenseWorld>();
+                assert_eq!(dense.organs_fresh, !from_points);
+                for c in dense.creatures.iter().filter(|c| c.alive) {
+                    let at = |slot: Option<usize>| {
+                        slot.map_or([glam::DVec2::ZERO; 2], |s| {
+                            [dense.points[s].position, dense.points[s].previous]
+                        })
+                    };
+                    if !from_points {
+                        assert_eq!(c.organs.heart, at(c.heart_slot()), "creature {}", c.id);
+                        assert_eq!(c.organs.mouth, at(c.mouth_slot()), "creature {}", c.id);
+                    }
+                }
+            }
+            let captures = sim
+                .world()
+                .resource::<sticky_feet::reproduction::EvolutionCounters>()
+                .captures;
+            ends.push((sim.state_hash(), captures));
+        }
+        assert!(ends[0].1 > 20, "{} captures", ends[0].1);
+        assert_eq!(ends[0], ends[1], "{threads} threads");
+    }
+}
+
 #[test]
 fn the_dense_arrays_follow_births_deaths_and_compaction() {
     let mut sim = busy_world();
