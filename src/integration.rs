@@ -19,6 +19,7 @@ use crate::body_pass::{BodyPass, DeferredStages};
 use crate::clock::SimClock;
 use crate::dense::{DenseWorld, OrganPoints, Parallelism, for_each_body};
 use crate::friction::accumulate_body;
+use crate::grid::GridNeeds;
 use crate::integrators::{Scratch, step_body};
 use crate::oscillation::oscillate_body;
 use crate::physics::{Integrator, Physics};
@@ -99,9 +100,12 @@ pub fn integrate(
     mut deferred: ResMut<DeferredStages>,
     mut dense: ResMut<DenseWorld>,
     mut instability: ResMut<Instability>,
+    needs: Option<Res<GridNeeds>>,
     mut scratch: Local<Vec<BodyScratch>>,
 ) {
     let (physics, torus, step) = (*physics, *torus, clock.step);
+    // The hearts and mouths are copied for the grids, when a stage builds them.
+    let organs = needs.is_some_and(|n| n.capture || n.sensing);
     let DeferredStages {
         oscillation,
         friction,
@@ -129,7 +133,9 @@ pub fn integrate(
                 integrator,
             );
             let creature = body.creature;
-            creature.organs = OrganPoints::of(creature.heart, creature.mouth, body.points);
+            if organs {
+                creature.organs = OrganPoints::of(creature.heart, creature.mouth, body.points);
+            }
             creature.moved = stepped.moved.unwrap_or(DVec2::ZERO);
             creature.moved_valid = stepped.moved.is_some();
             creature.substeps = stepped.substeps;
@@ -139,7 +145,7 @@ pub fn integrate(
             }
         },
     );
-    dense.organs_fresh = true;
+    dense.organs_fresh = organs;
     if faulty.into_inner() && instability.0.is_none() {
         let dense = &*dense;
         // The faulty creature of lowest id (not the first record: where a record sits is no

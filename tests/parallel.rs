@@ -186,6 +186,10 @@ fn the_organs_the_integration_leaves_are_the_points_the_grid_would_read() {
         assert!(ends[0].1 > 20, "{} captures", ends[0].1);
         assert_eq!(ends[0], ends[1], "{threads} threads");
     }
+    // A world of physics alone builds no grid: nothing is copied.
+    let mut physics_only = sticky_feet::reference::ladder_world(20, false, 1);
+    physics_only.step(3);
+    assert!(!physics_only.world().resource::<DenseWorld>().organs_fresh);
 }
 
 #[test]
