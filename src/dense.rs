@@ -264,23 +264,30 @@ impl DenseCreature {
     /// ([`DenseWorld::organs_fresh`]), else from `points`.
     #[inline]
     pub fn heart_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
-        if fresh {
-            self.heart.map(|_| self.organs.heart)
-        } else {
-            let p = points.get(self.heart_slot()?)?;
-            Some([p.position, p.previous])
-        }
+        self.organ_at(self.heart, self.organs.heart, fresh, points)
     }
 
     /// Its mouth's `[position, previous]`, as [`DenseCreature::heart_at`].
     #[inline]
     pub fn mouth_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
+        self.organ_at(self.mouth, self.organs.mouth, fresh, points)
+    }
+
+    /// The organ at local index `local`: its `copy` while `fresh`, else its point's.
+    #[inline]
+    fn organ_at(
+        &self,
+        local: Option<u16>,
+        copy: [DVec2; 2],
+        fresh: bool,
+        points: &[DensePoint],
+    ) -> Option<[DVec2; 2]> {
+        let i = local?;
         if fresh {
-            self.mouth.map(|_| self.organs.mouth)
-        } else {
-            let p = points.get(self.mouth_slot()?)?;
-            Some([p.position, p.previous])
+            return Some(copy);
         }
+        let p = points.get(self.points.0 as usize + i as usize)?;
+        Some([p.position, p.previous])
     }
 
     /// Range of its points.
