@@ -23,8 +23,8 @@ const PLACEHOLDER: GridEntry = GridEntry {
 
 /// One organ (heart or mouth) in a grid: where it is and its creature's record in
 /// [`DenseWorld::creatures`] (which has the rest: the creature's entity and id, and the organ's
-/// point). 24 bytes: a grid is rebuilt every step, and at 100,000 creatures copying whole
-/// records into it was a fifth of the step.
+/// point). 24 bytes: a grid is rebuilt every step, and with the 64-byte entries it had, the full
+/// step at 100,000 creatures took some 5 % longer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub position: DVec2,
