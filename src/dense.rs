@@ -387,8 +387,9 @@ pub struct DenseWorld {
     /// kept from the last step holds.
     pub parts_moved: bool,
     /// Every live record's [`DenseCreature::organs`] is where its points are: set by the
-    /// integration stage's pass when a stage builds the grids, cleared by [`gather`]. (A system that moves points in the
-    /// arrays between the integration and the capture stage must clear it.)
+    /// integration stage's pass when a stage builds the grids, cleared by [`gather`]. (A system
+    /// that moves points in the arrays between the integration and the capture stage must clear
+    /// it.)
     pub organs_fresh: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),

@@ -165,16 +165,17 @@ fn the_organs_the_integration_leaves_are_the_points_the_grid_would_read() {
                 sim.step(100);
                 let dense = sim.world().resource::<DenseWorld>();
                 assert_eq!(dense.organs_fresh, !from_points);
+                if from_points {
+                    continue;
+                }
+                let at = |slot: Option<usize>| {
+                    slot.map_or([glam::DVec2::ZERO; 2], |s| {
+                        [dense.points[s].position, dense.points[s].previous]
+                    })
+                };
                 for c in dense.creatures.iter().filter(|c| c.alive) {
-                    let at = |slot: Option<usize>| {
-                        slot.map_or([glam::DVec2::ZERO; 2], |s| {
-                            [dense.points[s].position, dense.points[s].previous]
-                        })
-                    };
-                    if !from_points {
-                        assert_eq!(c.organs.heart, at(c.heart_slot()), "creature {}", c.id);
-                        assert_eq!(c.organs.mouth, at(c.mouth_slot()), "creature {}", c.id);
-                    }
+                    assert_eq!(c.organs.heart, at(c.heart_slot()), "creature {}", c.id);
+                    assert_eq!(c.organs.mouth, at(c.mouth_slot()), "creature {}", c.id);
                 }
             }
             let captures = sim
