@@ -318,24 +318,21 @@ pub fn sense(
     // Each probe read, and the ones whose reading changed listed (so that the pass below, on
     // one thread, touches only those). A probe's memo holds the reading of its sensor: the
     // last one, or the one its segment came with.
+    let near = &*near;
     let parts =
         parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
-            if moved {
-                probe.memo.forget();
-            } else if probe.memo.holds()
-                && near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
+            // The common case, a kept reading that still holds with no part come or gone near
+            // it, on a short path inlined into the loop; everything else out of line.
+            if !moved
+                && probe.memo.holds()
+                && !near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
             {
-                reader.amend(probe, arrivals, departures);
-            }
-            // The common case, a kept reading that still holds, on its own short path.
-            if probe.memo.holds() && reader.still_holds(probe) {
+                if !reader.still_holds(probe) {
+                    reader.read_noting(i, probe, changed);
+                }
                 return;
             }
-            let before = probe.memo.value;
-            reader.read(probe);
-            if probe.memo.value != before {
-                changed.push(i as u32);
-            }
+            reader.update(i, probe, changed, moved, near, arrivals, departures);
         });
     for &i in changed[..parts].iter().flatten() {
         let probe = &dense.probes[i as usize];
@@ -361,6 +358,45 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// What the loop over the probes does for one that did not take the short path: forgets
+    /// its reading if parts moved, checks it against the parts that came and went near it,
+    /// keeps it if it still holds, or reads it in full (listing `i` in `changed` if its value
+    /// changed). Out of line, so that the short path's loop does not carry its frame.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &self,
+        i: usize,
+        probe: &mut SensorProbe,
+        changed: &mut Vec<u32>,
+        moved: bool,
+        near: &[ChangeMarks; 2],
+        arrivals: &[(SensedPart, DVec2)],
+        departures: &[(SensedPart, DVec2)],
+    ) {
+        if moved {
+            probe.memo.forget();
+        } else if probe.memo.holds()
+            && near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
+        {
+            self.amend(probe, arrivals, departures);
+        }
+        if probe.memo.holds() && self.still_holds(probe) {
+            return;
+        }
+        self.read_noting(i, probe, changed);
+    }
+
+    /// Reads `probe` in full, listing `i` in `changed` if its value changed.
+    #[inline(never)]
+    fn read_noting(&self, i: usize, probe: &mut SensorProbe, changed: &mut Vec<u32>) {
+        let before = probe.memo.value;
+        self.read(probe);
+        if probe.memo.value != before {
+            changed.push(i as u32);
+        }
+    }
+
     /// Whether the kept reading of `probe` (one that [`SensorMemo::holds`]) still holds at
     /// this step's positions.
     #[inline]
