@@ -103,12 +103,21 @@ pub struct Occupancy {
     /// that hold any (to empty them without visiting every cell).
     cells: Vec<Vec<u32>>,
     touched: Vec<u32>,
-    /// The boxes of each cell filled at once ([`Occupancy::fill`]), as one counting sort: the
-    /// boxes of cell `c` are `base_items[base_start[c]..base_start[c + 1]]` (empty: none).
+    /// The boxes filled at once ([`Occupancy::fill`]) with their owners, and how far a query
+    /// must look around it to meet every one that may overlap it (`base_reach`: the largest
+    /// half extent of any, plus two cells). A query compares a box with every one of them
+    /// until the step has asked for more than [`BASE_SCANS`]; then they are indexed, each in
+    /// the one cell of its centre, as one counting sort: those of cell `c` are
+    /// `base[base_items[i]]` for `i` in `base_start[c]..base_start[c + 1]`.
+    base: Vec<(TorusBox, Entity)>,
+    base_reach: DVec2,
+    base_queries: u32,
     base_start: Vec<u32>,
     base_items: Vec<u32>,
     base_pairs: Vec<(u32, u32)>,
     base_cursors: Vec<u32>,
+    /// Owners whose boxes filled at once are gone ([`Occupancy::remove_owner`]).
+    base_dead: Vec<Entity>,
     nx: usize,
     ny: usize,
     cell: DVec2,
@@ -119,6 +128,12 @@ const OCCUPANCY_CELL: f64 = 4.0;
 
 /// No box.
 const NONE: u32 = u32::MAX;
+
+/// Queries answered by comparing with every box filled at once before they are indexed: a
+/// comparison costs a few nanoseconds, indexing them about as much as a few such passes. (A
+/// step has a query for each try to place a child; most steps of a large world have one or
+/// two.)
+const BASE_SCANS: u32 = 4;
 
 impl Occupancy {
     /// Empties it for a world of this size (keeping its buffers).
@@ -135,8 +150,12 @@ impl Occupancy {
             }
         }
         self.touched.clear();
+        self.base.clear();
+        self.base_reach = DVec2::ZERO;
+        self.base_queries = 0;
         self.base_start.clear();
         self.base_items.clear();
+        self.base_dead.clear();
         self.cell = DVec2::new(torus.width / nx as f64, torus.height / ny as f64);
         for o in &self.owners {
             if let Some(l) = self.latest.get_mut(o.index_u32() as usize) {
@@ -194,19 +213,36 @@ impl Occupancy {
         self.own_last(owner);
     }
 
-    /// Adds every box of `boxes` with its owner at once (one counting sort into cells rather
-    /// than a push per cell): what [`Occupancy::insert_owned`] on each would do, for a just
-    /// cleared occupancy. Boxes inserted later go in one by one beside them.
+    /// Adds every box of `boxes` with its owner at once, for a just cleared occupancy: what
+    /// [`Occupancy::insert_owned`] on each would do for [`Occupancy::is_clear`] and
+    /// [`Occupancy::remove_owner`], at the cost on one thread of a copy of each box (they are
+    /// put in cells only if the step asks for many places). Boxes inserted later go in one by
+    /// one beside them.
     pub fn fill(&mut self, boxes: impl IntoIterator<Item = (TorusBox, Entity)>) {
+        let mut reach = DVec2::ZERO;
+        self.base.extend(boxes.into_iter().inspect(|(b, _)| {
+            reach = reach.max(b.half);
+        }));
+        self.base_reach = reach + 2.0 * self.cell;
+    }
+
+    /// Lists each box filled at once in the cell of its centre (once a step has asked for
+    /// more than [`BASE_SCANS`] places).
+    fn index_base(&mut self) {
+        let scale = DVec2::ONE / self.cell;
+        let (nx, ny) = (self.nx, self.ny);
         let mut pairs = std::mem::take(&mut self.base_pairs);
         pairs.clear();
-        for (b, owner) in boxes {
-            let index = self.boxes.len() as u32;
-            pairs.extend(self.covered(&b).map(|c| (c as u32, index)));
-            self.push_box(b, owner);
-        }
+        pairs.extend(self.base.iter().enumerate().map(|(i, (b, _))| {
+            // Centres are inside the torus; a cast saturates anything else into the grid. At
+            // a cell's edge, rounding may put a centre one cell off from where `covered` would
+            // (and an image across the seam another): the query's reach has two to spare.
+            let cx = ((b.centre.x * scale.x) as usize).min(nx - 1);
+            let cy = ((b.centre.y * scale.y) as usize).min(ny - 1);
+            ((cy * nx + cx) as u32, i as u32)
+        }));
         crate::grid::sort_into_cells(
-            self.nx * self.ny,
+            nx * ny,
             &pairs,
             &mut self.base_start,
             &mut self.base_cursors,
@@ -216,19 +252,17 @@ impl Occupancy {
         self.base_pairs = pairs;
     }
 
-    /// The boxes of cell `c`: those filled at once, then those inserted one by one.
+    /// The boxes inserted one by one into cell `c`.
     #[inline]
     fn boxes_in(&self, c: usize) -> impl Iterator<Item = u32> + '_ {
-        let base = if self.base_start.is_empty() {
-            &[][..]
-        } else {
-            &self.base_items[self.base_start[c] as usize..self.base_start[c + 1] as usize]
-        };
-        base.iter().chain(self.cells[c].iter()).copied()
+        self.cells[c].iter().copied()
     }
 
     /// Forgets the boxes of `owner` (it died or is about to move).
     pub fn remove_owner(&mut self, owner: Entity) {
+        if owner != Entity::PLACEHOLDER && !self.base.is_empty() {
+            self.base_dead.push(owner);
+        }
         let mut k = self
             .latest
             .get(owner.index_u32() as usize)
@@ -264,9 +298,31 @@ impl Occupancy {
     }
 
     pub fn is_clear(&self, b: &TorusBox, torus: &Torus) -> bool {
-        !self.covered(b).any(|c| {
+        let inserted = self.covered(b).any(|c| {
             self.boxes_in(c)
                 .any(|i| !self.dead[i as usize] && self.boxes[i as usize].overlaps(b, torus))
+        });
+        if inserted || self.base.is_empty() {
+            return !inserted;
+        }
+        let overlaps = |(other, owner): &(TorusBox, Entity)| {
+            other.overlaps(b, torus) && !self.base_dead.contains(owner)
+        };
+        let reach = self.base_reach;
+        if self.base_start.is_empty() || !(reach.x.is_finite() && reach.y.is_finite()) {
+            return !self.base.iter().any(overlaps);
+        }
+        // A filled box that overlaps `b` has its centre within `b`'s half extent plus its own
+        // of `b`'s centre, so in a cell that `b` widened by `base_reach` covers.
+        let wide = TorusBox {
+            centre: b.centre,
+            half: b.half + reach,
+        };
+        !self.covered(&wide).any(|c| {
+            let (from, to) = (self.base_start[c] as usize, self.base_start[c + 1] as usize);
+            self.base_items[from..to]
+                .iter()
+                .any(|&i| overlaps(&self.base[i as usize]))
         })
     }
 
@@ -287,6 +343,11 @@ impl Occupancy {
             );
             let pose = Pose::centred(desc, centre, rotation);
             let b = TorusBox::of(desc, pose, torus);
+            self.base_queries += 1;
+            if self.base_queries > BASE_SCANS && self.base_start.is_empty() && !self.base.is_empty()
+            {
+                self.index_base();
+            }
             if self.is_clear(&b, torus) {
                 self.insert(b);
                 return Some(pose);
@@ -302,29 +363,51 @@ mod tests {
     use rand::SeedableRng;
 
     /// Boxes filled at once, then inserted one by one, some of their owners removed: every
-    /// query answers as a test against every live box does.
+    /// query answers as a test against every live box does, whether the filled boxes are
+    /// compared one by one or looked up in their cells. Some boxes and queries sit on the
+    /// edges of the occupancy's cells and of the world, and one filled box is far larger
+    /// than the rest.
     #[test]
     fn filled_and_inserted_boxes_answer_as_a_brute_force_test() {
-        let torus = Torus {
-            width: 60.0,
-            height: 44.0,
-        };
+        // The world of the original program: cells of 70/17 × 52.5/13, neither exact in binary.
+        let torus = Torus::default();
+        let mut probe = Occupancy::default();
+        probe.clear(&torus);
+        let cell = probe.cell;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        let random_box = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus| TorusBox {
-            centre: DVec2::new(
+        // On a cell's edge, or one or two units in the last place to either side.
+        let edge = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus, cell: f64, size: f64| {
+            let x = f64::from(rng.random_range(0..(size / cell) as u32)) * cell;
+            let x = f64::from_bits((x.to_bits() as i64 + rng.random_range(-2..=2i64)) as u64);
+            x.rem_euclid(size).min(size - 1e-12)
+        };
+        let random_box = |rng: &mut rand_xoshiro::Xoshiro256PlusPlus| {
+            let mut centre = DVec2::new(
                 rng.random_range(0.0..torus.width),
                 rng.random_range(0.0..torus.height),
-            ),
-            half: DVec2::new(rng.random_range(0.1..3.0), rng.random_range(0.1..3.0)),
+            );
+            if rng.random_bool(0.3) {
+                centre.x = edge(rng, cell.x, torus.width);
+            }
+            if rng.random_bool(0.3) {
+                centre.y = edge(rng, cell.y, torus.height);
+            }
+            TorusBox {
+                centre,
+                half: DVec2::new(rng.random_range(0.1..3.0), rng.random_range(0.1..3.0)),
+            }
         };
         let owner = |k: u32| Entity::from_raw_u32(k + 1).expect("an entity index");
         let mut occupancy = Occupancy::default();
         let mut live: Vec<(TorusBox, Entity)> = Vec::new();
-        for round in 0..3 {
+        for round in 0..4 {
             occupancy.clear(&torus);
             live.clear();
-            let filled: Vec<(TorusBox, Entity)> =
+            let mut filled: Vec<(TorusBox, Entity)> =
                 (0..150).map(|k| (random_box(&mut rng), owner(k))).collect();
+            if round == 3 {
+                filled[1].0.half = DVec2::new(20.0, 1.0);
+            }
             occupancy.fill(filled.iter().copied());
             live.extend(filled.iter().copied());
             for k in 150..200 {
@@ -336,13 +419,20 @@ mod tests {
                 occupancy.remove_owner(owner(k));
                 live.retain(|(_, o)| *o != owner(k));
             }
-            let mut clear = 0;
-            for _ in 0..2000 {
-                let q = random_box(&mut rng);
-                let want = !live.iter().any(|(b, _)| b.overlaps(&q, &torus));
-                assert_eq!(occupancy.is_clear(&q, &torus), want, "{q:?}");
-                clear += usize::from(want);
+            let queries: Vec<TorusBox> = (0..2000).map(|_| random_box(&mut rng)).collect();
+            let want: Vec<bool> = queries
+                .iter()
+                .map(|q| !live.iter().any(|(b, _)| b.overlaps(q, &torus)))
+                .collect();
+            for indexed in [false, true] {
+                if indexed {
+                    occupancy.index_base();
+                }
+                for (q, &want) in queries.iter().zip(&want) {
+                    assert_eq!(occupancy.is_clear(q, &torus), want, "{q:?}, {indexed}");
+                }
             }
+            let clear = want.iter().filter(|&&w| w).count();
             assert!((100..1900).contains(&clear), "both answers occur: {clear}");
         }
     }
