@@ -103,15 +103,12 @@ pub struct Occupancy {
     /// that hold any (to empty them without visiting every cell).
     cells: Vec<Vec<u32>>,
     touched: Vec<u32>,
-    /// The boxes filled at once ([`Occupancy::fill`]) with their owners, and how far a query
-    /// must look around it to meet every one that may overlap it (`base_reach`: the largest
-    /// half extent of any, plus two cells). A query compares a box with every one of them
-    /// until the step has asked for more than [`BASE_SCANS`]; then they are indexed, each in
-    /// the one cell of its centre, as one counting sort: those of cell `c` are
-    /// `base[base_items[i]]` for `i` in `base_start[c]..base_start[c + 1]`.
+    /// The boxes filled at once ([`Occupancy::fill`]) with their owners, each listed in the
+    /// one cell of its centre, as one counting sort: those of cell `c` are `base[base_items[i]]`
+    /// for `i` in `base_start[c]..base_start[c + 1]`. A query looks as far around it as
+    /// `base_reach`: the largest half extent of any of them, plus two cells.
     base: Vec<(TorusBox, Entity)>,
     base_reach: DVec2,
-    base_queries: u32,
     base_start: Vec<u32>,
     base_items: Vec<u32>,
     base_pairs: Vec<(u32, u32)>,
@@ -128,12 +125,6 @@ const OCCUPANCY_CELL: f64 = 4.0;
 
 /// No box.
 const NONE: u32 = u32::MAX;
-
-/// Queries answered by comparing with every box filled at once before they are indexed: a
-/// comparison costs a few nanoseconds, indexing them about as much as a few such passes. (A
-/// step has a query for each try to place a child; most steps of a large world have one or
-/// two.)
-const BASE_SCANS: u32 = 4;
 
 impl Occupancy {
     /// Empties it for a world of this size (keeping its buffers).
@@ -152,7 +143,6 @@ impl Occupancy {
         self.touched.clear();
         self.base.clear();
         self.base_reach = DVec2::ZERO;
-        self.base_queries = 0;
         self.base_start.clear();
         self.base_items.clear();
         self.base_dead.clear();
@@ -215,32 +205,27 @@ impl Occupancy {
 
     /// Adds every box of `boxes` with its owner at once, for a just cleared occupancy: what
     /// [`Occupancy::insert_owned`] on each would do for [`Occupancy::is_clear`] and
-    /// [`Occupancy::remove_owner`], at the cost on one thread of a copy of each box (they are
-    /// put in cells only if the step asks for many places). Boxes inserted later go in one by
-    /// one beside them.
+    /// [`Occupancy::remove_owner`]. Each box is listed in the cell of its centre only (a query
+    /// looks around it as far as the largest box reaches), not in every cell it covers, and
+    /// its owner gets no chain of boxes (see `base_dead`): one copy and one counting sort of
+    /// indices. Boxes inserted later go in one by one beside them.
     pub fn fill(&mut self, boxes: impl IntoIterator<Item = (TorusBox, Entity)>) {
-        let mut reach = DVec2::ZERO;
-        self.base.extend(boxes.into_iter().inspect(|(b, _)| {
-            reach = reach.max(b.half);
-        }));
-        self.base_reach = reach + 2.0 * self.cell;
-    }
-
-    /// Lists each box filled at once in the cell of its centre (once a step has asked for
-    /// more than [`BASE_SCANS`] places).
-    fn index_base(&mut self) {
         let scale = DVec2::ONE / self.cell;
         let (nx, ny) = (self.nx, self.ny);
         let mut pairs = std::mem::take(&mut self.base_pairs);
         pairs.clear();
-        pairs.extend(self.base.iter().enumerate().map(|(i, (b, _))| {
+        let mut reach = DVec2::ZERO;
+        for (b, owner) in boxes {
             // Centres are inside the torus; a cast saturates anything else into the grid. At
             // a cell's edge, rounding may put a centre one cell off from where `covered` would
             // (and an image across the seam another): the query's reach has two to spare.
             let cx = ((b.centre.x * scale.x) as usize).min(nx - 1);
             let cy = ((b.centre.y * scale.y) as usize).min(ny - 1);
-            ((cy * nx + cx) as u32, i as u32)
-        }));
+            pairs.push(((cy * nx + cx) as u32, self.base.len() as u32));
+            reach = reach.max(b.half);
+            self.base.push((b, owner));
+        }
+        self.base_reach = reach + 2.0 * self.cell;
         crate::grid::sort_into_cells(
             nx * ny,
             &pairs,
@@ -309,7 +294,7 @@ impl Occupancy {
             other.overlaps(b, torus) && !self.base_dead.contains(owner)
         };
         let reach = self.base_reach;
-        if self.base_start.is_empty() || !(reach.x.is_finite() && reach.y.is_finite()) {
+        if !(reach.x.is_finite() && reach.y.is_finite()) {
             return !self.base.iter().any(overlaps);
         }
         // A filled box that overlaps `b` has its centre within `b`'s half extent plus its own
@@ -343,11 +328,6 @@ impl Occupancy {
             );
             let pose = Pose::centred(desc, centre, rotation);
             let b = TorusBox::of(desc, pose, torus);
-            self.base_queries += 1;
-            if self.base_queries > BASE_SCANS && self.base_start.is_empty() && !self.base.is_empty()
-            {
-                self.index_base();
-            }
             if self.is_clear(&b, torus) {
                 self.insert(b);
                 return Some(pose);
@@ -363,10 +343,9 @@ mod tests {
     use rand::SeedableRng;
 
     /// Boxes filled at once, then inserted one by one, some of their owners removed: every
-    /// query answers as a test against every live box does, whether the filled boxes are
-    /// compared one by one or looked up in their cells. Some boxes and queries sit on the
-    /// edges of the occupancy's cells and of the world, and one filled box is far larger
-    /// than the rest.
+    /// query answers as a test against every live box does. Some boxes and queries sit on the
+    /// edges of the occupancy's cells and of the world, and one filled box is far larger than
+    /// the rest.
     #[test]
     fn filled_and_inserted_boxes_answer_as_a_brute_force_test() {
         // The world of the original program: cells of 70/17 × 52.5/13, neither exact in binary.
@@ -424,13 +403,8 @@ mod tests {
                 .iter()
                 .map(|q| !live.iter().any(|(b, _)| b.overlaps(q, &torus)))
                 .collect();
-            for indexed in [false, true] {
-                if indexed {
-                    occupancy.index_base();
-                }
-                for (q, &want) in queries.iter().zip(&want) {
-                    assert_eq!(occupancy.is_clear(q, &torus), want, "{q:?}, {indexed}");
-                }
+            for (q, &want) in queries.iter().zip(&want) {
+                assert_eq!(occupancy.is_clear(q, &torus), want, "{q:?}");
             }
             let clear = want.iter().filter(|&&w| w).count();
             assert!((100..1900).contains(&clear), "both answers occur: {clear}");
