@@ -264,29 +264,28 @@ impl DenseCreature {
     /// ([`DenseWorld::organs_fresh`]), else from `points`.
     #[inline]
     pub fn heart_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
-        self.organ_at(self.heart, self.organs.heart, fresh, points)
+        Self::organ_at(self.heart_slot(), self.organs.heart, fresh, points)
     }
 
     /// Its mouth's `[position, previous]`, as [`DenseCreature::heart_at`].
     #[inline]
     pub fn mouth_at(&self, fresh: bool, points: &[DensePoint]) -> Option<[DVec2; 2]> {
-        self.organ_at(self.mouth, self.organs.mouth, fresh, points)
+        Self::organ_at(self.mouth_slot(), self.organs.mouth, fresh, points)
     }
 
-    /// The organ at local index `local`: its `copy` while `fresh`, else its point's.
+    /// The organ at world slot `slot`: its `copy` while `fresh`, else its point's.
     #[inline]
     fn organ_at(
-        &self,
-        local: Option<u16>,
+        slot: Option<usize>,
         copy: [DVec2; 2],
         fresh: bool,
         points: &[DensePoint],
     ) -> Option<[DVec2; 2]> {
-        let i = local?;
+        let slot = slot?;
         if fresh {
             return Some(copy);
         }
-        let p = points.get(self.points.0 as usize + i as usize)?;
+        let p = points.get(slot)?;
         Some([p.position, p.previous])
     }
 
