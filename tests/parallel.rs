@@ -16,6 +16,16 @@ fn on_threads(sim: &mut Simulation, threads: usize) {
     sim.world_mut().insert_resource(p);
 }
 
+/// Adds a host's `systems` to the simulation's step schedule.
+fn add_step_systems<M>(
+    sim: &mut Simulation,
+    systems: impl IntoScheduleConfigs<sticky_feet::bevy_ecs::system::ScheduleSystem, M>,
+) {
+    sim.world_mut()
+        .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
+        .add_systems(SimulationStep, systems);
+}
+
 /// The lone-ancestor world with a crowd of moving ancestors, so that captures, births, deaths
 /// and sensors all happen within a few thousand steps.
 fn busy_world() -> Simulation {
@@ -99,14 +109,12 @@ fn a_system_between_the_physics_stages_sees_this_steps_drives_only_stage_by_stag
         let mut sim = sticky_feet::reference::ladder_world(20, false, 1);
         sim.world_mut().insert_resource(pass);
         sim.world_mut().init_resource::<DrivesBetweenStages>();
-        sim.world_mut()
-            .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
-            .add_systems(
-                SimulationStep,
-                note_drives
-                    .after(StickyFeetSystems::Oscillation)
-                    .before(StickyFeetSystems::FrictionAccumulation),
-            );
+        add_step_systems(
+            &mut sim,
+            note_drives
+                .after(StickyFeetSystems::Oscillation)
+                .before(StickyFeetSystems::FrictionAccumulation),
+        );
         let mut published = Vec::new();
         for _ in 0..5 {
             sim.step(1);
@@ -152,14 +160,12 @@ fn the_organs_the_integration_leaves_are_the_points_the_grid_would_read() {
             let mut sim = busy_world();
             on_threads(&mut sim, threads);
             if from_points {
-                sim.world_mut()
-                    .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
-                    .add_systems(
-                        SimulationStep,
-                        forget_organs
-                            .after(StickyFeetSystems::Integration)
-                            .before(StickyFeetSystems::GridRebuild),
-                    );
+                add_step_systems(
+                    &mut sim,
+                    forget_organs
+                        .after(StickyFeetSystems::Integration)
+                        .before(StickyFeetSystems::GridRebuild),
+                );
             }
             for _ in 0..30 {
                 sim.step(100);
