@@ -323,10 +323,7 @@ pub fn sense(
         parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
             // The common case, a kept reading that still holds with no part come or gone near
             // it, on a short path inlined into the loop; everything else out of line.
-            if !moved
-                && probe.memo.holds()
-                && !near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
-            {
+            if !moved && probe.memo.holds() && !changes_near(near, probe) {
                 if !reader.still_holds(probe) {
                     reader.read_noting(i, probe, changed);
                 }
@@ -345,6 +342,13 @@ pub fn sense(
             reading.value = value;
         }
     }
+}
+
+/// Whether a heart or mouth of the kind `probe` senses came or went near its kept reading's
+/// centre this step (`near`: the marks of hearts, then of mouths).
+#[inline]
+fn changes_near(near: &[ChangeMarks; 2], probe: &SensorProbe) -> bool {
+    near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
 }
 
 /// What reading a sensor needs, shared by every sensor of a step.
@@ -376,9 +380,7 @@ impl Reader<'_> {
     ) {
         if moved {
             probe.memo.forget();
-        } else if probe.memo.holds()
-            && near[usize::from(probe.senses == SensedPart::Mouth)].near(probe.memo.centre)
-        {
+        } else if probe.memo.holds() && changes_near(near, probe) {
             self.amend(probe, arrivals, departures);
         }
         if probe.memo.holds() && self.still_holds(probe) {
