@@ -10,8 +10,8 @@
 //! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::reference`]);
 //! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
-//!   copies), the world evolving as it is stepped (each from the same state), in calls of
-//!   [`BATCH`];
+//!   copies), the world evolving as it is stepped, in calls of [`BATCH`]; both cover the same
+//!   steps, the [`WINDOW`] steps from the same state, over and over (see [`Window`]);
 //! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`), in calls of
 //!   [`BATCH`].
 //!
@@ -83,20 +83,69 @@ fn full(c: &mut Criterion) {
     let mut group = configure(c, "full");
     for n in sizes() {
         group.throughput(Throughput::Elements(n as u64));
-        let mut sim = ladder_world(n, true, 1);
-        sim.step(10);
-        batched(&mut group, "ecs", n, &mut sim);
-        if n >= 1_000 {
-            // The same world afresh (the same bits on any number of threads): an evolving
-            // world's cost drifts as it is stepped, so both are timed from the same state.
-            drop(sim);
-            let mut sim = ladder_world(n, true, 1);
-            threads(&mut sim, 2);
-            sim.step(10);
-            batched(&mut group, "ecs_2_threads", n, &mut sim);
+        for (name, threads) in [("ecs", 1), ("ecs_2_threads", 2)] {
+            if threads > 1 && n < 1_000 {
+                continue;
+            }
+            // An evolving world's cost drifts as it is stepped, and a faster run steps further
+            // in the same time: so each run covers the same steps, WINDOW steps from the same
+            // state (the same bits on any number of threads) over and over, the world built
+            // afresh (untimed) whenever it has gone WINDOW steps.
+            let mut window = Window::new(n, threads);
+            group.bench_function(BenchmarkId::new(name, n), |b| {
+                b.iter_custom(|iters| window.time(iters))
+            });
         }
     }
     group.finish();
+}
+
+/// Steps of the full benchmarks' window: how far a world goes before it is built again.
+const WINDOW: u64 = 500;
+
+/// A ladder world of `n` creatures on `threads` threads, stepped within the first [`WINDOW`]
+/// steps after its tenth.
+struct Window {
+    n: usize,
+    threads: usize,
+    sim: Simulation,
+    done: u64,
+}
+
+impl Window {
+    fn new(n: usize, threads: usize) -> Window {
+        Window {
+            n,
+            threads,
+            sim: Window::fresh(n, threads),
+            done: 0,
+        }
+    }
+
+    fn fresh(n: usize, count: usize) -> Simulation {
+        let mut sim = ladder_world(n, true, 1);
+        threads(&mut sim, count);
+        sim.step(10);
+        sim
+    }
+
+    /// The time of `iters` steps, in calls of at most [`BATCH`], the world built afresh
+    /// (outside the time) when it reaches the window's end.
+    fn time(&mut self, iters: u64) -> Duration {
+        let mut total = Duration::ZERO;
+        let mut left = iters;
+        while left > 0 {
+            if self.done == WINDOW {
+                self.sim = Window::fresh(self.n, self.threads);
+                self.done = 0;
+            }
+            let k = left.min(WINDOW - self.done);
+            total += time_batches(&mut self.sim, k);
+            self.done += k;
+            left -= k;
+        }
+        total
+    }
 }
 
 fn lone_ancestor(c: &mut Criterion) {

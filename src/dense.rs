@@ -218,15 +218,13 @@ pub struct DenseCreature {
     pub mouth: Option<u16>,
     /// False once the creature is gone (its blocks are then dead space until compaction).
     pub alive: bool,
-    /// Displacement of its centre of mass in the last integration (added to [`Travel`]).
-    pub moved: DVec2,
-    /// Whether the last integration moved it (it has mass).
-    pub moved_valid: bool,
     /// A point that went non-finite or ran away in the last integration (see
     /// [`crate::stability`]), and the substeps that integration used.
     pub fault: Option<crate::stability::Fault>,
     pub substeps: u32,
-    /// Its [`Travel`], kept here step by step and written to the component by [`publish`].
+    /// Its [`Travel`], kept here step by step (by the integration stage's pass, which adds the
+    /// displacement of its centre of mass and counts the step) and written to the component by
+    /// [`publish`].
     pub travel: Travel,
     /// Where its heart and mouth are, and were before, after the integration stage's pass
     /// (while [`DenseWorld::organs_fresh`]).
@@ -390,6 +388,10 @@ pub struct DenseWorld {
     /// that moves points in the arrays between the integration and the capture stage must clear
     /// it.)
     pub organs_fresh: bool,
+    /// The integration stage's pass counted this step in every live record's
+    /// [`DenseCreature::travel`]: set by it, cleared by [`gather`] and [`publish`] (which counts the step
+    /// itself when no pass did, in a world without the integration stage).
+    pub travel_counted: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),
     /// The change tick at which [`publish`] last wrote the points.
@@ -921,6 +923,7 @@ pub fn gather(
     dense.departures.clear();
     dense.parts_moved = false;
     dense.organs_fresh = false;
+    dense.travel_counted = false;
     // Inside a batch, after a step that wrote no component, the arrays are the state: there is
     // nothing to gather.
     let whole = !dense.step_kind.continues || *publishing == Publishing::EveryStep;
@@ -1087,8 +1090,6 @@ pub fn gather(
             heart,
             mouth,
             alive: true,
-            moved: DVec2::ZERO,
-            moved_valid: false,
             fault: None,
             substeps: 1,
             travel: *travel,
@@ -1212,12 +1213,10 @@ pub fn publish(
     mut creatures: Query<(Entity, &CreatureSlot, &mut Travel)>,
 ) {
     let dense = &mut *dense;
-    for record in dense.creatures.iter_mut().filter(|c| c.alive) {
-        if record.moved_valid {
-            record.travel.displacement += record.moved;
+    if !std::mem::take(&mut dense.travel_counted) {
+        for record in dense.creatures.iter_mut().filter(|c| c.alive) {
+            record.travel.steps += 1;
         }
-        record.travel.steps += 1;
-        record.moved_valid = false;
     }
     let kind = std::mem::take(&mut dense.step_kind);
     let requested = std::mem::take(&mut dense.publish_requested);

@@ -136,8 +136,12 @@ pub fn integrate(
             if organs {
                 creature.organs = OrganPoints::of(creature.heart, creature.mouth, body.points);
             }
-            creature.moved = stepped.moved.unwrap_or(DVec2::ZERO);
-            creature.moved_valid = stepped.moved.is_some();
+            // Its travel (the step counted here, on the pass's thread, and not by a pass over
+            // every record in `publish`).
+            if let Some(moved) = stepped.moved {
+                creature.travel.displacement += moved;
+            }
+            creature.travel.steps += 1;
             creature.substeps = stepped.substeps;
             creature.fault = stepped.fault;
             if stepped.fault.is_some() {
@@ -146,6 +150,7 @@ pub fn integrate(
         },
     );
     dense.organs_fresh = organs;
+    dense.travel_counted = true;
     if faulty.into_inner() && instability.0.is_none() {
         let dense = &*dense;
         // The faulty creature of lowest id (not the first record: where a record sits is no
