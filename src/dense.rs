@@ -633,6 +633,12 @@ fn widest_reach(probes: &[SensorProbe], radii: (f64, f64)) -> (f64, f64) {
         })
 }
 
+/// Runs of items per thread in a parallel stage: enough that the runs' uneven costs even out
+/// (the thread that finishes first takes the next), few enough that handing them out costs
+/// little. With 4, the other thread of two waited at the end of each stage for the last run;
+/// 16 made the full step at 10,000 ladders on 2 threads some 3 % faster (BENCHMARKS.md).
+const RUNS_PER_THREAD: usize = 16;
+
 /// How many threads the stages may use, and from what size of world. Results are the same
 /// whatever the number (see the module docs).
 #[derive(Resource, Clone)]
@@ -746,7 +752,7 @@ impl Parallelism {
             }
             Some(pool) => {
                 use rayon::prelude::*;
-                let chunk = n.div_ceil(self.threads * 4).max(64);
+                let chunk = n.div_ceil(self.threads * RUNS_PER_THREAD).max(64);
                 pool.install(|| {
                     out.par_chunks_mut(chunk)
                         .enumerate()
@@ -826,7 +832,7 @@ impl Parallelism {
     ) -> usize {
         let n = items.len();
         let (pool, parts) = match self.pool_for(points) {
-            Some(pool) if n > 1 => (Some(pool), (self.threads * 4).min(n)),
+            Some(pool) if n > 1 => (Some(pool), (self.threads * RUNS_PER_THREAD).min(n)),
             _ => (None, 1),
         };
         if outs.len() < parts {
@@ -1293,9 +1299,9 @@ pub fn for_each_body<S: Default + Send>(
         );
         return;
     };
-    // Split the records (in block order) into runs of about equal point counts, a few per
+    // Split the records (in block order) into runs of about equal point counts, several per
     // thread so that uneven runs even out.
-    let parts = (parallelism.threads * 4).min(1000);
+    let parts = (parallelism.threads * RUNS_PER_THREAD).min(1000);
     let total = points.len().max(1);
     let mut cuts: smallvec_cuts::Cuts = smallvec_cuts::Cuts::new();
     cuts.push(0);
