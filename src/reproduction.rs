@@ -117,11 +117,11 @@ impl Plugin for ReproductionPlugin {
 
 /// The axis-aligned box of every creature alive, from its current points (unwrapped around its
 /// first point): worked out from the dense arrays for creatures they hold (on the threads,
-/// into `held`: one per record), from the components for any not gathered yet.
+/// into `held`: one per record, with its owner), from the components for any not gathered yet.
 pub fn occupancy_of(
     world: &mut World,
     occupancy: &mut Occupancy,
-    held: &mut Vec<Option<TorusBox>>,
+    held: &mut Vec<Option<(TorusBox, Entity)>>,
 ) {
     let torus = *world.resource::<Torus>();
     occupancy.clear(&torus);
@@ -136,7 +136,7 @@ pub fn occupancy_of(
                 dense.points[c.point_range()].iter().map(|p| p.position),
                 &torus,
             )?;
-            Some(box_around(lo, hi, &torus))
+            Some((box_around(lo, hi, &torus), c.entity))
         });
     }
     let mut creatures =
@@ -152,18 +152,14 @@ pub fn occupancy_of(
         // system that, within one step, both spawns a creature and despawns another before
         // this stage would pass the count with a stale box and without the new one; it should
         // mark the change, `DenseWorld::mark_births_and_deaths`, as any stage must.)
-        occupancy.fill(
-            dense
-                .creatures
-                .iter()
-                .zip(held)
-                .filter_map(|(c, b)| c.alive.then_some((*b)?).map(|b| (b, c.entity))),
-        );
+        // (The boxes alone, in record order: not the records again, which in a large world
+        // have left the cache.)
+        occupancy.fill(held.iter().flatten().copied());
         return;
     }
     occupancy.fill(creatures.iter(world).filter_map(|(owner, body, slot)| {
         if let Some(k) = dense.zip(slot).and_then(|(d, s)| d.record_of(owner, s)) {
-            return held.get(k).copied().flatten().map(|b| (b, owner));
+            return held.get(k).copied().flatten().map(|(b, _)| (b, owner));
         }
         let (lo, hi) = bounds(
             points
@@ -204,8 +200,8 @@ fn bounds(positions: impl Iterator<Item = DVec2>, torus: &Torus) -> Option<(DVec
 pub struct StepOccupancy {
     pub boxes: Occupancy,
     step: Option<u64>,
-    /// Scratch: the box of every dense record.
-    held: Vec<Option<TorusBox>>,
+    /// Scratch: the box of every dense record, with its owner.
+    held: Vec<Option<(TorusBox, Entity)>>,
 }
 
 impl StepOccupancy {
