@@ -37,11 +37,11 @@ use serde::Serialize;
 use crate::body::{Segment, Segments};
 use crate::canvas::{Colour, ImageFormat};
 use crate::creature::CreatureDesc;
-use crate::dense::{DenseOscillation, DensePoint, DenseSegment};
+use crate::dense::{DensePoint, DenseSegment};
 use crate::error::{Error, Result};
 use crate::headless::{Simulation, Stages};
 use crate::integrators::{Scratch, step_body};
-use crate::oscillation::oscillate_body;
+use crate::oscillation::{Oscillator, Swing, oscillate_body};
 use crate::output::write_atomic;
 use crate::physics::{Integrator, Physics};
 use crate::plots::{Axes, Chart, LinePlot, Series};
@@ -187,7 +187,8 @@ pub struct Body {
     pub points: Vec<DensePoint>,
     pub frictions: Vec<f64>,
     pub segments: Vec<DenseSegment>,
-    pub oscillations: Vec<DenseOscillation>,
+    pub swings: Vec<Swing>,
+    pub oscillators: Vec<Oscillator>,
 }
 
 /// The world the problems run in: large enough that a body never wraps.
@@ -215,12 +216,13 @@ impl Body {
         }
         let world = sim.world();
         let mut segments = Vec::new();
-        let mut oscillations = Vec::new();
+        let (mut swings, mut oscillators) = (Vec::new(), Vec::new());
         if let Some(list) = world.get::<Segments>(e) {
             for &s in list.entities() {
                 if let Some(segment) = world.get::<Segment>(s) {
                     segments.push(DenseSegment::of(segment, Default::default()));
-                    oscillations.push(DenseOscillation::of(segment, [0.0; 3]));
+                    swings.push(Swing::of(segment, [0.0; 3]));
+                    oscillators.push(Oscillator::UNSET);
                 }
             }
         }
@@ -228,18 +230,15 @@ impl Body {
             points,
             frictions,
             segments,
-            oscillations,
+            swings,
+            oscillators,
         }
     }
 
     /// Mean rest length of its segments (the error unit).
     pub fn mean_length(&self) -> f64 {
-        let n = self.oscillations.len().max(1) as f64;
-        self.oscillations
-            .iter()
-            .map(|o| o.swing.length)
-            .sum::<f64>()
-            / n
+        let n = self.swings.len().max(1) as f64;
+        self.swings.iter().map(|s| s.length).sum::<f64>() / n
     }
 
     /// Kinetic plus spring energy (rest lengths at their base: for unactuated bodies).
@@ -252,12 +251,12 @@ impl Body {
         let spring: f64 = self
             .segments
             .iter()
-            .zip(&self.oscillations)
-            .map(|(s, o)| {
+            .zip(&self.swings)
+            .map(|(s, w)| {
                 let d = torus.minimum_image(
                     self.points[s.a as usize].position - self.points[s.b as usize].position,
                 );
-                0.5 * s.stiffness * (d.length() - o.swing.length).powi(2)
+                0.5 * s.stiffness * (d.length() - w.length).powi(2)
             })
             .sum();
         kinetic + spring
@@ -289,7 +288,14 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
     let mut centre = DVec2::ZERO;
     let mut out = Trajectory::default();
     for step in 0..steps {
-        oscillate_body(step, dt, false, &mut body.oscillations, &mut body.segments);
+        oscillate_body(
+            step,
+            dt,
+            false,
+            &body.swings,
+            &mut body.oscillators,
+            &mut body.segments,
+        );
         crate::friction::accumulate_body(&mut body.frictions, &body.segments, &mut sums);
         let stepped = step_body(
             physics,
@@ -298,7 +304,7 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             &mut body.points,
             &body.frictions,
             &body.segments,
-            &body.oscillations,
+            (&body.swings, &body.oscillators),
             &mut scratch,
         );
         centre += stepped.moved.unwrap_or(DVec2::ZERO);

@@ -131,26 +131,6 @@ impl DenseSegment {
     }
 }
 
-/// What the oscillation stage reads and writes of a segment (88 bytes).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DenseOscillation {
-    /// The segment's oscillation, with its sensor's modulation at its last reading.
-    pub swing: Swing,
-    /// sin θ and cos θ, advanced step by step.
-    pub oscillator: Oscillator,
-}
-
-impl DenseOscillation {
-    /// `segment`'s oscillation, with no sin/cos yet and its sensor's `modulation`.
-    #[inline]
-    pub fn of(segment: &Segment, modulation: [f64; 3]) -> DenseOscillation {
-        DenseOscillation {
-            swing: Swing::of(segment, modulation),
-            oscillator: Oscillator::UNSET,
-        }
-    }
-}
-
 /// A segment's sensor, read by the sensing stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DenseSensor {
@@ -200,7 +180,10 @@ pub struct BodyMut<'a> {
     pub points: &'a mut [DensePoint],
     pub frictions: &'a mut [f64],
     pub segments: &'a mut [DenseSegment],
-    pub oscillations: &'a mut [DenseOscillation],
+    /// What the oscillation stage reads of each segment (its stage writes none of it).
+    pub swings: &'a [Swing],
+    /// Each segment's sin and cos, advanced step by step by the oscillation stage.
+    pub oscillators: &'a mut [Oscillator],
 }
 
 /// One creature's record: its entity, identity, and blocks.
@@ -352,7 +335,12 @@ pub struct DenseWorld {
     pub frictions: Vec<f64>,
     pub point_entities: Vec<Entity>,
     pub segments: Vec<DenseSegment>,
-    pub oscillations: Vec<DenseOscillation>,
+    /// Each segment slot's oscillation, with its sensor's modulation at its last reading: read
+    /// at every step, written when a reading changes. Apart from `oscillators` (written at
+    /// every step), so that a large world's step writes back to memory only the 40 bytes of a
+    /// segment's oscillator, not its 48 bytes of swing as well.
+    pub swings: Vec<Swing>,
+    pub oscillators: Vec<Oscillator>,
     pub sensors_of: Vec<DenseSensor>,
     /// Each segment slot's parameters as its component holds them (cold: read when a sensor's
     /// reading changes what it adds to its segment's [`Swing`]).
@@ -533,7 +521,8 @@ impl DenseWorld {
         self.frictions.clear();
         self.point_entities.clear();
         self.segments.clear();
-        self.oscillations.clear();
+        self.swings.clear();
+        self.oscillators.clear();
         self.sensors_of.clear();
         self.segment_params.clear();
         self.segment_entities.clear();
@@ -1078,9 +1067,8 @@ pub fn gather(
                 turn: SensorTurn::of_optional(sensor_copy.as_ref()),
                 reading: sensor.map_or(0.0, |(_, r)| r.value),
             };
-            dense
-                .oscillations
-                .push(DenseOscillation::of(&segment, d.modulation()));
+            dense.swings.push(Swing::of(&segment, d.modulation()));
+            dense.oscillators.push(Oscillator::UNSET);
             dense.sensors_of.push(d);
             dense.segment_params.push(*segment);
             dense.segment_entities.push(e);
@@ -1159,7 +1147,8 @@ pub fn gather(
             let d = &mut dense.sensors_of[s];
             d.sensor = sensor_copy;
             d.turn = SensorTurn::of_optional(sensor_copy.as_ref());
-            dense.oscillations[s] = DenseOscillation::of(&segment, d.modulation());
+            dense.swings[s] = Swing::of(&segment, d.modulation());
+            dense.oscillators[s] = Oscillator::UNSET;
             changed_sensors = true;
         }
     }
@@ -1278,7 +1267,8 @@ pub fn for_each_body<S: Default + Send>(
         points,
         frictions,
         segments,
-        oscillations,
+        swings,
+        oscillators,
         creatures,
         live_points,
         ..
@@ -1292,7 +1282,7 @@ pub fn for_each_body<S: Default + Send>(
             (points, frictions),
             0,
             segments,
-            oscillations,
+            (swings, oscillators),
             0,
             &f,
             &mut scratch[0],
@@ -1322,7 +1312,8 @@ pub fn for_each_body<S: Default + Send>(
         let mut rest_p: &mut [DensePoint] = points;
         let mut rest_f: &mut [f64] = frictions;
         let mut rest_s: &mut [DenseSegment] = segments;
-        let mut rest_o: &mut [DenseOscillation] = oscillations;
+        let mut rest_w: &[Swing] = swings;
+        let mut rest_o: &mut [Oscillator] = oscillators;
         let (mut p0, mut s0) = (0usize, 0usize);
         for w in cuts.as_slice().windows(2) {
             let (chunk_c, tail_c) = rest_c.split_at_mut(w[1] - w[0]);
@@ -1336,10 +1327,12 @@ pub fn for_each_body<S: Default + Send>(
             let (chunk_p, tail_p) = rest_p.split_at_mut(p1 - p0);
             let (chunk_f, tail_f) = rest_f.split_at_mut(p1 - p0);
             let (chunk_s, tail_s) = rest_s.split_at_mut(s1 - s0);
+            let (chunk_w, tail_w) = rest_w.split_at(s1 - s0);
             let (chunk_o, tail_o) = rest_o.split_at_mut(s1 - s0);
             rest_p = tail_p;
             rest_f = tail_f;
             rest_s = tail_s;
+            rest_w = tail_w;
             rest_o = tail_o;
             let f = &f;
             let (base_p, base_s) = (p0, s0);
@@ -1352,7 +1345,7 @@ pub fn for_each_body<S: Default + Send>(
                     (chunk_p, chunk_f),
                     base_p,
                     chunk_s,
-                    chunk_o,
+                    (chunk_w, chunk_o),
                     base_s,
                     f,
                     scratch,
@@ -1401,7 +1394,7 @@ fn run_bodies<S>(
     (points, frictions): (&mut [DensePoint], &mut [f64]),
     base_p: usize,
     segments: &mut [DenseSegment],
-    oscillations: &mut [DenseOscillation],
+    (swings, oscillators): (&[Swing], &mut [Oscillator]),
     base_s: usize,
     f: &impl Fn(BodyMut<'_>, &mut S),
     scratch: &mut S,
@@ -1420,7 +1413,8 @@ fn run_bodies<S>(
                 points: &mut points[p.clone()],
                 frictions: &mut frictions[p],
                 segments: &mut segments[s.clone()],
-                oscillations: &mut oscillations[s],
+                swings: &swings[s.clone()],
+                oscillators: &mut oscillators[s],
             },
             scratch,
         );

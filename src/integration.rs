@@ -117,7 +117,14 @@ pub fn integrate(
         &mut scratch,
         |body, BodyScratch { integrator, sums }: &mut BodyScratch| {
             if let Some(o) = oscillation {
-                oscillate_body(o.step, o.dt, o.restart, body.oscillations, body.segments);
+                oscillate_body(
+                    o.step,
+                    o.dt,
+                    o.restart,
+                    body.swings,
+                    body.oscillators,
+                    body.segments,
+                );
             }
             if friction {
                 accumulate_body(body.frictions, body.segments, sums);
@@ -129,7 +136,7 @@ pub fn integrate(
                 body.points,
                 body.frictions,
                 body.segments,
-                body.oscillations,
+                (body.swings, body.oscillators),
                 integrator,
             );
             let creature = body.creature;

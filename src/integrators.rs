@@ -27,8 +27,9 @@ use std::f64::consts::TAU;
 use glam::DVec2;
 
 use crate::clock::{cycles_per_step, phase_cycles};
-use crate::dense::{DenseOscillation, DensePoint, DenseSegment};
+use crate::dense::{DensePoint, DenseSegment};
 use crate::integration::{advance, spring_force};
+use crate::oscillation::{Oscillator, Swing};
 use crate::physics::{Integrator, Physics};
 use crate::stability::{Fault, substeps_needed};
 use crate::torus::Torus;
@@ -105,15 +106,11 @@ pub enum When {
 impl SegmentClock {
     /// The clock of `o` for the step that starts at `step`, in substeps of `h`; `half`: also
     /// prepare mid-substep values (for RK4).
-    pub fn new(o: &DenseOscillation, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
-        let s = &o.swing;
+    pub fn new(s: &Swing, o: &Oscillator, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
         let start = phase_cycles(step, cycles_per_step(s.frequency, dt), s.phase);
-        let (sin, cos) = o
-            .oscillator
-            .at_step(step)
-            .unwrap_or_else(|| libm::sincos(TAU * start));
-        let full = if h == dt && o.oscillator.at_step(step).is_some() {
-            let (a, b) = o.oscillator.step_rotation();
+        let (sin, cos) = o.at_step(step).unwrap_or_else(|| libm::sincos(TAU * start));
+        let full = if h == dt && o.at_step(step).is_some() {
+            let (a, b) = o.step_rotation();
             (a, b)
         } else {
             libm::sincos(s.frequency * h)
@@ -200,7 +197,7 @@ impl SegmentClock {
     }
 }
 
-/// One step of one body (`points` with its `segments` and their `oscillations`) from the step
+/// One step of one body (`points` with its `segments` and their `swings` and `oscillators`) from the step
 /// that starts at `step`, by `physics.integrator`, with the segments' drives and the points'
 /// friction as the oscillation and friction stages left them.
 #[allow(clippy::too_many_arguments)]
@@ -212,7 +209,7 @@ pub fn step_body(
     points: &mut [DensePoint],
     frictions: &[f64],
     segments: &[DenseSegment],
-    oscillations: &[DenseOscillation],
+    (swings, oscillators): (&[Swing], &[Oscillator]),
     scratch: &mut Scratch,
 ) -> Stepped {
     let mut substeps = physics.substeps.max(1);
@@ -234,9 +231,10 @@ pub fn step_body(
         let half = method == Integrator::RungeKutta4;
         scratch.clocks.clear();
         scratch.clocks.extend(
-            oscillations
+            swings
                 .iter()
-                .map(|o| SegmentClock::new(o, step, physics.dt, h, half)),
+                .zip(oscillators)
+                .map(|(s, o)| SegmentClock::new(s, o, step, physics.dt, h, half)),
         );
     }
     if method == Integrator::SplitExactDamping {

@@ -191,7 +191,16 @@ pub fn oscillate(
         &mut dense,
         &parallelism,
         &mut scratch,
-        |body, _: &mut ()| oscillate_body(step, dt, restart, body.oscillations, body.segments),
+        |body, _: &mut ()| {
+            oscillate_body(
+                step,
+                dt,
+                restart,
+                body.swings,
+                body.oscillators,
+                body.segments,
+            )
+        },
     );
 }
 
@@ -202,15 +211,19 @@ pub fn oscillate_body(
     step: u64,
     dt: f64,
     restart: bool,
-    oscillations: &mut [crate::dense::DenseOscillation],
+    swings: &[Swing],
+    oscillators: &mut [Oscillator],
     segments: &mut [crate::dense::DenseSegment],
 ) {
-    for (o, s) in oscillations.iter_mut().zip(segments.iter_mut()) {
+    for ((w, o), s) in swings
+        .iter()
+        .zip(oscillators.iter_mut())
+        .zip(segments.iter_mut())
+    {
         if restart {
-            o.oscillator = Oscillator::UNSET;
+            *o = Oscillator::UNSET;
         }
-        let w = &o.swing;
-        let (sin, cos) = o.oscillator.advance_to(w.frequency, w.phase, step, dt);
+        let (sin, cos) = o.advance_to(w.frequency, w.phase, step, dt);
         s.drive = w.drive(sin, cos);
     }
 }

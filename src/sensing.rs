@@ -337,7 +337,7 @@ pub fn sense(
         let value = probe.memo.value;
         let s = &mut dense.sensors_of[slot];
         s.reading = value;
-        dense.oscillations[slot].swing = Swing::of(&dense.segment_params[slot], s.modulation());
+        dense.swings[slot] = Swing::of(&dense.segment_params[slot], s.modulation());
         if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
             reading.value = value;
         }
