@@ -377,8 +377,8 @@ pub struct DenseWorld {
     /// it.)
     pub organs_fresh: bool,
     /// The integration stage's pass counted this step in every live record's
-    /// [`DenseCreature::travel`]: set by it, cleared by [`gather`] and [`publish`] (which counts the step
-    /// itself when no pass did, in a world without the integration stage).
+    /// [`DenseCreature::travel`]: set by it, cleared by [`gather`] and [`publish`] (which
+    /// counts the step itself when no pass did, in a world without the integration stage).
     pub travel_counted: bool,
     /// The largest radius of a live sensor (strength ≠ 0) of hearts, and of mouths.
     sensor_radii: (f64, f64),

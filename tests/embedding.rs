@@ -86,6 +86,33 @@ fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
 }
 
 #[test]
+fn travel_counts_each_step_once_with_or_without_the_integration_stage() {
+    // The integration stage's pass counts a step in each body's travel; without that stage the
+    // step is still counted (by publish), and nothing moves.
+    let (mut app, e) = host(
+        StickyFeetPlugins::default()
+            .in_schedule(Update)
+            .build()
+            .disable::<IntegrationPlugin>(),
+    );
+    let before = heart(&mut app);
+    for _ in 0..50 {
+        app.update();
+    }
+    let travel = *app.world().get::<Travel>(e).expect("travel");
+    assert_eq!(travel.steps, 50);
+    assert_eq!(travel.displacement, DVec2::ZERO);
+    assert_eq!(heart(&mut app), before);
+    let (mut app, e) = host(StickyFeetPlugins::default().in_schedule(Update));
+    for _ in 0..50 {
+        app.update();
+    }
+    let travel = *app.world().get::<Travel>(e).expect("travel");
+    assert_eq!(travel.steps, 50);
+    assert!(travel.displacement.length() > 0.0);
+}
+
+#[test]
 fn a_disabled_stage_is_left_out() {
     // Without friction accumulation no point is ever sticky, so the ancestor cannot crawl: its
     // centre of mass stays put while the segment oscillates.
