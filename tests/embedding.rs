@@ -28,6 +28,24 @@ fn host(plugins: impl PluginGroup) -> (App, Entity) {
     (app, e)
 }
 
+/// [`host`] with every stage's plugin but `P`.
+fn host_without<P: sticky_feet::bevy_app::Plugin>() -> (App, Entity) {
+    host(
+        StickyFeetPlugins::default()
+            .in_schedule(Update)
+            .build()
+            .disable::<P>(),
+    )
+}
+
+/// `e`'s travel after `steps` more updates of `app`.
+fn travel_after(app: &mut App, e: Entity, steps: u32) -> Travel {
+    for _ in 0..steps {
+        app.update();
+    }
+    *app.world().get::<Travel>(e).expect("travel")
+}
+
 fn heart(app: &mut App) -> DVec2 {
     let world = app.world_mut();
     let mut q = world.query_filtered::<&PointMass, With<Heart>>();
@@ -89,25 +107,14 @@ fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
 fn travel_counts_each_step_once_with_or_without_the_integration_stage() {
     // The integration stage's pass counts a step in each body's travel; without that stage the
     // step is still counted (by publish), and nothing moves.
-    let (mut app, e) = host(
-        StickyFeetPlugins::default()
-            .in_schedule(Update)
-            .build()
-            .disable::<IntegrationPlugin>(),
-    );
+    let (mut app, e) = host_without::<IntegrationPlugin>();
     let before = heart(&mut app);
-    for _ in 0..50 {
-        app.update();
-    }
-    let travel = *app.world().get::<Travel>(e).expect("travel");
+    let travel = travel_after(&mut app, e, 50);
     assert_eq!(travel.steps, 50);
     assert_eq!(travel.displacement, DVec2::ZERO);
     assert_eq!(heart(&mut app), before);
     let (mut app, e) = host(StickyFeetPlugins::default().in_schedule(Update));
-    for _ in 0..50 {
-        app.update();
-    }
-    let travel = *app.world().get::<Travel>(e).expect("travel");
+    let travel = travel_after(&mut app, e, 50);
     assert_eq!(travel.steps, 50);
     assert!(travel.displacement.length() > 0.0);
 }
@@ -116,16 +123,8 @@ fn travel_counts_each_step_once_with_or_without_the_integration_stage() {
 fn a_disabled_stage_is_left_out() {
     // Without friction accumulation no point is ever sticky, so the ancestor cannot crawl: its
     // centre of mass stays put while the segment oscillates.
-    let (mut app, e) = host(
-        StickyFeetPlugins::default()
-            .in_schedule(Update)
-            .build()
-            .disable::<FrictionPlugin>(),
-    );
-    for _ in 0..2000 {
-        app.update();
-    }
-    let travel = *app.world().get::<Travel>(e).expect("travel");
+    let (mut app, e) = host_without::<FrictionPlugin>();
+    let travel = travel_after(&mut app, e, 2000);
     assert_eq!(travel.steps, 2000);
     assert!(
         travel.displacement.length() < 1e-12,
