@@ -104,8 +104,8 @@ pub enum When {
 }
 
 impl SegmentClock {
-    /// The clock of `o` for the step that starts at `step`, in substeps of `h`; `half`: also
-    /// prepare mid-substep values (for RK4).
+    /// The clock of the segment with swing `s` and oscillator `o` for the step that starts at
+    /// `step`, in substeps of `h`; `half`: also prepare mid-substep values (for RK4).
     pub fn new(s: &Swing, o: &Oscillator, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
         let start = phase_cycles(step, cycles_per_step(s.frequency, dt), s.phase);
         let (sin, cos) = o.at_step(step).unwrap_or_else(|| libm::sincos(TAU * start));
@@ -197,9 +197,9 @@ impl SegmentClock {
     }
 }
 
-/// One step of one body (`points` with its `segments` and their `swings` and `oscillators`) from the step
-/// that starts at `step`, by `physics.integrator`, with the segments' drives and the points'
-/// friction as the oscillation and friction stages left them.
+/// One step of one body (`points` with its `segments` and their `swings` and `oscillators`)
+/// from the step that starts at `step`, by `physics.integrator`, with the segments' drives and
+/// the points' friction as the oscillation and friction stages left them.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn step_body(
