@@ -1293,18 +1293,8 @@ pub fn for_each_body<S: Default + Send>(
     // thread so that uneven runs even out.
     let parts = (parallelism.threads * RUNS_PER_THREAD).min(1000);
     let total = points.len().max(1);
-    let mut cuts: smallvec_cuts::Cuts = smallvec_cuts::Cuts::new();
-    cuts.push(0);
-    // Records are in block order (their first points rise), so each cut is a binary search,
-    // not a pass over every record on one thread (three times a step).
-    for next in 1..parts {
-        let point = total * next / parts;
-        cuts.push(creatures.partition_point(|c| (c.points.0 as usize) < point));
-    }
-    cuts.push(creatures.len());
-    let runs = cuts.as_slice().len() - 1;
-    if scratch.len() < runs {
-        scratch.resize_with(runs, S::default);
+    if scratch.len() < parts {
+        scratch.resize_with(parts, S::default);
     }
     let mut scratches = scratch.iter_mut();
     pool.scope(|scope| {
@@ -1315,8 +1305,16 @@ pub fn for_each_body<S: Default + Send>(
         let mut rest_w: &[Swing] = swings;
         let mut rest_o: &mut [Oscillator] = oscillators;
         let (mut p0, mut s0) = (0usize, 0usize);
-        for w in cuts.as_slice().windows(2) {
-            let (chunk_c, tail_c) = rest_c.split_at_mut(w[1] - w[0]);
+        for next in 1..=parts {
+            // Records are in block order (their first points rise), so each cut is a binary
+            // search among the records left, not a pass over every record on one thread.
+            let records = if next == parts {
+                rest_c.len()
+            } else {
+                let point = total * next / parts;
+                rest_c.partition_point(|c| (c.points.0 as usize) < point)
+            };
+            let (chunk_c, tail_c) = rest_c.split_at_mut(records);
             rest_c = tail_c;
             let p1 = rest_c
                 .first()
@@ -1355,36 +1353,6 @@ pub fn for_each_body<S: Default + Send>(
             s0 = s1;
         }
     });
-}
-
-/// Cut points of the records among threads, on the stack (no allocation per step).
-mod smallvec_cuts {
-    const MAX: usize = 1025;
-
-    pub struct Cuts {
-        items: [usize; MAX],
-        len: usize,
-    }
-
-    impl Cuts {
-        pub fn new() -> Cuts {
-            Cuts {
-                items: [0; MAX],
-                len: 0,
-            }
-        }
-
-        pub fn push(&mut self, v: usize) {
-            if self.len < MAX {
-                self.items[self.len] = v;
-                self.len += 1;
-            }
-        }
-
-        pub fn as_slice(&self) -> &[usize] {
-            &self.items[..self.len]
-        }
-    }
 }
 
 #[allow(clippy::too_many_arguments)]
