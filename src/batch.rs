@@ -3,6 +3,10 @@
 //! interrupted batch resumes where it stopped; `--shard I/N` runs every N-th seed starting at
 //! the I-th, so that machines can share a batch; `DIR/batch.csv` collects every finished run
 //! (written after each batch, and by `--merge` alone).
+//!
+//! A seed folder counts as this batch's only if the run it holds is this scenario at that seed
+//! ([`crate::run::run_identity`]) and, when finished, ran this batch's steps; a folder holding
+//! any other run is an error, never skipped, merged or replaced.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -66,7 +70,86 @@ pub fn run_dir(out: &Path, seed: u64) -> PathBuf {
     out.join(format!("seed_{seed:04}"))
 }
 
-/// Runs the shard's unfinished seeds with `jobs` workers; returns (ran, skipped).
+/// What a seed folder holds for a batch of `loaded` (`--steps` applied).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeedRun {
+    /// No run, or an interrupted run of this batch: to be run.
+    Todo,
+    /// This batch's run, finished.
+    Finished,
+}
+
+/// Checks the run in `dir` against this batch's run at `seed`.
+pub fn seed_run(loaded: &LoadedScenario, seed: u64, dir: &Path) -> Result<SeedRun> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        scenario: Option<String>,
+        seed: Option<u64>,
+        steps: Option<u64>,
+        run_id: Option<String>,
+    }
+    let mut one = loaded.scenario.clone();
+    one.seed = seed;
+    let expected = crate::run::run_identity(&one);
+    let summary_path = dir.join(crate::output::SUMMARY);
+    let marker = crate::output::Marker::read(dir);
+    let other = |what: String| {
+        Err(Error::Usage(format!(
+            "{}: holds {what}, not this batch's run (scenario `{}`, seed {seed}, {} steps): use another --out for this batch{}",
+            dir.display(),
+            one.name,
+            one.steps,
+            if what.contains("steps") {
+                ", or give the --steps it was run with"
+            } else {
+                ""
+            }
+        )))
+    };
+    if let Some(id) = marker.as_ref().and_then(|m| m.run.as_ref())
+        && *id != expected
+    {
+        return other(format!(
+            "a run of another scenario or seed (`{}`, seed {})",
+            marker
+                .as_ref()
+                .and_then(|m| m.scenario.as_deref())
+                .unwrap_or("?"),
+            marker
+                .as_ref()
+                .and_then(|m| m.seed)
+                .map_or("?".into(), |s| s.to_string())
+        ));
+    }
+    let Ok(text) = std::fs::read_to_string(&summary_path) else {
+        return Ok(SeedRun::Todo);
+    };
+    let head: Head = serde_json::from_str(&text)
+        .map_err(|e| Error::input(&summary_path, Some((e.line(), e.column())), e.to_string()))?;
+    let same = match &head.run_id {
+        Some(id) => *id == expected,
+        // Written before run identities: its name and seed.
+        None => head.scenario.as_deref() == Some(&one.name) && head.seed == Some(seed),
+    };
+    if !same {
+        return other(format!(
+            "a run of another scenario or seed (`{}`, seed {})",
+            head.scenario.as_deref().unwrap_or("?"),
+            head.seed.map_or("?".into(), |s| s.to_string())
+        ));
+    }
+    if head.steps != Some(one.steps) {
+        return other(format!(
+            "a run of {} steps",
+            head.steps.map_or("?".into(), |s| s.to_string())
+        ));
+    }
+    Ok(SeedRun::Finished)
+}
+
+/// Runs the shard's unfinished seeds with `jobs` workers; returns (ran, skipped). Every seed
+/// folder is checked first ([`seed_run`]): one holding another run stops the batch before
+/// anything runs.
 pub fn run_batch(
     loaded: &LoadedScenario,
     seeds: &[u64],
@@ -82,9 +165,14 @@ pub fn run_batch(
         .filter(|(k, _)| k % shard.count == shard.index)
         .map(|(_, &s)| s)
         .collect();
-    let (todo, done): (Vec<u64>, Vec<u64>) = mine
-        .iter()
-        .partition(|&&s| !run_dir(out, s).join("summary.json").exists());
+    let mut todo = Vec::new();
+    let mut done = Vec::new();
+    for &seed in &mine {
+        match seed_run(loaded, seed, &run_dir(out, seed))? {
+            SeedRun::Todo => todo.push(seed),
+            SeedRun::Finished => done.push(seed),
+        }
+    }
     let queue = Mutex::new(todo.clone());
     let failure: Mutex<Option<Error>> = Mutex::new(None);
     std::thread::scope(|scope| {
@@ -103,7 +191,8 @@ pub fn run_batch(
                     one.scenario.seed = seed;
                     let options = RunOptions {
                         out: run_dir(out, seed),
-                        // A folder without a summary holds an interrupted run: start it afresh.
+                        // A folder without a summary holds an interrupted run of this batch
+                        // (checked above): start it afresh.
                         overwrite: true,
                         quiet: true,
                         // One world per worker, one thread per world.
@@ -128,8 +217,9 @@ pub fn run_batch(
 
 const BATCH_HEADER: &str = "seed,steps,population,captures,births,placement_failures,types_ever,live_types,top_type,top_name,top_count,top_points,top_segments,state_hash,wall_seconds";
 
-/// Writes `out/batch.csv`: one row per finished run in `out`, by seed. Returns the row count.
-pub fn merge(out: &Path) -> Result<usize> {
+/// Writes `out/batch.csv`: one row per finished run in `out`, by seed, each checked to be a run
+/// of this batch ([`seed_run`]). Returns the row count.
+pub fn merge(out: &Path, loaded: &LoadedScenario) -> Result<usize> {
     let mut rows: Vec<(u64, String)> = Vec::new();
     let entries = std::fs::read_dir(out).map_err(|e| Error::io(out, "read the batch folder", e))?;
     for entry in entries {
@@ -144,10 +234,11 @@ pub fn merge(out: &Path) -> Result<usize> {
         else {
             continue;
         };
-        let summary = path.join("summary.json");
-        let Ok(text) = std::fs::read_to_string(&summary) else {
+        if seed_run(loaded, seed, &path)? != SeedRun::Finished {
             continue; // unfinished
-        };
+        }
+        let summary = path.join("summary.json");
+        let text = std::fs::read_to_string(&summary).map_err(|e| Error::io(&summary, "read", e))?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| Error::input(&summary, Some((e.line(), e.column())), e.to_string()))?;
         let top = &v["most_numerous"];

@@ -43,11 +43,50 @@ impl Error {
         }
     }
 
+    /// A file that cannot be read or written. Text that is not UTF-8 is bad input, not a
+    /// failure to read: it becomes an [`Error::Input`] (exit 2).
     pub fn io(path: &Path, action: &'static str, source: std::io::Error) -> Self {
+        if source.kind() == std::io::ErrorKind::InvalidData {
+            return Error::input(
+                path,
+                None,
+                "is not UTF-8 text (a binary file, or another encoding): save it as UTF-8",
+            );
+        }
         Error::Io {
             path: path.to_path_buf(),
             action,
             source,
+        }
+    }
+
+    /// The same error with paths under `from` named under `to` (an error found in a staging
+    /// folder names the folder the user gave).
+    pub fn moved(self, from: &Path, to: &Path) -> Self {
+        let fix = |p: PathBuf| match p.strip_prefix(from) {
+            Ok(rest) => to.join(rest),
+            Err(_) => p,
+        };
+        match self {
+            Error::Input {
+                file,
+                position,
+                message,
+            } => Error::Input {
+                file: fix(file),
+                position,
+                message: message.replace(&from.display().to_string(), &to.display().to_string()),
+            },
+            Error::Io {
+                path,
+                action,
+                source,
+            } => Error::Io {
+                path: fix(path),
+                action,
+                source,
+            },
+            other => other,
         }
     }
 
@@ -70,28 +109,44 @@ fn ron_message(code: &ron::Error) -> String {
     }
 }
 
+/// `text` with every control character (a newline, an escape sequence, a NUL from a broken
+/// input) written as an escape, so that an error stays one readable line.
+pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
+        let line = match self {
             Error::Input {
                 file,
                 position,
                 message,
             } => {
-                write!(f, "{}", file.display())?;
-                if let Some((line, col)) = position {
-                    write!(f, ":{line}:{col}")?;
-                }
-                write!(f, ": {message}")
+                let at = position.map_or(String::new(), |(line, col)| format!(":{line}:{col}"));
+                format!("{}{at}: {message}", file.display())
             }
             Error::Io {
                 path,
                 action,
                 source,
-            } => write!(f, "{}: cannot {action}: {source}", path.display()),
-            Error::Usage(message) => f.write_str(message),
-            Error::Unstable { file, fault } => write!(f, "{}: {fault}", file.display()),
-        }
+            } => format!("{}: cannot {action}: {source}", path.display()),
+            Error::Usage(message) => message.clone(),
+            Error::Unstable { file, fault } => format!("{}: {fault}", file.display()),
+        };
+        f.write_str(&printable(&line))
     }
 }
 

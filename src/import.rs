@@ -9,8 +9,10 @@ use crate::original::{OriginalCreature, OriginalFile};
 use crate::scenario::LoadedScenario;
 
 /// Writes `original` as `out/creatures/<name>.ron` (one per creature) and `out/scenario.ron`,
-/// which recreates the world. Everything is written into a temporary folder that is renamed to
-/// `out` only once the scenario loads back; on any error nothing is left. Returns a line saying
+/// which recreates the world. Everything is written into a staging folder beside `out` that is
+/// put in place only once the scenario loads back; on any error nothing is left. An existing
+/// `out` is replaced only with `overwrite`, only if this program wrote it (an import: its
+/// marker), and never the current folder, a parent of it or of `source`. Returns a line saying
 /// what was written.
 pub fn write_import(
     original: &OriginalFile,
@@ -18,29 +20,57 @@ pub fn write_import(
     out: &Path,
     overwrite: bool,
 ) -> Result<String> {
-    if out.exists() && !overwrite {
-        return Err(Error::Usage(format!(
-            "{}: already exists; choose another --out or pass --force to replace it",
-            out.display()
-        )));
-    }
-    let mut staging = out.as_os_str().to_owned();
-    staging.push(".partial");
-    let staging = std::path::PathBuf::from(staging);
-    let _ = std::fs::remove_dir_all(&staging);
-    let result = write_into(original, source, &staging).and_then(|summary| {
-        // The scenario must load back before it is put in place.
-        LoadedScenario::load(&staging.join("scenario.ron"))?;
-        if out.exists() {
-            std::fs::remove_dir_all(out).map_err(|e| Error::io(out, "replace", e))?;
+    if out.exists() {
+        if !overwrite {
+            return Err(Error::Usage(format!(
+                "{}: already exists; choose another --out or pass --force to replace it",
+                out.display()
+            )));
         }
-        std::fs::rename(&staging, out).map_err(|e| Error::io(out, "write", e))?;
-        Ok(summary)
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&staging);
+        crate::output::check_replaceable(out, &[source])?;
+        if !out.is_dir() || !is_import(out) {
+            return Err(Error::Usage(format!(
+                "{}: is not a folder that `stickyfeet import` wrote (no {} saying so): will not replace it; choose another --out",
+                out.display(),
+                crate::output::MARKER
+            )));
+        }
     }
-    result
+    // Beside `out` by its real name, so that `--out some/dir/` and relative names work alike.
+    let target = match out.canonicalize() {
+        Ok(real) => real,
+        Err(_) => out.to_path_buf(),
+    };
+    let staging = crate::output::Staging::beside(&target)?;
+    let summary = write_into(original, source, staging.folder())?;
+    // The scenario must load back before it is put in place; an error names `out`, not the
+    // staging folder.
+    LoadedScenario::load(&staging.folder().join("scenario.ron"))
+        .map_err(|e| e.moved(staging.folder(), out))?;
+    crate::output::Marker::new("import").write(staging.folder())?;
+    staging.commit()?;
+    Ok(summary)
+}
+
+/// Whether `dir` holds an import: its marker says so, or (written before the marker) it holds
+/// only `scenario.ron`, written by import, and `creatures/`.
+fn is_import(dir: &Path) -> bool {
+    if let Some(m) = crate::output::Marker::read(dir) {
+        return m.kind == "import";
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return false;
+    };
+    let names: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    let scenario = std::fs::read_to_string(dir.join("scenario.ron")).unwrap_or_default();
+    names
+        .iter()
+        .all(|n| n == "scenario.ron" || n == "creatures")
+        && scenario.starts_with("// Imported from")
+        && scenario.contains("by `stickyfeet import`")
 }
 
 fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<String> {

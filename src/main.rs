@@ -500,6 +500,7 @@ fn render(
             "--scale {scale}: give pixels per world unit, more than 0 and at most 200"
         )));
     }
+    sticky_feet::output::check_not_input(out, &[path])?;
     let scene = sticky_feet::scene::Scene::load(path, step, trail)?;
     let options = RenderOptions {
         scale,
@@ -561,6 +562,7 @@ fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Result<
 }
 
 fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Result<()> {
+    sticky_feet::output::check_not_input(out, &[run])?;
     let html = sticky_feet::replay::replay_html(run, max_frames.max(1))?;
     sticky_feet::output::write_atomic(out, html.as_bytes())?;
     eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
@@ -704,8 +706,28 @@ fn run(
     Ok(())
 }
 
+/// Checks every file, printing a line for each (the valid ones on standard output, the others'
+/// errors on standard error); fails if any failed: with that error if one did, else with a
+/// count (exit 2).
 fn check(files: &[PathBuf]) -> Result<()> {
-    for file in files {
+    let mut errors: Vec<Error> = files.iter().filter_map(|f| check_one(f).err()).collect();
+    match errors.len() {
+        0 => Ok(()),
+        1 => Err(errors.remove(0)),
+        n => {
+            for e in &errors {
+                eprintln!("error: {e}");
+            }
+            Err(Error::Usage(format!(
+                "{n} of {} files failed the check",
+                files.len()
+            )))
+        }
+    }
+}
+
+fn check_one(file: &std::path::Path) -> Result<()> {
+    {
         let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
         if text.contains("tournament:") && text.contains("contest:") {
             let r = sticky_feet::replication::Replication::load(file)?;
@@ -761,7 +783,11 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
     use sticky_feet::physics::Physics;
     use sticky_feet::species::TypeInfo;
 
-    let steps = steps.max(2);
+    if steps < 2 {
+        return Err(Error::Usage(format!(
+            "--steps {steps}: a speed is measured over the second half of the steps; give at least 2 (default 2000)"
+        )));
+    }
     let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
         let summary_path = path.join("summary.json");
         let text = std::fs::read_to_string(&summary_path)
@@ -905,7 +931,10 @@ fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     }
     let text = file.write();
     match out {
-        Some(out) => sticky_feet::output::write_atomic(&out, text.as_bytes()),
+        Some(out) => {
+            sticky_feet::output::check_not_input(&out, &[path])?;
+            sticky_feet::output::write_atomic(&out, text.as_bytes())
+        }
         None => {
             use std::io::Write;
             let _ = std::io::stdout().lock().write_all(text.as_bytes());
@@ -991,8 +1020,17 @@ fn batch(
     overrides.apply(&mut loaded.scenario);
     let out = out
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-batch", loaded.scenario.name)));
+    if runs == 0 {
+        return Err(Error::Usage("--runs must be at least 1".into()));
+    }
+    let Some(last) = first.checked_add(runs - 1) else {
+        return Err(Error::Usage(format!(
+            "--first-seed {first} with --runs {runs}: the last seed would pass 2^64 - 1 ({}); choose a smaller --first-seed",
+            u64::MAX
+        )));
+    };
     if !merge_only {
-        let seeds: Vec<u64> = (first..first.saturating_add(runs)).collect();
+        let seeds: Vec<u64> = (first..=last).collect();
         let shard = shard.unwrap_or(Shard::WHOLE);
         let jobs = cores(jobs);
         let mine = seeds
@@ -1011,7 +1049,7 @@ fn batch(
             );
         }
     }
-    let rows = merge(&out)?;
+    let rows = merge(&out, &loaded)?;
     if !quiet {
         eprintln!(
             "{rows} finished runs in {}",

@@ -574,7 +574,13 @@ pub fn replicate(
     loaded.scenario.steps = steps;
     // Checkpoints every early step: at the early step and at the end.
     loaded.scenario.output.checkpoint_every = Some(early_step);
-    let seeds: Vec<u64> = (config.first_seed..config.first_seed + config.runs).collect();
+    let Some(last) = config.first_seed.checked_add(config.runs - 1) else {
+        return Err(Error::Usage(format!(
+            "first_seed {} and runs {}: the seeds would pass 2^64 - 1; choose a smaller first_seed",
+            config.first_seed, config.runs
+        )));
+    };
+    let seeds: Vec<u64> = (config.first_seed..=last).collect();
     let runs_dir = out.join("runs");
     progress.stage("lone-ancestor runs", seeds.len() as u64);
     crate::batch::run_batch(
@@ -585,7 +591,7 @@ pub fn replicate(
         jobs,
         &|_| progress.tick(),
     )?;
-    crate::batch::merge(&runs_dir)?;
+    crate::batch::merge(&runs_dir, &loaded)?;
 
     // One contest per run: the most numerous type at the early step against the one at the end.
     progress.stage("between-generation contests", seeds.len() as u64);

@@ -27,7 +27,7 @@ use serde::Serialize;
 use crate::checkpoint::Checkpoint;
 use crate::error::{Error, Result};
 use crate::headless::{CreatureReport, Simulation};
-use crate::output::{partial_name, write_atomic};
+use crate::output::{Marker, RunFolder, partial_name, write_atomic};
 use crate::reproduction::{EventLog, EvolutionCounters};
 use crate::scenario::{LoadedScenario, Scenario};
 use crate::species::{TypeInfo, TypeRegistry};
@@ -61,6 +61,8 @@ pub struct Summary {
     pub scenario: String,
     pub scenario_file: String,
     pub seed: u64,
+    /// The run's identity ([`run_identity`]).
+    pub run_id: String,
     /// Steps the world has run (all of them, for a resumed run).
     pub steps: u64,
     /// Step this invocation started from (0, or the checkpoint's).
@@ -112,11 +114,16 @@ const EVENTS_HEADER: &str =
     "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
 const POSITIONS_HEADER: &str = "step,creature,type,point,x,y,friction";
 
-/// A CSV file written under a temporary name, renamed into place by [`Table::finish`].
+/// A CSV file written under a temporary name, renamed into place by [`Table::finish`]. A table
+/// dropped unfinished (the run failed) removes its temporary file, and puts back the rows of the
+/// killed run it continued, so that nothing is left half-written and nothing already written
+/// is lost.
 struct Table {
     path: PathBuf,
     tmp: PathBuf,
-    out: BufWriter<File>,
+    /// The killed run's rows, moved aside while they are copied into `tmp`.
+    aside: Option<PathBuf>,
+    out: Option<BufWriter<File>>,
 }
 
 impl Table {
@@ -136,8 +143,15 @@ impl Table {
             }
             _ => None,
         };
-        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, "create", e))?;
+        let mut table = Table {
+            aside: (source.as_ref() == Some(&aside)).then_some(aside),
+            path,
+            out: None,
+            tmp,
+        };
+        let file = File::create(&table.tmp).map_err(|e| Error::io(&table.tmp, "create", e))?;
         let mut out = BufWriter::new(file);
+        let tmp = table.tmp.clone();
         let w = |e| Error::io(&tmp, "write", e);
         writeln!(out, "{header}").map_err(w)?;
         if let (Some(keep), Some(source)) = (keep, source.as_ref()) {
@@ -151,32 +165,55 @@ impl Table {
                 }
             }
         }
-        if source.as_ref() == Some(&aside) {
-            let _ = std::fs::remove_file(&aside);
-        }
-        Ok(Table { path, tmp, out })
+        table.out = Some(out);
+        Ok(table)
+    }
+
+    fn writer(&mut self) -> Result<&mut BufWriter<File>> {
+        self.out
+            .as_mut()
+            .ok_or_else(|| Error::Usage(format!("{}: table already closed", self.tmp.display())))
     }
 
     fn row(&mut self, args: std::fmt::Arguments<'_>) -> Result<()> {
-        self.out
-            .write_fmt(args)
-            .and_then(|_| self.out.write_all(b"\n"))
-            .map_err(|e| Error::io(&self.tmp, "write", e))
+        let tmp = self.tmp.clone();
+        let out = self.writer()?;
+        out.write_fmt(args)
+            .and_then(|_| out.write_all(b"\n"))
+            .map_err(|e| Error::io(&tmp, "write", e))
     }
 
     /// Pushes what is buffered to the (temporary) file, so progress can be watched.
     fn flush(&mut self) -> Result<()> {
-        self.out
+        let tmp = self.tmp.clone();
+        self.writer()?
             .flush()
-            .map_err(|e| Error::io(&self.tmp, "write", e))
+            .map_err(|e| Error::io(&tmp, "write", e))
     }
 
     fn finish(mut self) -> Result<()> {
-        self.out
-            .flush()
-            .and_then(|_| self.out.get_ref().sync_all())
-            .map_err(|e| Error::io(&self.tmp, "write", e))?;
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))
+        let tmp = self.tmp.clone();
+        let out = self.writer()?;
+        out.flush()
+            .and_then(|_| out.get_ref().sync_all())
+            .map_err(|e| Error::io(&tmp, "write", e))?;
+        self.out = None;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))?;
+        if let Some(aside) = self.aside.take() {
+            let _ = std::fs::remove_file(aside);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Table {
+    fn drop(&mut self) {
+        if self.out.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+            if let Some(aside) = self.aside.take() {
+                let _ = std::fs::rename(aside, &self.tmp);
+            }
+        }
     }
 }
 
@@ -239,7 +276,115 @@ pub fn checkpoint_path(out: &Path, step: u64) -> PathBuf {
         .join(format!("step_{step:010}.json"))
 }
 
+/// The identity of a run: its scenario as run (command-line overrides applied), with its steps
+/// and output options left out (a run resumed to more steps, or with other sampling, is the same
+/// run), seed included; FNV-1a of its JSON form, as 16 hex digits. A run folder's
+/// [`Marker`] and `summary.json` carry it, so that a resume can check that a folder holds the
+/// checkpoint's run.
+pub fn run_identity(scenario: &Scenario) -> String {
+    let mut s = scenario.clone();
+    s.steps = 0;
+    s.output = crate::scenario::OutputOptions::default();
+    let json = serde_json::to_vec(&s).unwrap_or_default();
+    let hash = json.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+fn run_marker(scenario: &Scenario) -> Marker {
+    Marker {
+        run: Some(run_identity(scenario)),
+        scenario: Some(scenario.name.clone()),
+        seed: Some(scenario.seed),
+        ..Marker::new("run")
+    }
+}
+
+/// What a run folder says of the run it holds: its identity (none from versions before the
+/// marker), name, seed and, if finished, its steps.
+struct HeldRun {
+    identity: Option<String>,
+    name: Option<String>,
+    seed: Option<u64>,
+    steps: Option<u64>,
+}
+
+fn held_run(dir: &Path) -> HeldRun {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        scenario: Option<String>,
+        seed: Option<u64>,
+        steps: Option<u64>,
+        run_id: Option<String>,
+    }
+    let summary: Option<Head> = std::fs::read_to_string(dir.join(crate::output::SUMMARY))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let marker = Marker::read(dir);
+    HeldRun {
+        identity: marker
+            .as_ref()
+            .and_then(|m| m.run.clone())
+            .or_else(|| summary.as_ref().and_then(|s| s.run_id.clone())),
+        name: marker
+            .as_ref()
+            .and_then(|m| m.scenario.clone())
+            .or_else(|| summary.as_ref().and_then(|s| s.scenario.clone())),
+        seed: marker
+            .as_ref()
+            .and_then(|m| m.seed)
+            .or_else(|| summary.as_ref().and_then(|s| s.seed)),
+        steps: summary.and_then(|s| s.steps),
+    }
+}
+
+/// Checks that a resume may go on in `dir`, the folder that holds the checkpoint: the folder's
+/// run must be the checkpoint's, and a finished run there must not be cut back.
+fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &Path) -> Result<()> {
+    let held = held_run(dir);
+    let ours = run_identity(scenario);
+    let same = match (&held.identity, &held.name, held.seed) {
+        (Some(id), _, _) => *id == ours,
+        // A run of a version before the marker: its summary's name and seed.
+        (None, Some(name), Some(seed)) => *name == scenario.name && seed == scenario.seed,
+        _ => {
+            return Err(Error::Usage(format!(
+                "{}: cannot tell which run this folder holds (no {} or {}); resume into a new folder with --out NEW",
+                dir.display(),
+                crate::output::MARKER,
+                crate::output::SUMMARY
+            )));
+        }
+    };
+    if !same {
+        return Err(Error::Usage(format!(
+            "{}: this checkpoint is of run `{}` (seed {}), but {} holds another run (`{}`, seed {}): resuming here would mix the two; resume into a new folder with --out NEW",
+            cp_path.display(),
+            scenario.name,
+            scenario.seed,
+            dir.display(),
+            held.name.as_deref().unwrap_or("?"),
+            held.seed.map_or("?".into(), |s| s.to_string()),
+        )));
+    }
+    if let Some(done) = held.steps
+        && done > scenario.steps
+    {
+        return Err(Error::Usage(format!(
+            "{}: its run already reached step {done}; resuming from step {from} to step {} would cut it back: give --steps {done} or more to extend it, or resume into a new folder with --out NEW",
+            dir.display(),
+            scenario.steps
+        )));
+    }
+    Ok(())
+}
+
 /// Runs to the end and writes every output; returns the summary (also written).
+///
+/// A fresh run (or a resume into another folder) goes into a folder without a run, or, with
+/// `overwrite`, replaces the run there once it is complete ([`RunFolder`]). A resume into the
+/// folder of its checkpoint continues that run's files, if the folder holds that very run.
 pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
     let (scenario, scenario_file, mut sim, resumed_from, resuming_in_place) = match start {
         Start::Fresh(loaded) => {
@@ -248,10 +393,22 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             (loaded.scenario, file, sim, 0, false)
         }
         Start::Resume { checkpoint, path } => {
+            if checkpoint.scenario.steps <= checkpoint.step {
+                return Err(Error::Usage(format!(
+                    "{}: the checkpoint is at step {}, so --steps {} leaves nothing to run: give a total above {}",
+                    path.display(),
+                    checkpoint.step,
+                    checkpoint.scenario.steps,
+                    checkpoint.step
+                )));
+            }
             let in_place = path
                 .parent()
                 .and_then(Path::parent)
                 .is_some_and(|run| same_dir(run, &options.out));
+            if in_place {
+                check_resume_in_place(&path, &checkpoint.scenario, checkpoint.step, &options.out)?;
+            }
             let sim = checkpoint.restore();
             (
                 checkpoint.scenario,
@@ -263,8 +420,12 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
         }
     };
     sim.set_threads(options.threads);
-    let out = &options.out;
-    crate::output::prepare_out_dir(out, options.overwrite || resuming_in_place)?;
+    let folder = if resuming_in_place {
+        RunFolder::in_place(&options.out)
+    } else {
+        RunFolder::new_run(&options.out, options.overwrite, &run_marker(&scenario))?
+    };
+    let out = folder.path();
     let total = scenario.steps.max(resumed_from);
     let output = &scenario.output;
     let evolves = sim.stages().capture;
@@ -326,15 +487,19 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
             next
         };
         sim.step(next - done);
-        if let Some(fault) = sim.instability() {
-            // Keep every row written so far; write no checkpoint of the broken state.
+        if let Some(fault) = sim.instability().cloned() {
+            // Keep every row written so far, the captures of this last stretch included; write
+            // no checkpoint of the broken state. (A run replacing another is dropped whole.)
             bar.finish_and_clear();
+            if let Some(t) = events.as_mut() {
+                drain_events(t, &mut sim)?;
+            }
             for t in [census, events, positions].into_iter().flatten() {
                 t.finish()?;
             }
             return Err(Error::Unstable {
                 file: std::path::PathBuf::from(&scenario_file),
-                fault: Box::new(fault.clone()),
+                fault: Box::new(fault),
             });
         }
         done = next;
@@ -405,6 +570,7 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
     let json = serde_json::to_vec_pretty(&summary)
         .map_err(|e| Error::Usage(format!("cannot encode the summary: {e}")))?;
     write_atomic(&out.join("summary.json"), &json)?;
+    folder.commit()?;
     Ok(summary)
 }
 
@@ -456,6 +622,7 @@ fn summarise(
         scenario: scenario.name.clone(),
         scenario_file: scenario_file.to_string(),
         seed: scenario.seed,
+        run_id: run_identity(scenario),
         steps,
         resumed_from,
         world: scenario.world,

@@ -235,6 +235,7 @@ fn a_run_writes_its_summary_and_sampled_positions() {
     assert_eq!(
         names,
         [
+            ".stickyfeet.json",
             "census.csv",
             "events.csv",
             "positions.csv",
@@ -433,29 +434,40 @@ fn a_full_disk_loses_nothing_already_written() {
     let dir = tempfile::tempdir().expect("temp dir");
     let scenario = repo().join("scenarios/waddler.ron");
     let s = scenario.to_str().expect("utf-8");
-    let first = stickyfeet(&["run", s, "--steps", "10", "--out", "o"], dir.path());
-    assert!(first.status.success());
-    let before = std::fs::read(dir.path().join("o/summary.json")).expect("summary");
-    // The next summary is written to a "disk" that is full: /dev/full answers every write
-    // with ENOSPC.
-    std::os::unix::fs::symlink("/dev/full", dir.path().join("o/summary.json.partial"))
-        .expect("symlink");
-    let again = stickyfeet(
-        &["run", s, "--steps", "20", "--out", "o", "--force"],
+    let first = stickyfeet(
+        &[
+            "run",
+            s,
+            "--steps",
+            "10",
+            "--checkpoint-every",
+            "10",
+            "--out",
+            "o",
+        ],
         dir.path(),
     );
+    assert!(first.status.success(), "{}", stderr(&first));
+    let cp = "o/checkpoints/step_0000000010.json";
+    let exported = stickyfeet(&["export", cp, "--out", "x.txt"], dir.path());
+    assert!(exported.status.success(), "{}", stderr(&exported));
+    let before = std::fs::read(dir.path().join("x.txt")).expect("exported");
+    // The next file is written to a "disk" that is full: /dev/full answers every write
+    // with ENOSPC.
+    std::os::unix::fs::symlink("/dev/full", dir.path().join("x.txt.partial")).expect("symlink");
+    let again = stickyfeet(&["export", cp, "--out", "x.txt"], dir.path());
     assert_eq!(again.status.code(), Some(1));
     let err = stderr(&again);
     assert!(
-        err.contains("o/summary.json: cannot write: No space left on device"),
+        err.contains("x.txt: cannot write: No space left on device"),
         "{err}"
     );
     assert_eq!(
-        std::fs::read(dir.path().join("o/summary.json")).expect("summary"),
+        std::fs::read(dir.path().join("x.txt")).expect("kept"),
         before
     );
     assert!(
-        !dir.path().join("o/summary.json.partial").exists(),
+        !dir.path().join("x.txt.partial").exists(),
         "the temporary file is removed"
     );
 }
