@@ -151,6 +151,8 @@ fn main() -> std::process::ExitCode {
                 "host: {step} steps, {} captures seen ({} prey already gone), {alive} creatures alive; captures by type {:?}",
                 tally.captures, tally.prey_gone, tally.by_type
             );
+            // Drawing needs the library's `pictures` feature (on by default).
+            #[cfg(feature = "pictures")]
             if let Some(path) = &snapshot_path {
                 let scene = sticky_feet::scene::Scene::from_world(world);
                 let canvas = sticky_feet::render::draw_scene(&scene, &Default::default());
@@ -158,6 +160,10 @@ fn main() -> std::process::ExitCode {
                     Ok(()) => println!("host: wrote {path}"),
                     Err(e) => eprintln!("error: {e}"),
                 }
+            }
+            #[cfg(not(feature = "pictures"))]
+            if let Some(path) = &snapshot_path {
+                eprintln!("host: not drawing {path}: built without the `pictures` feature");
             }
         },
     );

@@ -35,6 +35,7 @@ use glam::DVec2;
 use serde::Serialize;
 
 use crate::body::{Segment, Segments};
+#[cfg(feature = "pictures")]
 use crate::canvas::{Colour, ImageFormat};
 use crate::creature::CreatureDesc;
 use crate::dense::{DensePoint, DenseSegment};
@@ -44,6 +45,7 @@ use crate::integrators::{Scratch, step_body};
 use crate::oscillation::{Oscillator, Swing, oscillate_body};
 use crate::output::write_atomic;
 use crate::physics::{Integrator, Physics};
+#[cfg(feature = "pictures")]
 use crate::plots::{Axes, Chart, LinePlot, Series};
 use crate::spawn::Pose;
 use crate::torus::Torus;
@@ -776,6 +778,7 @@ pub fn csv(report: &Report) -> String {
 }
 
 /// The colour of each integrator in the plots.
+#[cfg(feature = "pictures")]
 fn colour(i: Integrator) -> Colour {
     match i {
         Integrator::ModifiedEuler => Colour(0, 0, 0),
@@ -787,6 +790,7 @@ fn colour(i: Integrator) -> Colour {
 }
 
 /// The log-log plot of position error against run time for one problem.
+#[cfg(feature = "pictures")]
 pub fn plot(report: &Report, problem: &str) -> LinePlot {
     let mut plot = LinePlot::new(Axes::new(
         &format!("{problem}: error against run time (ME the original; × unstable, ○ dt = 0.1)"),
@@ -846,7 +850,8 @@ pub fn plot(report: &Report, problem: &str) -> LinePlot {
 }
 
 /// Writes `accuracy.md`, `accuracy.csv`, `accuracy.json` and one plot per problem
-/// (`accuracy-<problem>.svg` and `.png`) into `out`; returns the files written.
+/// (`accuracy-<problem>.svg` and `.png`, with the `pictures` feature) into `out`; returns the
+/// files written.
 pub fn write_report(report: &Report, out: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create the folder", e))?;
     let mut written = Vec::new();
@@ -861,8 +866,11 @@ pub fn write_report(report: &Report, out: &Path) -> Result<Vec<PathBuf>> {
         .map_err(|e| Error::Usage(format!("cannot encode the report: {e}")))?;
     write_atomic(&j, &json)?;
     written.push(j);
+    #[cfg(feature = "pictures")]
     let mut problems: Vec<&str> = report.rows.iter().map(|r| r.problem.as_str()).collect();
+    #[cfg(feature = "pictures")]
     problems.dedup();
+    #[cfg(feature = "pictures")]
     for p in problems {
         let canvas = plot(report, p).draw();
         for format in [ImageFormat::Svg, ImageFormat::Png] {

@@ -53,6 +53,10 @@
 //! | a run's census, captures, lineage and speed as plots | [`run_plots`] |
 //! | the browser replay viewer | [`replay`] |
 //!
+//! The picture modules (canvas to replay) need the `pictures` feature; the command line (and
+//! [`progress`]'s bars) the `cli` feature. Both are on by default; a host app embedding the
+//! simulation can leave them out (`default-features = false`).
+//!
 //! ## Schedules and sets
 //!
 //! One step is one run of [`schedule::SimulationStep`], single-threaded, its sets
@@ -66,6 +70,7 @@ pub mod batch;
 pub mod body;
 pub mod body_pass;
 pub mod bounds;
+#[cfg(feature = "pictures")]
 pub mod canvas;
 pub mod capture;
 pub mod checkpoint;
@@ -75,6 +80,7 @@ pub mod creature;
 pub mod dense;
 pub mod error;
 pub mod friction;
+#[cfg(feature = "pictures")]
 pub mod gallery;
 pub mod grid;
 pub mod headless;
@@ -86,21 +92,27 @@ pub mod mutation;
 pub mod original;
 pub mod oscillation;
 pub mod output;
+#[cfg(feature = "pictures")]
 pub mod palette;
 pub mod physics;
 pub mod placement;
+#[cfg(feature = "pictures")]
 pub mod plots;
 pub mod progress;
 pub mod recording;
 pub mod reference;
+#[cfg(feature = "pictures")]
 pub mod render;
+#[cfg(feature = "pictures")]
 pub mod replay;
 pub mod replication;
 pub mod reproduction;
 pub mod rng;
 pub mod run;
+#[cfg(feature = "pictures")]
 pub mod run_plots;
 pub mod scenario;
+#[cfg(feature = "pictures")]
 pub mod scene;
 pub mod schedule;
 pub mod sensing;

@@ -1102,7 +1102,7 @@ fn tournament(
 
 struct Bars {
     quiet: bool,
-    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+    bar: std::sync::Mutex<Option<sticky_feet::progress::Bar>>,
 }
 
 impl sticky_feet::replication::Progress for Bars {

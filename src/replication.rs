@@ -730,7 +730,6 @@ fn write_report(
     loaded: &LoadedScenario,
     out: &Path,
 ) -> Result<()> {
-    use crate::plots::{Axes, Chart, ScatterPlot};
     let dir = out.join("report");
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, "create the report folder", e))?;
 
@@ -754,6 +753,48 @@ fn write_report(
     }
     write_atomic(&dir.join("contests.csv"), csv.as_bytes())?;
 
+    #[cfg(feature = "pictures")]
+    figure5(report, &dir)?;
+    if let Some(b) = bracket {
+        write_atomic(&dir.join("bracket.md"), b.markdown().as_bytes())?;
+    }
+
+    #[cfg(feature = "pictures")]
+    winners(report, entrants, loaded, &dir)?;
+    #[cfg(not(feature = "pictures"))]
+    let _ = (entrants, loaded);
+
+    let (lo, hi) = report.later_share_95;
+    let md = format!(
+        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n",
+        report.name,
+        report.runs,
+        report.steps,
+        report.early_step,
+        report.steps,
+        report.contest_copies,
+        report.later_wins,
+        report.earlier_wins,
+        report.ties,
+        report.same_type,
+        report.later_share,
+        lo,
+        hi,
+        report.champion,
+        report.wall_seconds
+    );
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    let json =
+        serde_json::to_string_pretty(report).map_err(|e| Error::Usage(format!("report: {e}")))?;
+    write_atomic(&dir.join("report.json"), json.as_bytes())?;
+    Ok(())
+}
+
+/// The paper's Figure 5 (`figure5.svg`, `.png`): captures by the earlier creature against
+/// captures by the later, the diagonal drawn.
+#[cfg(feature = "pictures")]
+fn figure5(report: &Report, dir: &Path) -> Result<()> {
+    use crate::plots::{Axes, Chart, ScatterPlot};
     let mut plot = ScatterPlot::new(Axes::new(
         "Between-generation contests (paper's Figure 5)",
         &format!(
@@ -775,12 +816,17 @@ fn write_report(
     ));
     plot.save(&dir.join("figure5.svg"))?;
     plot.save(&dir.join("figure5.png"))?;
+    Ok(())
+}
 
-    if let Some(b) = bracket {
-        write_atomic(&dir.join("bracket.md"), b.markdown().as_bytes())?;
-    }
-
-    // The entrants' bodies, the champion first.
+/// The entrants' bodies (`winners.svg`, `.png`), the champion first.
+#[cfg(feature = "pictures")]
+fn winners(
+    report: &Report,
+    entrants: &[Entrant],
+    loaded: &LoadedScenario,
+    dir: &Path,
+) -> Result<()> {
     let mut gallery = Vec::new();
     let mut ordered: Vec<&Entrant> = entrants.iter().collect();
     ordered.sort_by_key(|e| e.label != report.champion);
@@ -822,28 +868,5 @@ fn write_report(
         canvas.save(&dir.join("winners.png"))?;
     }
 
-    let (lo, hi) = report.later_share_95;
-    let md = format!(
-        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n",
-        report.name,
-        report.runs,
-        report.steps,
-        report.early_step,
-        report.steps,
-        report.contest_copies,
-        report.later_wins,
-        report.earlier_wins,
-        report.ties,
-        report.same_type,
-        report.later_share,
-        lo,
-        hi,
-        report.champion,
-        report.wall_seconds
-    );
-    write_atomic(&dir.join("report.md"), md.as_bytes())?;
-    let json =
-        serde_json::to_string_pretty(report).map_err(|e| Error::Usage(format!("report: {e}")))?;
-    write_atomic(&dir.join("report.json"), json.as_bytes())?;
     Ok(())
 }
