@@ -249,26 +249,14 @@ fn a_forced_run_replaces_the_old_one_whole_and_only_when_it_succeeds() {
     std::fs::write(dir.path().join("o/my-notes.md"), "keep me").expect("write");
     let before = snapshot(&dir.path().join("o"));
 
-    // A new run that blows up: the old run is untouched.
-    let stiff = dir.path().join("stiff.ron");
-    std::fs::write(
-        &stiff,
-        format!(
-            "(name: \"stiff\", steps: 1000, physics: (stiffness: 1000000.0), population: [(creature: \"{}\")])",
-            repo().join("assets/creatures/ancestor.ron").display()
-        ),
-    )
-    .expect("write");
-    let o = stickyfeet(
-        &[
-            "run",
-            stiff.to_str().expect("utf-8"),
-            "--out",
-            "o",
-            "--force",
-        ],
-        dir.path(),
-    );
+    // A new run that blows up (an evolving world, so its tables are written as it runs): the
+    // old run is untouched.
+    let text = std::fs::read_to_string(scenario("lone_ancestor.ron")).expect("read");
+    let coarse = text
+        .replace("dt: 0.1", "dt: 0.2")
+        .replace("../assets", &repo().join("assets").display().to_string());
+    std::fs::write(dir.path().join("coarse.ron"), coarse).expect("write");
+    let o = stickyfeet(&["run", "coarse.ron", "--out", "o", "--force"], dir.path());
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert_eq!(snapshot(&dir.path().join("o")), before);
 
@@ -564,4 +552,20 @@ fn control_bytes_in_an_input_are_not_echoed_raw() {
     let err = stderr(&o);
     assert!(!err.contains('\u{1b}') && !err.contains('\u{7}'), "{err:?}");
     assert!(err.contains("\\u{1b}[31mred"), "{err:?}");
+}
+
+#[test]
+fn an_error_found_in_a_staging_folder_names_the_folder_the_user_gave() {
+    use sticky_feet::error::Error;
+    let staging = Path::new("/data/.imp.partial");
+    let e = Error::input(
+        &staging.join("scenario.ron"),
+        Some((3, 4)),
+        format!("no creature file at {}", staging.join("creatures/a.ron").display()),
+    )
+    .moved(staging, Path::new("imp"));
+    assert_eq!(
+        e.to_string(),
+        "imp/scenario.ron:3:4: no creature file at imp/creatures/a.ron"
+    );
 }

@@ -1,0 +1,369 @@
+//! The crate's layers: every `crate::…` path in the library's code (comments left out) is an
+//! edge from the module that names it to the module it names, and no edge may go up a floor.
+//! Every floor is listed in [`FLOORS`]; a new module must be given one.
+//!
+//! The edges that go up today are the knots the redesign ("one source of truth") cuts; they are
+//! listed in [`KNOWN_UPWARD`], each with what it carries. The test fails on any other upward
+//! edge, and on a listed one that is gone (so the list only shrinks), and it prints the
+//! file-level import cycles that remain.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// Floor of each top-level module: a module may name modules on its own floor or below.
+const FLOORS: &[(&str, u32)] = &[
+    // 1 core: labels, errors, the world's geometry and constants
+    ("bounds", 1),
+    ("clock", 1),
+    ("error", 1),
+    ("physics", 1),
+    ("rng", 1),
+    ("text", 1),
+    ("torus", 1),
+    // 2 body: components and descriptions
+    ("body", 2),
+    ("creature", 2),
+    // 3 physics stages
+    ("body_pass", 3),
+    ("dense", 3),
+    ("friction", 3),
+    ("integration", 3),
+    ("integrators", 3),
+    ("oscillation", 3),
+    ("stability", 3),
+    // 4 evolution stages and rules
+    ("capture", 4),
+    ("contest", 4),
+    ("grid", 4),
+    ("mutation", 4),
+    ("placement", 4),
+    ("reproduction", 4),
+    ("sensing", 4),
+    ("spawn", 4),
+    ("species", 4),
+    // 5 the schedule and its plugins
+    ("schedule", 5),
+    // 6 reading scenes
+    ("original", 6),
+    ("scenario", 6),
+    // 7 the headless world
+    ("headless", 7),
+    ("measure", 7),
+    // 8 files of runs
+    ("checkpoint", 8),
+    ("import", 8),
+    ("output", 8),
+    ("progress", 8),
+    ("recording", 8),
+    ("run", 8),
+    // 9 pictures
+    ("canvas", 9),
+    ("gallery", 9),
+    ("palette", 9),
+    ("plots", 9),
+    ("render", 9),
+    ("replay", 9),
+    ("run_plots", 9),
+    ("scene", 9),
+    // 10 experiments
+    ("accuracy", 10),
+    ("batch", 10),
+    ("fuzzing", 10),
+    ("reference", 10),
+    ("replication", 10),
+];
+
+/// Upward edges of today, to be cut: (from, to, what rides on it).
+const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
+    ("body", "dense", "CreatureSlot, PointSlot, SegmentSlot required by the components"),
+    ("body", "species", "the Species component's id type"),
+    ("error", "stability", "Error::Unstable carries stability::Unstable"),
+    ("dense", "capture", "MouthMemo kept in the dense store"),
+    ("dense", "sensing", "SensorMemo, SensorTurn kept in the dense store"),
+    ("dense", "schedule", "the set labels"),
+    ("body_pass", "schedule", "the set labels"),
+    ("friction", "schedule", "the set labels"),
+    ("integration", "schedule", "the set labels"),
+    ("oscillation", "schedule", "the set labels"),
+    ("stability", "schedule", "the set labels"),
+    ("capture", "schedule", "the set labels"),
+    ("contest", "schedule", "the set labels"),
+    ("grid", "schedule", "the set labels"),
+    ("reproduction", "schedule", "the set labels"),
+    ("sensing", "schedule", "the set labels"),
+    ("integration", "grid", "GridNeeds, the organ grids' motion bounds"),
+    ("scenario", "checkpoint", "`…/step_N.json#T` population entries"),
+    ("scenario", "run", "`…/types.ron#T` population entries (run::load_types)"),
+    ("checkpoint", "headless", "Checkpoint::capture and restore build a Simulation"),
+    ("gallery", "batch", "batch::finished_runs"),
+];
+
+fn floor(module: &str) -> u32 {
+    let top = module.split("::").next().unwrap_or(module);
+    FLOORS
+        .iter()
+        .find(|(m, _)| *m == top)
+        .map(|(_, f)| *f)
+        .unwrap_or_else(|| panic!("module `{top}` has no floor: add it to FLOORS in tests/layers.rs"))
+}
+
+/// The library's modules: path under src/ → module path (`a::b`).
+fn modules(src: &Path) -> BTreeMap<String, std::path::PathBuf> {
+    fn walk(dir: &Path, prefix: &str, out: &mut BTreeMap<String, std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("src folder") {
+            let p = e.expect("entry").path();
+            let name = p
+                .file_stem()
+                .expect("name")
+                .to_string_lossy()
+                .into_owned();
+            if p.is_dir() {
+                walk(&p, &format!("{prefix}{name}::"), out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                let module = match name.as_str() {
+                    "mod" => prefix.trim_end_matches("::").to_string(),
+                    _ => format!("{prefix}{name}"),
+                };
+                out.insert(module, p);
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    walk(src, "", &mut out);
+    // The library's root and the binary are not layers.
+    out.remove("lib");
+    out.remove("main");
+    out.retain(|m, _| !m.starts_with("cli"));
+    out
+}
+
+/// `text` without comments (line comments, doc comments, block comments); string literals are
+/// kept as they are, which is harmless here.
+fn code(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while !rest.is_empty() {
+        if let Some(after) = rest.strip_prefix("//") {
+            rest = after.find('\n').map_or("", |i| &after[i..]);
+        } else if let Some(after) = rest.strip_prefix("/*") {
+            rest = after.find("*/").map_or("", |i| &after[i + 2..]);
+        } else if let Some(after) = rest.strip_prefix('"') {
+            // A string literal: skip it whole, so that "//" inside one is not a comment.
+            let mut end = 0;
+            let mut escaped = false;
+            for (i, c) in after.char_indices() {
+                if escaped {
+                    escaped = false;
+                } else if c == '\\' {
+                    escaped = true;
+                } else if c == '"' {
+                    end = i + 1;
+                    break;
+                }
+            }
+            out.push_str("\"\"");
+            rest = &after[end..];
+        } else {
+            let c = rest.chars().next().expect("not empty");
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    out
+}
+
+/// Every module path named as `crate::a::b…` or inside `crate::{…}` groups.
+fn named_paths(code: &str) -> Vec<String> {
+    fn ident_path(s: &str) -> String {
+        let mut path = String::new();
+        let mut rest = s;
+        loop {
+            let len = rest
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .unwrap_or(rest.len());
+            if len == 0 {
+                break;
+            }
+            if !path.is_empty() {
+                path.push_str("::");
+            }
+            path.push_str(&rest[..len]);
+            match rest[len..].strip_prefix("::") {
+                Some(r) if r.starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_') => {
+                    rest = r
+                }
+                _ => break,
+            }
+        }
+        path
+    }
+    /// The items of a `{…}` group at its top level.
+    fn group(s: &str) -> Vec<String> {
+        let mut items = Vec::new();
+        let mut depth = 0;
+        let mut start = 0;
+        for (i, c) in s.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    items.push(s[start..i].trim().to_string());
+                    return items;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    items.push(s[start..i].trim().to_string());
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        items
+    }
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices("crate::") {
+        let after = &code[i + "crate::".len()..];
+        if let Some(inner) = after.strip_prefix('{') {
+            out.extend(group(inner).iter().map(|item| ident_path(item)));
+        } else {
+            out.push(ident_path(after));
+        }
+    }
+    out.retain(|p| !p.is_empty());
+    out
+}
+
+/// The module a path names: its longest prefix that is a module.
+fn resolve(path: &str, modules: &BTreeMap<String, std::path::PathBuf>) -> Option<String> {
+    let parts: Vec<&str> = path.split("::").collect();
+    (1..=parts.len())
+        .rev()
+        .map(|n| parts[..n].join("::"))
+        .find(|m| modules.contains_key(m))
+}
+
+fn edges() -> BTreeSet<(String, String)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let modules = modules(&src);
+    let mut edges = BTreeSet::new();
+    for (module, file) in &modules {
+        let text = std::fs::read_to_string(file).expect("source");
+        for path in named_paths(&code(&text)) {
+            if let Some(to) = resolve(&path, &modules)
+                && to != *module
+                && !module.starts_with(&format!("{to}::"))
+            {
+                edges.insert((module.clone(), to));
+            }
+        }
+    }
+    edges
+}
+
+/// The strongly connected components of more than one module (Tarjan).
+fn cycles(edges: &BTreeSet<(String, String)>) -> Vec<Vec<String>> {
+    let nodes: BTreeSet<&String> = edges.iter().flat_map(|(a, b)| [a, b]).collect();
+    let nodes: Vec<&String> = nodes.into_iter().collect();
+    let index_of: BTreeMap<&String, usize> = nodes.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+    let mut next: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    for (a, b) in edges {
+        next[index_of[a]].push(index_of[b]);
+    }
+    struct State {
+        index: Vec<Option<usize>>,
+        low: Vec<usize>,
+        on_stack: Vec<bool>,
+        stack: Vec<usize>,
+        counter: usize,
+        out: Vec<Vec<usize>>,
+    }
+    fn visit(v: usize, next: &[Vec<usize>], s: &mut State) {
+        s.index[v] = Some(s.counter);
+        s.low[v] = s.counter;
+        s.counter += 1;
+        s.stack.push(v);
+        s.on_stack[v] = true;
+        for &w in &next[v] {
+            match s.index[w] {
+                None => {
+                    visit(w, next, s);
+                    s.low[v] = s.low[v].min(s.low[w]);
+                }
+                Some(i) if s.on_stack[w] => s.low[v] = s.low[v].min(i),
+                Some(_) => {}
+            }
+        }
+        if Some(s.low[v]) == s.index[v] {
+            let mut component = Vec::new();
+            while let Some(w) = s.stack.pop() {
+                s.on_stack[w] = false;
+                component.push(w);
+                if w == v {
+                    break;
+                }
+            }
+            if component.len() > 1 {
+                s.out.push(component);
+            }
+        }
+    }
+    let n = nodes.len();
+    let mut s = State {
+        index: vec![None; n],
+        low: vec![0; n],
+        on_stack: vec![false; n],
+        stack: Vec::new(),
+        counter: 0,
+        out: Vec::new(),
+    };
+    for v in 0..n {
+        if s.index[v].is_none() {
+            visit(v, &next, &mut s);
+        }
+    }
+    s.out
+        .into_iter()
+        .map(|c| {
+            let mut names: Vec<String> = c.into_iter().map(|i| nodes[i].clone()).collect();
+            names.sort();
+            names
+        })
+        .collect()
+}
+
+#[test]
+fn no_module_names_one_above_its_floor() {
+    let edges = edges();
+    assert!(edges.len() > 100, "the checker found the crate's imports ({})", edges.len());
+    let upward: BTreeSet<(String, String)> = edges
+        .iter()
+        .filter(|(a, b)| floor(b) > floor(a))
+        .cloned()
+        .collect();
+    let known: BTreeSet<(String, String)> = KNOWN_UPWARD
+        .iter()
+        .map(|(a, b, _)| (a.to_string(), b.to_string()))
+        .collect();
+    let new: Vec<_> = upward.difference(&known).collect();
+    let gone: Vec<_> = known.difference(&upward).collect();
+    assert!(
+        new.is_empty(),
+        "imports that go up a floor (tests/layers.rs, FLOORS): {new:?}"
+    );
+    assert!(
+        gone.is_empty(),
+        "these knots are cut: take them out of KNOWN_UPWARD in tests/layers.rs: {gone:?}"
+    );
+    let cycles = cycles(&edges);
+    println!("{} import edges; {} cycles between modules:", edges.len(), cycles.len());
+    for c in &cycles {
+        println!("  {} modules: {}", c.len(), c.join(", "));
+    }
+}
+
+#[test]
+fn the_checker_reads_paths_and_skips_comments() {
+    let text = "use crate::{a::B, c::{D, e::F}};\n// crate::nope\nlet x = crate::g::h(\"// crate::s\");\n/* crate::k */";
+    let mut paths = named_paths(&code(text));
+    paths.sort();
+    assert_eq!(paths, ["a::B", "c", "g::h"]);
+}
