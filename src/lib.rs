@@ -43,6 +43,7 @@
 //! | checkpoints and resume | [`checkpoint`] |
 //! | a body's solo speed, heading and sensor response | [`measure`] |
 //! | writing files safely | [`output`] |
+//! | numbers in messages, in short form | [`text`] |
 //! | a vector canvas written as SVG or PNG (built-in font) | [`canvas`] |
 //! | one colour per type | [`palette`] |
 //! | reading a run folder back | [`recording`] |
@@ -107,6 +108,7 @@ pub mod sensing;
 pub mod spawn;
 pub mod species;
 pub mod stability;
+pub mod text;
 pub mod torus;
 
 pub use bevy_app;

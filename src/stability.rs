@@ -26,6 +26,7 @@ use crate::bounds::MAX_SUBSTEPS;
 use crate::dense::{DensePoint, DenseSegment};
 use crate::integrators::Scratch;
 use crate::physics::{Integrator, Physics};
+use crate::text::{fixed, short};
 
 /// Margin kept below an integrator's limit when substeps are chosen automatically (the body
 /// bound already over-estimates ω).
@@ -240,22 +241,28 @@ impl std::fmt::Display for Unstable {
         {
             write!(
                 f,
-                " Its stiffest segment is segment {k} (points {a}–{b}, k_s = {ks}, k_d = {kd}, \
-                 masses {ma} and {mb}): dt·√(k_s/μ) = {number:.3} with μ the reduced mass,"
+                " Its stiffest segment is segment {k} (points {a}–{b}, k_s = {}, k_d = {}, \
+                 masses {} and {}): dt·√(k_s/μ) = {} with μ the reduced mass,",
+                short(ks),
+                short(kd),
+                short(ma),
+                short(mb),
+                fixed(number, 3),
             )?;
         }
         let h = self.numbers.h;
         write!(
             f,
-            " h·ω_max = {:.3} for the whole body and h·λ = {:.3} for its strongest damping, with \
-             h = dt/substeps = {}/{} = {h}; {} is stable below h·ω = {:.3} and h·λ = {:.3}.",
-            self.numbers.body_spring,
-            self.numbers.damping,
-            p.dt,
+            " h·ω_max = {} for the whole body and h·λ = {} for its strongest damping, with \
+             h = dt/substeps = {}/{} = {}; {} is stable below h·ω = {} and h·λ = {}.",
+            fixed(self.numbers.body_spring, 3),
+            fixed(self.numbers.damping, 3),
+            short(p.dt),
             self.substeps,
+            short(h),
             integrator.name(),
-            integrator.spring_limit(),
-            integrator.damping_limit(),
+            fixed(integrator.spring_limit(), 3),
+            fixed(integrator.damping_limit(), 3),
         )?;
         let spring_ratio = self.numbers.body_spring / integrator.spring_limit();
         let damping_ratio = self.numbers.damping / integrator.damping_limit();
@@ -263,7 +270,14 @@ impl std::fmt::Display for Unstable {
         if ratio.is_finite() && ratio >= 1.0 {
             let factor = (ratio / AUTO_SUBSTEP_MARGIN).ceil().max(2.0);
             let substeps = (f64::from(self.substeps) * factor) as u64;
-            if integrator == Integrator::ModifiedEuler {
+            if substeps > u64::from(MAX_SUBSTEPS) {
+                write!(
+                    f,
+                    " Fix: a smaller dt, dt ≤ {:.3e}: even {MAX_SUBSTEPS} substeps, the most, \
+                     are too few.",
+                    p.dt / factor,
+                )
+            } else if integrator == Integrator::ModifiedEuler {
                 write!(
                     f,
                     " Fix: `integrator: SplitExactDamping` (or SemiImplicitEuler, VelocityVerlet) \
