@@ -12,8 +12,11 @@
 //! - the creature phase P is added to every segment's phase (in binary32, wrapped into [0, 1));
 //! - the file's `time` is kept: the original resumes its clock there, so a world built from the
 //!   file moves each segment's phase on by f·time ([`OriginalCreature::body_at_time`]);
-//! - the mouth and heart are the last points flagged as such; a creature must have a heart, and
-//!   the mouth may not sit on the heart (this project keeps them apart);
+//! - a creature must have exactly one point flagged as its heart and at most one as its mouth,
+//!   and the mouth may not sit on the heart (this project keeps them apart);
+//! - counts and identities (`counter`, `birth_count`, `species_count`, `num_creatures`, the
+//!   species and individual of `ids`) are whole numbers ≥ 0, the time step is > 0, and `ids`
+//!   has all three fields;
 //! - a sensor keeps its geometry (`angle_degrees` = atan2(sin, cos)); its strength and target come
 //!   from the segment's one SENSOR controller: AMP → `Amplitude` w, FOOT_AMP →
 //!   `FrictionMagnitude` w, FOOT_SHIFT → `FrictionTerm` −w (the original subtracts it from the
@@ -142,9 +145,15 @@ impl OriginalFile {
             match (keyword, current.as_mut()) {
                 ("counter", None) => {
                     line.fields(3)?;
-                    file.counter = line.int(1)? as u64;
+                    file.counter = line.whole(1, "the step counter")?;
                     file.time = line.num(2)?;
                     file.dt = line.num(3)?;
+                    if file.dt <= 0.0 {
+                        return Err(line.error(&format!(
+                            "the time step (field 3) is {}: it must be > 0",
+                            crate::text::short(file.dt)
+                        )));
+                    }
                 }
                 ("world_width", None) => {
                     line.fields(1)?;
@@ -156,15 +165,15 @@ impl OriginalFile {
                 ("num_groups", None) => line.fields(1).and(line.int(1)).map(drop)?,
                 ("birth_count", None) => {
                     line.fields(1)?;
-                    file.birth_count = line.int(1)?.max(0) as u64;
+                    file.birth_count = line.whole(1, "birth_count")?;
                 }
                 ("species_count", None) => {
                     line.fields(1)?;
-                    file.species_count = line.int(1)?.max(0) as u64;
+                    file.species_count = line.whole(1, "species_count")?;
                 }
                 ("num_creatures", None) => {
                     line.fields(1)?;
-                    declared = Some((n, line.int(1)?.max(0) as u64));
+                    declared = Some((n, line.whole(1, "num_creatures")?));
                 }
                 ("world_seed", None) => {
                     line.fields(1)?;
@@ -197,13 +206,17 @@ impl OriginalFile {
                     b.phase = line.num(1)?;
                 }
                 ("ids" | "id" | "creature_id", Some(b)) => {
+                    // The old keywords may give the species alone.
                     let count = line.count();
-                    if !(1..=3).contains(&count) {
-                        return Err(line.error("ids needs species, group and individual"));
+                    if count != 3 && (keyword == "ids" || count != 1) {
+                        return Err(line.error(&format!(
+                            "`{keyword}` needs species, group and individual, this line has {count} fields"
+                        )));
                     }
-                    b.species = line.int(1)?;
+                    b.species = line.whole(1, "the species")? as i64;
                     if count == 3 {
-                        b.individual = line.int(3)?;
+                        line.int(2)?;
+                        b.individual = line.whole(3, "the individual")? as i64;
                     }
                 }
                 ("point", Some(b)) => {
@@ -220,11 +233,17 @@ impl OriginalFile {
                         return Err(line.error("a point's mass must be > 0"));
                     }
                     let index = b.points.len() as u16;
-                    if line.boolean(5)? {
-                        b.mouth = Some(index);
-                    }
-                    if line.boolean(6)? {
-                        b.heart = Some(index);
+                    for (field, part, slot) in
+                        [(5, "mouth", &mut b.mouth), (6, "heart", &mut b.heart)]
+                    {
+                        if line.boolean(field)? {
+                            if let Some(first) = *slot {
+                                return Err(line.error(&format!(
+                                    "point {index} is flagged as the {part}, but point {first} already is: a creature has one {part}"
+                                )));
+                            }
+                            *slot = Some(index);
+                        }
                     }
                     b.points.push(PointDesc {
                         x,
@@ -271,7 +290,10 @@ impl OriginalFile {
                         ("spring damping", kd),
                     ] {
                         if value < 0.0 {
-                            return Err(line.error(&format!("{name} {value} is negative")));
+                            return Err(line.error(&format!(
+                                "{name} {} is negative",
+                                crate::text::short(value)
+                            )));
                         }
                     }
                     b.segments.push(SegmentDesc {
@@ -350,7 +372,8 @@ impl OriginalFile {
                     match kind {
                         CONSTANT if weight == 0.0 => {}
                         CONSTANT => return Err(line.error(&format!(
-                            "a CONSTANT controller of weight {weight}: this project's segments have no constant modulation"
+                            "a CONSTANT controller of weight {}: this project's segments have no constant modulation",
+                            crate::text::short(weight)
                         ))),
                         SENSOR if weight == 0.0 => {}
                         SENSOR => {
@@ -620,6 +643,13 @@ impl<'a> Line<'a> {
         let s = self.raw(k)?;
         s.parse::<i64>()
             .map_err(|_| self.error(&format!("field {k} `{s}` is not a whole number")))
+    }
+
+    /// A whole number ≥ 0; `what` names it in the error.
+    fn whole(&self, k: usize, what: &str) -> Result<u64> {
+        let v = self.int(k)?;
+        u64::try_from(v)
+            .map_err(|_| self.error(&format!("field {k} is {v}: {what} is a whole number ≥ 0")))
     }
 
     fn boolean(&self, k: usize) -> Result<bool> {

@@ -157,7 +157,9 @@ fn bad_files_are_refused_with_their_line() {
         &["bad.txt:3:1:", "num_creatures says 2"],
     );
     rejects(
-        &GOOD.replace("false true false", "false true true"),
+        &GOOD
+            .replace("false false true", "false false false")
+            .replace("false true false", "false true true"),
         &["bad.txt:4:1:", "mouth and heart are both point 1"],
     );
     rejects(
@@ -367,4 +369,93 @@ fn export_of_a_checkpoint_reads_back_as_the_same_creatures() {
             assert_eq!((p.x, p.y), (q.x as f32 as f64, q.y as f32 as f64));
         }
     }
+}
+
+/// The text of reference file run06 with its first `from` replaced by `to`.
+fn run06_with(from: &str, to: &str) -> String {
+    let text =
+        std::fs::read_to_string(reference("run06-creatures_0200000.txt")).expect("reference");
+    assert!(text.contains(from), "{from:?} is not in run06");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn a_negative_counter_is_refused() {
+    rejects(
+        &run06_with("counter 200000 ", "counter -600000 "),
+        &["bad.txt:1:1:", "-600000", "≥ 0"],
+    );
+}
+
+#[test]
+fn a_negative_species_or_individual_is_refused() {
+    rejects(
+        &run06_with("ids 1 0 2\n", "ids -1 0 101\n"),
+        &["bad.txt:12:1:", "-1", "species", "≥ 0"],
+    );
+    rejects(
+        &run06_with("ids 1 0 2\n", "ids 1 0 -2\n"),
+        &["bad.txt:12:1:", "individual"],
+    );
+}
+
+#[test]
+fn a_short_ids_line_is_refused() {
+    rejects(
+        &run06_with("ids 1 0 2\n", "ids 1 0\n"),
+        &["bad.txt:12:1:", "`ids` needs species, group and individual"],
+    );
+    rejects(&run06_with("ids 1 0 2\n", "ids 1\n"), &["bad.txt:12:1:"]);
+}
+
+#[test]
+fn negative_header_counts_are_refused() {
+    rejects(
+        &run06_with("num_creatures 153", "num_creatures -153"),
+        &["bad.txt:6:1:", "num_creatures", "≥ 0"],
+    );
+    rejects(
+        &run06_with("birth_count 162", "birth_count -162"),
+        &["bad.txt:4:1:", "birth_count"],
+    );
+    rejects(
+        &run06_with("species_count 12", "species_count -12"),
+        &["bad.txt:5:1:", "species_count"],
+    );
+}
+
+#[test]
+fn a_time_step_that_is_not_positive_is_refused() {
+    for dt in ["0.0", "-0.1", "-0.0"] {
+        rejects(
+            &run06_with("19959.494 0.1\n", &format!("19959.494 {dt}\n")),
+            &["bad.txt:1:1:", "time step", "> 0"],
+        );
+    }
+    for dt in ["NaN", "inf", "1e99"] {
+        rejects(
+            &run06_with("19959.494 0.1\n", &format!("19959.494 {dt}\n")),
+            &["bad.txt:1:1:", "not a finite number"],
+        );
+    }
+}
+
+#[test]
+fn two_hearts_or_two_mouths_on_one_creature_are_refused() {
+    // Point 1 (line 15) is the mouth; flagged as a heart too, besides point 0.
+    rejects(
+        &run06_with(
+            "point 10.138999 29.029293 1.0 false true false",
+            "point 10.138999 29.029293 1.0 false true true",
+        ),
+        &["bad.txt:15:1:", "heart", "point 0 already is"],
+    );
+    // Point 0 (line 14) is the heart; flagged as a mouth too, before point 1.
+    rejects(
+        &run06_with(
+            "point 10.587331 29.729578 1.0 false false true",
+            "point 10.587331 29.729578 1.0 false true true",
+        ),
+        &["bad.txt:15:1:", "mouth", "point 0 already is"],
+    );
 }
