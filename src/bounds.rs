@@ -9,7 +9,8 @@ pub fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be a finite number"
+            "value {} is out of range: it must be a finite number",
+            crate::text::short(v),
         )))
     }
 }
@@ -20,7 +21,8 @@ pub fn non_negative<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be a finite number ≥ 0"
+            "value {} is out of range: it must be a finite number ≥ 0",
+            crate::text::short(v),
         )))
     }
 }
@@ -28,7 +30,8 @@ pub fn non_negative<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 pub fn non_negative_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     match Option::<f64>::deserialize(d)? {
         Some(v) if !(v.is_finite() && v >= 0.0) => Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be a finite number ≥ 0"
+            "value {} is out of range: it must be a finite number ≥ 0",
+            crate::text::short(v),
         ))),
         other => Ok(other),
     }
@@ -37,7 +40,8 @@ pub fn non_negative_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, 
 pub fn positive_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     match Option::<f64>::deserialize(d)? {
         Some(v) if !(v.is_finite() && v > 0.0) => Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be a finite number > 0"
+            "value {} is out of range: it must be a finite number > 0",
+            crate::text::short(v),
         ))),
         other => Ok(other),
     }
@@ -49,7 +53,8 @@ pub fn unit_interval<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: a phase is in cycles, from 0 to 1"
+            "value {} is out of range: a phase is in cycles, from 0 to 1",
+            crate::text::short(v),
         )))
     }
 }
@@ -60,7 +65,8 @@ pub fn positive<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be a finite number > 0"
+            "value {} is out of range: it must be a finite number > 0",
+            crate::text::short(v),
         )))
     }
 }
@@ -71,7 +77,8 @@ pub fn probability<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: a probability is from 0 to 1"
+            "value {} is out of range: a probability is from 0 to 1",
+            crate::text::short(v),
         )))
     }
 }
@@ -82,7 +89,8 @@ pub fn probability_below_one<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "value {v} is out of range: it must be at least 0 and below 1"
+            "value {} is out of range: it must be at least 0 and below 1",
+            crate::text::short(v),
         )))
     }
 }
@@ -107,5 +115,30 @@ pub fn substep_count<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
         Err(serde::de::Error::custom(format!(
             "value {v} is out of range: substeps is a whole number from 1 to {MAX_SUBSTEPS}"
         )))
+    }
+}
+
+/// What is wrong with `name` as a name that is also a folder name, if anything.
+pub fn name_problem(name: &str) -> Option<&'static str> {
+    if name.is_empty() {
+        Some("is empty")
+    } else if name == "." || name == ".." {
+        Some("is a path, not a name")
+    } else if name.contains(['/', '\\']) {
+        Some("holds a path separator")
+    } else if name.chars().any(char::is_control) {
+        Some("holds a control character")
+    } else {
+        None
+    }
+}
+
+pub fn plain_name<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+    let name = String::deserialize(d)?;
+    match name_problem(&name) {
+        None => Ok(name),
+        Some(problem) => Err(serde::de::Error::custom(format!(
+            "name {name:?} {problem}: names are names: no path separators (`/`, `\\`) or control characters, and not empty, `.` or `..` (the default output folder is runs/<name>); leave `name` out to use the file's stem"
+        ))),
     }
 }

@@ -126,6 +126,29 @@ impl Stages {
     }
 }
 
+/// The creature type of each population key: the first group with a key founds its type, later
+/// ones share it. One hash lookup per group, so a population of many entries is placed in time
+/// linear in their number.
+#[derive(Debug, Clone)]
+pub struct TypeKeys<K> {
+    types: std::collections::HashMap<K, u32>,
+}
+
+impl<K> Default for TypeKeys<K> {
+    fn default() -> Self {
+        TypeKeys {
+            types: std::collections::HashMap::new(),
+        }
+    }
+}
+
+impl<K: std::hash::Hash + Eq> TypeKeys<K> {
+    /// The type of `key`: the one `found` makes the first time the key is seen.
+    pub fn type_of(&mut self, key: K, found: impl FnOnce() -> u32) -> u32 {
+        *self.types.entry(key).or_insert_with(found)
+    }
+}
+
 /// One world, stepped headless.
 pub struct Simulation {
     app: App,
@@ -204,16 +227,9 @@ impl Simulation {
         );
         let evolution = s.evolution.unwrap_or_default();
         let mut sim = Simulation::with_evolution(s.world, s.physics, &evolution, s.seed, stages);
-        let mut founded: Vec<(&str, u32)> = Vec::new();
+        let mut founded = TypeKeys::default();
         for g in &loaded.groups {
-            let species = match founded.iter().find(|(k, _)| *k == g.type_key) {
-                Some(&(_, t)) => t,
-                None => {
-                    let t = sim.found_type(&g.desc);
-                    founded.push((&g.type_key, t));
-                    t
-                }
-            };
+            let species = founded.type_of(g.type_key.as_str(), || sim.found_type(&g.desc));
             for _ in 0..g.count {
                 sim.place(&g.desc, g.placement, species);
             }

@@ -20,6 +20,7 @@ pub const INITIAL_TRIES: u32 = 10;
 
 /// How the copies of one population entry are placed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Placement {
     /// Random position and orientation, clear of every creature placed before; at most `tries`
     /// positions are tried.

@@ -39,8 +39,9 @@ use crate::torus::Torus;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// A name for people and for the default output folder; the file stem if empty.
-    #[serde(default)]
+    /// A name for people and for the default output folder (`runs/<name>`); the file stem if
+    /// left out. A plain name: not empty, `.` or `..`, no `/`, `\\` or control characters.
+    #[serde(default, deserialize_with = "crate::bounds::plain_name")]
     pub name: String,
     /// Seed of the world's random generator.
     #[serde(default)]
@@ -212,7 +213,9 @@ impl LoadedScenario {
         if scenario.name.is_empty() {
             scenario.name = path
                 .file_stem()
-                .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+                .map(|s| s.to_string_lossy().into_owned())
+                .filter(|s| crate::bounds::name_problem(s).is_none())
+                .unwrap_or_else(|| "scenario".into());
         }
         let preset = scenario.preset;
         if let Some(e) = scenario.evolution.as_mut() {
@@ -227,6 +230,7 @@ impl LoadedScenario {
         }
         let base = path.parent().unwrap_or(Path::new("."));
         let mut groups = Vec::with_capacity(scenario.population.len());
+        let mut world = WorldSize::default();
         let default_count = match scenario.evolution.map(|e| e.rule) {
             Some(Rule::Contest) => 50,
             _ => 1,
@@ -332,6 +336,9 @@ impl LoadedScenario {
                     for (c, body) in original.bodies() {
                         check_fits(&body, &scenario.world)
                             .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
+                        world.add(1, &body).map_err(|m| {
+                            Error::input(path, where_, format!("population[{k}]: {m}"))
+                        })?;
                         groups.push(Group {
                             type_key: format!("{}#s{}", entry.creature, c.species),
                             desc: body,
@@ -344,6 +351,9 @@ impl LoadedScenario {
                 (CreatureDesc::from_ron(&text, &file)?, file)
             };
             check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
+            world
+                .add(u64::from(count), &desc)
+                .map_err(|m| Error::input(path, where_, format!("population[{k}]: {m}")))?;
             groups.push(Group {
                 type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
                 desc,
@@ -372,6 +382,53 @@ impl LoadedScenario {
     }
 }
 
+/// Most creatures a world may hold (ten times the largest benchmark's).
+pub const MAX_CREATURES: u64 = 1_000_000;
+/// Most points all the creatures of a world may have together.
+pub const MAX_WORLD_POINTS: u64 = 10_000_000;
+/// Most segments all the creatures of a world may have together.
+pub const MAX_WORLD_SEGMENTS: u64 = 20_000_000;
+
+/// What a world holds so far, against [`MAX_CREATURES`], [`MAX_WORLD_POINTS`] and
+/// [`MAX_WORLD_SEGMENTS`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WorldSize {
+    pub creatures: u64,
+    pub points: u64,
+    pub segments: u64,
+}
+
+impl WorldSize {
+    /// Adds `count` creatures of body `desc`; the limit passed, in one line, if that is too many.
+    pub fn add(&mut self, count: u64, desc: &CreatureDesc) -> std::result::Result<(), String> {
+        self.add_parts(count, desc.points.len() as u64, desc.segments.len() as u64)
+    }
+
+    /// Adds `count` creatures of `points` points and `segments` segments each.
+    pub fn add_parts(
+        &mut self,
+        count: u64,
+        points: u64,
+        segments: u64,
+    ) -> std::result::Result<(), String> {
+        self.creatures = self.creatures.saturating_add(count);
+        self.points = self.points.saturating_add(count.saturating_mul(points));
+        self.segments = self.segments.saturating_add(count.saturating_mul(segments));
+        for (what, n, limit) in [
+            ("creatures", self.creatures, MAX_CREATURES),
+            ("points", self.points, MAX_WORLD_POINTS),
+            ("segments", self.segments, MAX_WORLD_SEGMENTS),
+        ] {
+            if n > limit {
+                return Err(format!(
+                    "the world would hold {n} {what}, more than the {limit} a world may hold: lower the counts"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A body must stay well under half the world in each direction, or the minimum-image rule would
 /// join the wrong copies of its points.
 fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
@@ -385,7 +442,9 @@ fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), Str
     let limit = 0.25 * torus.width.min(torus.height);
     if reach > limit {
         return Err(format!(
-            "the body spans {reach:.3}, more than a quarter of the world's smaller side ({limit:.3}): enlarge the world or shrink the body"
+            "the body spans {}, more than a quarter of the world's smaller side ({}): enlarge the world or shrink the body",
+            crate::text::fixed(reach, 3),
+            crate::text::fixed(limit, 3),
         ));
     }
     Ok(())
