@@ -264,6 +264,7 @@ pub fn try_mutate_once(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) ->
 /// phases in [0, 1]; stiffness and damping finite and ≥ 0 and masses finite and > 0 where given;
 /// sensor radius and distance finite and ≥ 0, angle and strength finite.
 pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
+    use crate::text::short;
     desc.validate()?;
     let n = desc.segments.len();
     if n == 0 {
@@ -276,12 +277,19 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
     let non_negative = |v: f64| v.is_finite() && v >= 0.0;
     for (i, p) in desc.points.iter().enumerate() {
         if !(finite(p.x) && finite(p.y)) {
-            return Err(format!("points[{i}] = ({}, {}) is not finite", p.x, p.y));
+            return Err(format!(
+                "points[{i}] = ({}, {}) is not finite",
+                short(p.x),
+                short(p.y)
+            ));
         }
         if let Some(m) = p.mass
             && !(m.is_finite() && m > 0.0)
         {
-            return Err(format!("points[{i}].mass = {m}: it must be finite and > 0"));
+            return Err(format!(
+                "points[{i}].mass = {}: it must be finite and > 0",
+                short(m)
+            ));
         }
     }
     for (k, s) in desc.segments.iter().enumerate() {
@@ -303,7 +311,10 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
             ),
         ];
         if let Some((field, v, _)) = checks.iter().find(|c| !c.2) {
-            return Err(format!("segments[{k}].{field} = {v} is out of range"));
+            return Err(format!(
+                "segments[{k}].{field} = {} is out of range",
+                short(*v)
+            ));
         }
         if let Some(sensor) = &s.sensor {
             let checks = [
@@ -318,7 +329,8 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
             ];
             if let Some((field, v, _)) = checks.iter().find(|c| !c.2) {
                 return Err(format!(
-                    "segments[{k}].sensor.{field} = {v} is out of range"
+                    "segments[{k}].sensor.{field} = {} is out of range",
+                    short(*v)
                 ));
             }
         }

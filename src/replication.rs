@@ -36,6 +36,8 @@ use crate::scenario::LoadedScenario;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Replication {
+    /// A plain name (the default output folder is runs/<name>).
+    #[serde(deserialize_with = "crate::bounds::plain_name")]
     pub name: String,
     /// The lone-ancestor scenario each run starts from (relative to this file).
     pub world: String,

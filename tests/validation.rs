@@ -229,6 +229,24 @@ fn a_scenario_name_that_is_a_path_is_refused() {
     assert_eq!(load(&text).expect("loads").scenario.name, "scenario");
 }
 
+#[test]
+fn a_replication_name_that_is_a_path_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(repo().join("scenarios/replication.ron")).expect("read");
+    let load = |name: &str| {
+        let path = dir.path().join("r.ron");
+        let renamed = text.replacen("name: \"replication\"", &format!("name: \"{name}\""), 1);
+        assert_ne!(renamed, text);
+        std::fs::write(&path, renamed).expect("write");
+        sticky_feet::replication::Replication::load(&path).map_err(|e| e.to_string())
+    };
+    assert_eq!(load("mine").expect("a plain name loads").name, "mine");
+    for name in ["../up", "/abs", ".."] {
+        let err = load(name).expect_err("refused");
+        assert!(err.contains("names are names: no path separators"), "{err}");
+    }
+}
+
 // ---- Numbers in messages ---------------------------------------------------------------------
 
 /// The longest run of digits in `text`.
