@@ -108,9 +108,7 @@ fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<Stri
         original.counter,
         original.creatures.len(),
         species.len(),
-        source
-            .file_stem()
-            .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned()),
+        scenario_name(source),
         original.world_seed.max(0),
     );
     std::fs::write(dir.join("scenario.ron"), scenario)
@@ -121,6 +119,29 @@ fn write_into(original: &OriginalFile, source: &Path, dir: &Path) -> Result<Stri
         original.creatures.len(),
         species.len()
     ))
+}
+
+/// The imported scenario's name: the source file's stem, with what a name may not hold
+/// ([`crate::bounds::name_problem`]: separators, control characters) made `_`.
+fn scenario_name(source: &Path) -> String {
+    let stem = source
+        .file_stem()
+        .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned());
+    let clean: String = stem
+        .chars()
+        .map(|c| {
+            if c == '/' || c == '\\' || c == '"' || c.is_control() {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect();
+    if crate::bounds::name_problem(&clean).is_some() {
+        "import".into()
+    } else {
+        clean
+    }
 }
 
 /// The original-format file for a checkpoint (its creatures as they are) or a run folder (one

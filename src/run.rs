@@ -149,10 +149,10 @@ impl Table {
             out: None,
             tmp,
         };
-        let file = File::create(&table.tmp).map_err(|e| Error::io(&table.tmp, "create", e))?;
+        let file = File::create(&table.tmp).map_err(|e| Error::io(&table.path, "create", e))?;
         let mut out = BufWriter::new(file);
-        let tmp = table.tmp.clone();
-        let w = |e| Error::io(&tmp, "write", e);
+        let shown = table.path.clone();
+        let w = |e| Error::io(&shown, "write", e);
         writeln!(out, "{header}").map_err(w)?;
         if let (Some(keep), Some(source)) = (keep, source.as_ref()) {
             let columns = header.split(',').count();
@@ -172,31 +172,32 @@ impl Table {
     fn writer(&mut self) -> Result<&mut BufWriter<File>> {
         self.out
             .as_mut()
-            .ok_or_else(|| Error::Usage(format!("{}: table already closed", self.tmp.display())))
+            .ok_or_else(|| Error::Usage(format!("{}: table already closed", self.path.display())))
     }
 
+    // Errors name the file by its final name: the temporary one is an implementation detail.
     fn row(&mut self, args: std::fmt::Arguments<'_>) -> Result<()> {
-        let tmp = self.tmp.clone();
+        let path = self.path.clone();
         let out = self.writer()?;
         out.write_fmt(args)
             .and_then(|_| out.write_all(b"\n"))
-            .map_err(|e| Error::io(&tmp, "write", e))
+            .map_err(|e| Error::io(&path, "write", e))
     }
 
     /// Pushes what is buffered to the (temporary) file, so progress can be watched.
     fn flush(&mut self) -> Result<()> {
-        let tmp = self.tmp.clone();
+        let path = self.path.clone();
         self.writer()?
             .flush()
-            .map_err(|e| Error::io(&tmp, "write", e))
+            .map_err(|e| Error::io(&path, "write", e))
     }
 
     fn finish(mut self) -> Result<()> {
-        let tmp = self.tmp.clone();
+        let path = self.path.clone();
         let out = self.writer()?;
         out.flush()
             .and_then(|_| out.get_ref().sync_all())
-            .map_err(|e| Error::io(&tmp, "write", e))?;
+            .map_err(|e| Error::io(&path, "write", e))?;
         self.out = None;
         std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))?;
         if let Some(aside) = self.aside.take() {
@@ -386,6 +387,12 @@ fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &P
 /// `overwrite`, replaces the run there once it is complete ([`RunFolder`]). A resume into the
 /// folder of its checkpoint continues that run's files, if the folder holds that very run.
 pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
+    let staging = options.out.join(RunFolder::STAGING);
+    // An error in the staging folder of a run that replaces another names the run's folder.
+    execute_in(start, options).map_err(|e| e.moved(&staging, &options.out))
+}
+
+fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let (scenario, scenario_file, mut sim, resumed_from, resuming_in_place) = match start {
         Start::Fresh(loaded) => {
             let sim = Simulation::from_scenario(&loaded);

@@ -285,6 +285,23 @@ impl LoadedScenario {
                         ),
                     )
                 })?;
+                // A file that is not there is the scenario's error, at the entry that names
+                // it (as a missing creature file is); one that is there but bad is its own.
+                if !file.is_file() {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: no {} at {} (paths are relative to the scenario's folder)",
+                            if types_path.ends_with(".json") {
+                                "checkpoint"
+                            } else {
+                                "types.ron"
+                            },
+                            file.display()
+                        ),
+                    ));
+                }
                 let types = if types_path.ends_with(".json") {
                     let cp = crate::checkpoint::Checkpoint::load(&file)?;
                     cp.types

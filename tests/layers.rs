@@ -75,26 +75,46 @@ const FLOORS: &[(&str, u32)] = &[
 
 /// Upward edges of today, to be cut: (from, to, what rides on it).
 const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
-    ("body", "dense", "CreatureSlot, PointSlot, SegmentSlot required by the components"),
-    ("body", "species", "the Species component's id type"),
-    ("error", "stability", "Error::Unstable carries stability::Unstable"),
+    (
+        "body",
+        "dense",
+        "CreatureSlot, PointSlot, SegmentSlot required by the components",
+    ),
+    (
+        "error",
+        "stability",
+        "Error::Unstable carries stability::Unstable",
+    ),
     ("dense", "capture", "MouthMemo kept in the dense store"),
-    ("dense", "sensing", "SensorMemo, SensorTurn kept in the dense store"),
+    (
+        "dense",
+        "sensing",
+        "SensorMemo, SensorTurn kept in the dense store",
+    ),
     ("dense", "schedule", "the set labels"),
-    ("body_pass", "schedule", "the set labels"),
     ("friction", "schedule", "the set labels"),
     ("integration", "schedule", "the set labels"),
     ("oscillation", "schedule", "the set labels"),
-    ("stability", "schedule", "the set labels"),
     ("capture", "schedule", "the set labels"),
     ("contest", "schedule", "the set labels"),
     ("grid", "schedule", "the set labels"),
     ("reproduction", "schedule", "the set labels"),
     ("sensing", "schedule", "the set labels"),
-    ("integration", "grid", "GridNeeds, the organ grids' motion bounds"),
-    ("scenario", "checkpoint", "`…/step_N.json#T` population entries"),
-    ("scenario", "run", "`…/types.ron#T` population entries (run::load_types)"),
-    ("checkpoint", "headless", "Checkpoint::capture and restore build a Simulation"),
+    (
+        "integration",
+        "grid",
+        "GridNeeds, the organ grids' motion bounds",
+    ),
+    (
+        "scenario",
+        "checkpoint",
+        "`…/step_N.json#T` population entries",
+    ),
+    (
+        "scenario",
+        "run",
+        "`…/types.ron#T` population entries (run::load_types)",
+    ),
     ("gallery", "batch", "batch::finished_runs"),
 ];
 
@@ -104,7 +124,9 @@ fn floor(module: &str) -> u32 {
         .iter()
         .find(|(m, _)| *m == top)
         .map(|(_, f)| *f)
-        .unwrap_or_else(|| panic!("module `{top}` has no floor: add it to FLOORS in tests/layers.rs"))
+        .unwrap_or_else(|| {
+            panic!("module `{top}` has no floor: add it to FLOORS in tests/layers.rs")
+        })
 }
 
 /// The library's modules: path under src/ → module path (`a::b`).
@@ -112,11 +134,7 @@ fn modules(src: &Path) -> BTreeMap<String, std::path::PathBuf> {
     fn walk(dir: &Path, prefix: &str, out: &mut BTreeMap<String, std::path::PathBuf>) {
         for e in std::fs::read_dir(dir).expect("src folder") {
             let p = e.expect("entry").path();
-            let name = p
-                .file_stem()
-                .expect("name")
-                .to_string_lossy()
-                .into_owned();
+            let name = p.file_stem().expect("name").to_string_lossy().into_owned();
             if p.is_dir() {
                 walk(&p, &format!("{prefix}{name}::"), out);
             } else if p.extension().is_some_and(|x| x == "rs") {
@@ -263,7 +281,8 @@ fn edges() -> BTreeSet<(String, String)> {
 fn cycles(edges: &BTreeSet<(String, String)>) -> Vec<Vec<String>> {
     let nodes: BTreeSet<&String> = edges.iter().flat_map(|(a, b)| [a, b]).collect();
     let nodes: Vec<&String> = nodes.into_iter().collect();
-    let index_of: BTreeMap<&String, usize> = nodes.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+    let index_of: BTreeMap<&String, usize> =
+        nodes.iter().enumerate().map(|(i, n)| (*n, i)).collect();
     let mut next: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
     for (a, b) in edges {
         next[index_of[a]].push(index_of[b]);
@@ -333,7 +352,11 @@ fn cycles(edges: &BTreeSet<(String, String)>) -> Vec<Vec<String>> {
 #[test]
 fn no_module_names_one_above_its_floor() {
     let edges = edges();
-    assert!(edges.len() > 100, "the checker found the crate's imports ({})", edges.len());
+    assert!(
+        edges.len() > 100,
+        "the checker found the crate's imports ({})",
+        edges.len()
+    );
     let upward: BTreeSet<(String, String)> = edges
         .iter()
         .filter(|(a, b)| floor(b) > floor(a))
@@ -354,7 +377,11 @@ fn no_module_names_one_above_its_floor() {
         "these knots are cut: take them out of KNOWN_UPWARD in tests/layers.rs: {gone:?}"
     );
     let cycles = cycles(&edges);
-    println!("{} import edges; {} cycles between modules:", edges.len(), cycles.len());
+    println!(
+        "{} import edges; {} cycles between modules:",
+        edges.len(),
+        cycles.len()
+    );
     for c in &cycles {
         println!("  {} modules: {}", c.len(), c.join(", "));
     }

@@ -561,11 +561,34 @@ fn an_error_found_in_a_staging_folder_names_the_folder_the_user_gave() {
     let e = Error::input(
         &staging.join("scenario.ron"),
         Some((3, 4)),
-        format!("no creature file at {}", staging.join("creatures/a.ron").display()),
+        format!(
+            "no creature file at {}",
+            staging.join("creatures/a.ron").display()
+        ),
     )
     .moved(staging, Path::new("imp"));
     assert_eq!(
         e.to_string(),
         "imp/scenario.ron:3:4: no creature file at imp/creatures/a.ron"
     );
+}
+
+#[test]
+fn a_missing_run_file_named_by_a_scenario_is_bad_input_at_its_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (reference, what) in [
+        ("gone/types.ron#3", "no types.ron at"),
+        (
+            "gone/checkpoints/step_0000001000.json#0",
+            "no checkpoint at",
+        ),
+    ] {
+        std::fs::write(
+            dir.path().join("s.ron"),
+            format!("(\n    steps: 10,\n    population: [\n        (creature: \"{reference}\"),\n    ],\n)\n"),
+        )
+        .expect("write");
+        let o = stickyfeet(&["check", "s.ron"], dir.path());
+        refused(&o, &["s.ron:4:", "population[0].creature", what]);
+    }
 }
