@@ -49,21 +49,7 @@ impl Shard {
     }
 }
 
-/// The finished runs (`seed_NNNN/` folders with a summary) of a batch folder, in seed order.
-pub fn finished_runs(dir: &Path) -> Result<Vec<PathBuf>> {
-    let listing = std::fs::read_dir(dir).map_err(|e| Error::io(dir, "read the batch folder", e))?;
-    let mut runs: Vec<PathBuf> = listing
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| {
-            p.file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with("seed_"))
-                && p.join(crate::output::SUMMARY).exists()
-        })
-        .collect();
-    runs.sort();
-    Ok(runs)
-}
+pub use crate::recording::finished_runs;
 
 /// The folder of one run of a batch.
 pub fn run_dir(out: &Path, seed: u64) -> PathBuf {

@@ -22,7 +22,7 @@ use crate::dense::{DenseWorld, Parallelism};
 use crate::grid::{
     ChangeMarks, GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance,
 };
-use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
 /// One capture: `predator`'s mouth reached `prey`'s heart at `time` ∈ [0, 1] within the step.

@@ -18,10 +18,10 @@ use serde::Serialize;
 use crate::body::{PointMass, Points};
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::reproduction::{
     EvolutionCounters, ReproductionSettings, StepOccupancy, free_pose, remove_prey,
 };
-use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::spawn::{Pose, spawn_creature};
 use crate::species::TypeRegistry;
 use crate::torus::Torus;

@@ -51,8 +51,8 @@ use crate::body::{
     SensorReading, Travel,
 };
 use crate::capture::MouthMemo;
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::oscillation::{Oscillator, Swing};
-use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::sensing::{SensorMemo, SensorTurn};
 
 /// No slot yet.

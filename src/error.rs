@@ -22,12 +22,9 @@ pub enum Error {
     /// A request that contradicts itself or the scenario (for example an output folder that
     /// already holds a run).
     Usage(String),
-    /// A run whose numbers blew up (see [`crate::stability`]): the scenario and what the guard
-    /// found.
-    Unstable {
-        file: PathBuf,
-        fault: Box<crate::stability::Unstable>,
-    },
+    /// A run whose numbers blew up (see [`crate::stability`]): the scenario, and the guard's
+    /// report (`stability::Unstable`, as text: this low module does not know the stage).
+    Unstable { file: PathBuf, report: String },
 }
 
 impl Error {
@@ -144,7 +141,7 @@ impl fmt::Display for Error {
                 source,
             } => format!("{}: cannot {action}: {source}", path.display()),
             Error::Usage(message) => message.clone(),
-            Error::Unstable { file, fault } => format!("{}: {fault}", file.display()),
+            Error::Unstable { file, report } => format!("{}: {report}", file.display()),
         };
         f.write_str(&printable(&line))
     }

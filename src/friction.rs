@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 
 use crate::body_pass::{BodyPass, DeferredStages};
 use crate::dense::{DenseWorld, Parallelism, for_each_body};
-use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 
 /// Fills [`StickyFeetSystems::FrictionAccumulation`] with [`accumulate_friction`].
 pub struct FrictionPlugin;

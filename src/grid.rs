@@ -13,7 +13,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use crate::dense::{DenseCreature, DensePoint, DenseWorld, Parallelism};
-use crate::schedule::{SimulationStep, StickyFeetSystems};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
 const PLACEHOLDER: GridEntry = GridEntry {

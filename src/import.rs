@@ -149,7 +149,7 @@ fn scenario_name(source: &Path) -> String {
 /// cannot hold.
 pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
     if path.is_dir() {
-        let types = crate::run::load_types(&path.join("types.ron"))?;
+        let types = crate::species::load_types(&path.join("types.ron"))?;
         let creatures: Vec<OriginalCreature> = types
             .into_iter()
             .filter(|(_, t)| t.alive > 0)

@@ -21,9 +21,9 @@ use crate::dense::{DenseWorld, OrganPoints, Parallelism, for_each_body};
 use crate::friction::accumulate_body;
 use crate::grid::GridNeeds;
 use crate::integrators::{Scratch, step_body};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::oscillation::oscillate_body;
 use crate::physics::{Integrator, Physics};
-use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::stability::{Instability, Unstable};
 use crate::torus::Torus;
 

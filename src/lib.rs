@@ -27,7 +27,8 @@
 //! | mutations | [`mutation`] |
 //! | the contest and tournament rules | [`contest`] |
 //! | creature types and lineage | [`species`] |
-//! | the step schedule, its sets and plugins | [`schedule`] |
+//! | the step schedule's label and its sets | [`labels`] |
+//! | the step schedule, the plugins that fill its sets | [`schedule`] |
 //! | creature files | [`creature`] |
 //! | spawning and reading back bodies | [`spawn`] |
 //! | the dense per-creature arrays the stages compute on | [`dense`] |
@@ -88,6 +89,7 @@ pub mod headless;
 pub mod import;
 pub mod integration;
 pub mod integrators;
+pub mod labels;
 pub mod measure;
 pub mod mutation;
 pub mod original;

@@ -14,8 +14,8 @@ use crate::body::{Segment, SegmentDrive};
 use crate::body_pass::{BodyPass, DeferredStages, OscillationWork};
 use crate::clock::{SimClock, cycles_per_step, phase_cycles};
 use crate::dense::{DenseWorld, DrivesComputed, Parallelism, for_each_body};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::physics::Physics;
-use crate::schedule::{SimulationStep, StickyFeetSystems};
 
 /// Fills [`StickyFeetSystems::Oscillation`] with [`oscillate`].
 pub struct OscillationPlugin;

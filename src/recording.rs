@@ -68,7 +68,7 @@ impl RunFolder {
         };
         let types_path = dir.join("types.ron");
         let types = if types_path.exists() {
-            let listed = crate::run::load_types(&types_path)?;
+            let listed = crate::species::load_types(&types_path)?;
             let mut types = Vec::with_capacity(listed.len());
             for (i, t) in listed {
                 if i as usize != types.len() {
@@ -365,4 +365,20 @@ pub fn read_census(path: &Path) -> Result<Vec<CensusRow>> {
         });
     }
     Ok(out)
+}
+
+/// The finished runs (`seed_NNNN/` folders with a summary) of a batch folder, in seed order.
+pub fn finished_runs(dir: &Path) -> Result<Vec<PathBuf>> {
+    let listing = std::fs::read_dir(dir).map_err(|e| Error::io(dir, "read the batch folder", e))?;
+    let mut runs: Vec<PathBuf> = listing
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("seed_"))
+                && p.join(crate::output::SUMMARY).exists()
+        })
+        .collect();
+    runs.sort();
+    Ok(runs)
 }

@@ -506,7 +506,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             }
             return Err(Error::Unstable {
                 file: std::path::PathBuf::from(&scenario_file),
-                fault: Box::new(fault),
+                report: fault.to_string(),
             });
         }
         done = next;
@@ -658,11 +658,4 @@ fn summarise(
     }
 }
 
-/// Reads a run's `types.ron`.
-pub fn load_types(path: &Path) -> Result<Vec<(u32, TypeInfo)>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the types", e))?;
-    let map: BTreeMap<u32, TypeInfo> = crate::creature::ron_options()
-        .from_str(&text)
-        .map_err(|e| Error::ron(path, &e))?;
-    Ok(map.into_iter().collect())
-}
+pub use crate::species::load_types;

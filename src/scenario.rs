@@ -310,7 +310,7 @@ impl LoadedScenario {
                         .map(|(i, t)| (i as u32, t))
                         .collect()
                 } else {
-                    crate::run::load_types(&file)?
+                    crate::species::load_types(&file)?
                 };
                 let Some((_, info)) = types.into_iter().find(|(i, _)| *i == index) else {
                     return Err(Error::input(

@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 use crate::body::{SensedPart, Sensor, SensorReading};
 use crate::dense::{DenseWorld, Parallelism, SensorProbe};
 use crate::grid::{ChangeMarks, GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
+use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::oscillation::Swing;
-use crate::schedule::{SimulationStep, StickyFeetSystems};
 use crate::torus::Torus;
 
 /// How a sensor's reading depends on what is inside it.

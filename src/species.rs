@@ -142,3 +142,13 @@ impl TypeRegistry {
             })
     }
 }
+
+/// Reads a run's `types.ron`.
+pub fn load_types(path: &std::path::Path) -> crate::error::Result<Vec<(u32, TypeInfo)>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| crate::error::Error::io(path, "read the types", e))?;
+    let map: std::collections::BTreeMap<u32, TypeInfo> = crate::creature::ron_options()
+        .from_str(&text)
+        .map_err(|e| crate::error::Error::ron(path, &e))?;
+    Ok(map.into_iter().collect())
+}

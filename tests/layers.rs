@@ -16,6 +16,7 @@ const FLOORS: &[(&str, u32)] = &[
     ("bounds", 1),
     ("clock", 1),
     ("error", 1),
+    ("labels", 1),
     ("physics", 1),
     ("rng", 1),
     ("text", 1),
@@ -91,15 +92,6 @@ const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
         "sensing",
         "SensorMemo, SensorTurn kept in the dense store",
     ),
-    ("dense", "schedule", "the set labels"),
-    ("friction", "schedule", "the set labels"),
-    ("integration", "schedule", "the set labels"),
-    ("oscillation", "schedule", "the set labels"),
-    ("capture", "schedule", "the set labels"),
-    ("contest", "schedule", "the set labels"),
-    ("grid", "schedule", "the set labels"),
-    ("reproduction", "schedule", "the set labels"),
-    ("sensing", "schedule", "the set labels"),
     (
         "integration",
         "grid",
@@ -110,12 +102,6 @@ const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
         "checkpoint",
         "`…/step_N.json#T` population entries",
     ),
-    (
-        "scenario",
-        "run",
-        "`…/types.ron#T` population entries (run::load_types)",
-    ),
-    ("gallery", "batch", "batch::finished_runs"),
 ];
 
 fn floor(module: &str) -> u32 {
