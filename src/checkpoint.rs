@@ -236,6 +236,38 @@ impl Checkpoint {
             )
         })
     }
+
+    /// As [`Checkpoint::load`], from the file's text; `path` names it in errors.
+    pub fn from_json(text: &str, path: &Path) -> Result<Checkpoint> {
+        #[derive(Deserialize)]
+        struct Header {
+            format: Option<u32>,
+        }
+        let header: Header = serde_json::from_str(text).map_err(|e| {
+            Error::input(
+                path,
+                Some((e.line(), e.column())),
+                format!("not a checkpoint: {e}"),
+            )
+        })?;
+        if header.format != Some(FORMAT) {
+            return Err(Error::input(
+                path,
+                None,
+                format!(
+                    "checkpoint format {:?}, but this program reads format {FORMAT}: resume it with the version that wrote it",
+                    header.format
+                ),
+            ));
+        }
+        serde_json::from_str(text).map_err(|e| {
+            Error::input(
+                path,
+                Some((e.line(), e.column())),
+                format!("damaged checkpoint: {e}"),
+            )
+        })
+    }
 }
 
 fn spawn_saved(world: &mut World, c: &SavedCreature) -> Entity {

@@ -75,6 +75,8 @@ pub mod creature;
 pub mod dense;
 pub mod error;
 pub mod friction;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod gallery;
 pub mod grid;
 pub mod headless;

@@ -1,0 +1,90 @@
+//! The smoke pass of the fuzz targets (`fuzz/`, see the README's "Fuzzing"): every committed
+//! seed of every target (`fuzz/corpus/<target>/`) goes through that target's entry point in
+//! `sticky_feet::fuzzing` and must be accepted (each seed is a valid file of its kind); every
+//! reproducer the fuzzer found (`fuzz/artifacts-found/<target>/`) and every file of both corpora
+//! goes through every entry point and must not panic; and no input takes 5 s or more.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use common::repo;
+use sticky_feet::fuzzing::TARGETS;
+
+const LIMIT: Duration = Duration::from_secs(5);
+
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    files
+}
+
+/// Runs `target` on the file, within the time limit; whether it was accepted.
+fn feed(name: &str, target: fn(&[u8]) -> bool, file: &Path) -> bool {
+    let data = std::fs::read(file).expect("corpus file");
+    let start = Instant::now();
+    let accepted = target(&data);
+    let took = start.elapsed();
+    assert!(took < LIMIT, "{name} took {took:?} on {}", file.display());
+    accepted
+}
+
+#[test]
+fn every_seed_is_accepted_by_its_target() {
+    for (name, target) in TARGETS {
+        let seeds = files(&repo().join("fuzz/corpus").join(name));
+        assert!(!seeds.is_empty(), "no seed for {name}");
+        for seed in &seeds {
+            assert!(
+                feed(name, target, seed),
+                "{name} refuses its seed {}",
+                seed.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn every_file_goes_through_every_target() {
+    let mut all = files(&repo().join("tests/fuzz-corpus"));
+    for (name, _) in TARGETS {
+        all.extend(files(&repo().join("fuzz/corpus").join(name)));
+        all.extend(files(&repo().join("fuzz/artifacts-found").join(name)));
+    }
+    for file in &all {
+        for (name, target) in TARGETS {
+            feed(name, target, file);
+        }
+    }
+}
+
+#[test]
+fn what_is_not_its_kind_is_refused() {
+    let creature = repo().join("fuzz/corpus/creature/ancestor.ron");
+    let scenario = repo().join("fuzz/corpus/scenario/ancestor_alone.ron");
+    let checkpoint = repo().join("fuzz/corpus/checkpoint/ancestor_alone.json");
+    for (name, target) in TARGETS {
+        for (file, kind) in [
+            (&creature, "creature"),
+            (&scenario, "scenario"),
+            (&checkpoint, "checkpoint"),
+        ] {
+            if name != kind {
+                assert!(!feed(name, target, file), "{name} accepts a {kind}");
+            }
+        }
+        assert!(
+            !target(&[0xff, 0xfe, 0]),
+            "{name} accepts bytes that are not UTF-8"
+        );
+        // An empty file of the original program is one with no creature, which is allowed.
+        assert_eq!(target(b""), name == "original", "{name} on an empty file");
+    }
+}
