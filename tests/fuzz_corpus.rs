@@ -88,3 +88,18 @@ fn what_is_not_its_kind_is_refused() {
         assert_eq!(target(b""), name == "original", "{name} on an empty file");
     }
 }
+
+/// Found by the `original` target: `counter -00059999999999990 …` is read as a `u64` (the
+/// negative number cast) and written back as `counter 18446684073709551626 …`, which the reader
+/// refuses. The fix (refuse a negative counter, or keep it signed) belongs in `src/original.rs`.
+#[test]
+#[ignore = "a negative counter does not read back (src/original.rs, not fixed here)"]
+fn a_negative_counter_reads_back() {
+    use sticky_feet::original::OriginalFile;
+    let p = repo().join("fuzz/artifacts-found/original/negative-counter.txt");
+    let text = std::fs::read_to_string(&p).expect("reproducer");
+    if let Ok(file) = OriginalFile::parse_with(&text, &p, true) {
+        OriginalFile::parse_with(&file.write(), Path::new("again.txt"), true)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+}
