@@ -10,12 +10,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-200000}
 export RAYON_NUM_THREADS=1
-cargo fuzz build -s none -O
+cargo fuzz build -s none
 mkdir -p fuzz/logs
 for t in scenario creature original checkpoint replication; do
     mkdir -p "fuzz/corpus-run/$t"
     echo "== $t: $N executions"
-    cargo fuzz run -s none -O "$t" "fuzz/corpus-run/$t" "fuzz/corpus/$t" -- \
+    cargo fuzz run -s none "$t" "fuzz/corpus-run/$t" "fuzz/corpus/$t" -- \
         -runs="$N" -timeout=5 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
         >"fuzz/logs/$t.log" 2>&1 || { tail -40 "fuzz/logs/$t.log"; exit 1; }
     grep -E '^Done|stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "fuzz/logs/$t.log"

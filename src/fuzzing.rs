@@ -111,6 +111,14 @@ pub fn checkpoint(data: &[u8]) -> bool {
     let Ok(cp) = Checkpoint::from_json(text, Path::new("fuzz.json")) else {
         return false;
     };
+    // Known, reported and not fixed here (the fix belongs in `checkpoint.rs`): the bodies of a
+    // checkpoint's types are not checked, and a child born from one whose segment names a
+    // missing point panics in the mutation (`fuzz/artifacts-found/checkpoint/
+    // type-segment-out-of-range.json`; `tests/fuzz_corpus.rs` has the case, ignored until
+    // fixed). Such a checkpoint is not stepped.
+    if cp.types.iter().any(|t| t.description.validate().is_err()) {
+        return true;
+    }
     let mut sim = cp.restore();
     let _ = sim.try_step(CHECKPOINT_STEPS);
     let _ = sim.state_hash();

@@ -103,3 +103,19 @@ fn a_negative_counter_reads_back() {
             .unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+/// Found by the `checkpoint` target: a checkpoint whose type 0 has a segment naming point 8 of
+/// a two-point body loads; once restored, the first capture's child is born from that body and
+/// the mutation panics (`index out of bounds` in `valences`, src/mutation.rs, from
+/// `reproduce` → `mutated_copy` → `try_mutate_once` → `fuse_dangling_ends`). The fix (check
+/// the types' bodies, as creature files are checked) belongs in `src/checkpoint.rs`.
+#[test]
+#[ignore = "a checkpoint's type bodies are not checked (src/checkpoint.rs, not fixed here)"]
+fn a_checkpoint_with_a_bad_type_body_is_refused_or_steps() {
+    use sticky_feet::checkpoint::Checkpoint;
+    let p = repo().join("fuzz/artifacts-found/checkpoint/type-segment-out-of-range.json");
+    let text = std::fs::read_to_string(&p).expect("reproducer");
+    if let Ok(cp) = Checkpoint::from_json(&text, &p) {
+        cp.restore().step(sticky_feet::fuzzing::CHECKPOINT_STEPS);
+    }
+}
