@@ -114,15 +114,29 @@ pub fn checkpoint(data: &[u8]) -> bool {
     // Known, reported and not fixed here (the fix belongs in `checkpoint.rs`): the bodies of a
     // checkpoint's types are not checked, and a child born from one whose segment names a
     // missing point panics in the mutation (`fuzz/artifacts-found/checkpoint/
-    // type-segment-out-of-range.json`; `tests/fuzz_corpus.rs` has the case, ignored until
-    // fixed). Such a checkpoint is not stepped.
-    if cp.types.iter().any(|t| t.description.validate().is_err()) {
+    // type-segment-out-of-range.json`), or from one far larger than the world overflows in the
+    // placement (`…/type-body-too-large-placement-overflow.json`); `tests/fuzz_corpus.rs` has
+    // both cases, ignored until fixed. Such a checkpoint is not stepped.
+    let torus = cp.scenario.world;
+    let bad_body = |d: &CreatureDesc| d.validate().is_err() || !fits(d, torus.width, torus.height);
+    if cp.types.iter().any(|t| bad_body(&t.description)) {
         return true;
     }
     let mut sim = cp.restore();
     let _ = sim.try_step(CHECKPOINT_STEPS);
     let _ = sim.state_hash();
     true
+}
+
+/// As a scenario's bodies must (`scenario.rs`): well under half the world in each direction.
+fn fits(desc: &CreatureDesc, width: f64, height: f64) -> bool {
+    let (lo, hi) = desc.bounds();
+    let longest = desc
+        .segments
+        .iter()
+        .map(|s| s.length * (1.0 + s.amplitude))
+        .fold(0.0, f64::max);
+    (hi - lo).length().max(longest) <= 0.25 * width.min(height)
 }
 
 /// A replication file: `Replication::from_ron`, read as `scenarios/fuzz.ron`.

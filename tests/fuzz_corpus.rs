@@ -112,10 +112,26 @@ fn a_negative_counter_reads_back() {
 #[test]
 #[ignore = "a checkpoint's type bodies are not checked (src/checkpoint.rs, not fixed here)"]
 fn a_checkpoint_with_a_bad_type_body_is_refused_or_steps() {
+    refused_or_steps("type-segment-out-of-range.json");
+}
+
+fn refused_or_steps(name: &str) {
     use sticky_feet::checkpoint::Checkpoint;
-    let p = repo().join("fuzz/artifacts-found/checkpoint/type-segment-out-of-range.json");
+    let p = repo().join("fuzz/artifacts-found/checkpoint").join(name);
     let text = std::fs::read_to_string(&p).expect("reproducer");
     if let Ok(cp) = Checkpoint::from_json(&text, &p) {
         cp.restore().step(sticky_feet::fuzzing::CHECKPOINT_STEPS);
     }
+}
+
+/// Found by the `checkpoint` target (with overflow checks): a checkpoint whose type 0 has a
+/// point at x = 6.7·10¹⁰⁹ loads; the first child born from it is placed with a box so large that
+/// its cell range overflows (`attempt to subtract with overflow` in `Occupancy::covered`,
+/// src/placement.rs:166, from `reproduce` → `free_pose` → `place_randomly` → `is_clear`). A
+/// scenario refuses such a body (it must span under a quarter of the world); a checkpoint does
+/// not. The fix belongs in `src/checkpoint.rs` (or `src/placement.rs`).
+#[test]
+#[ignore = "a checkpoint's type bodies are not checked (src/checkpoint.rs, not fixed here)"]
+fn a_checkpoint_with_a_huge_type_body_is_refused_or_steps() {
+    refused_or_steps("type-body-too-large-placement-overflow.json");
 }
