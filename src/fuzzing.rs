@@ -147,8 +147,11 @@ pub fn replication(data: &[u8]) -> bool {
     Replication::from_ron(text, &scenario_folder().join("fuzz.ron")).is_ok()
 }
 
+/// An entry point: any bytes in, whether the reader accepted them out.
+pub type Target = fn(&[u8]) -> bool;
+
 /// The targets by name (as in `fuzz/fuzz_targets/` and `fuzz/corpus/`).
-pub const TARGETS: [(&str, fn(&[u8]) -> bool); 5] = [
+pub const TARGETS: [(&str, Target); 5] = [
     ("scenario", scenario),
     ("creature", creature),
     ("original", original),

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use common::repo;
-use sticky_feet::fuzzing::TARGETS;
+use sticky_feet::fuzzing::{TARGETS, Target};
 
 const LIMIT: Duration = Duration::from_secs(5);
 
@@ -27,7 +27,7 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// Runs `target` on the file, within the time limit; whether it was accepted.
-fn feed(name: &str, target: fn(&[u8]) -> bool, file: &Path) -> bool {
+fn feed(name: &str, target: Target, file: &Path) -> bool {
     let data = std::fs::read(file).expect("corpus file");
     let start = Instant::now();
     let accepted = target(&data);
