@@ -82,6 +82,8 @@ pub mod creature;
 pub mod dense;
 pub mod error;
 pub mod friction;
+#[doc(hidden)]
+pub mod fuzzing;
 #[cfg(feature = "pictures")]
 pub mod gallery;
 pub mod grid;

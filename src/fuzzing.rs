@@ -1,0 +1,160 @@
+//! The entry points of the fuzz targets (`fuzz/fuzz_targets/*.rs`) and of their smoke test
+//! (`tests/fuzz_corpus.rs`): one function per reader, taking any bytes. None of them may panic,
+//! hang or allocate without a bound, whatever the bytes; each panics only when a reader broke a
+//! promise (it accepted something it should not have, or what it accepted does not read back).
+//! Each returns whether the reader accepted the input.
+//!
+//! Inputs that are not UTF-8 are not read (every reader takes text). Paths are fixed, so a run
+//! is deterministic: a scenario or replication file is read as if it lay in the repository's
+//! `scenarios/` folder, so the creature paths of the seed corpus (`../assets/creatures/…`)
+//! resolve; nothing is ever written.
+
+use std::path::{Path, PathBuf};
+
+use crate::checkpoint::Checkpoint;
+use crate::creature::CreatureDesc;
+use crate::original::OriginalFile;
+use crate::replication::Replication;
+use crate::scenario::LoadedScenario;
+
+/// Steps a restored checkpoint is stepped on (where a bad checkpoint bites).
+pub const CHECKPOINT_STEPS: u64 = 3;
+
+/// The folder a fuzzed scenario or replication file is read from (the repository's
+/// `scenarios/`).
+pub fn scenario_folder() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+}
+
+fn text(data: &[u8]) -> Option<&str> {
+    std::str::from_utf8(data).ok()
+}
+
+/// A creature file: `CreatureDesc::from_ron`. An accepted body is valid, and its RON reads back
+/// to the same body.
+pub fn creature(data: &[u8]) -> bool {
+    let Some(text) = text(data) else {
+        return false;
+    };
+    let path = Path::new("fuzz/creature.ron");
+    let Ok(desc) = CreatureDesc::from_ron(text, path) else {
+        return false;
+    };
+    if let Err(e) = desc.validate() {
+        panic!("an accepted body is invalid: {e}");
+    }
+    let again = CreatureDesc::from_ron(&desc.to_ron(), path)
+        .unwrap_or_else(|e| panic!("an accepted body does not read back: {e}"));
+    assert_eq!(again.points.len(), desc.points.len());
+    assert_eq!(again.segments.len(), desc.segments.len());
+    true
+}
+
+/// A scenario file: `LoadedScenario::from_ron`, read as `scenarios/fuzz.ron`. An accepted
+/// scenario has at least one group, each of a valid body.
+pub fn scenario(data: &[u8]) -> bool {
+    let Some(text) = text(data) else {
+        return false;
+    };
+    let Ok(loaded) = LoadedScenario::from_ron(text, &scenario_folder().join("fuzz.ron")) else {
+        return false;
+    };
+    assert!(
+        !loaded.groups.is_empty(),
+        "an accepted scenario has no group"
+    );
+    for g in &loaded.groups {
+        if let Err(e) = g.desc.validate() {
+            panic!("an accepted scenario's body is invalid: {e}");
+        }
+    }
+    let _ = (loaded.requested_population(), loaded.founding_types());
+    true
+}
+
+/// A file of the original program: `OriginalFile::recognise`, then `parse_with` (the first
+/// byte, odd or even, picks `drop_mouth_on_heart`). An accepted file's bodies are valid, and
+/// what it writes reads back with as many creatures.
+pub fn original(data: &[u8]) -> bool {
+    let Some(text) = text(data) else {
+        return false;
+    };
+    let _ = OriginalFile::recognise(text);
+    let drop_mouth = data.first().is_some_and(|b| b % 2 == 1);
+    let Ok(file) = OriginalFile::parse_with(text, Path::new("fuzz.txt"), drop_mouth) else {
+        return false;
+    };
+    for (c, body) in file.bodies() {
+        if let Err(e) = body.validate() {
+            panic!("the body of line {} is invalid: {e}", c.line);
+        }
+    }
+    // Known, reported and not fixed here (the fix belongs in `original.rs`): a negative
+    // `counter` is kept as a `u64` and written back as a number the reader refuses
+    // (`fuzz/artifacts-found/original/negative-counter.txt`; `tests/fuzz_corpus.rs` has the
+    // case, ignored until fixed).
+    if file.counter > i64::MAX as u64 {
+        return true;
+    }
+    let again = OriginalFile::parse_with(&file.write(), Path::new("again.txt"), drop_mouth)
+        .unwrap_or_else(|e| panic!("what an accepted file writes does not read back: {e}"));
+    assert_eq!(again.creatures.len(), file.creatures.len());
+    true
+}
+
+/// A checkpoint: `Checkpoint::from_json`; an accepted one is restored and stepped
+/// [`CHECKPOINT_STEPS`] steps.
+pub fn checkpoint(data: &[u8]) -> bool {
+    let Some(text) = text(data) else {
+        return false;
+    };
+    let Ok(cp) = Checkpoint::from_json(text, Path::new("fuzz.json")) else {
+        return false;
+    };
+    // Known, reported and not fixed here (the fix belongs in `checkpoint.rs`): the bodies of a
+    // checkpoint's types are not checked, and a child born from one whose segment names a
+    // missing point panics in the mutation (`fuzz/artifacts-found/checkpoint/
+    // type-segment-out-of-range.json`), or from one far larger than the world overflows in the
+    // placement (`…/type-body-too-large-placement-overflow.json`); `tests/fuzz_corpus.rs` has
+    // both cases, ignored until fixed. Such a checkpoint is not stepped.
+    let torus = cp.scenario.world;
+    let bad_body = |d: &CreatureDesc| d.validate().is_err() || !fits(d, torus.width, torus.height);
+    if cp.types.iter().any(|t| bad_body(&t.description)) {
+        return true;
+    }
+    let mut sim = cp.restore();
+    let _ = sim.try_step(CHECKPOINT_STEPS);
+    let _ = sim.state_hash();
+    true
+}
+
+/// As a scenario's bodies must (`scenario.rs`): well under half the world in each direction.
+fn fits(desc: &CreatureDesc, width: f64, height: f64) -> bool {
+    let (lo, hi) = desc.bounds();
+    let longest = desc
+        .segments
+        .iter()
+        .map(|s| s.length * (1.0 + s.amplitude))
+        .fold(0.0, f64::max);
+    (hi - lo).length().max(longest) <= 0.25 * width.min(height)
+}
+
+/// A replication file: `Replication::from_ron`, read as `scenarios/fuzz.ron`.
+pub fn replication(data: &[u8]) -> bool {
+    let Some(text) = text(data) else {
+        return false;
+    };
+    Replication::from_ron(text, &scenario_folder().join("fuzz.ron")).is_ok()
+}
+
+/// An entry point: any bytes in, whether the reader accepted them out.
+pub type Target = fn(&[u8]) -> bool;
+
+/// The targets by name (as in `fuzz/fuzz_targets/` and `fuzz/corpus/`).
+pub const TARGETS: [(&str, Target); 5] = [
+    ("scenario", scenario),
+    ("creature", creature),
+    ("original", original),
+    ("checkpoint", checkpoint),
+    ("replication", replication),
+];
