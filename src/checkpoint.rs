@@ -208,11 +208,16 @@ impl Checkpoint {
     pub fn load(path: &Path) -> Result<Checkpoint> {
         let text =
             std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the checkpoint", e))?;
+        Checkpoint::from_json(&text, path)
+    }
+
+    /// As [`Checkpoint::load`], from the file's text; `path` names it in errors.
+    pub fn from_json(text: &str, path: &Path) -> Result<Checkpoint> {
         #[derive(Deserialize)]
         struct Header {
             format: Option<u32>,
         }
-        let header: Header = serde_json::from_str(&text).map_err(|e| {
+        let header: Header = serde_json::from_str(text).map_err(|e| {
             Error::input(
                 path,
                 Some((e.line(), e.column())),
@@ -229,7 +234,7 @@ impl Checkpoint {
                 ),
             ));
         }
-        let checkpoint: Checkpoint = serde_json::from_str(&text).map_err(|e| {
+        let checkpoint: Checkpoint = serde_json::from_str(text).map_err(|e| {
             Error::input(
                 path,
                 Some((e.line(), e.column())),
@@ -280,6 +285,8 @@ impl Checkpoint {
             }
             t.description
                 .validate()
+                .map_err(|m| format!("types[{i}].description: {m}"))?;
+            crate::scenario::check_fits(&t.description, &self.scenario.world)
                 .map_err(|m| format!("types[{i}].description: {m}"))?;
         }
         let torus = &s.world;
@@ -468,38 +475,6 @@ fn positive(field: &str, v: f64) -> std::result::Result<(), String> {
             "{field}: {} is out of range: it must be a finite number > 0",
             short(v)
         ))
-    }
-
-    /// As [`Checkpoint::load`], from the file's text; `path` names it in errors.
-    pub fn from_json(text: &str, path: &Path) -> Result<Checkpoint> {
-        #[derive(Deserialize)]
-        struct Header {
-            format: Option<u32>,
-        }
-        let header: Header = serde_json::from_str(text).map_err(|e| {
-            Error::input(
-                path,
-                Some((e.line(), e.column())),
-                format!("not a checkpoint: {e}"),
-            )
-        })?;
-        if header.format != Some(FORMAT) {
-            return Err(Error::input(
-                path,
-                None,
-                format!(
-                    "checkpoint format {:?}, but this program reads format {FORMAT}: resume it with the version that wrote it",
-                    header.format
-                ),
-            ));
-        }
-        serde_json::from_str(text).map_err(|e| {
-            Error::input(
-                path,
-                Some((e.line(), e.column())),
-                format!("damaged checkpoint: {e}"),
-            )
-        })
     }
 }
 

@@ -89,13 +89,6 @@ pub fn original(data: &[u8]) -> bool {
             panic!("the body of line {} is invalid: {e}", c.line);
         }
     }
-    // Known, reported and not fixed here (the fix belongs in `original.rs`): a negative
-    // `counter` is kept as a `u64` and written back as a number the reader refuses
-    // (`fuzz/artifacts-found/original/negative-counter.txt`; `tests/fuzz_corpus.rs` has the
-    // case, ignored until fixed).
-    if file.counter > i64::MAX as u64 {
-        return true;
-    }
     let again = OriginalFile::parse_with(&file.write(), Path::new("again.txt"), drop_mouth)
         .unwrap_or_else(|e| panic!("what an accepted file writes does not read back: {e}"));
     assert_eq!(again.creatures.len(), file.creatures.len());
@@ -111,16 +104,14 @@ pub fn checkpoint(data: &[u8]) -> bool {
     let Ok(cp) = Checkpoint::from_json(text, Path::new("fuzz.json")) else {
         return false;
     };
-    // Known, reported and not fixed here (the fix belongs in `checkpoint.rs`): the bodies of a
-    // checkpoint's types are not checked, and a child born from one whose segment names a
-    // missing point panics in the mutation (`fuzz/artifacts-found/checkpoint/
-    // type-segment-out-of-range.json`), or from one far larger than the world overflows in the
-    // placement (`…/type-body-too-large-placement-overflow.json`); `tests/fuzz_corpus.rs` has
-    // both cases, ignored until fixed. Such a checkpoint is not stepped.
+    // What loads has been validated: every type's body is one a scenario would take (the
+    // fuzzer found children born from bodies that were not: fuzz/artifacts-found/checkpoint/).
     let torus = cp.scenario.world;
-    let bad_body = |d: &CreatureDesc| d.validate().is_err() || !fits(d, torus.width, torus.height);
-    if cp.types.iter().any(|t| bad_body(&t.description)) {
-        return true;
+    for t in &cp.types {
+        assert!(
+            t.description.validate().is_ok() && fits(&t.description, torus.width, torus.height),
+            "an accepted checkpoint holds a type whose body a scenario refuses"
+        );
     }
     let mut sim = cp.restore();
     let _ = sim.try_step(CHECKPOINT_STEPS);

@@ -71,7 +71,7 @@ pub fn entries_of_run(run: &RunFolder, top: usize) -> Vec<GalleryEntry> {
 /// batch folder, in seed order.
 pub fn entries_of_batch(dir: &Path) -> Result<Vec<GalleryEntry>> {
     let mut out = Vec::new();
-    for path in crate::batch::finished_runs(dir)? {
+    for path in crate::recording::finished_runs(dir)? {
         let run = RunFolder::open(&path)?;
         if let Some(e) = entries_of_run(&run, 1).into_iter().next() {
             out.push(GalleryEntry {

@@ -473,7 +473,7 @@ pub fn run_tournament(
 /// order, as entrants.
 pub fn batch_winners(batch: &Path) -> Result<Vec<Entrant>> {
     let mut out = Vec::new();
-    for run in crate::batch::finished_runs(batch)? {
+    for run in crate::recording::finished_runs(batch)? {
         let Some(last) = last_checkpoint(&run)? else {
             continue;
         };

@@ -448,7 +448,9 @@ impl WorldSize {
 
 /// A body must stay well under half the world in each direction, or the minimum-image rule would
 /// join the wrong copies of its points.
-fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
+/// Refuses a body that spans more than a quarter of the world's smaller side (minimum-image
+/// distances stop meaning anything past half of it).
+pub(crate) fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
     let (lo, hi) = desc.bounds();
     let longest = desc
         .segments

@@ -91,37 +91,32 @@ fn what_is_not_its_kind_is_refused() {
 
 /// Found by the `original` target: `counter -00059999999999990 …` is read as a `u64` (the
 /// negative number cast) and written back as `counter 18446684073709551626 …`, which the reader
-/// refuses. The fix (refuse a negative counter, or keep it signed) belongs in `src/original.rs`.
+/// refuses. Fixed: a negative counter is an error naming its line.
 #[test]
-#[ignore = "a negative counter does not read back (src/original.rs, not fixed here)"]
-fn a_negative_counter_reads_back() {
+fn a_negative_counter_is_refused() {
     use sticky_feet::original::OriginalFile;
     let p = repo().join("fuzz/artifacts-found/original/negative-counter.txt");
     let text = std::fs::read_to_string(&p).expect("reproducer");
-    if let Ok(file) = OriginalFile::parse_with(&text, &p, true) {
-        OriginalFile::parse_with(&file.write(), Path::new("again.txt"), true)
-            .unwrap_or_else(|e| panic!("{e}"));
-    }
+    let e = OriginalFile::parse_with(&text, &p, true).expect_err("a negative counter is refused");
+    assert!(e.to_string().contains("negative-counter.txt:"), "{e}");
 }
 
 /// Found by the `checkpoint` target: a checkpoint whose type 0 has a segment naming point 8 of
 /// a two-point body loads; once restored, the first capture's child is born from that body and
 /// the mutation panics (`index out of bounds` in `valences`, src/mutation.rs, from
 /// `reproduce` → `mutated_copy` → `try_mutate_once` → `fuse_dangling_ends`). The fix (check
-/// the types' bodies, as creature files are checked) belongs in `src/checkpoint.rs`.
+/// the types' bodies, as creature files are checked) is in `Checkpoint::validate`.
 #[test]
-#[ignore = "a checkpoint's type bodies are not checked (src/checkpoint.rs, not fixed here)"]
-fn a_checkpoint_with_a_bad_type_body_is_refused_or_steps() {
-    refused_or_steps("type-segment-out-of-range.json");
+fn a_checkpoint_with_a_bad_type_body_is_refused() {
+    refused("type-segment-out-of-range.json");
 }
 
-fn refused_or_steps(name: &str) {
+fn refused(name: &str) {
     use sticky_feet::checkpoint::Checkpoint;
     let p = repo().join("fuzz/artifacts-found/checkpoint").join(name);
     let text = std::fs::read_to_string(&p).expect("reproducer");
-    if let Ok(cp) = Checkpoint::from_json(&text, &p) {
-        cp.restore().step(sticky_feet::fuzzing::CHECKPOINT_STEPS);
-    }
+    let e = Checkpoint::from_json(&text, &p).expect_err("the checkpoint is refused");
+    assert!(e.to_string().contains("types[0].description"), "{e}");
 }
 
 /// Found by the `checkpoint` target (with overflow checks): a checkpoint whose type 0 has a
@@ -129,9 +124,8 @@ fn refused_or_steps(name: &str) {
 /// its cell range overflows (`attempt to subtract with overflow` in `Occupancy::covered`,
 /// src/placement.rs:166, from `reproduce` → `free_pose` → `place_randomly` → `is_clear`). A
 /// scenario refuses such a body (it must span under a quarter of the world); a checkpoint does
-/// not. The fix belongs in `src/checkpoint.rs` (or `src/placement.rs`).
+/// not. Fixed: `Checkpoint::validate` holds the types' bodies to the scenario's rule.
 #[test]
-#[ignore = "a checkpoint's type bodies are not checked (src/checkpoint.rs, not fixed here)"]
-fn a_checkpoint_with_a_huge_type_body_is_refused_or_steps() {
-    refused_or_steps("type-body-too-large-placement-overflow.json");
+fn a_checkpoint_with_a_huge_type_body_is_refused() {
+    refused("type-body-too-large-placement-overflow.json");
 }

@@ -81,11 +81,6 @@ const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
         "dense",
         "CreatureSlot, PointSlot, SegmentSlot required by the components",
     ),
-    (
-        "error",
-        "stability",
-        "Error::Unstable carries stability::Unstable",
-    ),
     ("dense", "capture", "MouthMemo kept in the dense store"),
     (
         "dense",
