@@ -67,13 +67,6 @@ pub enum SeedRun {
 
 /// Checks the run in `dir` against this batch's run at `seed`.
 pub fn seed_run(loaded: &LoadedScenario, seed: u64, dir: &Path) -> Result<SeedRun> {
-    #[derive(serde::Deserialize)]
-    struct Head {
-        scenario: Option<String>,
-        seed: Option<u64>,
-        steps: Option<u64>,
-        run_id: Option<String>,
-    }
     let mut one = loaded.scenario.clone();
     one.seed = seed;
     let expected = crate::run::run_identity(&one);
@@ -110,7 +103,7 @@ pub fn seed_run(loaded: &LoadedScenario, seed: u64, dir: &Path) -> Result<SeedRu
     let Ok(text) = std::fs::read_to_string(&summary_path) else {
         return Ok(SeedRun::Todo);
     };
-    let head: Head = serde_json::from_str(&text)
+    let head: crate::run::SummaryHead = serde_json::from_str(&text)
         .map_err(|e| Error::input(&summary_path, Some((e.line(), e.column())), e.to_string()))?;
     let same = match &head.run_id {
         Some(id) => *id == expected,

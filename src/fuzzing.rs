@@ -109,7 +109,8 @@ pub fn checkpoint(data: &[u8]) -> bool {
     let torus = cp.scenario.world;
     for t in &cp.types {
         assert!(
-            t.description.validate().is_ok() && fits(&t.description, torus.width, torus.height),
+            t.description.validate().is_ok()
+                && crate::scenario::check_fits(&t.description, &torus).is_ok(),
             "an accepted checkpoint holds a type whose body a scenario refuses"
         );
     }
@@ -117,17 +118,6 @@ pub fn checkpoint(data: &[u8]) -> bool {
     let _ = sim.try_step(CHECKPOINT_STEPS);
     let _ = sim.state_hash();
     true
-}
-
-/// As a scenario's bodies must (`scenario.rs`): well under half the world in each direction.
-fn fits(desc: &CreatureDesc, width: f64, height: f64) -> bool {
-    let (lo, hi) = desc.bounds();
-    let longest = desc
-        .segments
-        .iter()
-        .map(|s| s.length * (1.0 + s.amplitude))
-        .fold(0.0, f64::max);
-    (hi - lo).length().max(longest) <= 0.25 * width.min(height)
 }
 
 /// A replication file: `Replication::from_ron`, read as `scenarios/fuzz.ron`.

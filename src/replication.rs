@@ -89,23 +89,7 @@ impl Replication {
     pub fn load(path: &Path) -> Result<Replication> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::io(path, "read the replication file", e))?;
-        let r: Replication = crate::creature::ron_options()
-            .from_str(&text)
-            .map_err(|e| Error::ron(path, &e))?;
-        let bad = |what: &str| Err(Error::input(path, None, what.to_string()));
-        if r.runs == 0 {
-            return bad("runs must be at least 1");
-        }
-        if !(r.early_fraction > 0.0 && r.early_fraction < 1.0) {
-            return bad("early_fraction must lie strictly between 0 and 1");
-        }
-        if r.contest.copies == 0 || r.contest.steps == 0 {
-            return bad("contest: copies and steps must be at least 1");
-        }
-        if r.tournament.group < 2 || r.tournament.copies == 0 || r.tournament.steps == 0 {
-            return bad("tournament: group must be at least 2, copies and steps at least 1");
-        }
-        Ok(r)
+        Replication::from_ron(&text, path)
     }
 
     /// As [`Replication::load`], from the file's text; `path` names it in errors. Checks the

@@ -311,15 +311,18 @@ struct HeldRun {
     steps: Option<u64>,
 }
 
+/// The fields of a `summary.json` that say which run it is (every one optional: summaries of
+/// older versions lack `run_id`).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct SummaryHead {
+    pub scenario: Option<String>,
+    pub seed: Option<u64>,
+    pub steps: Option<u64>,
+    pub run_id: Option<String>,
+}
+
 fn held_run(dir: &Path) -> HeldRun {
-    #[derive(serde::Deserialize)]
-    struct Head {
-        scenario: Option<String>,
-        seed: Option<u64>,
-        steps: Option<u64>,
-        run_id: Option<String>,
-    }
-    let summary: Option<Head> = std::fs::read_to_string(dir.join(crate::output::SUMMARY))
+    let summary: Option<SummaryHead> = std::fs::read_to_string(dir.join(crate::output::SUMMARY))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     let marker = Marker::read(dir);

@@ -38,19 +38,10 @@ fn hash(cwd: &Path, args: &[&str], out: &str, busy: bool) -> String {
     v["state_hash"].as_str().expect("hash").to_string()
 }
 
-fn scenario(name: &str) -> String {
-    repo()
-        .join("scenarios")
-        .join(name)
-        .to_str()
-        .expect("utf-8 path")
-        .to_string()
-}
-
 #[test]
 fn lone_ancestor_seed_3_at_200000_steps() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let s = scenario("lone_ancestor.ron");
+    let s = scenario_file("lone_ancestor.ron");
     let args = ["run", &s, "--seed", "3", "--steps", "200000"];
     assert_eq!(hash(dir.path(), &args, "a", true), "f41fd79365ea6972");
 }
@@ -58,7 +49,7 @@ fn lone_ancestor_seed_3_at_200000_steps() {
 #[test]
 fn contest_seed_4() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let s = scenario("contest.ron");
+    let s = scenario_file("contest.ron");
     let args = ["contest", &s, "--seed", "4"];
     assert_eq!(hash(dir.path(), &args, "c", true), "6896271cd750036b");
 }
@@ -66,7 +57,7 @@ fn contest_seed_4() {
 #[test]
 fn tournament() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let s = scenario("tournament.ron");
+    let s = scenario_file("tournament.ron");
     let args = ["contest", &s];
     assert_eq!(hash(dir.path(), &args, "t", true), "15892d1ad0efa77d");
 }
@@ -74,7 +65,7 @@ fn tournament() {
 #[test]
 fn original_run24_at_20000_steps() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let s = scenario("original_run24.ron");
+    let s = scenario_file("original_run24.ron");
     let args = ["run", &s, "--steps", "20000"];
     assert_eq!(hash(dir.path(), &args, "o", false), "b9b9463112d0adc5");
 }
@@ -85,7 +76,7 @@ fn original_run24_at_20000_steps() {
 #[ignore = "minutes in a release build: cargo test --release --test golden -- --include-ignored"]
 fn the_main_job_and_its_resumes() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let s = scenario("lone_ancestor.ron");
+    let s = scenario_file("lone_ancestor.ron");
     let args = [
         "run",
         &s,

@@ -4,18 +4,10 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use common::*;
 use sticky_feet::recording::RunFolder;
-
-fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stickyfeet")
-}
 
 fn ok(o: &Output) {
     assert!(

@@ -12,14 +12,6 @@ use std::process::{Command, Output};
 use common::*;
 use sticky_feet::recording::RunFolder;
 
-fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stickyfeet")
-}
-
 fn ok(o: &Output) {
     assert!(
         o.status.success(),

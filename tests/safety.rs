@@ -11,18 +11,6 @@ use std::process::{Command, Output};
 
 use common::*;
 
-fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stickyfeet")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn ok(o: &Output) {
     assert!(o.status.success(), "{}", stderr(o));
 }
@@ -62,15 +50,6 @@ fn names(dir: &Path) -> Vec<String> {
         .collect();
     n.sort();
     n
-}
-
-fn scenario(name: &str) -> String {
-    repo()
-        .join("scenarios")
-        .join(name)
-        .to_str()
-        .expect("utf-8 path")
-        .to_string()
 }
 
 fn turk(name: &str) -> PathBuf {
@@ -149,7 +128,7 @@ fn demo_run(dir: &Path, out: &str, seed: &str) {
     ok(&stickyfeet(
         &[
             "run",
-            &scenario("lone_ancestor.ron"),
+            &scenario_file("lone_ancestor.ron"),
             "--steps",
             "20000",
             "--seed",
@@ -251,7 +230,7 @@ fn a_forced_run_replaces_the_old_one_whole_and_only_when_it_succeeds() {
 
     // A new run that blows up (an evolving world, so its tables are written as it runs): the
     // old run is untouched.
-    let text = std::fs::read_to_string(scenario("lone_ancestor.ron")).expect("read");
+    let text = std::fs::read_to_string(scenario_file("lone_ancestor.ron")).expect("read");
     let coarse = text
         .replace("dt: 0.1", "dt: 0.2")
         .replace("../assets", &repo().join("assets").display().to_string());
@@ -264,7 +243,7 @@ fn a_forced_run_replaces_the_old_one_whole_and_only_when_it_succeeds() {
     ok(&stickyfeet(
         &[
             "run",
-            &scenario("waddler.ron"),
+            &scenario_file("waddler.ron"),
             "--steps",
             "100",
             "--out",
@@ -292,7 +271,13 @@ fn force_does_not_replace_files_stickyfeet_did_not_write() {
     std::fs::write(o.join("census.csv"), "my own census").expect("write");
     let before = snapshot(&o);
     let r = stickyfeet(
-        &["run", &scenario("waddler.ron"), "--out", "o", "--force"],
+        &[
+            "run",
+            &scenario_file("waddler.ron"),
+            "--out",
+            "o",
+            "--force",
+        ],
         dir.path(),
     );
     refused(&r, &["census.csv", "did not write"]);
@@ -305,7 +290,10 @@ fn an_unfinished_run_is_not_replaced_without_force() {
     demo_run(dir.path(), "o", "3");
     std::fs::remove_file(dir.path().join("o/summary.json")).expect("rm");
     let before = snapshot(dir.path());
-    let r = stickyfeet(&["run", &scenario("waddler.ron"), "--out", "o"], dir.path());
+    let r = stickyfeet(
+        &["run", &scenario_file("waddler.ron"), "--out", "o"],
+        dir.path(),
+    );
     refused(&r, &["unfinished run", "--resume", "--force"]);
     assert_eq!(snapshot(dir.path()), before);
 }
@@ -315,7 +303,7 @@ fn an_unfinished_run_is_not_replaced_without_force() {
 #[test]
 fn a_run_the_guard_stops_keeps_its_captures() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let text = std::fs::read_to_string(scenario("lone_ancestor.ron")).expect("read");
+    let text = std::fs::read_to_string(scenario_file("lone_ancestor.ron")).expect("read");
     let text = text
         .replace("dt: 0.1", "dt: 0.2")
         .replace("../assets", &repo().join("assets").display().to_string());
@@ -350,11 +338,11 @@ fn a_run_the_guard_stops_keeps_its_captures() {
 #[test]
 fn a_batch_does_not_take_another_batchs_runs_as_its_own() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let run = |scenario_file: &str, steps: &str| {
+    let run = |name: &str, steps: &str| {
         stickyfeet(
             &[
                 "batch",
-                &scenario(scenario_file),
+                &scenario_file(name),
                 "--runs",
                 "2",
                 "--steps",
@@ -383,7 +371,7 @@ fn batch_seeds_past_two_to_the_64_are_refused() {
     let o = stickyfeet(
         &[
             "batch",
-            &scenario("waddler.ron"),
+            &scenario_file("waddler.ron"),
             "--runs",
             "3",
             "--first-seed",
@@ -439,7 +427,7 @@ fn a_full_disk_leaves_no_temporary_files_and_loses_nothing() {
     let before = snapshot(dir.path());
     let args = [
         "run",
-        &scenario("lone_ancestor.ron"),
+        &scenario_file("lone_ancestor.ron"),
         "--steps",
         "2000",
         "--record-every",

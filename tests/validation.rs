@@ -5,24 +5,11 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use common::*;
 use serde_json::{Value, json};
 use sticky_feet::checkpoint::Checkpoint;
 use sticky_feet::prelude::*;
-
-fn stickyfeet(args: &[&str], cwd: &Path) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stickyfeet")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A scenario's text with `population` as its population and `extra` after `steps`, creature
 /// paths absolute (so that it loads from any folder).

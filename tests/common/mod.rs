@@ -88,3 +88,27 @@ pub fn near_both_ways(
     );
     (brute, found)
 }
+
+/// Runs the `stickyfeet` binary with `args` in `cwd`.
+pub fn stickyfeet(args: &[&str], cwd: &Path) -> std::process::Output {
+    std::process::Command::new(bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run stickyfeet")
+}
+
+/// What a command wrote to standard error.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The path of `scenarios/NAME`, as an argument.
+pub fn scenario_file(name: &str) -> String {
+    repo()
+        .join("scenarios")
+        .join(name)
+        .to_str()
+        .expect("utf-8 path")
+        .to_string()
+}
