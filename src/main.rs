@@ -60,8 +60,8 @@ enum Command {
         /// No progress bar or closing line, even on a terminal.
         #[arg(long)]
         quiet: bool,
-        /// Threads for the stages (default: one per core). Worlds under 4,096 points use one;
-        /// the results are the same whatever the number.
+        /// Threads for the stages (0, the default: one per core). Worlds under 4,096 points use
+        /// one; the results are the same whatever the number.
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
     },
@@ -113,7 +113,7 @@ enum Command {
         force: bool,
         #[arg(long)]
         quiet: bool,
-        /// Threads for the stages (default: one per core); the results do not depend on it.
+        /// Threads for the stages (0, the default: one per core); the results do not depend on it.
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
     },
@@ -213,7 +213,7 @@ Examples:
     },
     /// Read an original program's creature file into creature files and a scenario.
     #[command(
-        after_help = "Writes DIR/creatures/s<species>-i<individual>.ron for every creature and DIR/scenario.ron,\nwhich recreates the world (its width, height width·3/4 as in the original, every creature where\nit was, each species one type, preset Original). Nothing is written if any line is bad.\n\nExample:\n  stickyfeet import ../shared/reference/turk-files/run24-creatures_2000000.txt --out imports/run24"
+        after_help = "Writes DIR/creatures/s<species>-i<individual>.ron for every creature and DIR/scenario.ron,\nwhich recreates the world (its width, height width·3/4 as in the original, every creature where\nit was, each species one type, preset Original). Nothing is written if any line is bad.\n\nExample:\n  stickyfeet import tests/data/turk-files/run24-creatures_2000000.txt --out imports/run24"
     )]
     Import {
         file: PathBuf,
@@ -747,11 +747,11 @@ fn check_one(file: &std::path::Path) -> Result<()> {
         } else if text.contains("population") {
             let loaded = LoadedScenario::from_ron(&text, file)?;
             println!(
-                "{}: scenario `{}` is valid: {} creatures of {} kinds, {} steps{}",
+                "{}: scenario `{}` is valid: {} of {}, {} steps{}",
                 file.display(),
                 loaded.scenario.name,
-                loaded.requested_population(),
-                loaded.founding_types(),
+                count(loaded.requested_population(), "creature", "creatures"),
+                count(loaded.founding_types() as u64, "kind", "kinds"),
                 loaded.scenario.steps,
                 if loaded.scenario.evolution.is_some() {
                     ", evolving"
@@ -778,6 +778,11 @@ fn check_one(file: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
+/// `n` and the word for one or for many.
+fn count(n: u64, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
     use sticky_feet::measure::{sensor_turn, solo_motion};
     use sticky_feet::physics::Physics;
@@ -788,6 +793,8 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
             "--steps {steps}: a speed is measured over the second half of the steps; give at least 2 (default 2000)"
         )));
     }
+    // A lone creature file has no count alive: its column is left blank.
+    let mut counted = true;
     let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
         let summary_path = path.join("summary.json");
         let text = std::fs::read_to_string(&summary_path)
@@ -855,6 +862,7 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
             born: 0,
             captures: 0,
         };
+        counted = false;
         (Physics::default(), vec![(0, info)])
     };
     let mut chosen: Vec<&(u32, TypeInfo)> = types.iter().filter(|(_, t)| t.alive > 0).collect();
@@ -880,7 +888,11 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
             out,
             "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
             t.name,
-            t.alive,
+            if counted {
+                t.alive.to_string()
+            } else {
+                String::new()
+            },
             d.points.len(),
             d.segments.len(),
             motion.speed,
@@ -933,7 +945,13 @@ fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     match out {
         Some(out) => {
             sticky_feet::output::check_not_input(&out, &[path])?;
-            sticky_feet::output::write_atomic(&out, text.as_bytes())
+            sticky_feet::output::write_atomic(&out, text.as_bytes())?;
+            eprintln!(
+                "{} in the original format; wrote {}",
+                count(file.creatures.len() as u64, "creature", "creatures"),
+                out.display()
+            );
+            Ok(())
         }
         None => {
             use std::io::Write;

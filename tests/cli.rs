@@ -456,3 +456,66 @@ fn a_full_disk_loses_nothing_already_written() {
         "the temporary file is removed"
     );
 }
+
+#[test]
+fn small_words_are_right() {
+    let root = repo();
+    // One creature of one kind is said so.
+    let o = stickyfeet(&["check", "scenarios/waddler.ron"], &root);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("is valid: 1 creature of 1 kind, 10000 steps"),
+        "{text}"
+    );
+    // A lone creature file has no count alive: the column is blank, not 0.
+    let o = stickyfeet(
+        &["speed", "assets/creatures/ancestor.ron", "--steps", "200"],
+        &root,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let row: Vec<&str> = text.lines().nth(1).expect("a row").split('\t').collect();
+    assert_eq!(row[1], "ancestor", "{text}");
+    assert_eq!(row[2], "", "{text}");
+    // --threads says what its default of 0 means.
+    let o = stickyfeet(&["run", "--help"], &root);
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("0, the default: one per core"), "{help}");
+}
+
+#[test]
+fn export_says_what_it_wrote() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/waddler.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let run = stickyfeet(
+        &[
+            "run",
+            s,
+            "--steps",
+            "10",
+            "--checkpoint-every",
+            "10",
+            "--out",
+            "o",
+        ],
+        dir.path(),
+    );
+    assert!(run.status.success(), "{}", stderr(&run));
+    let o = stickyfeet(
+        &[
+            "export",
+            "o/checkpoints/step_0000000010.json",
+            "--out",
+            "x.txt",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("1 creature in the original format; wrote x.txt"),
+        "{}",
+        stderr(&o)
+    );
+}
