@@ -16,7 +16,7 @@ use sticky_feet::scenario::LoadedScenario;
     name = "stickyfeet",
     version,
     about = "Headless simulator of Greg Turk's Sticky Feet (2010): creatures of point masses and oscillating springs that crawl by switching friction, capture each other mouth to heart, and evolve.",
-    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --out runs/demo\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron\n  stickyfeet render runs/demo --out world.png\n  stickyfeet replay runs/demo --out replay.html"
+    after_help = "Examples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --checkpoint-every 100000 --record-every 1000 --out runs/demo\n  stickyfeet run --resume runs/demo/checkpoints/step_0000200000.json --steps 300000\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/waddler.ron\n  stickyfeet render runs/demo --out world.png\n  stickyfeet replay runs/demo --out replay.html"
 )]
 struct Cli {
     #[command(subcommand)]

@@ -519,3 +519,32 @@ fn export_says_what_it_wrote() {
         stderr(&o)
     );
 }
+
+/// The examples of `stickyfeet --help`, run in the order shown, each as written, from a folder
+/// that has the repository's `scenarios/` and `assets/` (linked).
+#[cfg(unix)]
+#[test]
+fn the_help_examples_run_in_order() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for name in ["scenarios", "assets"] {
+        std::os::unix::fs::symlink(repo().join(name), dir.path().join(name)).expect("link");
+    }
+    let help = stickyfeet(&["--help"], dir.path());
+    let text = String::from_utf8_lossy(&help.stdout).into_owned();
+    let examples: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("stickyfeet "))
+        .collect();
+    assert!(examples.len() >= 5, "{text}");
+    for example in examples {
+        let args: Vec<&str> = example.split_whitespace().collect();
+        let o = stickyfeet(&args, dir.path());
+        assert!(
+            o.status.success(),
+            "`stickyfeet {example}` failed: {}",
+            stderr(&o)
+        );
+    }
+    assert!(dir.path().join("world.png").is_file());
+    assert!(dir.path().join("replay.html").is_file());
+}
