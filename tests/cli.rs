@@ -413,27 +413,30 @@ fn an_unwritable_output_folder_is_an_error() {
     );
 }
 
+/// Runs the waddler 10 steps into `dir/o` with a checkpoint at the end; returns its path.
+fn waddler_checkpoint(dir: &std::path::Path) -> &'static str {
+    let scenario = repo().join("scenarios/waddler.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let args = [
+        "run",
+        s,
+        "--steps",
+        "10",
+        "--checkpoint-every",
+        "10",
+        "--out",
+        "o",
+    ];
+    let run = stickyfeet(&args, dir);
+    assert!(run.status.success(), "{}", stderr(&run));
+    "o/checkpoints/step_0000000010.json"
+}
+
 #[cfg(target_os = "linux")]
 #[test]
 fn a_full_disk_loses_nothing_already_written() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let scenario = repo().join("scenarios/waddler.ron");
-    let s = scenario.to_str().expect("utf-8");
-    let first = stickyfeet(
-        &[
-            "run",
-            s,
-            "--steps",
-            "10",
-            "--checkpoint-every",
-            "10",
-            "--out",
-            "o",
-        ],
-        dir.path(),
-    );
-    assert!(first.status.success(), "{}", stderr(&first));
-    let cp = "o/checkpoints/step_0000000010.json";
+    let cp = waddler_checkpoint(dir.path());
     let exported = stickyfeet(&["export", cp, "--out", "x.txt"], dir.path());
     assert!(exported.status.success(), "{}", stderr(&exported));
     let before = std::fs::read(dir.path().join("x.txt")).expect("exported");
@@ -487,22 +490,7 @@ fn small_words_are_right() {
 #[test]
 fn export_says_what_it_wrote() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let scenario = repo().join("scenarios/waddler.ron");
-    let s = scenario.to_str().expect("utf-8");
-    let run = stickyfeet(
-        &[
-            "run",
-            s,
-            "--steps",
-            "10",
-            "--checkpoint-every",
-            "10",
-            "--out",
-            "o",
-        ],
-        dir.path(),
-    );
-    assert!(run.status.success(), "{}", stderr(&run));
+    waddler_checkpoint(dir.path());
     let o = stickyfeet(
         &[
             "export",
