@@ -75,11 +75,6 @@ pub fn written_by_us(dir: &Path) -> bool {
     Marker::read(dir).is_some() || dir.join(SUMMARY).is_file()
 }
 
-/// Whether `dir` exists and holds anything.
-pub fn is_nonempty_dir(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some())
-}
-
 /// Refuses to replace `dir` if it is the filesystem's root, the current folder or one of its
 /// parents, or holds one of `inputs` (at any depth): replacing it would delete what the command
 /// runs from or reads.
@@ -157,6 +152,17 @@ pub fn check_not_input(out: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Makes `folder` a new, empty folder. One left there is what a run of this program that was
+/// killed wrote aside (a staging folder, or a replaced run moved aside): it was never put in
+/// place, or was already replaced, so it is cleared.
+fn empty_folder(folder: &Path) -> Result<()> {
+    if folder.exists() {
+        std::fs::remove_dir_all(folder)
+            .map_err(|e| Error::io(folder, "clear the staging folder", e))?;
+    }
+    std::fs::create_dir_all(folder).map_err(|e| Error::io(folder, "create the staging folder", e))
+}
+
 /// Output written aside, to be put in place of `target` when complete.
 ///
 /// [`Staging::folder`] is a fresh sibling folder of `target` (`.NAME.partial`) to fill;
@@ -186,13 +192,7 @@ impl Staging {
         hidden.push(name);
         hidden.push(".partial");
         let folder = target.with_file_name(hidden);
-        if folder.exists() {
-            // Left by a run of this program that was killed: it was never put in place.
-            std::fs::remove_dir_all(&folder)
-                .map_err(|e| Error::io(&folder, "clear the staging folder", e))?;
-        }
-        std::fs::create_dir_all(&folder)
-            .map_err(|e| Error::io(&folder, "create the staging folder", e))?;
+        empty_folder(&folder)?;
         Ok(Staging {
             target: target.to_path_buf(),
             folder,
@@ -323,12 +323,7 @@ impl RunFolder {
                 )));
             }
             let staging = dir.join(Self::STAGING);
-            if staging.exists() {
-                std::fs::remove_dir_all(&staging)
-                    .map_err(|e| Error::io(&staging, "clear the staging folder", e))?;
-            }
-            std::fs::create_dir_all(&staging)
-                .map_err(|e| Error::io(&staging, "create the staging folder", e))?;
+            empty_folder(&staging)?;
             Some(staging)
         };
         let folder = RunFolder {
@@ -352,11 +347,6 @@ impl RunFolder {
         self.staging.as_deref().unwrap_or(&self.dir)
     }
 
-    /// Whether the run replaces another in the same folder.
-    pub fn replaces(&self) -> bool {
-        self.staging.is_some()
-    }
-
     /// The run is complete: put it in place of the run it replaces (moved aside, then deleted).
     pub fn commit(mut self) -> Result<()> {
         let Some(staging) = self.staging.take() else {
@@ -364,10 +354,7 @@ impl RunFolder {
         };
         let old = self.dir.join(".run.old");
         let result = (|| {
-            if old.exists() {
-                std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, "clear", e))?;
-            }
-            std::fs::create_dir_all(&old).map_err(|e| Error::io(&old, "create", e))?;
+            empty_folder(&old)?;
             for entry in run_entries(&self.dir).iter().rev() {
                 if let Some(name) = entry.file_name() {
                     std::fs::rename(entry, old.join(name))
