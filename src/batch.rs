@@ -69,59 +69,39 @@ pub enum SeedRun {
 pub fn seed_run(loaded: &LoadedScenario, seed: u64, dir: &Path) -> Result<SeedRun> {
     let mut one = loaded.scenario.clone();
     one.seed = seed;
-    let expected = crate::run::run_identity(&one);
-    let summary_path = dir.join(crate::output::SUMMARY);
-    let marker = crate::output::Marker::read(dir);
-    let other = |what: String| {
+    let held = crate::run::HeldRun::read(dir)?;
+    let other = |what: String, other_steps: bool| {
         Err(Error::Usage(format!(
             "{}: holds {what}, not this batch's run (scenario `{}`, seed {seed}, {} steps): use another --out for this batch{}",
             dir.display(),
             one.name,
             one.steps,
-            if what.contains("steps") {
+            if other_steps {
                 ", or give the --steps it was run with"
             } else {
                 ""
             }
         )))
     };
-    if let Some(id) = marker.as_ref().and_then(|m| m.run.as_ref())
-        && *id != expected
-    {
-        return other(format!(
-            "a run of another scenario or seed (`{}`, seed {})",
-            marker
-                .as_ref()
-                .and_then(|m| m.scenario.as_deref())
-                .unwrap_or("?"),
-            marker
-                .as_ref()
-                .and_then(|m| m.seed)
-                .map_or("?".into(), |s| s.to_string())
-        ));
+    let another = || format!("a run of another scenario or seed ({})", held.label());
+    // An interrupted run is this batch's to redo only if it is this batch's.
+    if held.is_run_of(&one) == Some(false) {
+        return other(another(), false);
     }
-    let Ok(text) = std::fs::read_to_string(&summary_path) else {
+    if !held.finished {
         return Ok(SeedRun::Todo);
-    };
-    let head: crate::run::SummaryHead = serde_json::from_str(&text)
-        .map_err(|e| Error::input(&summary_path, Some((e.line(), e.column())), e.to_string()))?;
-    let same = match &head.run_id {
-        Some(id) => *id == expected,
-        // Written before run identities: its name and seed.
-        None => head.scenario.as_deref() == Some(&one.name) && head.seed == Some(seed),
-    };
-    if !same {
-        return other(format!(
-            "a run of another scenario or seed (`{}`, seed {})",
-            head.scenario.as_deref().unwrap_or("?"),
-            head.seed.map_or("?".into(), |s| s.to_string())
-        ));
     }
-    if head.steps != Some(one.steps) {
-        return other(format!(
-            "a run of {} steps",
-            head.steps.map_or("?".into(), |s| s.to_string())
-        ));
+    if held.is_run_of(&one) != Some(true) {
+        return other(another(), false);
+    }
+    if held.steps != Some(one.steps) {
+        return other(
+            format!(
+                "a run of {} steps",
+                held.steps.map_or("?".into(), |s| s.to_string())
+            ),
+            true,
+        );
     }
     Ok(SeedRun::Finished)
 }

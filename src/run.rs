@@ -302,57 +302,78 @@ fn run_marker(scenario: &Scenario) -> Marker {
     }
 }
 
-/// What a run folder says of the run it holds: its identity (none from versions before the
-/// marker), name, seed and, if finished, its steps.
-struct HeldRun {
-    identity: Option<String>,
-    name: Option<String>,
-    seed: Option<u64>,
-    steps: Option<u64>,
-}
-
-/// The fields of a `summary.json` that say which run it is (every one optional: summaries of
-/// older versions lack `run_id`).
-#[derive(Debug, Clone, serde::Deserialize)]
-pub struct SummaryHead {
-    pub scenario: Option<String>,
+/// What a run folder says of the run it holds, from its [`Marker`] and its `summary.json`: its
+/// identity (none from versions before the marker), name and seed, whether it finished, and
+/// its steps. Resume and batch both ask it whether a folder holds their run.
+pub struct HeldRun {
+    pub identity: Option<String>,
+    pub name: Option<String>,
     pub seed: Option<u64>,
+    /// The folder holds a `summary.json`.
+    pub finished: bool,
     pub steps: Option<u64>,
-    pub run_id: Option<String>,
 }
 
-fn held_run(dir: &Path) -> HeldRun {
-    let summary: Option<SummaryHead> = std::fs::read_to_string(dir.join(crate::output::SUMMARY))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    let marker = Marker::read(dir);
-    HeldRun {
-        identity: marker
-            .as_ref()
-            .and_then(|m| m.run.clone())
-            .or_else(|| summary.as_ref().and_then(|s| s.run_id.clone())),
-        name: marker
-            .as_ref()
-            .and_then(|m| m.scenario.clone())
-            .or_else(|| summary.as_ref().and_then(|s| s.scenario.clone())),
-        seed: marker
-            .as_ref()
-            .and_then(|m| m.seed)
-            .or_else(|| summary.as_ref().and_then(|s| s.seed)),
-        steps: summary.and_then(|s| s.steps),
+impl HeldRun {
+    /// Reads `dir`'s marker and summary; a summary that is there but is not one is an error.
+    pub fn read(dir: &Path) -> Result<HeldRun> {
+        #[derive(serde::Deserialize)]
+        struct SummaryHead {
+            scenario: Option<String>,
+            seed: Option<u64>,
+            steps: Option<u64>,
+            run_id: Option<String>,
+        }
+        let path = dir.join(crate::output::SUMMARY);
+        let summary: Option<SummaryHead> =
+            match std::fs::read_to_string(&path) {
+                Ok(text) => Some(serde_json::from_str(&text).map_err(|e| {
+                    Error::input(&path, Some((e.line(), e.column())), e.to_string())
+                })?),
+                Err(_) => None,
+            };
+        let marker = Marker::read(dir);
+        let m = marker.as_ref();
+        let s = summary.as_ref();
+        Ok(HeldRun {
+            identity: m
+                .and_then(|m| m.run.clone())
+                .or_else(|| s.and_then(|s| s.run_id.clone())),
+            name: m
+                .and_then(|m| m.scenario.clone())
+                .or_else(|| s.and_then(|s| s.scenario.clone())),
+            seed: m.and_then(|m| m.seed).or_else(|| s.and_then(|s| s.seed)),
+            finished: s.is_some(),
+            steps: s.and_then(|s| s.steps),
+        })
+    }
+
+    /// Whether the folder holds the run of `scenario` ([`run_identity`]; for a run of a version
+    /// before the marker, its summary's name and seed); `None` if it cannot tell.
+    pub fn is_run_of(&self, scenario: &Scenario) -> Option<bool> {
+        match (&self.identity, &self.name, self.seed) {
+            (Some(id), _, _) => Some(*id == run_identity(scenario)),
+            (None, Some(name), Some(seed)) => Some(*name == scenario.name && seed == scenario.seed),
+            _ => None,
+        }
+    }
+
+    /// The run's name and seed, for people: `` `name`, seed S ``.
+    pub fn label(&self) -> String {
+        format!(
+            "`{}`, seed {}",
+            self.name.as_deref().unwrap_or("?"),
+            self.seed.map_or("?".into(), |s| s.to_string())
+        )
     }
 }
 
 /// Checks that a resume may go on in `dir`, the folder that holds the checkpoint: the folder's
 /// run must be the checkpoint's, and a finished run there must not be cut back.
 fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &Path) -> Result<()> {
-    let held = held_run(dir);
-    let ours = run_identity(scenario);
-    let same = match (&held.identity, &held.name, held.seed) {
-        (Some(id), _, _) => *id == ours,
-        // A run of a version before the marker: its summary's name and seed.
-        (None, Some(name), Some(seed)) => *name == scenario.name && seed == scenario.seed,
-        _ => {
+    let held = HeldRun::read(dir)?;
+    match held.is_run_of(scenario) {
+        None => {
             return Err(Error::Usage(format!(
                 "{}: cannot tell which run this folder holds (no {} or {}); resume into a new folder with --out NEW",
                 dir.display(),
@@ -360,17 +381,17 @@ fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &P
                 crate::output::SUMMARY
             )));
         }
-    };
-    if !same {
-        return Err(Error::Usage(format!(
-            "{}: this checkpoint is of run `{}` (seed {}), but {} holds another run (`{}`, seed {}): resuming here would mix the two; resume into a new folder with --out NEW",
-            cp_path.display(),
-            scenario.name,
-            scenario.seed,
-            dir.display(),
-            held.name.as_deref().unwrap_or("?"),
-            held.seed.map_or("?".into(), |s| s.to_string()),
-        )));
+        Some(false) => {
+            return Err(Error::Usage(format!(
+                "{}: this checkpoint is of run `{}` (seed {}), but {} holds another run ({}): resuming here would mix the two; resume into a new folder with --out NEW",
+                cp_path.display(),
+                scenario.name,
+                scenario.seed,
+                dir.display(),
+                held.label(),
+            )));
+        }
+        Some(true) => {}
     }
     if let Some(done) = held.steps
         && done > scenario.steps
