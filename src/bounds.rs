@@ -15,36 +15,50 @@ pub fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     }
 }
 
+/// What is wrong with `v` as a finite number ≥ 0, if anything: `0.5 is out of range: …`.
+/// The rule of [`non_negative`], for checks that run after parsing (a checkpoint's).
+pub fn not_non_negative(v: f64) -> Option<String> {
+    (!(v.is_finite() && v >= 0.0)).then(|| {
+        format!(
+            "{} is out of range: it must be a finite number ≥ 0",
+            crate::text::short(v)
+        )
+    })
+}
+
+/// What is wrong with `v` as a finite number > 0, if anything. The rule of [`positive`].
+pub fn not_positive(v: f64) -> Option<String> {
+    (!(v.is_finite() && v > 0.0)).then(|| {
+        format!(
+            "{} is out of range: it must be a finite number > 0",
+            crate::text::short(v)
+        )
+    })
+}
+
+/// `Ok(v)`, or the error of `problem` as a value out of range.
+fn checked<E: serde::de::Error>(v: f64, problem: Option<String>) -> Result<f64, E> {
+    match problem {
+        None => Ok(v),
+        Some(p) => Err(E::custom(format!("value {p}"))),
+    }
+}
+
 pub fn non_negative<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "value {} is out of range: it must be a finite number ≥ 0",
-            crate::text::short(v),
-        )))
-    }
+    checked(v, not_non_negative(v))
 }
 
 pub fn non_negative_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    match Option::<f64>::deserialize(d)? {
-        Some(v) if !(v.is_finite() && v >= 0.0) => Err(serde::de::Error::custom(format!(
-            "value {} is out of range: it must be a finite number ≥ 0",
-            crate::text::short(v),
-        ))),
-        other => Ok(other),
-    }
+    Option::<f64>::deserialize(d)?
+        .map(|v| checked(v, not_non_negative(v)))
+        .transpose()
 }
 
 pub fn positive_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    match Option::<f64>::deserialize(d)? {
-        Some(v) if !(v.is_finite() && v > 0.0) => Err(serde::de::Error::custom(format!(
-            "value {} is out of range: it must be a finite number > 0",
-            crate::text::short(v),
-        ))),
-        other => Ok(other),
-    }
+    Option::<f64>::deserialize(d)?
+        .map(|v| checked(v, not_positive(v)))
+        .transpose()
 }
 
 pub fn unit_interval<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -61,14 +75,7 @@ pub fn unit_interval<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 
 pub fn positive<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "value {} is out of range: it must be a finite number > 0",
-            crate::text::short(v),
-        )))
-    }
+    checked(v, not_positive(v))
 }
 
 pub fn probability<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {

@@ -457,25 +457,11 @@ fn finite(field: &str, values: &[f64]) -> std::result::Result<(), String> {
 }
 
 fn non_negative(field: &str, v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "{field}: {} is out of range: it must be a finite number ≥ 0",
-            short(v)
-        ))
-    }
+    crate::bounds::not_non_negative(v).map_or(Ok(()), |p| Err(format!("{field}: {p}")))
 }
 
 fn positive(field: &str, v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "{field}: {} is out of range: it must be a finite number > 0",
-            short(v)
-        ))
-    }
+    crate::bounds::not_positive(v).map_or(Ok(()), |p| Err(format!("{field}: {p}")))
 }
 
 fn spawn_saved(world: &mut World, c: &SavedCreature) -> Entity {
