@@ -21,8 +21,8 @@
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use sticky_feet::dense::Parallelism;
 use sticky_feet::headless::Simulation;
+use sticky_feet::parallel::Parallelism;
 use sticky_feet::reference::{FlatWorld, ladder_world};
 use sticky_feet::scenario::LoadedScenario;
 

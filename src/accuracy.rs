@@ -34,11 +34,11 @@ use std::time::Instant;
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::body::{Segment, Segments};
+use crate::body::Segments;
+use crate::body::{PointState, Spring};
 #[cfg(feature = "pictures")]
 use crate::canvas::{Colour, ImageFormat};
 use crate::creature::CreatureDesc;
-use crate::dense::{DensePoint, DenseSegment};
 use crate::error::{Error, Result};
 use crate::headless::{Simulation, Stages};
 use crate::integrators::{Scratch, step_body};
@@ -183,12 +183,12 @@ impl Problem {
     }
 }
 
-/// A body on its own, in the dense form the stages compute on.
+/// A body on its own, in the form the per-body stages compute on.
 #[derive(Debug, Clone)]
 pub struct Body {
-    pub points: Vec<DensePoint>,
+    pub points: Vec<PointState>,
     pub frictions: Vec<f64>,
-    pub segments: Vec<DenseSegment>,
+    pub segments: Vec<Spring>,
     pub swings: Vec<Swing>,
     pub oscillators: Vec<Oscillator>,
 }
@@ -207,10 +207,10 @@ impl Body {
         let species = sim.found_type(&problem.desc);
         let pose = Pose::centred(&problem.desc, DVec2::new(500.0, 500.0), 0.3);
         let e = sim.spawn(&problem.desc, pose, species);
-        let mut points: Vec<DensePoint> = sim
+        let mut points: Vec<PointState> = sim
             .points_of(e)
             .iter()
-            .map(DensePoint::of)
+            .map(|p| p.state())
             .collect::<Vec<_>>();
         let frictions = sim.points_of(e).iter().map(|p| p.friction).collect();
         for (p, k) in points.iter_mut().zip(&problem.kicks) {
@@ -220,12 +220,10 @@ impl Body {
         let mut segments = Vec::new();
         let (mut swings, mut oscillators) = (Vec::new(), Vec::new());
         if let Some(list) = world.get::<Segments>(e) {
-            for &s in list.entities() {
-                if let Some(segment) = world.get::<Segment>(s) {
-                    segments.push(DenseSegment::of(segment, Default::default()));
-                    swings.push(Swing::of(segment, [0.0; 3]));
-                    oscillators.push(Oscillator::UNSET);
-                }
+            for segment in &list.0 {
+                segments.push(Spring::of(segment, Default::default()));
+                swings.push(Swing::of(segment, [0.0; 3]));
+                oscillators.push(Oscillator::UNSET);
             }
         }
         Body {

@@ -17,12 +17,12 @@ use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::SensedPart;
-use crate::dense::{DenseWorld, Parallelism};
+use crate::body::{BodyCount, Creature, OrganPaths, Organs, PartsMoved, SensedPart};
 use crate::grid::{
     ChangeMarks, GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance,
 };
 use crate::labels::{SimulationStep, StickyFeetSystems};
+use crate::parallel::Parallelism;
 use crate::torus::Torus;
 
 /// One capture: `predator`'s mouth reached `prey`'s heart at `time` ∈ [0, 1] within the step.
@@ -51,6 +51,7 @@ impl Plugin for CapturePlugin {
             app.add_plugins(GridPlugin);
         }
         app.world_mut().resource_mut::<GridNeeds>().capture = true;
+        app.register_required_components::<Creature, MouthMemo>();
         app.init_resource::<Messages<Capture>>().add_systems(
             SimulationStep,
             (
@@ -94,7 +95,7 @@ pub fn swept_hit(o: DVec2, delta: DVec2, r: f64) -> Option<f64> {
 /// the mouth at any moment of a step, so no swept test can find a capture, and the mouth is
 /// not tested (the same captures, bit for bit, as testing it). A heart that arrives is
 /// checked against `at`; anything else that moves parts voids every memo.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq)]
 pub struct MouthMemo {
     /// The mouth's position at the full test.
     at: DVec2,
@@ -104,6 +105,12 @@ pub struct MouthMemo {
     moved: f64,
     /// [`OrganGrids::heart_travel`] at the full test.
     hearts: f64,
+}
+
+impl Default for MouthMemo {
+    fn default() -> Self {
+        MouthMemo::NONE
+    }
 }
 
 impl MouthMemo {
@@ -136,24 +143,25 @@ pub fn detect_captures(
     radius: Res<HeartRadius>,
     grid: Res<OrganGrids>,
     clock: Res<crate::clock::SimClock>,
-    mut dense: ResMut<DenseWorld>,
+    parts_moved: Res<PartsMoved>,
+    count: Res<BodyCount>,
     mut writer: MessageWriter<Capture>,
     parallelism: Res<Parallelism>,
-    mut candidates: Local<Vec<Candidate>>,
+    mut mouths: Query<(Entity, &Creature, &Organs, &OrganPaths, &mut MouthMemo)>,
+    creatures: Query<&Creature>,
     mut found: Local<Vec<Vec<Candidate>>>,
+    mut candidates: Local<Vec<Candidate>>,
     mut eaten: Local<Vec<Entity>>,
     mut near: Local<ChangeMarks>,
 ) {
-    let mut moved = dense.parts_moved || torus.is_changed() || radius.is_changed();
+    let mut moved = parts_moved.0 || torus.is_changed() || radius.is_changed();
     let r = radius.0;
     let torus = *torus;
     // Where hearts arrived, so that a kept memo checks them only if one is near it.
-    let arrived = dense.arrivals.iter().filter(|c| c.0 == SensedPart::Heart);
+    let arrived = grid.arrivals.iter().filter(|c| c.0 == SensedPart::Heart);
     let reach = r + grid.hearts.one_ring_beyond(r);
     moved |= near.follow(&torus, reach, moved, arrived.map(|c| c.1));
     let near = &*near;
-    let mut memos = std::mem::take(&mut dense.mouth_memos);
-    let dense_ref = &*dense;
     let grid = &*grid;
     let test = MouthTest {
         torus,
@@ -164,30 +172,38 @@ pub fn detect_captures(
     };
     // Each mouth's swept test against the hearts near it, mouths split among the threads; the
     // candidates are then put in one total order, so the split does not matter.
-    let parts = parallelism.for_each_mut_collect(
-        dense_ref.live_points(),
-        &mut memos,
+    let parts = parallelism.for_each_item(
+        count.points,
+        mouths
+            .iter_mut()
+            .filter(|(_, _, organs, _, _)| organs.mouth.is_some()),
         &mut found,
-        |i, memo, out| {
+        |(entity, creature, _, paths, mut memo), out: &mut Vec<Candidate>| {
+            let memo = memo.bypass_change_detection();
             if moved {
                 *memo = MouthMemo::NONE;
             } else if memo.gap > 0.0 && near.near(memo.at) {
-                for &(part, q) in &dense_ref.arrivals {
+                for &(part, q) in &grid.arrivals {
                     if part == SensedPart::Heart {
                         test.arrival(memo, q);
                     }
                 }
             }
-            test.mouth(dense_ref, grid, dense_ref.mouths[i], memo, out);
+            test.mouth(grid, (entity, creature), paths.mouth, memo, out);
         },
     );
-    dense.mouth_memos = memos;
     candidates.clear();
-    for part in &found[..parts] {
-        candidates.extend_from_slice(part);
+    for part in found[..parts].iter_mut() {
+        candidates.append(part);
     }
     if candidates.is_empty() {
         return;
+    }
+    // The prey's id and type, for the order and the message.
+    for c in candidates.iter_mut() {
+        if let Ok(prey) = creatures.get(c.prey) {
+            (c.prey_id, c.prey_type) = (prey.id, prey.species);
+        }
     }
     candidates.sort_by(|a, b| {
         a.time
@@ -201,10 +217,6 @@ pub fn detect_captures(
             continue;
         }
         eaten.push(c.prey);
-        // Reproduction adds and removes creatures after this step's gather (a rule that says
-        // exactly which spares the next gather a look at every creature; one that also moves
-        // parts says so itself).
-        dense.mark_captures();
         writer.write(Capture {
             predator: c.predator,
             prey: c.prey,
@@ -230,26 +242,19 @@ struct MouthTest {
 }
 
 impl MouthTest {
-    /// The candidates of the mouth of creature record `k` (every other creature's heart its
-    /// path meets in this step, with the time it meets it) into `out`, unless `memo` shows it
-    /// far from every heart; `memo` brought up to date.
+    /// The candidates of the mouth of `predator` (every other creature's heart its path
+    /// `[position, previous]` meets in this step, with the time it meets it; the prey's id and
+    /// type left to fill) into `out`, unless `memo` shows it far from every heart; `memo`
+    /// brought up to date.
     #[inline]
     fn mouth(
         &self,
-        dense: &DenseWorld,
         grid: &OrganGrids,
-        k: u32,
+        (predator, creature): (Entity, &Creature),
+        [mouth_at, mouth_before]: [DVec2; 2],
         memo: &mut MouthMemo,
         out: &mut Vec<Candidate>,
     ) {
-        let predator = &dense.creatures[k as usize];
-        let fresh = dense.organs_fresh;
-        let Some([mouth_at, mouth_before]) = predator
-            .mouth_at(fresh, &dense.points)
-            .filter(|_| predator.alive)
-        else {
-            return;
-        };
         let torus = &self.torus;
         let mouth_motion = torus.minimum_image(mouth_at - mouth_before);
         let mouth_moved = mouth_motion.length();
@@ -262,7 +267,7 @@ impl MouthTest {
         let start = mouth_before;
         let mut nearest = f64::INFINITY;
         grid.hearts.for_each_near(mouth_at, reach, |heart| {
-            if heart.record == k {
+            if heart.owner == predator {
                 return;
             }
             nearest = nearest.min(
@@ -270,25 +275,18 @@ impl MouthTest {
                     .minimum_image(heart.position - mouth_at)
                     .length_squared(),
             );
-            // The grid holds each heart of a live record, at its point.
-            let Some((prey, previous)) = dense
-                .creatures
-                .get(heart.record as usize)
-                .and_then(|c| Some((c, c.heart_at(fresh, &dense.points)?[1])))
-            else {
-                return;
-            };
+            let previous = heart.previous;
             let o = torus.minimum_image(start - previous);
             let delta = mouth_motion - torus.minimum_image(heart.position - previous);
             if let Some(time) = swept_hit(o, delta, r) {
                 out.push(Candidate {
                     time,
-                    predator_id: predator.id,
-                    prey_id: prey.id,
-                    predator: predator.entity,
-                    prey: prey.entity,
-                    predator_type: predator.species,
-                    prey_type: prey.species,
+                    predator_id: creature.id,
+                    prey_id: 0,
+                    predator,
+                    prey: heart.owner,
+                    predator_type: creature.species,
+                    prey_type: 0,
                 });
             }
         });

@@ -12,8 +12,8 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
 use crate::body::{
-    Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf, Segments,
-    Sensor, SensorReading, Travel,
+    BodyBundle, Creature, Frictions, Organs, PointMass, Points, Segment, SegmentDrive, Segments,
+    Sensor, SensorReading, SensorReadings, Sensors, Springs, Travel,
 };
 use crate::clock::SimClock;
 use crate::error::{Error, Result};
@@ -118,35 +118,34 @@ impl Checkpoint {
                 continue;
             };
             let travel = entity.get::<Travel>().copied().unwrap_or_default();
-            let mut points: Vec<SavedPoint> = entity
+            let organs = entity.get::<Organs>().copied().unwrap_or_default();
+            let frictions = entity.get::<Frictions>().map_or(&[][..], |f| &f.0);
+            let points: Vec<SavedPoint> = entity
                 .get::<Points>()
-                .map(|p| p.entities())
-                .unwrap_or_default()
+                .map_or(&[][..], |p| &p.0)
                 .iter()
-                .filter_map(|&p| {
-                    let part = world.get_entity(p).ok()?;
-                    Some(SavedPoint {
-                        point: *part.get::<PointMass>()?,
-                        heart: part.contains::<Heart>(),
-                        mouth: part.contains::<Mouth>(),
-                    })
+                .enumerate()
+                .map(|(i, p)| SavedPoint {
+                    point: PointMass::of(i, p, frictions.get(i).copied().unwrap_or(0.0)),
+                    heart: organs.heart == Some(i as u16),
+                    mouth: organs.mouth == Some(i as u16),
                 })
                 .collect();
-            points.sort_by_key(|p| p.point.index);
+            let springs = entity.get::<Springs>().map_or(&[][..], |s| &s.0);
+            let sensors = entity.get::<Sensors>().map_or(&[][..], |s| &s.0);
+            let readings = entity.get::<SensorReadings>().map_or(&[][..], |s| &s.0);
             let segments = entity
                 .get::<Segments>()
-                .map(|s| s.entities())
-                .unwrap_or_default()
+                .map_or(&[][..], |s| &s.0)
                 .iter()
-                .filter_map(|&s| {
-                    let part = world.get_entity(s).ok()?;
-                    Some(SavedSegment {
-                        segment: *part.get::<Segment>()?,
-                        drive: part.get::<SegmentDrive>().copied().unwrap_or_default(),
-                        sensor: part.get::<Sensor>().map(|x| {
-                            (*x, part.get::<SensorReading>().copied().unwrap_or_default())
-                        }),
-                    })
+                .enumerate()
+                .map(|(k, segment)| SavedSegment {
+                    segment: *segment,
+                    drive: springs.get(k).map(|s| s.drive).unwrap_or_default(),
+                    sensor: sensors.get(k).copied().flatten().map(|x| {
+                        let value = readings.get(k).copied().unwrap_or(0.0);
+                        (x, SensorReading { value })
+                    }),
                 })
                 .collect();
             creatures.push(SavedCreature {
@@ -465,31 +464,29 @@ fn positive(field: &str, v: f64) -> std::result::Result<(), String> {
 }
 
 fn spawn_saved(world: &mut World, c: &SavedCreature) -> Entity {
-    let creature = world
-        .spawn((
+    let index = |f: fn(&SavedPoint) -> bool| c.points.iter().position(f).map(|i| i as u16);
+    world
+        .spawn(BodyBundle::new(
             Creature {
                 id: c.id,
                 species: c.species,
             },
             c.travel,
+            c.points.iter().map(|p| p.point.state()).collect(),
+            c.points.iter().map(|p| p.point.friction).collect(),
+            c.segments.iter().map(|s| s.segment).collect(),
+            c.segments.iter().map(|s| s.drive),
+            c.segments.iter().map(|s| s.sensor.map(|x| x.0)).collect(),
+            c.segments
+                .iter()
+                .map(|s| s.sensor.map_or(0.0, |x| x.1.value))
+                .collect(),
+            Organs {
+                heart: index(|p| p.heart),
+                mouth: index(|p| p.mouth),
+            },
         ))
-        .id();
-    for p in &c.points {
-        let mut e = world.spawn((PointOf(creature), p.point));
-        if p.heart {
-            e.insert(Heart);
-        }
-        if p.mouth {
-            e.insert(Mouth);
-        }
-    }
-    for s in &c.segments {
-        let mut e = world.spawn((SegmentOf(creature), s.segment, s.drive));
-        if let Some((sensor, reading)) = s.sensor {
-            e.insert((sensor, reading));
-        }
-    }
-    creature
+        .id()
 }
 
 impl SavedCreature {

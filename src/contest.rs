@@ -15,7 +15,7 @@ use bevy_ecs::message::MessageCursor;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
-use crate::body::{PointMass, Points};
+use crate::body::Points;
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::labels::{SimulationStep, StickyFeetSystems};
@@ -130,22 +130,15 @@ fn move_creature(
     pose: Pose,
     torus: &Torus,
 ) {
-    let Some(points) = world.get::<Points>(creature).map(|p| p.entities().to_vec()) else {
+    let Some(mut points) = world.get_mut::<Points>(creature) else {
         return;
     };
-    // The next gather reads the moved points back.
-    if let Some(mut dense) = world.get_resource_mut::<crate::dense::DenseWorld>() {
-        dense.mark_for_rescan();
-    }
-    for e in points {
-        if let Some(mut p) = world.get_mut::<PointMass>(e)
-            && let Some(d) = body.points.get(p.index as usize)
-        {
-            let at = torus.wrap(pose.apply(glam::DVec2::new(d.x, d.y)));
-            p.position = at;
-            p.previous = at;
-            p.velocity = glam::DVec2::ZERO;
-        }
+    // The body pass sees that something moved them (what sensing and capture kept is void).
+    for (p, d) in points.0.iter_mut().zip(&body.points) {
+        let at = torus.wrap(pose.apply(glam::DVec2::new(d.x, d.y)));
+        p.position = at;
+        p.previous = at;
+        p.velocity = glam::DVec2::ZERO;
     }
 }
 

@@ -5,55 +5,24 @@
 //! at 0 slides freely (the integration stage turns f_i into the force −k_f f_i V_i).
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::prelude::*;
 
-use crate::body_pass::{BodyPass, DeferredStages};
-use crate::dense::{DenseWorld, Parallelism, for_each_body};
-use crate::labels::{SimulationStep, StickyFeetSystems};
+use crate::body::Spring;
+use crate::labels::BodyStages;
 
-/// Fills [`StickyFeetSystems::FrictionAccumulation`] with [`accumulate_friction`].
+/// Switches the friction stage on in the body pass
+/// ([`crate::labels::StickyFeetSystems::StepBodies`], which runs [`accumulate_body`]).
 pub struct FrictionPlugin;
 
 impl Plugin for FrictionPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
-            SimulationStep,
-            accumulate_friction.in_set(StickyFeetSystems::FrictionAccumulation),
-        );
+        BodyStages::switch_on(app, |s| s.friction = true);
     }
-}
-
-/// Writes every live point's clamped friction accumulation into the dense arrays (published to
-/// [`crate::body::PointMass::friction`] after integration), or, in a body-by-body pass
-/// ([`crate::body_pass::BodyPass`]), leaves that to the integration stage's pass.
-pub fn accumulate_friction(
-    mut dense: ResMut<DenseWorld>,
-    parallelism: Res<Parallelism>,
-    pass: Option<Res<BodyPass>>,
-    mut deferred: Option<ResMut<DeferredStages>>,
-    mut scratch: Local<Vec<Vec<f64>>>,
-) {
-    if let Some(deferred) = deferred.as_mut().filter(|d| d.defers(pass.as_deref())) {
-        // The integration stage's pass does it, body by body.
-        deferred.friction = true;
-        return;
-    }
-    for_each_body(
-        &mut dense,
-        &parallelism,
-        &mut scratch,
-        |body, sums: &mut Vec<f64>| accumulate_body(body.frictions, body.segments, sums),
-    );
 }
 
 /// The friction stage for one body: each point's clamped sum of its segments' terms, into
 /// `frictions` (one per point; `sums` is scratch).
 #[inline]
-pub fn accumulate_body(
-    frictions: &mut [f64],
-    segments: &[crate::dense::DenseSegment],
-    sums: &mut Vec<f64>,
-) {
+pub fn accumulate_body(frictions: &mut [f64], segments: &[Spring], sums: &mut Vec<f64>) {
     sums.clear();
     sums.resize(frictions.len(), 0.0);
     for s in segments.iter() {

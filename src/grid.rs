@@ -12,23 +12,25 @@ use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::dense::{DenseCreature, DensePoint, DenseWorld, Parallelism};
+use crate::body::{BodyCount, Creature, OrganPaths, Organs, SensedPart};
 use crate::labels::{SimulationStep, StickyFeetSystems};
+use crate::parallel::Parallelism;
 use crate::torus::Torus;
 
 const PLACEHOLDER: GridEntry = GridEntry {
     position: DVec2::ZERO,
-    record: u32::MAX,
+    previous: DVec2::ZERO,
+    owner: Entity::PLACEHOLDER,
 };
 
-/// One organ (heart or mouth) in a grid: where it is and its creature's record in
-/// [`DenseWorld::creatures`] (which has the rest: the creature's entity and id, and the organ's
-/// point). 24 bytes: a grid is rebuilt every step, and with the 64-byte entries it had, the full
-/// step at 100,000 creatures took some 5 % longer.
+/// One organ (heart or mouth) in a grid: where it is, where it was at the step's start, and its
+/// creature. 40 bytes: a grid is rebuilt every step, and with the 64-byte entries it once had,
+/// the full step at 100,000 creatures took some 5 % longer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub position: DVec2,
-    pub record: u32,
+    pub previous: DVec2,
+    pub owner: Entity,
 }
 
 /// A uniform grid over the torus holding points, rebuilt by a counting sort into buffers that
@@ -48,6 +50,8 @@ pub struct PointGrid {
     cursors: Vec<u32>,
     entries: Vec<GridEntry>,
     staging: Vec<(u32, GridEntry)>,
+    /// The entries as they were listed, before the sort (scratch).
+    listed: Vec<GridEntry>,
 }
 
 impl PointGrid {
@@ -136,15 +140,15 @@ impl PointGrid {
         self.any_run_near(p, radius, |a, b| self.entries[a..b].iter().any(&mut f))
     }
 
-    /// As [`PointGrid::any_near`], with each entry's position and creature record.
+    /// As [`PointGrid::any_near`], with each entry's position and creature.
     pub fn any_position_near(
         &self,
         p: DVec2,
         radius: f64,
-        mut f: impl FnMut(DVec2, u32) -> bool,
+        mut f: impl FnMut(DVec2, Entity) -> bool,
     ) -> bool {
         self.any_run_near(p, radius, |a, b| {
-            self.entries[a..b].iter().any(|e| f(e.position, e.record))
+            self.entries[a..b].iter().any(|e| f(e.position, e.owner))
         })
     }
 
@@ -285,6 +289,58 @@ pub struct OrganGrids {
     /// (while the grid is built). What lets sensing keep a reading ([`crate::sensing`]).
     pub heart_travel: f64,
     pub mouth_travel: f64,
+    /// Hearts and mouths of the creatures that came (born or added) and went (died or
+    /// removed) since the last rebuild, where they were then (taken from [`OrganChanges`] at
+    /// each rebuild): sensing and capture check what they keep from step to step against them
+    /// ([`crate::sensing::SensorMemo`], [`crate::capture::MouthMemo`]).
+    pub arrivals: Vec<(SensedPart, DVec2)>,
+    pub departures: Vec<(SensedPart, DVec2)>,
+}
+
+/// Hearts and mouths that came and went since the last grid rebuild, noted by the grid's
+/// observers as creatures are spawned and despawned.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct OrganChanges {
+    pub arrivals: Vec<(SensedPart, DVec2)>,
+    pub departures: Vec<(SensedPart, DVec2)>,
+}
+
+/// The widest radius of a sensor that can fire (radius > 0, strength ≠ 0) sensing hearts, and
+/// sensing mouths (0 for none): what sizes the grids' cells. Raised as creatures with wider
+/// sensors are spawned, and set afresh by the sensing stage from the sensors it read.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
+pub struct SensorReach {
+    pub hearts: f64,
+    pub mouths: f64,
+}
+
+/// Where the heart and mouth of a creature are (its [`OrganPaths`]), for the organs it has.
+fn organs_at(organs: &Organs, paths: &OrganPaths) -> impl Iterator<Item = (SensedPart, DVec2)> {
+    let heart = organs.heart.map(|_| (SensedPart::Heart, paths.heart[0]));
+    let mouth = organs.mouth.map(|_| (SensedPart::Mouth, paths.mouth[0]));
+    heart.into_iter().chain(mouth)
+}
+
+/// Notes the heart and mouth of a creature that arrives.
+fn note_arrival(
+    added: On<Add<Creature>>,
+    bodies: Query<(&Organs, &OrganPaths)>,
+    mut changes: ResMut<OrganChanges>,
+) {
+    if let Ok((organs, paths)) = bodies.get(added.entity) {
+        changes.arrivals.extend(organs_at(organs, paths));
+    }
+}
+
+/// Notes the heart and mouth of a creature that goes, where it was last.
+fn note_departure(
+    removed: On<Remove<Creature>>,
+    bodies: Query<(&Organs, &OrganPaths)>,
+    mut changes: ResMut<OrganChanges>,
+) {
+    if let Ok((organs, paths)) = bodies.get(removed.entity) {
+        changes.departures.extend(organs_at(organs, paths));
+    }
 }
 
 /// What a bound kept from step to step allows for rounding: in positions (up to the torus'
@@ -437,6 +493,10 @@ impl Plugin for GridPlugin {
         app.init_resource::<HeartRadius>()
             .init_resource::<OrganGrids>()
             .init_resource::<GridNeeds>()
+            .init_resource::<OrganChanges>()
+            .init_resource::<SensorReach>()
+            .add_observer(note_arrival)
+            .add_observer(note_departure)
             .add_systems(
                 SimulationStep,
                 rebuild_grids.in_set(StickyFeetSystems::GridRebuild),
@@ -444,19 +504,31 @@ impl Plugin for GridPlugin {
     }
 }
 
-/// Rebuilds the grids the world needs from the positions after integration (the two side by
-/// side in a large world).
+/// Rebuilds the grids the world needs from the organs' paths after integration (the two side
+/// by side in a large world), and takes in the hearts and mouths that came and went.
+#[allow(clippy::too_many_arguments)]
 pub fn rebuild_grids(
     torus: Res<Torus>,
     needs: Res<GridNeeds>,
     radius: Res<HeartRadius>,
-    dense: Res<DenseWorld>,
+    reach: Res<SensorReach>,
+    count: Res<BodyCount>,
     parallelism: Res<Parallelism>,
+    mut changes: ResMut<OrganChanges>,
     mut grids: ResMut<OrganGrids>,
+    bodies: Query<(Entity, &Organs, &OrganPaths)>,
 ) {
     let grids = &mut *grids;
+    let changes = &mut *changes;
+    for (kept, new) in [
+        (&mut grids.arrivals, &mut changes.arrivals),
+        (&mut grids.departures, &mut changes.departures),
+    ] {
+        kept.clear();
+        kept.append(new);
+    }
     let (heart_sensors, mouth_sensors) = if needs.sensing {
-        dense.sensor_radii()
+        (reach.hearts, reach.mouths)
     } else {
         (0.0, 0.0)
     };
@@ -466,28 +538,27 @@ pub fn rebuild_grids(
         (false, false) => None,
     };
     let mouth_cell = (mouth_sensors > 0.0).then_some(mouth_sensors);
-    let (torus, dense) = (&*torus, &*dense);
+    let torus = &*torus;
+    let bodies = &bodies;
     let (heart_motion, mouth_motion) = parallelism.join(
-        dense.live_points(),
+        count.points,
         || {
-            organ_grid(
-                &mut grids.hearts,
-                torus,
-                dense,
-                heart_cell,
-                &dense.hearts,
-                DenseCreature::heart_at,
-            )
+            organ_grid(&mut grids.hearts, torus, heart_cell, count.creatures, |f| {
+                for (e, organs, paths) in bodies {
+                    if organs.heart.is_some() {
+                        f(e, paths.heart);
+                    }
+                }
+            })
         },
         || {
-            organ_grid(
-                &mut grids.mouths,
-                torus,
-                dense,
-                mouth_cell,
-                &dense.mouths,
-                DenseCreature::mouth_at,
-            )
+            organ_grid(&mut grids.mouths, torus, mouth_cell, count.creatures, |f| {
+                for (e, organs, paths) in bodies {
+                    if organs.mouth.is_some() {
+                        f(e, paths.mouth);
+                    }
+                }
+            })
         },
     );
     grids.max_heart_motion = heart_motion.unwrap_or(0.0);
@@ -495,38 +566,38 @@ pub fn rebuild_grids(
     grids.mouth_travel += mouth_motion.unwrap_or(0.0);
 }
 
-/// Fills `grid` with the organ at `slot` of each of the creature records `records`, in cells at
-/// least `cell` wide (empties it for `None`); returns the largest distance one of them moved in
-/// the step (minimum image), if it was built.
+/// Fills `grid` with the organs `organs` calls its argument with (each creature's
+/// `[position, previous]`), in cells at least `cell` wide for about `expected` of them
+/// (empties it for `None`); returns the largest distance one of them moved in the step
+/// (minimum image), if it was built.
 fn organ_grid(
     grid: &mut PointGrid,
     torus: &Torus,
-    dense: &DenseWorld,
     cell: Option<f64>,
-    records: &[u32],
-    organ: fn(&DenseCreature, bool, &[DensePoint]) -> Option<[DVec2; 2]>,
+    expected: usize,
+    organs: impl FnOnce(&mut dyn FnMut(Entity, [DVec2; 2])),
 ) -> Option<f64> {
     let Some(cell) = cell else {
         grid.rebuild(std::iter::empty());
         return None;
     };
-    grid.configure(torus, cell, records.len());
+    grid.configure(torus, cell, expected);
     let mut max_motion_squared: f64 = 0.0;
-    grid.rebuild(records.iter().filter_map(|&k| {
-        let c = &dense.creatures[k as usize];
-        if !c.alive {
-            return None;
-        }
-        let [position, previous] = organ(c, dense.organs_fresh, &dense.points)?;
+    let mut staging = std::mem::take(&mut grid.listed);
+    staging.clear();
+    organs(&mut |owner, [position, previous]| {
         // The square root of the largest square is the largest length, bit for bit (the root
         // is correctly rounded and monotone): one root per step, not one per organ.
         let moved = torus.minimum_image(position - previous).length_squared();
         max_motion_squared = max_motion_squared.max(moved);
-        Some(GridEntry {
+        staging.push(GridEntry {
             position,
-            record: k,
-        })
-    }));
+            previous,
+            owner,
+        });
+    });
+    grid.rebuild(staging.iter().copied());
+    grid.listed = staging;
     Some(max_motion_squared.sqrt())
 }
 

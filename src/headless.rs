@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::body::{Creature, PointMass, Points, Segment, Segments, Travel};
+use crate::body::{Creature, Frictions, PointMass, Points, Segments, Travel};
 use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
 use crate::contest::{ContestPlugin, TournamentPlugin};
@@ -253,7 +253,6 @@ impl Simulation {
     pub fn prime_sensors(&mut self) {
         if self.stages.sensing {
             let world = self.app.world_mut();
-            let _ = world.run_system_cached(crate::dense::gather);
             let _ = world.run_system_cached(crate::grid::rebuild_grids);
             let _ = world.run_system_cached(crate::sensing::sense);
         }
@@ -303,7 +302,7 @@ impl Simulation {
     pub fn set_threads(&mut self, threads: usize) {
         self.app
             .world_mut()
-            .insert_resource(crate::dense::Parallelism::with_threads(threads));
+            .insert_resource(crate::parallel::Parallelism::with_threads(threads));
     }
 
     /// Runs `n` steps, or fewer if the stability guard stops the world (see
@@ -340,6 +339,15 @@ impl Simulation {
                 })
                 .unwrap_or_default()
         })
+    }
+
+    /// Which physics stages the body pass runs ([`crate::body_pass`]).
+    pub fn body_stages(&self) -> crate::labels::BodyStages {
+        self.app
+            .world()
+            .get_resource::<crate::labels::BodyStages>()
+            .copied()
+            .unwrap_or_default()
     }
 
     /// What the stability guard found, if it stopped the world.
@@ -387,15 +395,14 @@ impl Simulation {
     /// The points of creature `entity`, by local index.
     pub fn points_of(&self, entity: Entity) -> Vec<PointMass> {
         let world = self.app.world();
-        let mut points: Vec<PointMass> = world
+        let frictions = world.get::<Frictions>(entity).map_or(&[][..], |f| &f.0);
+        world
             .get::<Points>(entity)
-            .map(|p| p.entities().to_vec())
-            .unwrap_or_default()
-            .into_iter()
-            .filter_map(|e| world.get::<PointMass>(e).copied())
-            .collect();
-        points.sort_by_key(|p| p.index);
-        points
+            .map_or(&[][..], |p| &p.0)
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PointMass::of(i, p, frictions.get(i).copied().unwrap_or(0.0)))
+            .collect()
     }
 
     /// A report per creature, in id order.
@@ -408,7 +415,7 @@ impl Simulation {
                 let world = self.app.world();
                 let travel = world.get::<Travel>(e).copied().unwrap_or_default();
                 let points = self.points_of(e);
-                let segments = world.get::<Segments>(e).map_or(0, |s| s.entities().len());
+                let segments = world.get::<Segments>(e).map_or(0, |s| s.0.len());
                 let centre = centre_of_mass(&points, &torus);
                 let distance = travel.displacement.length();
                 CreatureReport {
@@ -452,8 +459,8 @@ impl Simulation {
                 }
             }
             let world = self.app.world();
-            for &s in world.get::<Segments>(e).map_or(&[][..], |s| s.entities()) {
-                if let Some(seg) = world.get::<Segment>(s) {
+            for seg in world.get::<Segments>(e).map_or(&[][..], |s| &s.0) {
+                {
                     h.u64(seg.a as u64 | (seg.b as u64) << 16);
                     for v in [
                         seg.length,

@@ -26,8 +26,8 @@ use std::f64::consts::TAU;
 
 use glam::DVec2;
 
+use crate::body::{PointState, Spring};
 use crate::clock::{cycles_per_step, phase_cycles};
-use crate::dense::{DensePoint, DenseSegment};
 use crate::integration::{advance, spring_force};
 use crate::oscillation::{Oscillator, Swing};
 use crate::physics::{Integrator, Physics};
@@ -206,9 +206,9 @@ pub fn step_body(
     physics: &Physics,
     torus: &Torus,
     step: u64,
-    points: &mut [DensePoint],
+    points: &mut [PointState],
     frictions: &[f64],
-    segments: &[DenseSegment],
+    segments: &[Spring],
     (swings, oscillators): (&[Swing], &[Oscillator]),
     scratch: &mut Scratch,
 ) -> Stepped {
@@ -310,7 +310,7 @@ impl WriteBack {
         &mut self,
         torus: &Torus,
         i: usize,
-        p: &mut DensePoint,
+        p: &mut PointState,
         position: DVec2,
         velocity: DVec2,
     ) {
@@ -346,9 +346,9 @@ impl WriteBack {
 fn euler_step(
     physics: &Physics,
     torus: &Torus,
-    points: &mut [DensePoint],
+    points: &mut [PointState],
     frictions: &[f64],
-    segments: &[DenseSegment],
+    segments: &[Spring],
     scratch: &mut Scratch,
 ) -> Stepped {
     let n = points.len();
@@ -388,7 +388,7 @@ fn euler_step(
 #[inline]
 fn spring_forces(
     torus: &Torus,
-    segments: &[DenseSegment],
+    segments: &[Spring],
     x: &[DVec2],
     v: &[DVec2],
     rest: &[f64],
@@ -420,8 +420,8 @@ fn spring_forces(
 #[inline]
 fn accelerations(
     torus: &Torus,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     x: &[DVec2],
     v: &[DVec2],
     rest: &[f64],
@@ -445,7 +445,7 @@ fn rest_lengths(clocks: &[SegmentClock], when: When, rest: &mut Vec<f64>) {
 /// those that end at it (as the friction stage sums the step's terms), into `terms`.
 #[inline]
 fn friction_sums_at(
-    segments: &[DenseSegment],
+    segments: &[Spring],
     clocks: &[SegmentClock],
     n: usize,
     tau: f64,
@@ -467,7 +467,7 @@ fn friction_sums_at(
 /// scratch).
 fn coefficients_at(
     physics: &Physics,
-    segments: &[DenseSegment],
+    segments: &[Spring],
     clocks: &[SegmentClock],
     n: usize,
     tau: f64,
@@ -496,9 +496,9 @@ fn switch_times(clocks: &[SegmentClock], from: f64, to: f64, out: &mut Vec<f64>)
 fn held_euler_substep(
     physics: &Physics,
     torus: &Torus,
-    points: &[DensePoint],
+    points: &[PointState],
     frictions: &[f64],
-    segments: &[DenseSegment],
+    segments: &[Spring],
     scratch: &mut Scratch,
     h: f64,
 ) {
@@ -519,8 +519,8 @@ fn held_euler_substep(
 fn verlet_substep(
     physics: &Physics,
     torus: &Torus,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     scratch: &mut Scratch,
     from: f64,
     to: f64,
@@ -559,7 +559,7 @@ fn verlet_substep(
 /// switches), into `integral`.
 #[allow(clippy::too_many_arguments)]
 fn friction_integrals(
-    segments: &[DenseSegment],
+    segments: &[Spring],
     clocks: &[SegmentClock],
     n: usize,
     from: f64,
@@ -588,8 +588,8 @@ fn friction_integrals(
 #[allow(clippy::too_many_arguments)]
 fn damp_points(
     physics: &Physics,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     clocks: &[SegmentClock],
     v: &mut [DVec2],
     from: f64,
@@ -620,9 +620,9 @@ fn damp_points(
 #[inline]
 fn damp_segment(
     torus: &Torus,
-    s: &DenseSegment,
+    s: &Spring,
     decay: f64,
-    points: &[DensePoint],
+    points: &[PointState],
     x: &[DVec2],
     v: &mut [DVec2],
 ) {
@@ -649,8 +649,8 @@ fn damp_segment(
 fn split_substep(
     physics: &Physics,
     torus: &Torus,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     scratch: &mut Scratch,
     from: f64,
     to: f64,
@@ -725,8 +725,8 @@ fn split_substep(
 fn rk4_substep(
     physics: &Physics,
     torus: &Torus,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     scratch: &mut Scratch,
     from: f64,
     to: f64,

@@ -10,27 +10,21 @@ use bevy_ecs::schedule::ScheduleLabel;
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct SimulationStep;
 
-/// The stages of a step, chained in declaration order.
+/// The stages of a step, chained in declaration order. Which plugin fills each, and what each
+/// reads and writes, is in [`crate::schedule`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum StickyFeetSystems {
-    /// New and removed creatures, and every part written by someone other than the stages,
-    /// copied into the dense arrays the stages compute on.
-    Gather,
-    /// Rest length L_seg (1 + a sin θ) and friction term ±m_k of every segment.
-    Oscillation,
-    /// Each point's friction accumulation f_i: the sum of its segments' terms, clamped to [0, 1].
-    FrictionAccumulation,
-    /// Spring forces, friction and damping, the integrator, and the torus wrap.
-    Integration,
-    /// The uniform grid over the torus used by sensing and capture.
+    /// Oscillation (rest length L_seg (1 + a sin θ) and friction term ±m_k of every segment),
+    /// friction accumulation (each point's f_i, the sum of its segments' terms clamped to
+    /// [0, 1]) and integration (spring forces, friction and damping, the integrator, the torus
+    /// wrap), body by body ([`crate::body_pass`]).
+    StepBodies,
+    /// The uniform grids over the torus used by sensing and capture.
     GridRebuild,
     /// Which sensors fire, and their effect on their segments.
     Sensing,
     /// Mouth–heart captures along the step's paths.
     Capture,
-    /// The stepped state written back from the dense arrays to the components, in the steps
-    /// where someone can see them ([`crate::dense::Publishing`]).
-    Publish,
     /// Removal of captured creatures and placement of the winners' copies.
     Reproduction,
     /// The step counter advances; always last.
@@ -39,16 +33,28 @@ pub enum StickyFeetSystems {
 
 impl StickyFeetSystems {
     /// Every set, in step order.
-    pub const ALL: [StickyFeetSystems; 10] = [
-        StickyFeetSystems::Gather,
-        StickyFeetSystems::Oscillation,
-        StickyFeetSystems::FrictionAccumulation,
-        StickyFeetSystems::Integration,
+    pub const ALL: [StickyFeetSystems; 6] = [
+        StickyFeetSystems::StepBodies,
         StickyFeetSystems::GridRebuild,
         StickyFeetSystems::Sensing,
         StickyFeetSystems::Capture,
-        StickyFeetSystems::Publish,
         StickyFeetSystems::Reproduction,
         StickyFeetSystems::Clock,
     ];
+}
+
+/// Which of the physics stages the body pass runs ([`StickyFeetSystems::StepBodies`]): each
+/// stage's plugin switches its own on, so a stage whose plugin is left out does not run.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BodyStages {
+    pub oscillation: bool,
+    pub friction: bool,
+    pub integration: bool,
+}
+
+impl BodyStages {
+    /// Switches a stage on in `app` (what the physics plugins call).
+    pub fn switch_on(app: &mut bevy_app::App, stage: impl FnOnce(&mut BodyStages)) {
+        stage(&mut app.world_mut().get_resource_or_init::<BodyStages>());
+    }
 }

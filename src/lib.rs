@@ -10,10 +10,11 @@
 //!
 //! | concept | file |
 //! |---|---|
-//! | the parts of a creature as components | [`body`] |
+//! | a creature's body as components on its entity | [`body`] |
 //! | world size, torus wrap, minimum image | [`torus`] |
 //! | physical constants, integrators | [`physics`] |
 //! | the step counter and drift-free phases | [`clock`] |
+//! | the body pass: stages 1–3 body by body | [`body_pass`] |
 //! | stage 1: rest length and friction term | [`oscillation`] |
 //! | stage 2: friction accumulation | [`friction`] |
 //! | stage 3: springs, friction, integrator, wrap | [`integration`] |
@@ -31,7 +32,7 @@
 //! | the step schedule, the plugins that fill its sets | [`schedule`] |
 //! | creature files | [`creature`] |
 //! | spawning and reading back bodies | [`spawn`] |
-//! | the dense per-creature arrays the stages compute on | [`dense`] |
+//! | threads, and passes over the creatures shared among them | [`parallel`] |
 //! | the physics on plain arrays, for benchmarks and tests | [`reference`] |
 //! | placing creatures without overlap | [`placement`] |
 //! | scenario files | [`scenario`] |
@@ -62,8 +63,8 @@
 //! ## Schedules and sets
 //!
 //! One step is one run of [`schedule::SimulationStep`], single-threaded, its sets
-//! [`schedule::StickyFeetSystems`] chained: `Gather → Oscillation → FrictionAccumulation →
-//! Integration → GridRebuild → Sensing → Capture → Publish → Reproduction → Clock`. A host app adds
+//! [`schedule::StickyFeetSystems`] chained: `StepBodies (oscillation, friction, integration) →
+//! GridRebuild → Sensing → Capture → Reproduction → Clock`. A host app adds
 //! [`schedule::StickyFeetPlugins`], which steps the schedule from `FixedUpdate` (or a schedule
 //! the host names); the headless [`headless::Simulation`] steps it directly.
 
@@ -79,7 +80,6 @@ pub mod checkpoint;
 pub mod clock;
 pub mod contest;
 pub mod creature;
-pub mod dense;
 pub mod error;
 pub mod friction;
 #[doc(hidden)]
@@ -99,6 +99,7 @@ pub mod oscillation;
 pub mod output;
 #[cfg(feature = "pictures")]
 pub mod palette;
+pub mod parallel;
 pub mod physics;
 pub mod placement;
 #[cfg(feature = "pictures")]
@@ -135,19 +136,19 @@ pub use glam;
 /// The types most users need.
 pub mod prelude {
     pub use crate::body::{
-        Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentDrive, SegmentOf,
-        Segments, SensedPart, Sensor, SensorReading, SensorTarget, Travel,
+        BodyCount, Creature, Frictions, OrganPaths, Organs, PointMass, PointState, Points, Segment,
+        SegmentDrive, Segments, SensedPart, Sensor, SensorReading, SensorReadings, SensorTarget,
+        Sensors, Spring, Springs, Travel,
     };
-    pub use crate::body_pass::BodyPass;
     pub use crate::capture::{Capture, CapturePlugin};
     pub use crate::clock::SimClock;
     pub use crate::creature::CreatureDesc;
-    pub use crate::dense::Publishing;
     pub use crate::friction::FrictionPlugin;
     pub use crate::grid::{GridPlugin, HeartRadius};
     pub use crate::headless::{Simulation, Stages};
     pub use crate::integration::IntegrationPlugin;
     pub use crate::oscillation::OscillationPlugin;
+    pub use crate::parallel::Parallelism;
     pub use crate::physics::{Integrator, Physics};
     pub use crate::placement::Placement;
     pub use crate::reproduction::{EvolutionCounters, ReproductionPlugin, ReproductionSettings};

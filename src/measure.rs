@@ -4,7 +4,7 @@
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::body::{Heart, Mouth, PointMass, Points, Segment, Segments, Sensor, Travel};
+use crate::body::{Organs, Points, Segments, Sensors, Travel};
 use crate::creature::{CreatureDesc, PointDesc, SegmentDesc};
 use crate::headless::{Simulation, Stages, centre_of_mass};
 use crate::physics::Physics;
@@ -29,18 +29,10 @@ pub struct SoloMotion {
 
 fn axis(sim: &Simulation, creature: bevy_ecs::entity::Entity, torus: &Torus) -> Option<DVec2> {
     let world = sim.world();
-    let mut heart = None;
-    let mut mouth = None;
-    for &p in world.get::<Points>(creature)?.entities() {
-        let point = world.get::<PointMass>(p)?;
-        if world.get::<Heart>(p).is_some() {
-            heart = Some(point.position);
-        }
-        if world.get::<Mouth>(p).is_some() {
-            mouth = Some(point.position);
-        }
-    }
-    Some(torus.minimum_image(mouth? - heart?))
+    let points = &world.get::<Points>(creature)?.0;
+    let organs = world.get::<Organs>(creature)?;
+    let at = |i: Option<u16>| Some(points.get(i? as usize)?.position);
+    Some(torus.minimum_image(at(organs.mouth)? - at(organs.heart)?))
 }
 
 fn signed_angle(from: DVec2, to: DVec2) -> f64 {
@@ -133,11 +125,13 @@ pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<
         // The first sensor that can fire, and where it looks.
         let world = sim.world();
         let points = sim.points_of(e);
+        let sensors = &world.get::<Sensors>(e)?.0;
         let target = world
             .get::<Segments>(e)?
-            .entities()
+            .0
             .iter()
-            .filter_map(|&s| Some((world.get::<Segment>(s)?, world.get::<Sensor>(s)?)))
+            .zip(sensors)
+            .filter_map(|(s, x)| Some((s, x.as_ref()?)))
             .filter(|(_, x)| x.radius > 0.0 && x.strength != 0.0)
             .find_map(|(s, x)| {
                 sensor_centre(

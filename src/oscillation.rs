@@ -10,25 +10,30 @@
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
-use crate::body::{Segment, SegmentDrive};
-use crate::body_pass::{BodyPass, DeferredStages, OscillationWork};
-use crate::clock::{SimClock, cycles_per_step, phase_cycles};
-use crate::dense::{DenseWorld, DrivesComputed, Parallelism, for_each_body};
-use crate::labels::{SimulationStep, StickyFeetSystems};
-use crate::physics::Physics;
+use crate::body::{Segment, SegmentDrive, Spring};
+use crate::clock::{cycles_per_step, phase_cycles};
+use crate::labels::BodyStages;
 
-/// Fills [`StickyFeetSystems::Oscillation`] with [`oscillate`].
+/// Switches the oscillation stage on in the body pass
+/// ([`crate::labels::StickyFeetSystems::StepBodies`], which runs [`oscillate_body`]).
 pub struct OscillationPlugin;
 
 impl Plugin for OscillationPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
-            SimulationStep,
-            oscillate.in_set(StickyFeetSystems::Oscillation),
-        )
-        .insert_resource(DrivesComputed(true));
+        BodyStages::switch_on(app, |s| s.oscillation = true);
     }
 }
+
+/// Each segment's [`Swing`], in file order: the oscillation stage's view of its segments, with
+/// what their sensors add at their last readings. Derived from [`crate::body::Segments`],
+/// [`crate::body::Sensors`] and [`crate::body::SensorReadings`] by the body pass whenever one
+/// of them changed.
+#[derive(Component, Debug, Clone, Default, PartialEq)]
+pub struct Swings(pub Vec<Swing>);
+
+/// Each segment's [`Oscillator`], in file order, advanced step by step by the oscillation stage.
+#[derive(Component, Debug, Clone, Default, PartialEq)]
+pub struct Oscillators(pub Vec<Oscillator>);
 
 /// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
 /// one rotation per step (4 multiplications instead of a `sincos`). Each block starts afresh from
@@ -168,42 +173,6 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
     swing.drive(sin, cos)
 }
 
-/// Writes every live segment's drive for the current step into the dense arrays (published to
-/// [`SegmentDrive`] after integration), or, in a body-by-body pass
-/// ([`crate::body_pass::BodyPass`]), leaves that to the integration stage's pass.
-pub fn oscillate(
-    clock: Res<SimClock>,
-    physics: Res<Physics>,
-    parallelism: Res<Parallelism>,
-    pass: Option<Res<BodyPass>>,
-    mut deferred: Option<ResMut<DeferredStages>>,
-    mut dense: ResMut<DenseWorld>,
-    mut scratch: Local<Vec<()>>,
-) {
-    let (step, dt) = (clock.step, physics.dt);
-    let restart = physics.is_changed();
-    if let Some(deferred) = deferred.as_mut().filter(|d| d.defers(pass.as_deref())) {
-        // The integration stage's pass does it, body by body.
-        deferred.oscillation = Some(OscillationWork { step, dt, restart });
-        return;
-    }
-    for_each_body(
-        &mut dense,
-        &parallelism,
-        &mut scratch,
-        |body, _: &mut ()| {
-            oscillate_body(
-                step,
-                dt,
-                restart,
-                body.swings,
-                body.oscillators,
-                body.segments,
-            )
-        },
-    );
-}
-
 /// The oscillation stage for one body: every segment's drive at `step` (`restart`: forget the
 /// rolling sin/cos, as after a change of dt).
 #[inline]
@@ -213,7 +182,7 @@ pub fn oscillate_body(
     restart: bool,
     swings: &[Swing],
     oscillators: &mut [Oscillator],
-    segments: &mut [crate::dense::DenseSegment],
+    segments: &mut [Spring],
 ) {
     for ((w, o), s) in swings
         .iter()

@@ -11,7 +11,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::{PointMass, Points, Segment, Segments};
+use crate::body::{Frictions, Points, Segments};
 use crate::clock::{SimClock, cycles_per_step, phase_cycles};
 use crate::integration::{advance, spring_force};
 use crate::oscillation::RESYNC_STEPS;
@@ -62,26 +62,18 @@ impl FlatWorld {
             step,
             ..FlatWorld::default()
         };
-        let mut creatures: Vec<(u64, Vec<Entity>, Vec<Entity>)> = world
-            .query::<(&crate::body::Creature, &Points, &Segments)>()
-            .iter(world)
-            .map(|(c, p, s)| (c.id, p.entities().to_vec(), s.entities().to_vec()))
-            .collect();
-        creatures.sort_by_key(|c| c.0);
-        for (_, points, segments) in creatures {
+        let mut query = world.query::<(&crate::body::Creature, &Points, &Frictions, &Segments)>();
+        let mut creatures: Vec<_> = query.iter(world).collect();
+        creatures.sort_by_key(|c| c.0.id);
+        for (_, points, frictions, segments) in creatures {
             let first = flat.position.len();
-            let mut body: Vec<PointMass> = points
-                .iter()
-                .filter_map(|&e| world.get::<PointMass>(e).copied())
-                .collect();
-            body.sort_by_key(|p| p.index);
-            for p in &body {
+            for (p, &f) in points.0.iter().zip(&frictions.0) {
                 flat.position.push(p.position);
                 flat.velocity.push(p.velocity);
                 flat.mass.push(p.mass);
-                flat.friction.push(p.friction);
+                flat.friction.push(f);
             }
-            for s in segments.iter().filter_map(|&e| world.get::<Segment>(e)) {
+            for s in &segments.0 {
                 flat.a.push((first + s.a as usize) as u32);
                 flat.b.push((first + s.b as usize) as u32);
                 flat.length.push(s.length);

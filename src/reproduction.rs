@@ -19,13 +19,13 @@ use glam::DVec2;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use crate::body::{Creature, PointMass, Points};
+use crate::body::{BodyCount, Creature, Points};
 use crate::capture::{Capture, read_captures};
 use crate::clock::SimClock;
 use crate::creature::CreatureDesc;
-use crate::dense::{CreatureSlot, DenseWorld, Parallelism};
 use crate::labels::{SimulationStep, StickyFeetSystems};
 use crate::mutation::try_mutate_once;
+use crate::parallel::Parallelism;
 use crate::placement::{Occupancy, TorusBox};
 use crate::rng::SimRng;
 use crate::spawn::spawn_creature;
@@ -116,8 +116,8 @@ impl Plugin for ReproductionPlugin {
 }
 
 /// The axis-aligned box of every creature alive, from its current points (unwrapped around its
-/// first point): worked out from the dense arrays for creatures they hold (on the threads,
-/// into `held`: one per record, with its owner), from the components for any not gathered yet.
+/// first point), worked out on the threads in a large world (into `held`: one per creature,
+/// with its owner).
 pub fn occupancy_of(
     world: &mut World,
     occupancy: &mut Occupancy,
@@ -126,50 +126,19 @@ pub fn occupancy_of(
     let torus = *world.resource::<Torus>();
     occupancy.clear(&torus);
     held.clear();
-    if let (Some(dense), Some(parallelism)) = (
-        world.get_resource::<DenseWorld>(),
-        world.get_resource::<Parallelism>(),
-    ) {
-        parallelism.map_into(dense.live_points(), dense.creatures.len(), held, |k| {
-            let c = dense.creatures[k].alive.then_some(&dense.creatures[k])?;
-            let (lo, hi) = bounds(
-                dense.points[c.point_range()].iter().map(|p| p.position),
-                &torus,
-            )?;
-            Some((box_around(lo, hi, &torus), c.entity))
-        });
-    }
-    let mut creatures =
-        world.query_filtered::<(Entity, &Points, Option<&CreatureSlot>), With<Creature>>();
-    let mut points = world.query::<&PointMass>();
-    let dense = world.get_resource::<DenseWorld>();
-    let held = &*held;
-    if let Some(dense) = dense
-        && dense.live_records() == creatures.iter(world).len()
-    {
-        // Every creature is in the arrays (as many as there are records alive): the boxes in
-        // record order, without meeting the records out of order from the components. (A host
-        // system that, within one step, both spawns a creature and despawns another before
-        // this stage would pass the count with a stale box and without the new one; it should
-        // mark the change, `DenseWorld::mark_births_and_deaths`, as any stage must.)
-        // (The boxes alone, in record order: not the records again, which in a large world
-        // have left the cache.)
-        occupancy.fill(held.iter().flatten().copied());
-        return;
-    }
-    occupancy.fill(creatures.iter(world).filter_map(|(owner, body, slot)| {
-        if let Some(k) = dense.zip(slot).and_then(|(d, s)| d.record_of(owner, s)) {
-            return held.get(k).copied().flatten().map(|(b, _)| (b, owner));
-        }
-        let (lo, hi) = bounds(
-            points
-                .iter_many(world, body.entities())
-                .flatten()
-                .map(|p| p.position),
-            &torus,
-        )?;
+    let parallelism = world
+        .get_resource::<Parallelism>()
+        .cloned()
+        .unwrap_or_default();
+    let points = world.get_resource::<BodyCount>().map_or(0, |c| c.points);
+    let mut creatures = world.query_filtered::<(Entity, &Points), With<Creature>>();
+    let bodies: Vec<(Entity, &Points)> = creatures.iter(world).collect();
+    parallelism.map_into(points, bodies.len(), held, |k| {
+        let (owner, body) = bodies[k];
+        let (lo, hi) = bounds(body.0.iter().map(|p| p.position), &torus)?;
         Some((box_around(lo, hi, &torus), owner))
-    }));
+    });
+    occupancy.fill(held.iter().flatten().copied());
 }
 
 /// The box with corners `lo` and `hi` (unwrapped).
@@ -200,7 +169,7 @@ fn bounds(positions: impl Iterator<Item = DVec2>, torus: &Torus) -> Option<(DVec
 pub struct StepOccupancy {
     pub boxes: Occupancy,
     step: Option<u64>,
-    /// Scratch: the box of every dense record, with its owner.
+    /// Scratch: the box of every creature, with its owner.
     held: Vec<Option<(TorusBox, Entity)>>,
 }
 
@@ -252,16 +221,12 @@ pub fn remove_prey(world: &mut World, capture: &Capture, step: u64) -> bool {
     true
 }
 
-/// The creatures a step's captures added, and those they removed with their slots (scratch).
-type CaptureOutcomes = (Vec<Entity>, Vec<(Entity, CreatureSlot)>);
-
 /// Applies this step's captures under the lone-ancestor rules.
 pub fn reproduce(
     world: &mut World,
     mut cursor: Local<MessageCursor<Capture>>,
     mut occupancy: Local<StepOccupancy>,
     mut captures: Local<Vec<Capture>>,
-    mut outcomes: Local<CaptureOutcomes>,
 ) {
     read_captures(world, &mut cursor, &mut captures);
     if captures.is_empty() {
@@ -269,17 +234,13 @@ pub fn reproduce(
     }
     let settings = *world.resource::<ReproductionSettings>();
     let step = world.resource::<SimClock>().step;
-    // What was added and removed, for the next gather.
-    let (births, deaths) = &mut *outcomes;
-    // The boxes are taken while every creature is still in the arrays, before a prey goes.
+    // The boxes are taken while every creature is alive, before a prey goes.
     occupancy.ready(world);
     for capture in captures.iter() {
         // The prey goes first, so its place is free for the child.
-        let slot = world.get::<CreatureSlot>(capture.prey).copied();
         if !remove_prey(world, capture, step) {
             continue;
         }
-        deaths.extend(slot.map(|slot| (capture.prey, slot)));
         occupancy.remove(world, capture.prey);
 
         let Some(parent) = world
@@ -306,7 +267,6 @@ pub fn reproduce(
         let pose = free_pose(world, &mut occupancy, &child, settings.placement_tries);
         let placed = pose.map(|pose| {
             let entity = spawn_creature(world, &child, pose, species);
-            births.push(entity);
             occupancy.boxes.own_last(entity);
             world.get::<Creature>(entity).map_or(0, |c| c.id)
         });
@@ -331,9 +291,6 @@ pub fn reproduce(
                 mutations: mutations.iter().map(|m| m.to_string()).collect(),
             });
         }
-    }
-    if let Some(mut dense) = world.get_resource_mut::<DenseWorld>() {
-        dense.note_capture_outcomes(births.drain(..), deaths.drain(..));
     }
 }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::body::{Creature, Heart, Mouth, PointMass, Points, Segment, Segments, Sensor};
+use crate::body::{Creature, Frictions, Organs, Points, Segments, Sensor, Sensors};
 use crate::checkpoint::Checkpoint;
 use crate::clock::SimClock;
 use crate::error::{Error, Result};
@@ -179,52 +179,30 @@ impl Scene {
         let types = world
             .get_resource::<TypeRegistry>()
             .map_or_else(Vec::new, |t| t.types.clone());
-        let mut q = world.query::<(&Creature, &Points, Option<&Segments>)>();
+        let mut q = world.query::<(&Creature, &Points, &Frictions, &Organs, &Segments, &Sensors)>();
         let mut creatures: Vec<SceneCreature> = q
             .iter(world)
-            .map(|(c, points, segments)| {
-                let mut pts: Vec<(PointMass, bool, bool)> = points
-                    .entities()
-                    .iter()
-                    .filter_map(|&p| {
-                        let e = world.get_entity(p).ok()?;
-                        Some((
-                            *e.get::<PointMass>()?,
-                            e.contains::<Heart>(),
-                            e.contains::<Mouth>(),
-                        ))
-                    })
-                    .collect();
-                pts.sort_by_key(|p| p.0.index);
-                let segs: Vec<(Segment, Option<Sensor>)> = segments
-                    .map(|s| s.entities())
-                    .unwrap_or_default()
-                    .iter()
-                    .filter_map(|&s| {
-                        let e = world.get_entity(s).ok()?;
-                        Some((*e.get::<Segment>()?, e.get::<Sensor>().copied()))
-                    })
-                    .collect();
-                SceneCreature {
+            .map(
+                |(c, points, frictions, organs, segments, sensors)| SceneCreature {
                     id: c.id,
                     species: c.species,
-                    points: pts.iter().map(|p| p.0.position).collect(),
-                    friction: pts.iter().map(|p| p.0.friction).collect(),
-                    heart: pts.iter().position(|p| p.1).unwrap_or(0),
-                    mouth: pts.iter().position(|p| p.2),
-                    segments: segs
+                    points: points.0.iter().map(|p| p.position).collect(),
+                    friction: frictions.0.clone(),
+                    heart: organs.heart.map_or(0, usize::from),
+                    mouth: organs.mouth.map(usize::from),
+                    segments: segments
+                        .0
                         .iter()
-                        .map(|(s, _)| (s.a as usize, s.b as usize))
+                        .map(|s| (s.a as usize, s.b as usize))
                         .collect(),
-                    sensors: segs
+                    sensors: sensors
+                        .0
                         .iter()
                         .enumerate()
-                        .filter_map(|(k, (_, x))| {
-                            x.map(|sensor| SceneSensor { segment: k, sensor })
-                        })
+                        .filter_map(|(k, x)| x.map(|sensor| SceneSensor { segment: k, sensor }))
                         .collect(),
-                }
-            })
+                },
+            )
             .collect();
         creatures.sort_by_key(|c| c.id);
         Scene {

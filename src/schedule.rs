@@ -5,18 +5,18 @@
 //! 100-creature world) with ambiguity detection set to `Error`, so two systems that touch the same
 //! data always run in a declared order. Its sets, chained in this order:
 //!
-//! | set | filled by | what it does |
-//! |---|---|---|
-//! | [`StickyFeetSystems::Gather`] | [`crate::dense::DenseWorldPlugin`] (part of [`SimulationCorePlugin`]) | copy new creatures, and every part someone other than the stages wrote, into the dense arrays (nothing inside a batch after a step without captures) |
-//! | [`StickyFeetSystems::Oscillation`] | [`crate::oscillation::OscillationPlugin`] | rest length and friction term of every segment (by default left to the integration stage's pass, body by body: [`crate::body_pass`]) |
-//! | [`StickyFeetSystems::FrictionAccumulation`] | [`crate::friction::FrictionPlugin`] | sum and clamp each point's friction (the same) |
-//! | [`StickyFeetSystems::Integration`] | [`crate::integration::IntegrationPlugin`] | spring forces, friction, integrator, torus wrap; first, for each body, the work the two stages before left to it |
-//! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | spatial grids of hearts and mouths |
-//! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | sensor readings |
-//! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | swept mouth–heart tests, [`crate::capture::Capture`] messages |
-//! | [`StickyFeetSystems::Publish`] | [`crate::dense::DenseWorldPlugin`] | add the step's motion to every creature's travel; write positions, velocities, friction, drives and travel back to the components (at the end of a batch of steps, and in a step with a fault: [`crate::dense::Publishing`]) |
-//! | [`StickyFeetSystems::Reproduction`] | [`crate::reproduction::ReproductionPlugin`] | despawn the prey, place the (mutated) copy |
-//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::capture::CapturePlugin`] | advance [`SimClock`] by one step; age capture messages |
+//! | set | filled by | reads | writes |
+//! |---|---|---|---|
+//! | [`StickyFeetSystems::StepBodies`] | [`crate::body_pass::BodyPassPlugin`] (part of [`SimulationCorePlugin`]), running the stages that [`crate::oscillation::OscillationPlugin`], [`crate::friction::FrictionPlugin`] and [`crate::integration::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Swings`, `Oscillators`, `OrganPaths`, `Travel`, `Stepping`; `PartsMoved`, `Instability` |
+//! | [`StickyFeetSystems::GridRebuild`] | [`crate::grid::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
+//! | [`StickyFeetSystems::Sensing`] | [`crate::sensing::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
+//! | [`StickyFeetSystems::Capture`] | [`crate::capture::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::capture::Capture`] messages |
+//! | [`StickyFeetSystems::Reproduction`] | [`crate::reproduction::ReproductionPlugin`] | capture messages, every creature's `Points` | despawns the prey, spawns the (mutated) copy |
+//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::capture::CapturePlugin`] | | advance [`SimClock`] by one step; age capture messages |
+//!
+//! Creatures coming and going reach the stages through component hooks and observers: the
+//! [`crate::body::BodyCount`] kept by [`crate::body::Creature`]'s hooks, the hearts and mouths
+//! that came and went noted by the grid's observers ([`crate::grid::OrganChanges`]).
 //!
 //! A host app steps the schedule from one exclusive system, [`drive_simulation`], placed in
 //! `FixedUpdate` by default or in any schedule it names with [`StickyFeetPlugins::in_schedule`].
@@ -28,12 +28,14 @@ use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
+use crate::body::BodyCount;
+use crate::body_pass::BodyPassPlugin;
 use crate::capture::CapturePlugin;
 use crate::clock::SimClock;
-use crate::dense::DenseWorldPlugin;
 use crate::friction::FrictionPlugin;
 use crate::integration::IntegrationPlugin;
 use crate::oscillation::OscillationPlugin;
+use crate::parallel::Parallelism;
 use crate::physics::Physics;
 use crate::reproduction::ReproductionPlugin;
 use crate::rng::SimRng;
@@ -76,7 +78,9 @@ impl Plugin for SimulationCorePlugin {
             .init_resource::<SimClock>()
             .init_resource::<SimRng>()
             .init_resource::<TypeRegistry>()
-            .init_resource::<SimulationDriver>();
+            .init_resource::<SimulationDriver>()
+            .init_resource::<BodyCount>()
+            .init_resource::<Parallelism>();
 
         let mut schedule = Schedule::new(SimulationStep);
         schedule
@@ -91,7 +95,7 @@ impl Plugin for SimulationCorePlugin {
             schedule.configure_sets(pair[0].before(pair[1]));
         }
         app.add_schedule(schedule);
-        app.add_plugins(DenseWorldPlugin);
+        app.add_plugins(BodyPassPlugin);
 
         if let Some(host) = self.host_schedule {
             app.add_systems(host, drive_simulation);
@@ -117,40 +121,28 @@ pub fn drive_simulation(world: &mut World) {
     run_steps(world, u64::from(driver.steps_per_run));
 }
 
-/// Runs [`SimulationStep`] `n` times back to back, on the world's [`crate::dense::Parallelism`]
-/// pool if it has one (so that the sequential stages' thread takes part in the parallel ones).
-/// No code outside the stages runs between these steps, so each tells the dense arrays what it
-/// may skip ([`crate::dense::StepKind`]): the components are read at the first step and written
-/// at the last (and at every [`TICK_CHECK_STEPS`]-th, and in a step with a fault).
-/// Stops early, and does not start, once the stability guard has found a fault
+/// Runs [`SimulationStep`] `n` times back to back, on the world's [`Parallelism`] pool if it
+/// has one (so that the sequential stages' thread takes part in the parallel ones). Stops
+/// early, and does not start, once the stability guard has found a fault
 /// ([`crate::stability::Instability`]). Every [`TICK_CHECK_STEPS`] steps it lets the world
 /// check its change ticks, as a host app's `App::update` does.
 pub fn run_steps(world: &mut World, n: u64) {
     let parallelism = world
-        .get_resource::<crate::dense::Parallelism>()
+        .get_resource::<Parallelism>()
         .cloned()
         .unwrap_or_default();
-    let points = world
-        .get_resource::<crate::dense::DenseWorld>()
-        .map_or(0, |d| d.live_points());
+    let points = world.get_resource::<BodyCount>().map_or(0, |c| c.points);
     parallelism.install_warm(points, || {
         let mut left = n;
         while left > 0 {
             let chunk = left.min(TICK_CHECK_STEPS);
-            let first = left == n;
             let stopped = world.schedule_scope(SimulationStep, |world, schedule| {
-                for i in 0..chunk {
+                for _ in 0..chunk {
                     if world
                         .get_resource::<crate::stability::Instability>()
                         .is_some_and(|i| i.0.is_some())
                     {
                         return true;
-                    }
-                    if let Some(mut dense) = world.get_resource_mut::<crate::dense::DenseWorld>() {
-                        dense.begin_step(crate::dense::StepKind {
-                            continues: !(first && i == 0),
-                            interior: i + 1 < chunk,
-                        });
                     }
                     schedule.run(world);
                 }

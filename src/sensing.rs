@@ -17,11 +17,15 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use crate::body::{SensedPart, Sensor, SensorReading};
-use crate::dense::{DenseWorld, Parallelism, SensorProbe};
-use crate::grid::{ChangeMarks, GridNeeds, GridPlugin, OrganGrids, PointGrid, rounding_allowance};
+use crate::body::{
+    BodyCount, Creature, PartsMoved, PointState, Points, Segments, SensedPart, Sensor,
+    SensorReadings, Sensors,
+};
+use crate::grid::{
+    ChangeMarks, GridNeeds, GridPlugin, OrganGrids, PointGrid, SensorReach, rounding_allowance,
+};
 use crate::labels::{SimulationStep, StickyFeetSystems};
-use crate::oscillation::Swing;
+use crate::parallel::Parallelism;
 use crate::torus::Torus;
 
 /// How a sensor's reading depends on what is inside it.
@@ -56,7 +60,9 @@ impl Plugin for SensingPlugin {
         app.init_resource::<SensorResponse>()
             .init_resource::<SensingWraps>();
         app.world_mut().resource_mut::<GridNeeds>().sensing = true;
-        app.add_systems(SimulationStep, sense.in_set(StickyFeetSystems::Sensing));
+        app.register_required_components::<Creature, SensorProbes>()
+            .add_observer(widen_reach)
+            .add_systems(SimulationStep, sense.in_set(StickyFeetSystems::Sensing));
     }
 }
 
@@ -164,7 +170,7 @@ fn sensor_frame(
 /// angle θ between span and span₀ has sin θ = |span₀ × e| / (|span₀| |span|) ≤ 1/3, and
 /// |u − u₀| = 2 sin(θ/2) ≤ sin θ / cos(θ/2) ≤ 1.0146 · (4/3) |span₀ × e| / |span₀|², under
 /// `swing` = 1.36 |distance| / |span₀|² times |span₀ × e|. Parts that came or went are checked
-/// against `centre` ([`DenseWorld::arrivals`]); anything else that moved parts voids every
+/// against `centre` ([`OrganGrids::arrivals`]); anything else that moved parts voids every
 /// kept reading.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorMemo {
@@ -265,83 +271,196 @@ impl SensorMemo {
     }
 }
 
-/// Reads every live sensor from the positions after this step's integration, into the dense
-/// arrays (read by the next oscillation stage) and into [`SensorReading`] where it changed.
-#[allow(clippy::too_many_arguments)]
+/// What the sensing stage reads of one sensor, in one small record: the sensor's segment and
+/// end points (local indices), its geometry, and its memo.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorProbe {
+    /// The segment that carries it, and the segment's two end points.
+    pub segment: u16,
+    pub a: u16,
+    pub b: u16,
+    pub turn: SensorTurn,
+    pub distance: f64,
+    /// 0 for a sensor that is not read (no radius, strength 0, bad end points, or a plant
+    /// sensor): it reads 0.
+    pub radius: f64,
+    /// Its radius if it can fire (radius > 0, strength ≠ 0), else 0: what sizes the grids
+    /// ([`SensorReach`]).
+    pub reach: f64,
+    pub senses: SensedPart,
+    /// Its last reading, and what the sensing stage needs to know whether it still holds.
+    pub memo: SensorMemo,
+}
+
+/// The probe of every sensor of a creature, in segment order: the sensing stage's own view of
+/// the creature's [`Sensors`], rebuilt when its sensors or segments change.
+#[derive(Component, Debug, Clone, Default, PartialEq)]
+pub struct SensorProbes(pub Vec<SensorProbe>);
+
+impl SensorProbes {
+    /// The probes of `sensors` on `segments` of a body of `points` points, with their last
+    /// `readings` (none of them kept: each is read afresh at the next step).
+    pub fn of(
+        sensors: &Sensors,
+        segments: &Segments,
+        readings: &SensorReadings,
+        points: usize,
+    ) -> SensorProbes {
+        let mut probes = Vec::new();
+        for (k, (sensor, segment)) in sensors.0.iter().zip(&segments.0).enumerate() {
+            let Some(sensor) = sensor else {
+                continue;
+            };
+            let live = sensor.radius > 0.0 && sensor.strength != 0.0;
+            let read = live
+                && (segment.a as usize) < points
+                && (segment.b as usize) < points
+                && sensor.senses != SensedPart::Plant;
+            probes.push(SensorProbe {
+                segment: k as u16,
+                a: segment.a,
+                b: segment.b,
+                turn: SensorTurn::of(sensor),
+                distance: sensor.distance,
+                radius: if read { sensor.radius } else { 0.0 },
+                reach: if live { sensor.radius } else { 0.0 },
+                senses: sensor.senses,
+                memo: SensorMemo::unread(readings.0.get(k).copied().unwrap_or(0.0)),
+            });
+        }
+        SensorProbes(probes)
+    }
+
+    /// The widest reach among these probes of sensors of hearts, and of mouths, with `reach`.
+    fn widest(&self, reach: SensorReach) -> SensorReach {
+        self.0.iter().fold(reach, |r, p| match p.senses {
+            SensedPart::Heart => SensorReach {
+                hearts: r.hearts.max(p.reach),
+                ..r
+            },
+            SensedPart::Mouth => SensorReach {
+                mouths: r.mouths.max(p.reach),
+                ..r
+            },
+            SensedPart::Plant => r,
+        })
+    }
+}
+
+/// Widens [`SensorReach`] for a creature that arrives with wider sensors, so that the grids are
+/// sized for them from its first step.
+fn widen_reach(
+    added: On<Add<Creature>>,
+    bodies: Query<(&Sensors, &Segments, &SensorReadings, &Points)>,
+    mut reach: ResMut<SensorReach>,
+) {
+    if let Ok((sensors, segments, readings, points)) = bodies.get(added.entity) {
+        if sensors.0.iter().all(Option::is_none) {
+            return;
+        }
+        let probes = SensorProbes::of(sensors, segments, readings, points.0.len());
+        *reach = probes.widest(*reach);
+    }
+}
+
+/// What one run of creatures of the sensing stage gathers: the widest reach of their sensors.
+#[derive(Debug, Default)]
+pub struct SensingScratch {
+    reach: SensorReach,
+}
+
+/// Reads every live sensor from the positions after this step's integration into its
+/// creature's [`SensorProbes`], and into [`SensorReadings`] where it changed (read by the next
+/// oscillation stage).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn sense(
     torus: Res<Torus>,
     response: Res<SensorResponse>,
     wraps: Res<SensingWraps>,
     grids: Res<OrganGrids>,
     parallelism: Res<Parallelism>,
-    mut dense: ResMut<DenseWorld>,
-    mut readings: Query<&mut SensorReading>,
-    mut changed: Local<Vec<Vec<u32>>>,
+    count: Res<BodyCount>,
+    parts_moved: Res<PartsMoved>,
+    mut reach: ResMut<SensorReach>,
+    mut bodies: Query<(
+        Entity,
+        &Points,
+        Ref<Segments>,
+        Ref<Sensors>,
+        &mut SensorProbes,
+        &mut SensorReadings,
+    )>,
+    mut scratch: Local<Vec<SensingScratch>>,
     mut near: Local<[ChangeMarks; 2]>,
 ) {
-    let dense = &mut *dense;
-    let live_points = dense.live_points();
     let mut moved =
-        dense.parts_moved || torus.is_changed() || response.is_changed() || wraps.is_changed();
+        parts_moved.0 || torus.is_changed() || response.is_changed() || wraps.is_changed();
     // Where hearts and mouths came and went, so that a kept reading checks them only if one is
     // near it.
-    let (heart_radius, mouth_radius) = dense.sensor_radii();
     let [near_hearts, near_mouths] = &mut *near;
     for (marks, grid, r, part) in [
-        (near_hearts, &grids.hearts, heart_radius, SensedPart::Heart),
-        (near_mouths, &grids.mouths, mouth_radius, SensedPart::Mouth),
+        (near_hearts, &grids.hearts, reach.hearts, SensedPart::Heart),
+        (near_mouths, &grids.mouths, reach.mouths, SensedPart::Mouth),
     ] {
         let reach = if r > 0.0 {
             r + grid.one_ring_beyond(r)
         } else {
             0.0
         };
-        let changed = dense.arrivals.iter().chain(&dense.departures);
+        let changed = grids.arrivals.iter().chain(&grids.departures);
         let changed = changed.filter(|c| c.0 == part).map(|c| c.1);
         moved |= marks.follow(&torus, reach, moved, changed);
     }
-    let DenseWorld {
-        probes,
-        points,
-        arrivals,
-        departures,
-        ..
-    } = dense;
     let reader = Reader {
         torus: *torus,
         response: *response,
         wraps: wraps.0,
         grids: &grids,
-        points,
         tolerance: rounding_allowance(&torus, grids.heart_travel.max(grids.mouth_travel)),
     };
-    // Each probe read, and the ones whose reading changed listed (so that the pass below, on
-    // one thread, touches only those). A probe's memo holds the reading of its sensor: the
-    // last one, or the one its segment came with.
     let near = &*near;
-    let parts =
-        parallelism.for_each_mut_collect(live_points, probes, &mut changed, |i, probe, changed| {
-            // The common case, a kept reading that still holds with no part come or gone near
-            // it, on a short path inlined into the loop; everything else out of line.
-            if !moved && probe.memo.holds() && !changes_near(near, probe) {
-                if !reader.still_holds(probe) {
-                    reader.read_noting(i, probe, changed);
-                }
+    let (arrivals, departures) = (&grids.arrivals[..], &grids.departures[..]);
+    let used = parallelism.for_each_item(
+        count.points,
+        bodies.iter_mut(),
+        &mut scratch,
+        |(own, points, segments, sensors, mut probes, mut readings), out: &mut SensingScratch| {
+            if sensors.is_changed() || segments.is_changed() {
+                *probes = SensorProbes::of(&sensors, &segments, &readings, points.0.len());
+            }
+            if probes.0.is_empty() {
                 return;
             }
-            reader.update(i, probe, changed, moved, near, arrivals, departures);
-        });
-    for &i in changed[..parts].iter().flatten() {
-        let probe = &dense.probes[i as usize];
-        let slot = probe.slot as usize;
-        let value = probe.memo.value;
-        let s = &mut dense.sensors_of[slot];
-        s.reading = value;
-        dense.swings[slot] = Swing::of(&dense.segment_params[slot], s.modulation());
-        if let Ok(mut reading) = readings.get_mut(dense.segment_entities[slot]) {
-            reading.value = value;
-        }
+            let points = &points.0[..];
+            for probe in probes.bypass_change_detection().0.iter_mut() {
+                let before = probe.memo.value;
+                // The common case, a kept reading that still holds with no part come or gone
+                // near it, on a short path inlined into the loop; everything else out of line.
+                if !moved && probe.memo.holds() && !changes_near(near, probe) {
+                    if !reader.still_holds(probe, points) {
+                        reader.read(probe, points, own);
+                    }
+                } else {
+                    reader.update(probe, points, own, moved, near, arrivals, departures);
+                }
+                if probe.memo.value != before
+                    && let Some(r) = readings.0.get_mut(probe.segment as usize)
+                {
+                    *r = probe.memo.value;
+                }
+            }
+            out.reach = probes.widest(out.reach);
+        },
+    );
+    let mut widest = SensorReach::default();
+    for s in scratch[..used].iter_mut() {
+        widest = SensorReach {
+            hearts: widest.hearts.max(s.reach.hearts),
+            mouths: widest.mouths.max(s.reach.mouths),
+        };
+        s.reach = SensorReach::default();
     }
+    *reach = widest;
 }
 
 /// Whether a heart or mouth of the kind `probe` senses came or went near its kept reading's
@@ -357,22 +476,21 @@ struct Reader<'a> {
     response: SensorResponse,
     wraps: bool,
     grids: &'a OrganGrids,
-    points: &'a [crate::dense::DensePoint],
     tolerance: f64,
 }
 
 impl Reader<'_> {
     /// What the loop over the probes does for one that did not take the short path: forgets
     /// its reading if parts moved, checks it against the parts that came and went near it,
-    /// keeps it if it still holds, or reads it in full (listing `i` in `changed` if its value
-    /// changed). Out of line, so that the short path's loop does not carry its frame.
+    /// keeps it if it still holds, or reads it in full. Out of line, so that the short path's
+    /// loop does not carry its frame.
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
     fn update(
         &self,
-        i: usize,
         probe: &mut SensorProbe,
-        changed: &mut Vec<u32>,
+        points: &[PointState],
+        own: Entity,
         moved: bool,
         near: &[ChangeMarks; 2],
         arrivals: &[(SensedPart, DVec2)],
@@ -383,36 +501,30 @@ impl Reader<'_> {
         } else if probe.memo.holds() && changes_near(near, probe) {
             self.amend(probe, arrivals, departures);
         }
-        if probe.memo.holds() && self.still_holds(probe) {
+        if probe.memo.holds() && self.still_holds(probe, points) {
             return;
         }
-        self.read_noting(i, probe, changed);
-    }
-
-    /// Reads `probe` in full, listing `i` in `changed` if its value changed.
-    #[inline(never)]
-    fn read_noting(&self, i: usize, probe: &mut SensorProbe, changed: &mut Vec<u32>) {
-        let before = probe.memo.value;
-        self.read(probe);
-        if probe.memo.value != before {
-            changed.push(i as u32);
-        }
+        self.read(probe, points, own);
     }
 
     /// Whether the kept reading of `probe` (one that [`SensorMemo::holds`]) still holds at
-    /// this step's positions.
+    /// this step's positions of its creature's `points`.
     #[inline]
-    fn still_holds(&self, probe: &SensorProbe) -> bool {
+    fn still_holds(&self, probe: &SensorProbe, points: &[PointState]) -> bool {
         let Some((_, travel)) = self.sensed(probe) else {
             return false;
         };
-        let (pa, pb) = (
-            self.points[probe.a as usize].position,
-            self.points[probe.b as usize].position,
-        );
-        probe
-            .memo
-            .holds_at(pa, pb, travel, self.tolerance, &self.torus)
+        let (Some(pa), Some(pb)) = (points.get(probe.a as usize), points.get(probe.b as usize))
+        else {
+            return false;
+        };
+        probe.memo.holds_at(
+            pa.position,
+            pb.position,
+            travel,
+            self.tolerance,
+            &self.torus,
+        )
     }
 
     /// The grid of the parts `probe` senses and how far they can have moved in all, if it
@@ -458,10 +570,11 @@ impl Reader<'_> {
         }
     }
 
-    /// Updates `probe.memo` to what the sensor reads now, in full: 1 or 0, or the count, of
-    /// other creatures' hearts (or mouths) within its radius of its centre.
-    #[inline]
-    fn read(&self, probe: &mut SensorProbe) {
+    /// Updates `probe.memo` to what the sensor of creature `own` (whose points are `points`)
+    /// reads now, in full: 1 or 0, or the count, of other creatures' hearts (or mouths) within
+    /// its radius of its centre.
+    #[inline(never)]
+    fn read(&self, probe: &mut SensorProbe, points: &[PointState], own: Entity) {
         // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its
         // probe's radius is 0; a read one's is positive).
         if probe.radius == 0.0 {
@@ -472,15 +585,17 @@ impl Reader<'_> {
             probe.memo = SensorMemo::NONE;
             return;
         };
-        let (mut pa, mut pb) = (
-            self.points[probe.a as usize].position,
-            self.points[probe.b as usize].position,
-        );
+        let (Some(pa), Some(pb)) = (points.get(probe.a as usize), points.get(probe.b as usize))
+        else {
+            probe.memo = SensorMemo::NONE;
+            return;
+        };
+        let (mut pa, mut pb) = (pa.position, pb.position);
         let torus = &self.torus;
         if !self.wraps {
             // Without wrapping, a body has one set of plain coordinates, as in the original:
             // every point unwrapped next to the first. (Such readings are not kept.)
-            let origin = self.points[probe.first as usize].position;
+            let origin = points[0].position;
             pa = origin + torus.minimum_image(pa - origin);
             pb = origin + torus.minimum_image(pb - origin);
         }
@@ -495,7 +610,6 @@ impl Reader<'_> {
         };
         let r = probe.radius;
         let r2 = r * r;
-        let own = probe.record;
         let distance_squared = |q: DVec2| {
             if self.wraps {
                 torus.minimum_image(q - centre)
@@ -506,8 +620,8 @@ impl Reader<'_> {
         };
         if !self.wraps {
             let mut count = 0.0;
-            grid.any_position_near(centre, r, |q, record| {
-                if record != own && distance_squared(q) < r2 {
+            grid.any_position_near(centre, r, |q, owner| {
+                if owner != own && distance_squared(q) < r2 {
                     count += 1.0;
                     return self.response == SensorResponse::AllOrNothing;
                 }
@@ -521,8 +635,8 @@ impl Reader<'_> {
         let beyond = grid.one_ring_beyond(r);
         let (mut inside, mut nearest_inside, mut farthest_inside, mut nearest_outside) =
             (0u32, f64::INFINITY, 0.0f64, f64::INFINITY);
-        grid.any_position_near(centre, r + beyond, |q, record| {
-            if record != own {
+        grid.any_position_near(centre, r + beyond, |q, owner| {
+            if owner != own {
                 let d2 = distance_squared(q);
                 if d2 < r2 {
                     inside += 1;

@@ -4,8 +4,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use crate::body::{
-    Creature, Heart, Mouth, PointMass, PointOf, Points, Segment, SegmentOf, Segments, Sensor,
-    Travel,
+    BodyBundle, Creature, Organs, PointState, Points, Segment, Segments, Sensor, Sensors, Travel,
 };
 use crate::clock::SimClock;
 use crate::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
@@ -75,41 +74,50 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
     if let Some(mut types) = world.get_resource_mut::<TypeRegistry>() {
         types.born(species, step);
     }
-    let creature = world
-        .spawn((Creature { id, species }, Travel::default()))
-        .id();
-    for (i, p) in desc.points.iter().enumerate() {
-        let position = torus.wrap(pose.apply(DVec2::new(p.x, p.y)));
-        let mut point = world.spawn((
-            PointOf(creature),
-            PointMass {
-                index: i as u16,
+    let points: Vec<PointState> = desc
+        .points
+        .iter()
+        .map(|p| {
+            let position = torus.wrap(pose.apply(DVec2::new(p.x, p.y)));
+            PointState {
                 position,
                 previous: position,
                 velocity: DVec2::ZERO,
                 mass: p.mass.unwrap_or(physics.mass),
-                friction: 0.0,
-            },
-        ));
-        if i == desc.heart as usize {
-            point.insert(Heart);
-        }
-        if desc.mouth == Some(i as u16) {
-            point.insert(Mouth);
-        }
-    }
-    for s in &desc.segments {
-        let segment = s.to_segment(&physics);
-        let mut entity = world.spawn((
-            SegmentOf(creature),
-            segment,
-            drive_at(&segment, step, physics.dt, [0.0; 3]),
-        ));
-        if let Some(sensor) = &s.sensor {
-            entity.insert(Sensor::from(sensor));
-        }
-    }
-    creature
+            }
+        })
+        .collect();
+    let n_points = points.len();
+    let segments: Vec<Segment> = desc
+        .segments
+        .iter()
+        .map(|s| s.to_segment(&physics))
+        .collect();
+    let drives: Vec<_> = segments
+        .iter()
+        .map(|s| drive_at(s, step, physics.dt, [0.0; 3]))
+        .collect();
+    let sensors = desc
+        .segments
+        .iter()
+        .map(|s| s.sensor.as_ref().map(Sensor::from))
+        .collect();
+    let n_segments = segments.len();
+    let heart = ((desc.heart as usize) < n_points).then_some(desc.heart);
+    let mouth = desc.mouth.filter(|&m| (m as usize) < n_points);
+    world
+        .spawn(BodyBundle::new(
+            Creature { id, species },
+            Travel::default(),
+            points,
+            vec![0.0; n_points],
+            segments,
+            drives,
+            sensors,
+            vec![0.0; n_segments],
+            Organs { heart, mouth },
+        ))
+        .id()
 }
 
 /// Reads a creature back from the world as a description: its current point positions (unwrapped
@@ -121,23 +129,9 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
     let torus = world.get_resource::<Torus>().copied().unwrap_or_default();
     let creature = world.get_entity(entity).ok()?;
     creature.get::<Creature>()?;
-    let mut points: Vec<(u16, PointMass, bool, bool)> = creature
-        .get::<Points>()
-        .map(|p| p.entities())
-        .unwrap_or_default()
-        .iter()
-        .filter_map(|&e| {
-            let part = world.get_entity(e).ok()?;
-            Some((
-                part.get::<PointMass>()?.index,
-                *part.get::<PointMass>()?,
-                part.contains::<Heart>(),
-                part.contains::<Mouth>(),
-            ))
-        })
-        .collect();
-    points.sort_by_key(|p| p.0);
-    let origin = points.first()?.1.position;
+    let body = &creature.get::<Points>()?.0;
+    let organs = creature.get::<Organs>().copied().unwrap_or_default();
+    let origin = body.first()?.position;
     let half = DVec2::new(torus.width, torus.height) * 0.5;
     let unwrap = |p: DVec2| {
         let d = p - origin;
@@ -154,11 +148,11 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
         }
         q
     };
-    let heart = points.iter().find(|p| p.2)?.0;
-    let mouth = points.iter().find(|p| p.3).map(|p| p.0);
-    let point_descs = points
+    let heart = organs.heart?;
+    let mouth = organs.mouth;
+    let point_descs = body
         .iter()
-        .map(|(_, p, _, _)| {
+        .map(|p| {
             let q = unwrap(p.position);
             PointDesc {
                 x: q.x,
@@ -167,15 +161,15 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
             }
         })
         .collect();
+    let sensors = creature.get::<Sensors>();
     let segments = creature
         .get::<Segments>()
-        .map(|s| s.entities())
-        .unwrap_or_default()
+        .map_or(&[][..], |s| &s.0)
         .iter()
-        .filter_map(|&e| {
-            let part = world.get_entity(e).ok()?;
-            let s = part.get::<Segment>()?;
-            Some(SegmentDesc::from_segment(s, part.get::<Sensor>(), &physics))
+        .enumerate()
+        .map(|(k, s)| {
+            let sensor = sensors.and_then(|x| x.0.get(k).copied().flatten());
+            SegmentDesc::from_segment(s, sensor.as_ref(), &physics)
         })
         .collect();
     Some(CreatureDesc {

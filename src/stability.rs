@@ -22,8 +22,8 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::body::{PointState, Spring};
 use crate::bounds::MAX_SUBSTEPS;
-use crate::dense::{DensePoint, DenseSegment};
 use crate::integrators::Scratch;
 use crate::physics::{Integrator, Physics};
 use crate::text::{fixed, short};
@@ -94,8 +94,8 @@ impl Numbers {
     /// The numbers of a body with `points` and `segments` under `physics` with `substeps`.
     pub fn of(
         physics: &Physics,
-        points: &[DensePoint],
-        segments: &[DenseSegment],
+        points: &[PointState],
+        segments: &[Spring],
         substeps: u32,
     ) -> Numbers {
         let h = physics.dt / f64::from(substeps.max(1));
@@ -127,8 +127,8 @@ impl Numbers {
 /// numbers and the automatic substeps are computed from.
 fn body_rates(
     physics: &Physics,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     load: &mut Vec<[f64; 2]>,
 ) -> (f64, f64) {
     let n = points.len();
@@ -156,8 +156,8 @@ fn body_rates(
 /// limits (with [`AUTO_SUBSTEP_MARGIN`]), from 1 to [`MAX_SUBSTEPS`].
 pub fn substeps_needed(
     physics: &Physics,
-    points: &[DensePoint],
-    segments: &[DenseSegment],
+    points: &[PointState],
+    segments: &[Spring],
     scratch: &mut Scratch,
 ) -> u32 {
     let (spring, damping) = body_rates(physics, points, segments, &mut scratch.load);
@@ -200,8 +200,8 @@ impl Unstable {
         fault: Fault,
         physics: &Physics,
         substeps: u32,
-        points: &[DensePoint],
-        segments: &[DenseSegment],
+        points: &[PointState],
+        segments: &[Spring],
     ) -> Unstable {
         let numbers = Numbers::of(physics, points, segments, substeps);
         let segment = numbers.worst_segment.and_then(|(k, _)| {

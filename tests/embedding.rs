@@ -48,8 +48,9 @@ fn travel_after(app: &mut App, e: Entity, steps: u32) -> Travel {
 
 fn heart(app: &mut App) -> DVec2 {
     let world = app.world_mut();
-    let mut q = world.query_filtered::<&PointMass, With<Heart>>();
-    q.single(world).expect("one heart").position
+    let mut q = world.query::<(&Points, &Organs)>();
+    let (points, organs) = q.single(world).expect("one creature");
+    points.0[usize::from(organs.heart.expect("a heart"))].position
 }
 
 /// Counts the host's own view of the world each frame, beside the simulation.
@@ -106,7 +107,7 @@ fn steps_in_a_schedule_the_host_names_and_can_pause_and_speed_up() {
 #[test]
 fn travel_counts_each_step_once_with_or_without_the_integration_stage() {
     // The integration stage's pass counts a step in each body's travel; without that stage the
-    // step is still counted (by publish), and nothing moves.
+    // step is still counted (by the body pass), and nothing moves.
     let (mut app, e) = host_without::<IntegrationPlugin>();
     let before = heart(&mut app);
     let travel = travel_after(&mut app, e, 50);

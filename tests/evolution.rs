@@ -157,17 +157,9 @@ fn launch(sim: &mut Simulation, desc: &CreatureDesc, at: DVec2, velocity: DVec2)
 
 /// Gives every point of `creature` the velocity `velocity` (the whole body glides).
 fn set_velocity(sim: &mut Simulation, creature: Entity, velocity: DVec2) {
-    let points: Vec<Entity> = sim
-        .world()
-        .get::<Points>(creature)
-        .expect("points")
-        .entities()
-        .to_vec();
-    for p in points {
-        sim.world_mut()
-            .get_mut::<PointMass>(p)
-            .expect("point")
-            .velocity = velocity;
+    let mut points = sim.world_mut().get_mut::<Points>(creature).expect("points");
+    for p in points.0.iter_mut() {
+        p.velocity = velocity;
     }
 }
 
@@ -427,15 +419,15 @@ fn watcher() -> CreatureDesc {
 }
 
 fn reading(sim: &Simulation, creature: Entity) -> f64 {
-    let segment = sim
-        .world()
-        .get::<Segments>(creature)
-        .expect("segments")
-        .entities()[0];
     sim.world()
-        .get::<SensorReading>(segment)
-        .expect("reading")
-        .value
+        .get::<SensorReadings>(creature)
+        .expect("readings")
+        .0[0]
+}
+
+/// The drive of the first segment of `creature`.
+fn first_drive(sim: &Simulation, creature: Entity) -> SegmentDrive {
+    sim.world().get::<Springs>(creature).expect("springs").0[0].drive
 }
 
 #[test]
@@ -474,13 +466,8 @@ fn sensors_fire_on_other_creatures_hearts_across_the_seam() {
         assert_eq!(reading(&sim, me), expected, "{response:?}");
         // The reading changes the next step's rest length: amplitude 0.2 + (−0.1 × reading).
         sim.step(16);
-        let segment = sim
-            .world()
-            .get::<Segments>(me)
-            .expect("segments")
-            .entities()[0];
-        let drive = *sim.world().get::<SegmentDrive>(segment).expect("drive");
-        let seg = *sim.world().get::<Segment>(segment).expect("segment");
+        let drive = first_drive(&sim, me);
+        let seg = sim.world().get::<Segments>(me).expect("segments").0[0];
         let want = sticky_feet::oscillation::drive_at(&seg, 15, 0.1, [-0.1 * expected, 0.0, 0.0]);
         assert_eq!(drive.rest_length, want.rest_length);
         let unmodulated = 1.0 + 0.2 * (1.5f64).sin();
@@ -522,32 +509,15 @@ fn a_sensor_on_friction_steers_the_friction_of_its_segment() {
     );
     sim.prime_sensors();
     sim.step(1);
-    let segment = sim
-        .world()
-        .get::<Segments>(me)
-        .expect("segments")
-        .entities()[0];
     // m_k = 0 and cos θ = 1 > 0: f_k = 0 + 0.7 while the sensor fires.
-    assert_eq!(
-        sim.world()
-            .get::<SegmentDrive>(segment)
-            .expect("drive")
-            .friction_term,
-        0.7
-    );
+    assert_eq!(first_drive(&sim, me).friction_term, 0.7);
     // Its first point gains 0.7, its second loses it (clamped to 0).
     let pts = sim.points_of(me);
     assert_eq!((pts[0].friction, pts[1].friction), (0.7, 0.0));
     sim.world_mut().despawn(food);
     sim.step(1); // this step's sensing sees nothing …
     sim.step(1); // … so the next step's drive has no modulation.
-    assert_eq!(
-        sim.world()
-            .get::<SegmentDrive>(segment)
-            .expect("drive")
-            .friction_term,
-        0.0
-    );
+    assert_eq!(first_drive(&sim, me).friction_term, 0.0);
 }
 
 #[test]
@@ -645,7 +615,7 @@ fn under_the_original_preset_sensors_count_and_do_not_see_across_the_seam() {
 fn readings_by_brute_force(
     sim: &mut Simulation,
     response: SensorResponse,
-) -> Vec<(Entity, f64, f64)> {
+) -> Vec<((Entity, usize), f64, f64)> {
     let torus = *sim.world().resource::<Torus>();
     let creatures: Vec<Entity> = sim.creatures().into_iter().map(|(e, _)| e).collect();
     // Each creature's heart and mouth.
@@ -653,40 +623,23 @@ fn readings_by_brute_force(
         .iter()
         .map(|&e| {
             let world = sim.world();
-            let points = world
-                .get::<Points>(e)
-                .map(|p| p.entities().to_vec())
-                .unwrap_or_default();
-            let find = |is: &dyn Fn(Entity) -> bool| {
-                points
-                    .iter()
-                    .find(|&&p| is(p))
-                    .and_then(|&p| world.get::<PointMass>(p))
-                    .map(|m| m.position)
-            };
-            (
-                e,
-                find(&|p| world.get::<Heart>(p).is_some()),
-                find(&|p| world.get::<Mouth>(p).is_some()),
-            )
+            let points = &world.get::<Points>(e).expect("points").0;
+            let organs = world.get::<Organs>(e).expect("organs");
+            let find = |i: Option<u16>| Some(points.get(usize::from(i?))?.position);
+            (e, find(organs.heart), find(organs.mouth))
         })
         .collect();
     let mut out = Vec::new();
     for &me in &creatures {
         let points = sim.points_of(me);
-        let segments = sim
-            .world()
-            .get::<Segments>(me)
-            .expect("segments")
-            .entities()
-            .to_vec();
-        for s in segments {
-            let world = sim.world();
-            let (Some(segment), Some(sensor), Some(reading)) = (
-                world.get::<Segment>(s),
-                world.get::<Sensor>(s),
-                world.get::<SensorReading>(s),
-            ) else {
+        let world = sim.world();
+        let segments = &world.get::<Segments>(me).expect("segments").0;
+        let sensors = &world.get::<Sensors>(me).expect("sensors").0;
+        let readings = &world.get::<SensorReadings>(me).expect("readings").0;
+        for (s, ((segment, sensor), reading)) in
+            segments.iter().zip(sensors).zip(readings).enumerate()
+        {
+            let Some(sensor) = sensor else {
                 continue;
             };
             let mut want = 0.0;
@@ -715,7 +668,7 @@ fn readings_by_brute_force(
                     };
                 }
             }
-            out.push((s, reading.value, want));
+            out.push(((me, s), *reading, want));
         }
     }
     out
@@ -745,7 +698,7 @@ fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
             sim.place(&desc, Placement::Random { tries: 100 }, species);
         }
         sim.prime_sensors();
-        let mut last: std::collections::HashMap<Entity, f64> = Default::default();
+        let mut last: std::collections::HashMap<(Entity, usize), f64> = Default::default();
         let (mut changes, mut firing) = (0usize, 0usize);
         let mut captured = 0;
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
@@ -759,15 +712,8 @@ fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
                     let (e, _) = all[rng.random_range(0..all.len())];
                     let shift =
                         DVec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
-                    let points = sim
-                        .world()
-                        .get::<Points>(e)
-                        .expect("points")
-                        .entities()
-                        .to_vec();
-                    for p in points {
-                        let world = sim.world_mut();
-                        let mut m = world.get_mut::<PointMass>(p).expect("point");
+                    let mut points = sim.world_mut().get_mut::<Points>(e).expect("points");
+                    for m in points.0.iter_mut() {
                         m.position = torus.wrap(m.position + shift);
                         m.previous = torus.wrap(m.previous + shift);
                     }
@@ -810,15 +756,12 @@ fn memos_kept_from_step_to_step_change_nothing() {
         sim
     };
     let (mut kept, mut voided) = (world(), world());
-    let touched = {
-        let (e, _) = voided.creatures()[0];
-        voided.world().get::<Points>(e).expect("points").entities()[0]
-    };
+    let (touched, _) = voided.creatures()[0];
     for _ in 0..2_000 {
         kept.step(1);
-        // A write that changes nothing but marks the point changed: the next gather reads it
-        // back and so voids every memo.
-        if let Some(mut p) = voided.world_mut().get_mut::<PointMass>(touched) {
+        // A write that changes nothing but marks the points changed: the next body pass sees
+        // that something moved them, which voids every memo.
+        if let Some(mut p) = voided.world_mut().get_mut::<Points>(touched) {
             sticky_feet::bevy_ecs::change_detection::DetectChangesMut::set_changed(&mut p);
         }
         voided.step(1);

@@ -17,6 +17,7 @@ const FLOORS: &[(&str, u32)] = &[
     ("clock", 1),
     ("error", 1),
     ("labels", 1),
+    ("parallel", 1),
     ("physics", 1),
     ("rng", 1),
     ("text", 1),
@@ -26,7 +27,6 @@ const FLOORS: &[(&str, u32)] = &[
     ("creature", 2),
     // 3 physics stages
     ("body_pass", 3),
-    ("dense", 3),
     ("friction", 3),
     ("integration", 3),
     ("integrators", 3),
@@ -75,29 +75,11 @@ const FLOORS: &[(&str, u32)] = &[
 ];
 
 /// Upward edges of today, to be cut: (from, to, what rides on it).
-const KNOWN_UPWARD: &[(&str, &str, &str)] = &[
-    (
-        "body",
-        "dense",
-        "CreatureSlot, PointSlot, SegmentSlot required by the components",
-    ),
-    ("dense", "capture", "MouthMemo kept in the dense store"),
-    (
-        "dense",
-        "sensing",
-        "SensorMemo, SensorTurn kept in the dense store",
-    ),
-    (
-        "integration",
-        "grid",
-        "GridNeeds, the organ grids' motion bounds",
-    ),
-    (
-        "scenario",
-        "checkpoint",
-        "`…/step_N.json#T` population entries",
-    ),
-];
+const KNOWN_UPWARD: &[(&str, &str, &str)] = &[(
+    "scenario",
+    "checkpoint",
+    "`…/step_N.json#T` population entries",
+)];
 
 fn floor(module: &str) -> u32 {
     let top = module.split("::").next().unwrap_or(module);

@@ -8,9 +8,8 @@ use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sticky_feet::accuracy::{AccuracyOptions, Body, Problem, distance_error, simulate, study};
 use sticky_feet::bevy_ecs::entity::Entity;
-use sticky_feet::body::{PointMass, Segment, Segments};
+use sticky_feet::body::{PointState, Points, Segment, Segments};
 use sticky_feet::creature::{CreatureDesc, PointDesc, SegmentDesc};
-use sticky_feet::dense::DensePoint;
 use sticky_feet::glam::DVec2;
 use sticky_feet::grid::{GridEntry, PointGrid};
 use sticky_feet::headless::{Simulation, Stages};
@@ -84,9 +83,9 @@ fn kicked(desc: &CreatureDesc, physics: Physics, kicks: &[DVec2]) -> (Simulation
         physics,
     );
     let world = sim.world_mut();
-    let mut q = world.query::<&mut PointMass>();
-    for mut p in q.iter_mut(world) {
-        if let Some(k) = kicks.get(p.index as usize) {
+    let mut q = world.query::<&mut Points>();
+    for mut body in q.iter_mut(world) {
+        for (p, k) in body.0.iter_mut().zip(kicks.iter()) {
             p.velocity = *k;
         }
     }
@@ -100,12 +99,7 @@ fn energy(sim: &Simulation, e: Entity) -> f64 {
     let world = sim.world();
     let segments: Vec<Segment> = world
         .get::<Segments>(e)
-        .map(|s| {
-            s.entities()
-                .iter()
-                .filter_map(|&x| world.get::<Segment>(x).copied())
-                .collect()
-        })
+        .map(|s| s.0.clone())
         .unwrap_or_default();
     let kinetic: f64 = points
         .iter()
@@ -284,7 +278,7 @@ fn stiff_springs_and_tiny_masses_stay_bounded_with_automatic_substeps() {
 #[test]
 fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
     let points = vec![
-        DensePoint {
+        PointState {
             position: DVec2::ZERO,
             previous: DVec2::ZERO,
             velocity: DVec2::ZERO,
@@ -294,7 +288,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
     ];
     let segments: Vec<_> = [(0u16, 1u16), (1, 2), (2, 0)]
         .iter()
-        .map(|&(a, b)| sticky_feet::dense::DenseSegment {
+        .map(|&(a, b)| sticky_feet::body::Spring {
             a,
             b,
             stiffness: 1e6,
@@ -587,16 +581,8 @@ fn a_nan_in_one_point_stops_the_world_and_names_it() {
     sim.step(50);
     let victim = creatures[6];
     let world = sim.world_mut();
-    let parts: Vec<Entity> = world
-        .get::<sticky_feet::body::Points>(victim)
-        .map(|p| p.entities().to_vec())
-        .unwrap_or_default();
-    for part in parts {
-        if let Some(mut p) = world.get_mut::<PointMass>(part)
-            && p.index == 1
-        {
-            p.velocity.x = f64::NAN;
-        }
+    if let Some(mut points) = world.get_mut::<Points>(victim) {
+        points.0[1].velocity.x = f64::NAN;
     }
     sim.step(100);
     assert_eq!(sim.steps_done(), 51, "the world stopped after the bad step");
@@ -699,31 +685,28 @@ fn bad_physics_parameters_are_rejected_when_the_scenario_loads() {
 
 #[test]
 fn each_scene_runs_only_the_systems_it_needs() {
+    use sticky_feet::labels::BodyStages;
     let names = |scenario_name: &str| {
         let mut sim = Simulation::from_scenario(&scenario(scenario_name));
         sim.step(1);
         sim.system_names()
     };
-    let physics_only = names("ancestor_alone");
+    let every_body_stage = BodyStages {
+        oscillation: true,
+        friction: true,
+        integration: true,
+    };
+    let mut physics = Simulation::from_scenario(&scenario("ancestor_alone"));
+    physics.step(1);
     assert_eq!(
-        physics_only,
-        [
-            "gather",
-            "oscillate",
-            "accumulate_friction",
-            "integrate",
-            "publish",
-            "advance_clock"
-        ],
+        physics.system_names(),
+        ["step_bodies", "advance_clock"],
         "physics-only scene"
     );
+    assert_eq!(physics.body_stages(), every_body_stage);
     let full = names("lone_ancestor");
     for system in [
-        "gather",
-        "oscillate",
-        "accumulate_friction",
-        "integrate",
-        "publish",
+        "step_bodies",
         "rebuild_grids",
         "sense",
         "detect_captures",
@@ -754,9 +737,13 @@ fn each_scene_runs_only_the_systems_it_needs() {
         species,
     );
     sim.step(1);
+    assert_eq!(sim.system_names(), ["step_bodies", "advance_clock"]);
     assert_eq!(
-        sim.system_names(),
-        ["gather", "integrate", "publish", "advance_clock"]
+        sim.body_stages(),
+        BodyStages {
+            integration: true,
+            ..BodyStages::default()
+        }
     );
 }
 

@@ -1,11 +1,10 @@
-//! Parallel stepping and the dense arrays: the same bits on any number of threads, through births,
-//! deaths and compactions, and after a resume.
+//! Parallel stepping and the components the stages keep: the same bits on any number of
+//! threads, through births and deaths, and after a resume.
 
 mod common;
 
-use sticky_feet::bevy_ecs::prelude::*;
 use sticky_feet::checkpoint::Checkpoint;
-use sticky_feet::dense::{DenseWorld, Parallelism};
+use sticky_feet::parallel::Parallelism;
 use sticky_feet::prelude::*;
 
 /// A world on `threads` threads that splits work among them however small it is.
@@ -14,16 +13,6 @@ fn on_threads(sim: &mut Simulation, threads: usize) {
     p.min_points = 0;
     assert_eq!(p.threads(), threads);
     sim.world_mut().insert_resource(p);
-}
-
-/// Adds a host's `systems` to the simulation's step schedule.
-fn add_step_systems<M>(
-    sim: &mut Simulation,
-    systems: impl IntoScheduleConfigs<sticky_feet::bevy_ecs::system::ScheduleSystem, M>,
-) {
-    sim.world_mut()
-        .resource_mut::<sticky_feet::bevy_ecs::schedule::Schedules>()
-        .add_systems(SimulationStep, systems);
 }
 
 /// The lone-ancestor world with a crowd of moving ancestors, so that captures, births, deaths
@@ -59,242 +48,53 @@ fn any_number_of_threads_gives_the_same_bits() {
     assert!(captures.iter().all(|&c| c == captures[0]), "{captures:?}");
 }
 
-/// The physics stages passed over the world body by body (the default) and stage by stage give
-/// the same bits, on one thread and on two, through captures, births and sensor changes.
+/// The grid and capture stages read each heart and mouth from the paths the body pass leaves
+/// on its creature ([`OrganPaths`]): after every step, on 1 and 2 threads, each creature's
+/// paths are its points' positions; and the world's [`BodyCount`], kept by the hooks as
+/// creatures come and go, and every creature's sensor probes, kept by the sensing stage, are
+/// what counting and listing afresh give.
 #[test]
-fn a_body_by_body_pass_gives_the_same_bits_as_a_pass_per_stage() {
-    let mut results = Vec::new();
+fn what_the_stages_keep_follows_the_points_births_and_deaths() {
+    use sticky_feet::sensing::SensorProbes;
     for threads in [1, 2] {
-        for pass in [BodyPass::BodyByBody, BodyPass::StageByStage] {
-            let mut sim = busy_world();
-            on_threads(&mut sim, threads);
-            sim.world_mut().insert_resource(pass);
-            sim.step(3000);
-            let captures = sim
-                .world()
-                .resource::<sticky_feet::reproduction::EvolutionCounters>()
-                .captures;
-            results.push((threads, pass, sim.state_hash(), captures));
-        }
-    }
-    assert!(
-        results[0].3 >= 20,
-        "the test world should be busy: {results:?}"
-    );
-    assert!(
-        results
-            .iter()
-            .all(|r| (r.2, r.3) == (results[0].2, results[0].3)),
-        "{results:x?}"
-    );
-}
-
-/// The drive of every live segment as a host system between the oscillation and the friction
-/// stages sees it in the dense arrays, step by step.
-#[derive(Resource, Default)]
-struct DrivesBetweenStages(Vec<Vec<f64>>);
-
-fn note_drives(dense: Res<DenseWorld>, mut seen: ResMut<DrivesBetweenStages>) {
-    seen.0
-        .push(dense.segments.iter().map(|s| s.drive.rest_length).collect());
-}
-
-/// What [`BodyPass`] promises a host system placed between two physics stages: stage by stage it
-/// sees the drives of the step being computed (the ones that step publishes); body by body it
-/// sees the step before's, the oscillation being done later, in the integration stage's pass.
-#[test]
-fn a_system_between_the_physics_stages_sees_this_steps_drives_only_stage_by_stage() {
-    for pass in [BodyPass::StageByStage, BodyPass::BodyByBody] {
-        // Oscillating bodies and no births (which would add segments between two looks).
-        let mut sim = sticky_feet::reference::ladder_world(20, false, 1);
-        sim.world_mut().insert_resource(pass);
-        sim.world_mut().init_resource::<DrivesBetweenStages>();
-        add_step_systems(
-            &mut sim,
-            note_drives
-                .after(StickyFeetSystems::Oscillation)
-                .before(StickyFeetSystems::FrictionAccumulation),
-        );
-        let mut published = Vec::new();
-        for _ in 0..5 {
-            sim.step(1);
-            let dense = sim.world().resource::<DenseWorld>();
-            published.push(
-                dense
-                    .segments
-                    .iter()
-                    .map(|s| s.drive.rest_length)
-                    .collect::<Vec<_>>(),
-            );
-        }
-        let seen = &sim.world().resource::<DrivesBetweenStages>().0;
-        assert_eq!(seen.len(), 5);
-        for step in 1..5 {
-            assert_ne!(
-                published[step],
-                published[step - 1],
-                "the drives should change"
-            );
-            let expected = match pass {
-                BodyPass::StageByStage => &published[step],
-                BodyPass::BodyByBody => &published[step - 1],
-            };
-            assert_eq!(&seen[step], expected, "{pass:?}, step {step}");
-        }
-    }
-}
-
-fn forget_organs(mut dense: ResMut<DenseWorld>) {
-    dense.organs_fresh = false;
-}
-
-/// The grid and capture stages read each heart and mouth from the copy the integration stage's
-/// pass leaves in its creature's record (`DenseCreature::organs`): the same world, capture for
-/// capture, as reading them from the points, on 1 and 2 threads; and after every step each
-/// live record's copy is its points.
-#[test]
-fn the_organs_the_integration_leaves_are_the_points_the_grid_would_read() {
-    for threads in [1, 2] {
-        let mut ends = Vec::new();
-        for from_points in [false, true] {
-            let mut sim = busy_world();
-            on_threads(&mut sim, threads);
-            if from_points {
-                add_step_systems(
-                    &mut sim,
-                    forget_organs
-                        .after(StickyFeetSystems::Integration)
-                        .before(StickyFeetSystems::GridRebuild),
-                );
-            }
-            for _ in 0..30 {
-                sim.step(100);
-                let dense = sim.world().resource::<DenseWorld>();
-                assert_eq!(dense.organs_fresh, !from_points);
-                if from_points {
-                    continue;
-                }
-                let at = |slot: Option<usize>| {
-                    slot.map_or([glam::DVec2::ZERO; 2], |s| {
-                        [dense.points[s].position, dense.points[s].previous]
-                    })
+        let mut sim = busy_world();
+        on_threads(&mut sim, threads);
+        let mut births = 0;
+        for _ in 0..30 {
+            sim.step(100);
+            let world = sim.world_mut();
+            let mut q = world.query::<(
+                &Creature,
+                &Points,
+                &Organs,
+                &OrganPaths,
+                &Segments,
+                &Sensors,
+                &SensorReadings,
+                &SensorProbes,
+            )>();
+            let (mut creatures, mut points) = (0, 0);
+            for (c, body, organs, paths, segments, sensors, readings, probes) in q.iter(world) {
+                creatures += 1;
+                points += body.0.len();
+                assert_eq!(*paths, OrganPaths::of(organs, &body.0), "creature {}", c.id);
+                let listed = SensorProbes::of(sensors, segments, readings, body.0.len());
+                let key = |p: &SensorProbes| -> Vec<(u16, f64)> {
+                    p.0.iter().map(|p| (p.segment, p.radius)).collect()
                 };
-                for c in dense.creatures.iter().filter(|c| c.alive) {
-                    assert_eq!(c.organs.heart, at(c.heart_slot()), "creature {}", c.id);
-                    assert_eq!(c.organs.mouth, at(c.mouth_slot()), "creature {}", c.id);
+                assert_eq!(key(probes), key(&listed), "creature {}", c.id);
+                for p in &probes.0 {
+                    assert_eq!(p.memo.value, readings.0[p.segment as usize]);
                 }
             }
-            let captures = sim
-                .world()
+            let count = *world.resource::<BodyCount>();
+            assert_eq!((count.creatures, count.points), (creatures, points));
+            births = world
                 .resource::<sticky_feet::reproduction::EvolutionCounters>()
-                .captures;
-            ends.push((sim.state_hash(), captures));
+                .births;
         }
-        assert!(ends[0].1 > 20, "{} captures", ends[0].1);
-        assert_eq!(ends[0], ends[1], "{threads} threads");
+        assert!(births > 20, "{births} births");
     }
-    // A world of physics alone builds no grid: nothing is copied.
-    let mut physics_only = sticky_feet::reference::ladder_world(20, false, 1);
-    physics_only.step(3);
-    assert!(!physics_only.world().resource::<DenseWorld>().organs_fresh);
-}
-
-#[test]
-fn the_dense_arrays_follow_births_deaths_and_compaction() {
-    let mut sim = busy_world();
-    let mut compacted = false;
-    let mut last_len = 0;
-    let mut checks_after = 0;
-    let mut most_dead_listed = 0;
-    for _ in 0..800 {
-        if compacted {
-            checks_after += 1;
-            if checks_after > 10 {
-                break;
-            }
-        }
-        sim.step(50);
-        // Bring the arrays up to this step's births and deaths (the next step would).
-        sim.world_mut()
-            .run_system_cached(sticky_feet::dense::gather)
-            .expect("gather runs");
-        let world = sim.world();
-        let dense = world.resource::<DenseWorld>();
-        // Every live record is a creature of the world with its parts in its blocks.
-        let live: Vec<_> = dense.live().copied().collect();
-        let mut creatures = sim.creatures();
-        assert_eq!(live.len(), creatures.len());
-        creatures.sort_by_key(|(e, _)| *e);
-        for record in &live {
-            let points = sim.points_of(record.entity);
-            assert_eq!(points.len(), record.points.1 as usize);
-            let dense = sim.world().resource::<DenseWorld>();
-            for (k, p) in points.iter().enumerate() {
-                let d = dense.points[record.points.0 as usize + k];
-                assert_eq!(d.position, p.position, "creature {}", record.id);
-                assert_eq!(d.velocity, p.velocity);
-            }
-        }
-        let dense = sim.world().resource::<DenseWorld>();
-        if dense.creatures.len() < last_len {
-            compacted = true;
-        }
-        last_len = dense.creatures.len();
-        // Dead space never exceeds the live blocks by much (compaction at half dead).
-        assert!(dense.points.len() <= 2 * dense.live_points().max(256) + 64);
-        // The lists, kept up to date birth by birth and death by death, are what listing every
-        // live record afresh gives, in record order.
-        let alive = |k: usize| dense.creatures[k].alive;
-        let hearts: Vec<u32> = (0..dense.creatures.len())
-            .filter(|&k| alive(k) && dense.creatures[k].heart.is_some())
-            .map(|k| k as u32)
-            .collect();
-        let mouths: Vec<u32> = (0..dense.creatures.len())
-            .filter(|&k| alive(k) && dense.creatures[k].mouth.is_some())
-            .map(|k| k as u32)
-            .collect();
-        let sensors: Vec<(u32, u32)> = (0..dense.creatures.len())
-            .filter(|&k| alive(k))
-            .flat_map(|k| {
-                dense.creatures[k]
-                    .segment_range()
-                    .filter(|&s| dense.sensors_of[s].sensor.is_some())
-                    .map(move |s| (k as u32, s as u32))
-            })
-            .collect();
-        // The dead stay listed until they are an eighth of the live, their probes unread.
-        let listed = |list: &[u32]| -> Vec<u32> {
-            assert!(list.is_sorted(), "a list out of record order");
-            list.iter()
-                .copied()
-                .filter(|&k| alive(k as usize))
-                .collect()
-        };
-        assert_eq!(listed(&dense.hearts), hearts);
-        assert_eq!(listed(&dense.mouths), mouths);
-        let dead_listed = dense.hearts.len() - hearts.len();
-        assert!(
-            dead_listed * 8 <= live.len().max(64) + 8,
-            "{dead_listed} dead hearts listed among {} live",
-            live.len()
-        );
-        most_dead_listed = most_dead_listed.max(dead_listed);
-        for p in dense.probes.iter().filter(|p| !alive(p.record as usize)) {
-            assert_eq!((p.radius, p.reach, p.memo.value), (0.0, 0.0, 0.0));
-        }
-        let probed: Vec<(u32, u32)> = dense
-            .probes
-            .iter()
-            .filter(|p| alive(p.record as usize))
-            .map(|p| (p.record, p.slot))
-            .collect();
-        assert_eq!(probed, sensors);
-    }
-    assert!(compacted, "40,000 busy steps should compact the arrays");
-    assert!(
-        most_dead_listed > 0,
-        "the dead should stay listed for a while"
-    );
 }
 
 #[test]
@@ -364,93 +164,75 @@ fn components(sim: &mut Simulation) -> Vec<sticky_feet::checkpoint::SavedCreatur
 }
 
 #[test]
-fn a_batch_of_steps_publishes_the_same_components_as_steps_one_at_a_time() {
-    use sticky_feet::dense::Publishing;
-    // Inside one call the components are written only at its end (and where a fault or a
-    // stage asks); one call per step, or `Publishing::EveryStep`, writes them at every step.
-    // Same components either way, through captures, births and compactions inside the calls.
+fn a_batch_of_steps_leaves_the_same_components_as_steps_one_at_a_time() {
+    // Same components whether stepped in calls of one step or of 3,000, through captures,
+    // births and deaths inside the calls.
     const STEPS: u64 = 24_000;
     let mut one_by_one = busy_world();
     for _ in 0..STEPS {
         one_by_one.step(1);
     }
     let mut batched = busy_world();
-    let mut compacted_inside = false;
-    let mut records = 0;
     for _ in 0..STEPS / 3_000 {
         batched.step(3_000);
-        let dense = batched.world().resource::<DenseWorld>();
-        assert!(!dense.components_stale());
-        compacted_inside |= dense.creatures.len() < records;
-        records = dense.creatures.len();
     }
-    let mut every = busy_world();
-    every.world_mut().insert_resource(Publishing::EveryStep);
-    every.step(STEPS);
     let captures = one_by_one
         .world()
         .resource::<sticky_feet::reproduction::EvolutionCounters>()
         .captures;
     assert!(captures >= 100, "the world should be busy: {captures}");
-    assert!(
-        compacted_inside,
-        "the arrays should be packed inside a call"
-    );
     let want = components(&mut one_by_one);
     assert!(want.iter().any(|c| c.travel.steps > 2_000));
-    for (name, sim) in [("batched", &mut batched), ("every step", &mut every)] {
-        let got = components(sim);
-        assert_eq!(got.len(), want.len(), "{name}: creatures");
-        let first_difference = got.iter().zip(&want).find(|(g, w)| g != w);
-        assert!(first_difference.is_none(), "{name}: {first_difference:?}");
-    }
+    let got = components(&mut batched);
+    assert_eq!(got.len(), want.len(), "creatures");
+    let first_difference = got.iter().zip(&want).find(|(g, w)| g != w);
+    assert!(first_difference.is_none(), "{first_difference:?}");
     assert_eq!(batched.state_hash(), one_by_one.state_hash());
 }
 
 #[test]
 fn a_host_write_between_batches_is_read_at_the_next_step() {
-    use sticky_feet::dense::Publishing;
     // A point the host moves between two calls is where the host put it when the next call
-    // starts stepping, whatever the publishing mode; Travel the host resets starts again.
-    let mut finals = Vec::new();
-    for mode in [Publishing::WhenSeen, Publishing::EveryStep] {
-        let mut sim = busy_world();
-        sim.world_mut().insert_resource(mode);
-        sim.step(300);
-        let (e, _) = sim.creatures()[0];
-        let first_point = sim.world().get::<Points>(e).expect("points").entities()[0];
-        let at = {
-            let mut p = sim
-                .world_mut()
-                .get_mut::<PointMass>(first_point)
-                .expect("point");
-            p.position.x = (p.position.x + 0.5).rem_euclid(70.0);
-            p.position
-        };
-        sim.world_mut().get_mut::<Travel>(e).expect("travel").steps = 0;
-        sim.step(1);
-        let p = *sim.world().get::<PointMass>(first_point).expect("point");
-        // One step from where the host put it: it moved a little, not back to where it was.
-        assert!(
-            sim.world()
-                .resource::<sticky_feet::torus::Torus>()
-                .minimum_image(p.previous - at)
-                .length()
-                < 1e-12,
-            "{mode:?}: the step began at the host's position"
-        );
-        assert_eq!(sim.world().get::<Travel>(e).expect("travel").steps, 1);
-        sim.step(200);
-        finals.push(sim.state_hash());
-    }
-    assert_eq!(finals[0], finals[1]);
+    // starts stepping; Travel the host resets starts again. And what sensing and capture kept
+    // is void: the world goes on as one rebuilt from a checkpoint of the moved world.
+    let mut sim = busy_world();
+    sim.step(300);
+    let (e, _) = sim.creatures()[0];
+    let at = {
+        let mut points = sim.world_mut().get_mut::<Points>(e).expect("points");
+        let p = &mut points.0[0];
+        p.position.x = (p.position.x + 0.5).rem_euclid(70.0);
+        p.position
+    };
+    sim.world_mut().get_mut::<Travel>(e).expect("travel").steps = 0;
+    let loaded = common::scenario("lone_ancestor");
+    let mut rebuilt = Checkpoint::capture(&mut sim, &loaded.scenario, "busy.ron").restore();
+    sim.step(1);
+    let p = sim.points_of(e)[0];
+    // One step from where the host put it: it moved a little, not back to where it was.
+    assert!(
+        sim.world()
+            .resource::<sticky_feet::torus::Torus>()
+            .minimum_image(p.previous - at)
+            .length()
+            < 1e-12,
+        "the step began at the host's position"
+    );
+    assert_eq!(sim.world().get::<Travel>(e).expect("travel").steps, 1);
+    sim.step(2000);
+    rebuilt.step(2001);
+    let captures = sim
+        .world()
+        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .captures;
+    assert!(captures >= 10, "the world should be busy: {captures}");
+    assert_eq!(sim.state_hash(), rebuilt.state_hash());
 }
 
 #[test]
 fn a_contest_stepped_in_one_call_moves_its_captured_as_one_stepped_call_by_call() {
-    // The contest rule moves each captured creature to a free place by writing its points'
-    // components after the step's publish; inside one call those are read back at the next
-    // step all the same.
+    // The contest rule moves each captured creature to a free place by writing its points;
+    // inside one call the next step sees that they moved all the same.
     let loaded = common::scenario("contest");
     let mut one_by_one = Simulation::from_scenario(&loaded);
     for _ in 0..4_000 {

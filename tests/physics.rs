@@ -160,10 +160,12 @@ fn momentum_is_conserved_without_friction_and_damping() {
         ];
         let masses = [1.0, 2.5, 0.5];
         let world = sim.world_mut();
-        let mut q = world.query::<&mut PointMass>();
-        for mut p in q.iter_mut(world) {
-            p.velocity = kicks[p.index as usize];
-            p.mass = masses[p.index as usize];
+        let mut q = world.query::<&mut Points>();
+        for mut body in q.iter_mut(world) {
+            for (i, p) in body.0.iter_mut().enumerate() {
+                p.velocity = kicks[i];
+                p.mass = masses[i];
+            }
         }
         let start = momentum(&sim, e);
         // Modified Euler gains energy without damping and this body flies apart after about
@@ -273,21 +275,14 @@ fn despawning_a_creature_despawns_its_parts() {
         Physics::default(),
     );
     let world = sim.world_mut();
-    let parts: Vec<Entity> = world
-        .get::<Points>(e)
-        .expect("points")
-        .entities()
-        .iter()
-        .chain(world.get::<Segments>(e).expect("segments").entities())
-        .copied()
-        .collect();
-    assert_eq!(parts.len(), 6);
-    assert_eq!(world.query::<&PointMass>().iter(world).count(), 3);
-    assert_eq!(world.query::<&Segment>().iter(world).count(), 3);
-    assert_eq!(world.query::<&Sensor>().iter(world).count(), 2);
-    assert_eq!(world.query::<(&PointMass, &Mouth)>().iter(world).count(), 1);
+    assert_eq!(world.get::<Points>(e).expect("points").0.len(), 3);
+    assert_eq!(world.get::<Segments>(e).expect("segments").0.len(), 3);
+    let sensors = &world.get::<Sensors>(e).expect("sensors").0;
+    assert_eq!(sensors.iter().flatten().count(), 2);
+    assert!(world.get::<Organs>(e).expect("organs").mouth.is_some());
+    // The creature is one entity: despawning it leaves nothing behind.
+    let before = world.entities().count_spawned();
     world.despawn(e);
-    assert_eq!(world.query::<&PointMass>().iter(world).count(), 0);
-    assert_eq!(world.query::<&Segment>().iter(world).count(), 0);
-    assert!(parts.iter().all(|&p| world.get_entity(p).is_err()));
+    assert_eq!(world.query::<&Points>().iter(world).count(), 0);
+    assert_eq!(world.entities().count_spawned(), before - 1);
 }

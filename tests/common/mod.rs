@@ -46,12 +46,19 @@ pub fn bin() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_stickyfeet"))
 }
 
-/// A grid entry of record `i` at `p`.
+/// A grid entry of a still organ at `p`, owned by an entity of index `i`.
 pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::grid::GridEntry {
     sticky_feet::grid::GridEntry {
         position: p,
-        record: i as u32,
+        previous: p,
+        owner: sticky_feet::bevy_ecs::entity::Entity::from_raw_u32(i as u32)
+            .expect("an entity index"),
     }
+}
+
+/// The index of the entity that owns `entry`.
+pub fn entry_id(entry: &sticky_feet::grid::GridEntry) -> u64 {
+    u64::from(entry.owner.index_u32())
 }
 
 /// The ids of `entries` within `r` of `p` on `torus` (sorted), by brute force and as `grid`
@@ -68,13 +75,13 @@ pub fn near_both_ways(
     let mut brute: Vec<u64> = entries
         .iter()
         .filter(|e| near(e.position))
-        .map(|e| u64::from(e.record))
+        .map(entry_id)
         .collect();
     brute.sort();
     let mut found = Vec::new();
     grid.for_each_near(p, r, |e| {
         if near(e.position) {
-            found.push(u64::from(e.record));
+            found.push(entry_id(e));
         }
     });
     let visits = found.len();
