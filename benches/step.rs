@@ -7,7 +7,7 @@
 //!   a call's first step and written at its last);
 //! - `physics/ecs_each_step/N`: the same, one call per step (components read and written at
 //!   every step, as a host that looks at every step sees it);
-//! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::reference`]);
+//! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::experiments::reference`]);
 //! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
 //!   copies), the world evolving as it is stepped, in calls of [`BATCH`]; both cover the same
@@ -21,10 +21,10 @@
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use sticky_feet::headless::Simulation;
-use sticky_feet::parallel::Parallelism;
-use sticky_feet::reference::{FlatWorld, ladder_world};
-use sticky_feet::scenario::LoadedScenario;
+use sticky_feet::base::parallel::Parallelism;
+use sticky_feet::experiments::reference::{FlatWorld, ladder_world};
+use sticky_feet::io::population::LoadedScenario;
+use sticky_feet::sim::headless::Simulation;
 
 const SIZES: [usize; 4] = [100, 1_000, 10_000, 100_000];
 

@@ -14,10 +14,10 @@ use std::time::Duration;
 use sticky_feet::bevy_app::{App, AppExit, FixedUpdate, ScheduleRunnerPlugin};
 use sticky_feet::bevy_ecs::prelude::*;
 use sticky_feet::bevy_time::{TimePlugin, TimeUpdateStrategy};
+use sticky_feet::evolution::placement::{Occupancy, TorusBox};
 use sticky_feet::glam::DVec2;
-use sticky_feet::placement::{Occupancy, TorusBox};
 use sticky_feet::prelude::*;
-use sticky_feet::schedule::drive_simulation;
+use sticky_feet::sim::schedule::drive_simulation;
 
 /// What the host saw of the captures.
 #[derive(Resource, Debug, Default, Clone, PartialEq)]
@@ -154,8 +154,8 @@ fn main() -> std::process::ExitCode {
             // Drawing needs the library's `pictures` feature (on by default).
             #[cfg(feature = "pictures")]
             if let Some(path) = &snapshot_path {
-                let scene = sticky_feet::scene::Scene::from_world(world);
-                let canvas = sticky_feet::render::draw_scene(&scene, &Default::default());
+                let scene = sticky_feet::pictures::scene::Scene::from_world(world);
+                let canvas = sticky_feet::pictures::render::draw_scene(&scene, &Default::default());
                 match canvas.save(std::path::Path::new(path)) {
                     Ok(()) => println!("host: wrote {path}"),
                     Err(e) => eprintln!("error: {e}"),

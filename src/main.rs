@@ -5,11 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use sticky_feet::checkpoint::Checkpoint;
-use sticky_feet::creature::CreatureDesc;
-use sticky_feet::error::{Error, Result};
-use sticky_feet::run::{RunOptions, Start, execute};
-use sticky_feet::scenario::LoadedScenario;
+use sticky_feet::base::error::{Error, Result};
+use sticky_feet::body::creature::CreatureDesc;
+use sticky_feet::io::checkpoint::Checkpoint;
+use sticky_feet::io::population::LoadedScenario;
+use sticky_feet::sim::run::{RunOptions, Start, execute};
 
 #[derive(Parser)]
 #[command(
@@ -86,8 +86,8 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
         /// Run only shard I of N (1-based), e.g. 2/4.
-        #[arg(long, value_parser = sticky_feet::batch::Shard::parse)]
-        shard: Option<sticky_feet::batch::Shard>,
+        #[arg(long, value_parser = sticky_feet::experiments::batch::Shard::parse)]
+        shard: Option<sticky_feet::experiments::batch::Shard>,
         /// Write a checkpoint every K steps in each run.
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
         checkpoint_every: Option<u64>,
@@ -403,7 +403,7 @@ fn main() -> ExitCode {
             quiet,
         } => tournament(
             &source,
-            sticky_feet::replication::TournamentSpec {
+            sticky_feet::experiments::replication::TournamentSpec {
                 group,
                 copies,
                 steps,
@@ -493,15 +493,15 @@ fn render(
     trail: usize,
     scale: f64,
 ) -> Result<()> {
-    use sticky_feet::render::{RenderOptions, draw_scene};
-    sticky_feet::canvas::ImageFormat::of(out)?;
+    use sticky_feet::pictures::render::{RenderOptions, draw_scene};
+    sticky_feet::pictures::canvas::ImageFormat::of(out)?;
     if !(scale.is_finite() && scale > 0.0 && scale <= 200.0) {
         return Err(Error::Usage(format!(
             "--scale {scale}: give pixels per world unit, more than 0 and at most 200"
         )));
     }
-    sticky_feet::output::check_not_input(out, &[path])?;
-    let scene = sticky_feet::scene::Scene::load(path, step, trail)?;
+    sticky_feet::io::output::check_not_input(out, &[path])?;
+    let scene = sticky_feet::pictures::scene::Scene::load(path, step, trail)?;
     let options = RenderOptions {
         scale,
         sensors,
@@ -525,8 +525,8 @@ fn gallery(
     columns: usize,
     sensors: bool,
 ) -> Result<()> {
-    use sticky_feet::gallery::{GalleryOptions, draw_gallery, entries};
-    sticky_feet::canvas::ImageFormat::of(out)?;
+    use sticky_feet::pictures::gallery::{GalleryOptions, draw_gallery, entries};
+    sticky_feet::pictures::canvas::ImageFormat::of(out)?;
     let entries = entries(path, top.max(1))?;
     let title = format!(
         "{}: {} bodies",
@@ -547,14 +547,14 @@ fn gallery(
 }
 
 fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Result<()> {
-    use sticky_feet::canvas::ImageFormat;
+    use sticky_feet::pictures::canvas::ImageFormat;
     let formats = match format {
         Formats::Svg => vec![ImageFormat::Svg],
         Formats::Png => vec![ImageFormat::Png],
         Formats::Both => vec![ImageFormat::Svg, ImageFormat::Png],
     };
     let out = out.unwrap_or_else(|| run.join("plots"));
-    let written = sticky_feet::run_plots::write_run_plots(run, &out, &formats)?;
+    let written = sticky_feet::pictures::run_plots::write_run_plots(run, &out, &formats)?;
     for w in written {
         println!("{}", w.display());
     }
@@ -562,9 +562,9 @@ fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Result<
 }
 
 fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Result<()> {
-    sticky_feet::output::check_not_input(out, &[run])?;
-    let html = sticky_feet::replay::replay_html(run, max_frames.max(1))?;
-    sticky_feet::output::write_atomic(out, html.as_bytes())?;
+    sticky_feet::io::output::check_not_input(out, &[run])?;
+    let html = sticky_feet::pictures::replay::replay_html(run, max_frames.max(1))?;
+    sticky_feet::io::output::write_atomic(out, html.as_bytes())?;
     eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
     Ok(())
 }
@@ -576,7 +576,7 @@ fn accuracy(
     problems: Vec<String>,
     min_seconds: f64,
 ) -> Result<()> {
-    use sticky_feet::accuracy::{AccuracyOptions, SAMPLE_EVERY, study, write_report};
+    use sticky_feet::experiments::accuracy::{AccuracyOptions, SAMPLE_EVERY, study, write_report};
     let mut options = AccuracyOptions {
         horizon,
         problems,
@@ -636,7 +636,7 @@ struct Overrides {
 }
 
 impl Overrides {
-    fn apply(&self, s: &mut sticky_feet::scenario::Scenario) {
+    fn apply(&self, s: &mut sticky_feet::io::scenario::Scenario) {
         if let Some(steps) = self.steps {
             s.steps = steps;
         }
@@ -730,7 +730,7 @@ fn check_one(file: &std::path::Path) -> Result<()> {
     {
         let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
         if text.contains("tournament:") && text.contains("contest:") {
-            let r = sticky_feet::replication::Replication::load(file)?;
+            let r = sticky_feet::experiments::replication::Replication::load(file)?;
             let world = file
                 .parent()
                 .unwrap_or(std::path::Path::new("."))
@@ -784,9 +784,9 @@ fn count(n: u64, one: &str, many: &str) -> String {
 }
 
 fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
-    use sticky_feet::measure::{sensor_turn, solo_motion};
-    use sticky_feet::physics::Physics;
-    use sticky_feet::species::TypeInfo;
+    use sticky_feet::base::physics::Physics;
+    use sticky_feet::evolution::species::TypeInfo;
+    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
 
     if steps < 2 {
         return Err(Error::Usage(format!(
@@ -808,14 +808,14 @@ fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         })?;
         (
             head.physics,
-            sticky_feet::run::load_types(&path.join("types.ron"))?,
+            sticky_feet::sim::run::load_types(&path.join("types.ron"))?,
         )
     } else if let Ok(text) = std::fs::read_to_string(path)
-        && sticky_feet::original::OriginalFile::recognise(&text)
+        && sticky_feet::io::original::OriginalFile::recognise(&text)
     {
         // An original creature file: one row per species (its first individual), `alive` its
         // number of individuals. Mouths on hearts are dropped (they do not move a body).
-        let file = sticky_feet::original::OriginalFile::parse_with(&text, path, true)?;
+        let file = sticky_feet::io::original::OriginalFile::parse_with(&text, path, true)?;
         let mut types: Vec<(u32, TypeInfo)> = Vec::new();
         for (c, body) in file.bodies() {
             let species = c.species.max(0) as u32;
@@ -915,14 +915,14 @@ fn import(
     drop_mouth: bool,
     force: bool,
 ) -> Result<()> {
-    use sticky_feet::original::OriginalFile;
+    use sticky_feet::io::original::OriginalFile;
     let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
     let original = OriginalFile::parse_with(&text, file, drop_mouth)?;
     let stem = file
         .file_stem()
         .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned());
     let out = out.unwrap_or_else(|| PathBuf::from("imports").join(&stem));
-    let summary = sticky_feet::import::write_import(&original, file, &out, force)?;
+    let summary = sticky_feet::io::import::write_import(&original, file, &out, force)?;
     for c in original.creatures.iter().filter(|c| c.dropped_mouth) {
         eprintln!(
             "note: {}:{}: creature {} (species {}) had its mouth on its heart; read without a mouth",
@@ -937,15 +937,15 @@ fn import(
 }
 
 fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
-    let (file, warning) = sticky_feet::import::export_original(path)?;
+    let (file, warning) = sticky_feet::io::import::export_original(path)?;
     if let Some(w) = warning {
         eprintln!("warning: {w}");
     }
     let text = file.write();
     match out {
         Some(out) => {
-            sticky_feet::output::check_not_input(&out, &[path])?;
-            sticky_feet::output::write_atomic(&out, text.as_bytes())?;
+            sticky_feet::io::output::check_not_input(&out, &[path])?;
+            sticky_feet::io::output::write_atomic(&out, text.as_bytes())?;
             eprintln!(
                 "{} in the original format; wrote {}",
                 count(file.creatures.len() as u64, "creature", "creatures"),
@@ -970,7 +970,7 @@ fn contest(
     quiet: bool,
     threads: usize,
 ) -> Result<()> {
-    use sticky_feet::scenario::Rule;
+    use sticky_feet::io::scenario::Rule;
     let mut loaded = LoadedScenario::load(&path)?;
     match loaded.scenario.evolution.map(|e| e.rule) {
         Some(Rule::Contest | Rule::Tournament) => {}
@@ -1021,12 +1021,12 @@ fn batch(
     steps: Option<u64>,
     out: Option<PathBuf>,
     jobs: Option<usize>,
-    shard: Option<sticky_feet::batch::Shard>,
+    shard: Option<sticky_feet::experiments::batch::Shard>,
     checkpoint_every: Option<u64>,
     merge_only: bool,
     quiet: bool,
 ) -> Result<()> {
-    use sticky_feet::batch::{Shard, merge, run_batch};
+    use sticky_feet::experiments::batch::{Shard, merge, run_batch};
     let mut loaded = LoadedScenario::load(path)?;
     let overrides = Overrides {
         steps,
@@ -1056,7 +1056,7 @@ fn batch(
             .enumerate()
             .filter(|(k, _)| k % shard.count == shard.index)
             .count();
-        let bar = sticky_feet::progress::bar(mine as u64, quiet);
+        let bar = sticky_feet::io::progress::bar(mine as u64, quiet);
         let started = std::time::Instant::now();
         let (ran, skipped) = run_batch(&loaded, &seeds, shard, &out, jobs, &|_| bar.inc(1))?;
         bar.finish_and_clear();
@@ -1083,12 +1083,12 @@ fn cores(jobs: Option<usize>) -> usize {
 
 fn tournament(
     source: &std::path::Path,
-    spec: sticky_feet::replication::TournamentSpec,
+    spec: sticky_feet::experiments::replication::TournamentSpec,
     out: Option<PathBuf>,
     jobs: Option<usize>,
     quiet: bool,
 ) -> Result<()> {
-    use sticky_feet::replication::{batch_winners, run_tournament};
+    use sticky_feet::experiments::replication::{batch_winners, run_tournament};
     if spec.group < 2 || spec.copies == 0 || spec.steps == 0 {
         return Err(Error::Usage(
             "--group must be at least 2, --copies and --steps at least 1".into(),
@@ -1103,7 +1103,7 @@ fn tournament(
     let entrants = batch_winners(source)?;
     let out = out.unwrap_or_else(|| source.join("tournament"));
     let groups = entrants.len().div_ceil(spec.group) as u64;
-    let bar = sticky_feet::progress::bar(groups + u64::from(groups > 1), quiet);
+    let bar = sticky_feet::io::progress::bar(groups + u64::from(groups > 1), quiet);
     let bracket = run_tournament(&entrants, &spec, &out, cores(jobs), &|| bar.inc(1))?;
     bar.finish_and_clear();
     if !quiet {
@@ -1120,10 +1120,10 @@ fn tournament(
 
 struct Bars {
     quiet: bool,
-    bar: std::sync::Mutex<Option<sticky_feet::progress::Bar>>,
+    bar: std::sync::Mutex<Option<sticky_feet::io::progress::Bar>>,
 }
 
-impl sticky_feet::replication::Progress for Bars {
+impl sticky_feet::experiments::replication::Progress for Bars {
     fn stage(&self, name: &str, total: u64) {
         if let Ok(mut b) = self.bar.lock() {
             if let Some(old) = b.take() {
@@ -1132,7 +1132,7 @@ impl sticky_feet::replication::Progress for Bars {
             if !self.quiet {
                 eprintln!("{name}: {total}");
             }
-            *b = Some(sticky_feet::progress::bar(total, self.quiet));
+            *b = Some(sticky_feet::io::progress::bar(total, self.quiet));
         }
     }
     fn tick(&self) {
@@ -1156,7 +1156,7 @@ fn replicate(
     jobs: Option<usize>,
     quiet: bool,
 ) -> Result<()> {
-    use sticky_feet::replication::{Replication, replicate};
+    use sticky_feet::experiments::replication::{Replication, replicate};
     let mut config = Replication::load(file)?;
     if let Some(r) = runs {
         config.runs = r.max(1);

@@ -4,7 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use sticky_feet::reproduction::EvolutionCounters;
+use sticky_feet::evolution::reproduction::EvolutionCounters;
 
 struct Counting;
 
@@ -38,7 +38,7 @@ fn steady_steps_allocate_nothing() {
 
 fn a_step_without_births_or_deaths_allocates_nothing() {
     // 100 hunting ladders with live sensors, every stage on.
-    let mut sim = sticky_feet::reference::ladder_world(100, true, 4);
+    let mut sim = sticky_feet::experiments::reference::ladder_world(100, true, 4);
     sim.step(300);
     let mut quiet_steps = 0;
     let mut busy_steps = 0;
@@ -73,7 +73,7 @@ fn every_integrator_steps_without_allocating_once_warm() {
     use sticky_feet::prelude::{Integrator, Physics};
     for integrator in Integrator::ALL {
         for auto_substeps in [false, true] {
-            let mut sim = sticky_feet::reference::ladder_world(50, false, 2);
+            let mut sim = sticky_feet::experiments::reference::ladder_world(50, false, 2);
             let physics = Physics {
                 integrator,
                 auto_substeps,

@@ -3,9 +3,9 @@
 mod common;
 
 use common::*;
-use sticky_feet::contest::{ContestResult, ContestScores};
+use sticky_feet::evolution::contest::{ContestResult, ContestScores};
+use sticky_feet::io::scenario::Rule;
 use sticky_feet::prelude::*;
-use sticky_feet::scenario::Rule;
 
 fn alive(sim: &Simulation) -> Vec<u64> {
     sim.world()
@@ -140,7 +140,7 @@ fn a_contest_can_take_its_types_from_a_run() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let types = sticky_feet::run::load_types(&dir.path().join("r/types.ron")).expect("types");
+    let types = sticky_feet::sim::run::load_types(&dir.path().join("r/types.ron")).expect("types");
     let last = types.last().expect("types").0;
     std::fs::write(
         dir.path().join("c.ron"),

@@ -85,7 +85,7 @@ fn a_killed_run_resumes_to_the_same_state() {
     checkpoints.sort();
     assert!(!checkpoints.is_empty());
     for c in &checkpoints {
-        sticky_feet::checkpoint::Checkpoint::load(c)
+        sticky_feet::io::checkpoint::Checkpoint::load(c)
             .unwrap_or_else(|e| panic!("{}: {e}", c.display()));
     }
     let straight_dir = dir.path().join("straight");

@@ -137,7 +137,7 @@ fn a_disabled_stage_is_left_out() {
 #[test]
 fn the_example_host_app_sees_every_capture_and_exits_after_its_steps() {
     use sticky_feet::bevy_app::AppExit;
-    use sticky_feet::reproduction::EvolutionCounters;
+    use sticky_feet::evolution::reproduction::EvolutionCounters;
     let steps = 6000;
     let mut app =
         host_app::build(steps, &repo().join("scenarios/lone_ancestor.ron")).expect("host app");
@@ -186,8 +186,8 @@ fn the_example_host_app_sees_every_capture_and_exits_after_its_steps() {
     assert_eq!(sim.creatures().len() as u64, alive);
 
     // A snapshot of the host's world draws every creature it holds.
-    let scene = sticky_feet::scene::Scene::from_world(app.world_mut());
+    let scene = sticky_feet::pictures::scene::Scene::from_world(app.world_mut());
     assert_eq!(scene.creatures.len() as u64, alive);
-    let svg = sticky_feet::render::draw_scene(&scene, &Default::default()).to_svg();
+    let svg = sticky_feet::pictures::render::draw_scene(&scene, &Default::default()).to_svg();
     assert_eq!(svg.matches(r#"class="creature""#).count() as u64, alive);
 }

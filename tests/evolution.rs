@@ -7,13 +7,13 @@ use common::*;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sticky_feet::bevy_ecs::entity::Entity;
-use sticky_feet::capture::swept_hit;
-use sticky_feet::creature::{PointDesc, SegmentDesc, SensorDesc};
+use sticky_feet::body::creature::{PointDesc, SegmentDesc, SensorDesc};
+use sticky_feet::evolution::capture::swept_hit;
+use sticky_feet::evolution::grid::{GridEntry, PointGrid};
+use sticky_feet::evolution::reproduction::EventLog;
 use sticky_feet::glam::DVec2;
-use sticky_feet::grid::{GridEntry, PointGrid};
+use sticky_feet::io::scenario::Evolution;
 use sticky_feet::prelude::*;
-use sticky_feet::reproduction::EventLog;
-use sticky_feet::scenario::Evolution;
 
 #[test]
 fn the_grid_finds_exactly_what_brute_force_finds_seam_included() {
@@ -163,7 +163,7 @@ fn set_velocity(sim: &mut Simulation, creature: Entity, velocity: DVec2) {
     }
 }
 
-fn events(sim: &mut Simulation) -> Vec<sticky_feet::reproduction::LifeEvent> {
+fn events(sim: &mut Simulation) -> Vec<sticky_feet::evolution::reproduction::LifeEvent> {
     std::mem::take(&mut sim.world_mut().resource_mut::<EventLog>().events)
 }
 
@@ -468,7 +468,12 @@ fn sensors_fire_on_other_creatures_hearts_across_the_seam() {
         sim.step(16);
         let drive = first_drive(&sim, me);
         let seg = sim.world().get::<Segments>(me).expect("segments").0[0];
-        let want = sticky_feet::oscillation::drive_at(&seg, 15, 0.1, [-0.1 * expected, 0.0, 0.0]);
+        let want = sticky_feet::dynamics::oscillation::drive_at(
+            &seg,
+            15,
+            0.1,
+            [-0.1 * expected, 0.0, 0.0],
+        );
         assert_eq!(drive.rest_length, want.rest_length);
         let unmodulated = 1.0 + 0.2 * (1.5f64).sin();
         assert!(
@@ -559,15 +564,15 @@ fn the_lone_ancestor_world_evolves() {
         let desc = describe_creature(sim.world(), e, "x").expect("creature");
         desc.validate()
             .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
-        sticky_feet::mutation::within_ranges(&desc)
+        sticky_feet::evolution::mutation::within_ranges(&desc)
             .unwrap_or_else(|m| panic!("creature {}: {m}", c.id));
     }
 }
 
 #[test]
 fn under_the_original_preset_sensors_count_and_do_not_see_across_the_seam() {
-    let mut original = sticky_feet::scenario::Evolution::default();
-    original.resolve(sticky_feet::scenario::Preset::Original);
+    let mut original = sticky_feet::io::scenario::Evolution::default();
+    original.resolve(sticky_feet::io::scenario::Preset::Original);
     assert_eq!(
         (original.response(), original.wraps()),
         (SensorResponse::Count, false)
@@ -648,7 +653,9 @@ fn readings_by_brute_force(
                     points[segment.a as usize].position,
                     points[segment.b as usize].position,
                 );
-                if let Some(centre) = sticky_feet::sensing::sensor_centre(sensor, pa, pb, &torus) {
+                if let Some(centre) =
+                    sticky_feet::evolution::sensing::sensor_centre(sensor, pa, pb, &torus)
+                {
                     let inside = organs
                         .iter()
                         .filter(|(other, ..)| *other != me)
@@ -692,7 +699,7 @@ fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
             5,
             Stages::ALL,
         );
-        let desc = sticky_feet::reference::ladder();
+        let desc = sticky_feet::experiments::reference::ladder();
         let species = sim.found_type(&desc);
         for _ in 0..100 {
             sim.place(&desc, Placement::Random { tries: 100 }, species);
@@ -751,7 +758,7 @@ fn every_sensor_reads_what_brute_force_reads_while_the_world_evolves() {
 #[test]
 fn memos_kept_from_step_to_step_change_nothing() {
     let world = || {
-        let mut sim = sticky_feet::reference::ladder_world(100, true, 9);
+        let mut sim = sticky_feet::experiments::reference::ladder_world(100, true, 9);
         sim.step(1);
         sim
     };

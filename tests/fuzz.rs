@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 
 use common::*;
 use proptest::prelude::*;
-use sticky_feet::creature::CreatureDesc;
-use sticky_feet::original::OriginalFile;
-use sticky_feet::scenario::LoadedScenario;
+use sticky_feet::body::creature::CreatureDesc;
+use sticky_feet::io::original::OriginalFile;
+use sticky_feet::io::population::LoadedScenario;
 
 fn corpus(ext: &str) -> Vec<(PathBuf, String)> {
     let mut dirs = vec![repo().join("tests/fuzz-corpus")];
@@ -176,7 +176,8 @@ fn the_corpus_itself_reads() {
             CreatureDesc::from_ron(&text, &path).unwrap_or_else(|e| panic!("{e}"));
         }
         if path.ends_with("replication.ron") {
-            sticky_feet::replication::Replication::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            sticky_feet::experiments::replication::Replication::load(&path)
+                .unwrap_or_else(|e| panic!("{e}"));
             continue;
         }
         if path.starts_with(repo().join("scenarios")) || path.ends_with("scenario-min.ron") {

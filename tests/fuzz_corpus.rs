@@ -1,6 +1,6 @@
 //! The smoke pass of the fuzz targets (`fuzz/`, see the README's "Fuzzing"): every committed
 //! seed of every target (`fuzz/corpus/<target>/`) goes through that target's entry point in
-//! `sticky_feet::fuzzing` and must be accepted (each seed is a valid file of its kind); every
+//! `sticky_feet::experiments::fuzzing` and must be accepted (each seed is a valid file of its kind); every
 //! reproducer the fuzzer found (`fuzz/artifacts-found/<target>/`) and every file of both corpora
 //! goes through every entry point and must not panic; and no input takes 5 s or more.
 
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use common::repo;
-use sticky_feet::fuzzing::{TARGETS, Target};
+use sticky_feet::experiments::fuzzing::{TARGETS, Target};
 
 const LIMIT: Duration = Duration::from_secs(5);
 
@@ -94,7 +94,7 @@ fn what_is_not_its_kind_is_refused() {
 /// refuses. Fixed: a negative counter is an error naming its line.
 #[test]
 fn a_negative_counter_is_refused() {
-    use sticky_feet::original::OriginalFile;
+    use sticky_feet::io::original::OriginalFile;
     let p = repo().join("fuzz/artifacts-found/original/negative-counter.txt");
     let text = std::fs::read_to_string(&p).expect("reproducer");
     let e = OriginalFile::parse_with(&text, &p, true).expect_err("a negative counter is refused");
@@ -103,7 +103,7 @@ fn a_negative_counter_is_refused() {
 
 /// Found by the `checkpoint` target: a checkpoint whose type 0 has a segment naming point 8 of
 /// a two-point body loads; once restored, the first capture's child is born from that body and
-/// the mutation panics (`index out of bounds` in `valences`, src/mutation.rs, from
+/// the mutation panics (`index out of bounds` in `valences`, src/evolution/mutation.rs, from
 /// `reproduce` → `mutated_copy` → `try_mutate_once` → `fuse_dangling_ends`). The fix (check
 /// the types' bodies, as creature files are checked) is in `Checkpoint::validate`.
 #[test]
@@ -112,7 +112,7 @@ fn a_checkpoint_with_a_bad_type_body_is_refused() {
 }
 
 fn refused(name: &str) {
-    use sticky_feet::checkpoint::Checkpoint;
+    use sticky_feet::io::checkpoint::Checkpoint;
     let p = repo().join("fuzz/artifacts-found/checkpoint").join(name);
     let text = std::fs::read_to_string(&p).expect("reproducer");
     let e = Checkpoint::from_json(&text, &p).expect_err("the checkpoint is refused");
@@ -122,7 +122,7 @@ fn refused(name: &str) {
 /// Found by the `checkpoint` target (with overflow checks): a checkpoint whose type 0 has a
 /// point at x = 6.7·10¹⁰⁹ loads; the first child born from it is placed with a box so large that
 /// its cell range overflows (`attempt to subtract with overflow` in `Occupancy::covered`,
-/// src/placement.rs:166, from `reproduce` → `free_pose` → `place_randomly` → `is_clear`). A
+/// src/evolution/placement.rs:166, from `reproduce` → `free_pose` → `place_randomly` → `is_clear`). A
 /// scenario refuses such a body (it must span under a quarter of the world); a checkpoint does
 /// not. Fixed: `Checkpoint::validate` holds the types' bodies to the scenario's rule.
 #[test]

@@ -1,85 +1,31 @@
 //! The crate's layers: every `crate::…` path in the library's code (comments left out) is an
-//! edge from the module that names it to the module it names, and no edge may go up a floor.
-//! Every floor is listed in [`FLOORS`]; a new module must be given one.
-//!
-//! The edges that go up today are the knots the redesign ("one source of truth") cuts; they are
-//! listed in [`KNOWN_UPWARD`], each with what it carries. The test fails on any other upward
-//! edge, and on a listed one that is gone (so the list only shrinks), and it prints the
-//! file-level import cycles that remain.
+//! edge from the module that names it to the module it names. Each folder of src/ is a floor;
+//! no edge may go up a floor, and no modules may import each other in a circle (within a folder
+//! either). A new folder must be given a floor in [`FLOORS`].
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Floor of each top-level module: a module may name modules on its own floor or below.
+/// Floor of each folder of src/, lowest first: a module may name modules on its own floor or
+/// below.
 const FLOORS: &[(&str, u32)] = &[
-    // 1 core: labels, errors, the world's geometry and constants
-    ("bounds", 1),
-    ("clock", 1),
-    ("error", 1),
-    ("labels", 1),
-    ("parallel", 1),
-    ("physics", 1),
-    ("rng", 1),
-    ("text", 1),
-    ("torus", 1),
-    // 2 body: components and descriptions
+    // labels, errors, the world's geometry and constants, the clock, threads
+    ("base", 1),
+    // a creature's components and its file
     ("body", 2),
-    ("creature", 2),
-    // 3 physics stages
-    ("body_pass", 3),
-    ("friction", 3),
-    ("integration", 3),
-    ("integrators", 3),
-    ("oscillation", 3),
-    ("stability", 3),
-    // 4 evolution stages and rules
-    ("capture", 4),
-    ("contest", 4),
-    ("grid", 4),
-    ("mutation", 4),
-    ("placement", 4),
-    ("reproduction", 4),
-    ("sensing", 4),
-    ("spawn", 4),
-    ("species", 4),
-    // 5 the schedule and its plugins
-    ("schedule", 5),
-    // 6 reading scenes
-    ("original", 6),
-    ("scenario", 6),
-    // 7 the headless world
-    ("headless", 7),
-    ("measure", 7),
-    // 8 files of runs
-    ("checkpoint", 8),
-    ("import", 8),
-    ("output", 8),
-    ("progress", 8),
-    ("recording", 8),
-    ("run", 8),
-    // 9 pictures
-    ("canvas", 9),
-    ("gallery", 9),
-    ("palette", 9),
-    ("plots", 9),
-    ("render", 9),
-    ("replay", 9),
-    ("run_plots", 9),
-    ("scene", 9),
-    // 10 experiments
-    ("accuracy", 10),
-    ("batch", 10),
-    ("fuzzing", 10),
-    ("reference", 10),
-    ("replication", 10),
+    // stages 1–3: the body pass, oscillation, friction, integration, stability
+    ("dynamics", 3),
+    // stages 4–7 and their rules: grids, sensing, capture, reproduction, contests, mutation
+    ("evolution", 4),
+    // files: scenarios, creature files, checkpoints, run folders
+    ("io", 5),
+    // a world that runs: the plugin group, the headless runner, resume, whole runs
+    ("sim", 6),
+    // pictures (the `pictures` feature)
+    ("pictures", 7),
+    // experiments: accuracy, batches, the replication, the reference kernel
+    ("experiments", 8),
 ];
-
-/// Upward edges of today, to be cut: (from, to, what rides on it).
-const KNOWN_UPWARD: &[(&str, &str, &str)] = &[(
-    "scenario",
-    "checkpoint",
-    "`…/step_N.json#T` population entries",
-)];
 
 fn floor(module: &str) -> u32 {
     let top = module.split("::").next().unwrap_or(module);
@@ -88,7 +34,7 @@ fn floor(module: &str) -> u32 {
         .find(|(m, _)| *m == top)
         .map(|(_, f)| *f)
         .unwrap_or_else(|| {
-            panic!("module `{top}` has no floor: add it to FLOORS in tests/layers.rs")
+            panic!("folder `{top}` has no floor: add it to FLOORS in tests/layers.rs (modules live in folders)")
         })
 }
 
@@ -325,29 +271,16 @@ fn no_module_names_one_above_its_floor() {
         .filter(|(a, b)| floor(b) > floor(a))
         .cloned()
         .collect();
-    let known: BTreeSet<(String, String)> = KNOWN_UPWARD
-        .iter()
-        .map(|(a, b, _)| (a.to_string(), b.to_string()))
-        .collect();
-    let new: Vec<_> = upward.difference(&known).collect();
-    let gone: Vec<_> = known.difference(&upward).collect();
     assert!(
-        new.is_empty(),
-        "imports that go up a floor (tests/layers.rs, FLOORS): {new:?}"
-    );
-    assert!(
-        gone.is_empty(),
-        "these knots are cut: take them out of KNOWN_UPWARD in tests/layers.rs: {gone:?}"
+        upward.is_empty(),
+        "imports that go up a floor (tests/layers.rs, FLOORS): {upward:?}"
     );
     let cycles = cycles(&edges);
-    println!(
-        "{} import edges; {} cycles between modules:",
-        edges.len(),
-        cycles.len()
+    assert!(
+        cycles.is_empty(),
+        "modules that import each other in a circle: {cycles:?}"
     );
-    for c in &cycles {
-        println!("  {} modules: {}", c.len(), c.join(", "));
-    }
+    println!("{} import edges, no cycle", edges.len());
 }
 
 #[test]

@@ -8,9 +8,9 @@ use std::path::PathBuf;
 
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use sticky_feet::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
 use sticky_feet::body::{SensedPart, SensorTarget};
-use sticky_feet::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
-use sticky_feet::mutation::{
+use sticky_feet::evolution::mutation::{
     AMPLITUDE_RANGE, AMPLITUDE_STRENGTH_RANGE, ANCESTOR_SENSOR, FREQUENCY_RANGE, FRICTION_RANGE,
     FRICTION_STRENGTH_RANGE, LENGTH_RANGE, MAX_SEGMENTS, MUTATE_AGAIN, MUTATION_PROBABILITY,
     Mutation, PHASES, SENSOR_ANGLE_RANGE, SENSOR_DISTANCE_RANGE, SENSOR_RADIUS_RANGE, mutate_child,

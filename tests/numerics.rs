@@ -6,15 +6,17 @@ mod common;
 use common::*;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use sticky_feet::accuracy::{AccuracyOptions, Body, Problem, distance_error, simulate, study};
 use sticky_feet::bevy_ecs::entity::Entity;
+use sticky_feet::body::creature::{CreatureDesc, PointDesc, SegmentDesc};
 use sticky_feet::body::{PointState, Points, Segment, Segments};
-use sticky_feet::creature::{CreatureDesc, PointDesc, SegmentDesc};
+use sticky_feet::dynamics::stability::{FaultKind, substeps_needed};
+use sticky_feet::evolution::grid::{GridEntry, PointGrid};
+use sticky_feet::experiments::accuracy::{
+    AccuracyOptions, Body, Problem, distance_error, simulate, study,
+};
 use sticky_feet::glam::DVec2;
-use sticky_feet::grid::{GridEntry, PointGrid};
-use sticky_feet::headless::{Simulation, Stages};
 use sticky_feet::prelude::*;
-use sticky_feet::stability::{FaultKind, substeps_needed};
+use sticky_feet::sim::headless::{Simulation, Stages};
 
 fn segment(a: u16, b: u16, length: f64) -> SegmentDesc {
     SegmentDesc {
@@ -685,7 +687,7 @@ fn bad_physics_parameters_are_rejected_when_the_scenario_loads() {
 
 #[test]
 fn each_scene_runs_only_the_systems_it_needs() {
-    use sticky_feet::labels::BodyStages;
+    use sticky_feet::base::labels::BodyStages;
     let names = |scenario_name: &str| {
         let mut sim = Simulation::from_scenario(&scenario(scenario_name));
         sim.step(1);

@@ -6,9 +6,9 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
-use sticky_feet::measure::solo_motion;
-use sticky_feet::original::OriginalFile;
+use sticky_feet::io::original::OriginalFile;
 use sticky_feet::prelude::*;
+use sticky_feet::sim::measure::solo_motion;
 
 fn reference(name: &str) -> PathBuf {
     // Copies of ../shared/reference/turk-files, so that the tests run from any checkout.
@@ -293,7 +293,7 @@ fn import_writes_a_world_that_loads_and_nothing_on_error() {
     );
     assert_eq!(
         loaded.scenario.preset,
-        sticky_feet::scenario::Preset::Original
+        sticky_feet::io::scenario::Preset::Original
     );
     let sim = Simulation::from_scenario(&loaded);
     // Every creature where it was: the first creature's first point.
@@ -355,7 +355,7 @@ fn export_of_a_checkpoint_reads_back_as_the_same_creatures() {
         &text[..60]
     );
     let back = OriginalFile::parse(&text, Path::new("w.txt")).expect("reads back");
-    let cp = sticky_feet::checkpoint::Checkpoint::load(&ckpt).expect("checkpoint");
+    let cp = sticky_feet::io::checkpoint::Checkpoint::load(&ckpt).expect("checkpoint");
     assert_eq!(back.creatures.len(), cp.creatures.len());
     for (c, saved) in back.creatures.iter().zip(&cp.creatures) {
         assert_eq!(

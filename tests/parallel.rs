@@ -3,8 +3,8 @@
 
 mod common;
 
-use sticky_feet::checkpoint::Checkpoint;
-use sticky_feet::parallel::Parallelism;
+use sticky_feet::base::parallel::Parallelism;
+use sticky_feet::io::checkpoint::Checkpoint;
 use sticky_feet::prelude::*;
 
 /// A world on `threads` threads that splits work among them however small it is.
@@ -21,7 +21,7 @@ fn busy_world() -> Simulation {
     let mut loaded = common::scenario("lone_ancestor");
     loaded.scenario.seed = 5;
     loaded.groups[0].count = 30;
-    loaded.groups[0].placement = sticky_feet::placement::Placement::Random { tries: 40 };
+    loaded.groups[0].placement = sticky_feet::evolution::placement::Placement::Random { tries: 40 };
     Simulation::from_scenario(&loaded)
 }
 
@@ -36,7 +36,7 @@ fn any_number_of_threads_gives_the_same_bits() {
         hashes.push(sim.state_hash());
         captures.push(
             sim.world()
-                .resource::<sticky_feet::reproduction::EvolutionCounters>()
+                .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
                 .captures,
         );
     }
@@ -55,7 +55,7 @@ fn any_number_of_threads_gives_the_same_bits() {
 /// what counting and listing afresh give.
 #[test]
 fn what_the_stages_keep_follows_the_points_births_and_deaths() {
-    use sticky_feet::sensing::SensorProbes;
+    use sticky_feet::evolution::sensing::SensorProbes;
     for threads in [1, 2] {
         let mut sim = busy_world();
         on_threads(&mut sim, threads);
@@ -90,7 +90,7 @@ fn what_the_stages_keep_follows_the_points_births_and_deaths() {
             let count = *world.resource::<BodyCount>();
             assert_eq!((count.creatures, count.points), (creatures, points));
             births = world
-                .resource::<sticky_feet::reproduction::EvolutionCounters>()
+                .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
                 .births;
         }
         assert!(births > 20, "{births} births");
@@ -117,9 +117,9 @@ fn a_resumed_world_on_other_threads_ends_in_the_same_state() {
 
 #[test]
 fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
-    let mut sim = sticky_feet::reference::ladder_world(40, false, 3);
+    let mut sim = sticky_feet::experiments::reference::ladder_world(40, false, 3);
     sim.step(7);
-    let mut flat = sticky_feet::reference::FlatWorld::from_world(sim.world_mut());
+    let mut flat = sticky_feet::experiments::reference::FlatWorld::from_world(sim.world_mut());
     assert_eq!(flat.points(), 400);
     // 150 steps from step 7: through two exact re-evaluations of the phases (steps 64, 128).
     for _ in 0..150 {
@@ -144,7 +144,7 @@ fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
 fn one_long_call_equals_many_short_ones_across_tick_checks() {
     // 140,000 steps in one call cross two of the runner's change-tick checks
     // (TICK_CHECK_STEPS = 65,536); the same steps in calls of 1,000 give the same state.
-    const { assert!(140_000 > 2 * sticky_feet::schedule::TICK_CHECK_STEPS) };
+    const { assert!(140_000 > 2 * sticky_feet::sim::schedule::TICK_CHECK_STEPS) };
     let loaded = common::scenario("ancestor_alone");
     let mut long = Simulation::from_scenario(&loaded);
     long.step(140_000);
@@ -158,7 +158,7 @@ fn one_long_call_equals_many_short_ones_across_tick_checks() {
 
 /// Every component of every part (points with their previous positions and friction, drives,
 /// sensor readings, travel), as a checkpoint holds them.
-fn components(sim: &mut Simulation) -> Vec<sticky_feet::checkpoint::SavedCreature> {
+fn components(sim: &mut Simulation) -> Vec<sticky_feet::io::checkpoint::SavedCreature> {
     let loaded = common::scenario("lone_ancestor");
     Checkpoint::capture(sim, &loaded.scenario, "busy.ron").creatures
 }
@@ -178,7 +178,7 @@ fn a_batch_of_steps_leaves_the_same_components_as_steps_one_at_a_time() {
     }
     let captures = one_by_one
         .world()
-        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
         .captures;
     assert!(captures >= 100, "the world should be busy: {captures}");
     let want = components(&mut one_by_one);
@@ -212,7 +212,7 @@ fn a_host_write_between_batches_is_read_at_the_next_step() {
     // One step from where the host put it: it moved a little, not back to where it was.
     assert!(
         sim.world()
-            .resource::<sticky_feet::torus::Torus>()
+            .resource::<sticky_feet::base::torus::Torus>()
             .minimum_image(p.previous - at)
             .length()
             < 1e-12,
@@ -223,7 +223,7 @@ fn a_host_write_between_batches_is_read_at_the_next_step() {
     rebuilt.step(2001);
     let captures = sim
         .world()
-        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
         .captures;
     assert!(captures >= 10, "the world should be busy: {captures}");
     assert_eq!(sim.state_hash(), rebuilt.state_hash());
@@ -242,7 +242,7 @@ fn a_contest_stepped_in_one_call_moves_its_captured_as_one_stepped_call_by_call(
     batched.step(4_000);
     let captures = one_by_one
         .world()
-        .resource::<sticky_feet::reproduction::EvolutionCounters>()
+        .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
         .captures;
     assert!(captures >= 5, "the contest should see captures: {captures}");
     assert_eq!(batched.state_hash(), one_by_one.state_hash());

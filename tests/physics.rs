@@ -48,7 +48,7 @@ fn a_food_only_world_runs_only_the_integration_stage() {
     );
     // Evolving, the ancestor (a mouth, and mutations that can wake its inert sensor) needs every
     // stage; food alone can never capture anything.
-    let evolution = sticky_feet::scenario::Evolution::default();
+    let evolution = sticky_feet::io::scenario::Evolution::default();
     assert_eq!(
         Stages::needed_by(&Physics::default(), Some(&evolution), [&food, &ancestor]),
         Stages::ALL

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Output;
 
 use common::*;
-use sticky_feet::recording::RunFolder;
+use sticky_feet::io::recording::RunFolder;
 
 fn ok(o: &Output) {
     assert!(
@@ -106,7 +106,7 @@ fn a_checkpoint_renders_its_creatures_and_sensors() {
     ));
     let svg = std::fs::read_to_string(dir.path().join("c.svg")).expect("svg");
     let checkpoint =
-        sticky_feet::checkpoint::Checkpoint::load(&dir.path().join(cp)).expect("checkpoint");
+        sticky_feet::io::checkpoint::Checkpoint::load(&dir.path().join(cp)).expect("checkpoint");
     assert_eq!(count(&svg, "creature"), checkpoint.creatures.len());
     // Only live sensors (radius and strength not 0: the ancestor's is inert) are drawn, at
     // least once each (twice across the seam).
@@ -228,7 +228,8 @@ fn plots_rebuild_the_populations_and_write_every_file() {
     }
     let run = RunFolder::open(&dir.path().join("run")).expect("run");
     let events = run.events().expect("events");
-    let pops = sticky_feet::run_plots::populations(&run, &events, 40).expect("populations");
+    let pops =
+        sticky_feet::pictures::run_plots::populations(&run, &events, 40).expect("populations");
     // At the start: the ancestor and 99 food; at the end: what types.ron says is alive.
     assert_eq!(pops.counts[0][0], 1);
     assert_eq!(pops.counts[0][1], 99);

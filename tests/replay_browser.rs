@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use common::*;
-use sticky_feet::recording::RunFolder;
+use sticky_feet::io::recording::RunFolder;
 
 fn ok(o: &Output) {
     assert!(

@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use sticky_feet::replication::wilson_interval;
+use sticky_feet::experiments::replication::wilson_interval;
 
 fn replicate(out: &Path) -> std::process::Output {
     Command::new(common::bin())

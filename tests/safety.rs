@@ -544,7 +544,7 @@ fn control_bytes_in_an_input_are_not_echoed_raw() {
 
 #[test]
 fn an_error_found_in_a_staging_folder_names_the_folder_the_user_gave() {
-    use sticky_feet::error::Error;
+    use sticky_feet::base::error::Error;
     let staging = Path::new("/data/.imp.partial");
     let e = Error::input(
         &staging.join("scenario.ron"),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use common::*;
 use serde_json::{Value, json};
-use sticky_feet::checkpoint::Checkpoint;
+use sticky_feet::io::checkpoint::Checkpoint;
 use sticky_feet::prelude::*;
 
 /// A scenario's text with `population` as its population and `extra` after `steps`, creature
@@ -97,7 +97,7 @@ impl std::hash::Hash for Counted {
 /// tenth, which shares the type of the entry before it.
 fn type_key_work(n: u64) -> (u64, u32) {
     use std::sync::atomic::Ordering::Relaxed;
-    let mut keys = sticky_feet::headless::TypeKeys::default();
+    let mut keys = sticky_feet::sim::headless::TypeKeys::default();
     let mut founded = 0;
     let before = WORK.load(Relaxed);
     for i in 0..n {
@@ -225,7 +225,7 @@ fn a_replication_name_that_is_a_path_is_refused() {
         let renamed = text.replacen("name: \"replication\"", &format!("name: \"{name}\""), 1);
         assert_ne!(renamed, text);
         std::fs::write(&path, renamed).expect("write");
-        sticky_feet::replication::Replication::load(&path).map_err(|e| e.to_string())
+        sticky_feet::experiments::replication::Replication::load(&path).map_err(|e| e.to_string())
     };
     assert_eq!(load("mine").expect("a plain name loads").name, "mine");
     for name in ["../up", "/abs", ".."] {

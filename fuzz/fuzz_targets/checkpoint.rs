@@ -1,7 +1,7 @@
 #![no_main]
-// The checkpoint reader; the entry point is sticky_feet::fuzzing::checkpoint.
+// The checkpoint reader; the entry point is sticky_feet::experiments::fuzzing::checkpoint.
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = sticky_feet::fuzzing::checkpoint(data);
+    let _ = sticky_feet::experiments::fuzzing::checkpoint(data);
 });

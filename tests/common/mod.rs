@@ -47,8 +47,8 @@ pub fn bin() -> &'static Path {
 }
 
 /// A grid entry of a still organ at `p`, owned by an entity of index `i`.
-pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::grid::GridEntry {
-    sticky_feet::grid::GridEntry {
+pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::evolution::grid::GridEntry {
+    sticky_feet::evolution::grid::GridEntry {
         position: p,
         previous: p,
         owner: sticky_feet::bevy_ecs::entity::Entity::from_raw_u32(i as u32)
@@ -57,7 +57,7 @@ pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::grid::GridEntry {
 }
 
 /// The index of the entity that owns `entry`.
-pub fn entry_id(entry: &sticky_feet::grid::GridEntry) -> u64 {
+pub fn entry_id(entry: &sticky_feet::evolution::grid::GridEntry) -> u64 {
     u64::from(entry.owner.index_u32())
 }
 
@@ -65,8 +65,8 @@ pub fn entry_id(entry: &sticky_feet::grid::GridEntry) -> u64 {
 /// finds them; asserts that the grid visits no entry twice and that its packed-position query
 /// agrees on whether there is any.
 pub fn near_both_ways(
-    grid: &sticky_feet::grid::PointGrid,
-    entries: &[sticky_feet::grid::GridEntry],
+    grid: &sticky_feet::evolution::grid::PointGrid,
+    entries: &[sticky_feet::evolution::grid::GridEntry],
     torus: &Torus,
     p: DVec2,
     r: f64,

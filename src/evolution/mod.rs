@@ -1,0 +1,12 @@
+//! What makes the world evolve (stages 4–7 and their rules): the organ grids, sensing, capture,
+//! reproduction and the contest rules, mutation, placement, types and lineage, spawning.
+
+pub mod capture;
+pub mod contest;
+pub mod grid;
+pub mod mutation;
+pub mod placement;
+pub mod reproduction;
+pub mod sensing;
+pub mod spawn;
+pub mod species;

@@ -1,0 +1,9 @@
+//! Experiments on top of runs: the work-precision study, batches of seeds, the flat reference kernel,
+//! the paper's replication, the fuzzers' entry points.
+
+pub mod accuracy;
+pub mod batch;
+#[doc(hidden)]
+pub mod fuzzing;
+pub mod reference;
+pub mod replication;

@@ -1,0 +1,382 @@
+//! Checkpoints: the whole state of a world — every point's position, previous position,
+//! velocity and friction, every segment's drive and sensor reading, the clock, the random
+//! generator, the creature types and counters, and the scenario itself — so that a run resumed
+//! from one continues exactly, bit for bit, as if it had never stopped.
+//!
+//! Stored as JSON (every `f64` written in its shortest exact form and read back to the same bits).
+
+use std::path::Path;
+
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+
+use crate::base::error::{Error, Result};
+use crate::base::text::short;
+use crate::body::{PointMass, Segment, SegmentDrive, Sensor, SensorReading, Travel};
+use crate::evolution::reproduction::EvolutionCounters;
+use crate::evolution::species::TypeInfo;
+use crate::io::scenario::Scenario;
+
+/// Format version of checkpoint files; a file of another version is refused.
+pub const FORMAT: u32 = 1;
+
+/// One saved world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format: u32,
+    /// Version of the program that wrote it.
+    pub version: String,
+    /// The scenario as run (command-line overrides applied).
+    pub scenario: Scenario,
+    pub scenario_file: String,
+    pub stages: SavedStages,
+    pub step: u64,
+    pub rng: Xoshiro256PlusPlus,
+    pub next_id: u64,
+    pub initial_placement_failures: u64,
+    pub counters: EvolutionCounters,
+    pub types: Vec<TypeInfo>,
+    pub creatures: Vec<SavedCreature>,
+}
+
+/// [`crate::sim::headless::Stages`] as saved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SavedStages {
+    pub oscillation: bool,
+    pub friction: bool,
+    pub sensing: bool,
+    pub capture: bool,
+    pub reproduction: bool,
+}
+
+/// One creature with all its state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedCreature {
+    pub id: u64,
+    pub species: u32,
+    pub travel: Travel,
+    pub points: Vec<SavedPoint>,
+    pub segments: Vec<SavedSegment>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedPoint {
+    pub point: PointMass,
+    pub heart: bool,
+    pub mouth: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedSegment {
+    pub segment: Segment,
+    pub drive: SegmentDrive,
+    pub sensor: Option<(Sensor, SensorReading)>,
+}
+
+impl Checkpoint {
+    /// Writes the checkpoint to `path` (atomically).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let json = serde_json::to_vec(self)
+            .map_err(|e| Error::Usage(format!("cannot encode a checkpoint: {e}")))?;
+        crate::io::output::write_atomic(path, &json)
+    }
+
+    /// Reads a checkpoint, refusing one of another format version.
+    pub fn load(path: &Path) -> Result<Checkpoint> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the checkpoint", e))?;
+        Checkpoint::from_json(&text, path)
+    }
+
+    /// As [`Checkpoint::load`], from the file's text; `path` names it in errors.
+    pub fn from_json(text: &str, path: &Path) -> Result<Checkpoint> {
+        #[derive(Deserialize)]
+        struct Header {
+            format: Option<u32>,
+        }
+        let header: Header = serde_json::from_str(text).map_err(|e| {
+            Error::input(
+                path,
+                Some((e.line(), e.column())),
+                format!("not a checkpoint: {e}"),
+            )
+        })?;
+        if header.format != Some(FORMAT) {
+            return Err(Error::input(
+                path,
+                None,
+                format!(
+                    "checkpoint format {:?}, but this program reads format {FORMAT}: resume it with the version that wrote it",
+                    header.format
+                ),
+            ));
+        }
+        let checkpoint: Checkpoint = serde_json::from_str(text).map_err(|e| {
+            Error::input(
+                path,
+                Some((e.line(), e.column())),
+                format!("damaged checkpoint: {e}"),
+            )
+        })?;
+        checkpoint.validate().map_err(|m| {
+            Error::input(
+                path,
+                None,
+                format!("{m}; the checkpoint is damaged: resume from another one"),
+            )
+        })?;
+        Ok(checkpoint)
+    }
+
+    /// Checks what parsing cannot, as strictly as a scenario is checked: every reference in
+    /// range (segments to points, creatures to types, types to parents), ids unique and below
+    /// `next_id`, one heart and at most one mouth per creature on different points, every
+    /// number finite (and in range where the component has one), positions inside the world, a
+    /// generator that is not stuck at zero, and a world within the limits of
+    /// [`crate::io::scenario::WorldSize`]. Returns the problem in one line, naming the field.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let s = &self.scenario;
+        if s.population.is_empty() {
+            return Err("scenario.population is empty".into());
+        }
+        if let Some(problem) = crate::base::bounds::name_problem(&s.name) {
+            return Err(format!("scenario.name {:?} {problem}", s.name));
+        }
+        if rng_is_zero(&self.rng) {
+            return Err(
+                "rng: the random generator's state is all zeros, which draws nothing but zeros"
+                    .into(),
+            );
+        }
+        if self.types.is_empty() {
+            return Err("types is empty: a world has at least one creature type".into());
+        }
+        let n_types = self.types.len();
+        for (i, t) in self.types.iter().enumerate() {
+            if let Some(parent) = t.parent
+                && parent as usize >= i
+            {
+                return Err(format!(
+                    "types[{i}].parent: type {parent} is not an earlier type (a type's parent comes before it)"
+                ));
+            }
+            t.description
+                .validate()
+                .map_err(|m| format!("types[{i}].description: {m}"))?;
+            crate::io::scenario::check_fits(&t.description, &self.scenario.world)
+                .map_err(|m| format!("types[{i}].description: {m}"))?;
+        }
+        let torus = &s.world;
+        let mut size = crate::io::scenario::WorldSize::default();
+        let mut ids = std::collections::HashMap::with_capacity(self.creatures.len());
+        for (i, c) in self.creatures.iter().enumerate() {
+            let at = |field: &str| format!("creatures[{i}].{field}");
+            if let Some(j) = ids.insert(c.id, i) {
+                return Err(format!(
+                    "{}: id {} is also the id of creatures[{j}]: ids are unique",
+                    at("id"),
+                    c.id
+                ));
+            }
+            if c.id >= self.next_id {
+                return Err(format!(
+                    "next_id {} is not above {} = {}: the next creature born would repeat an id",
+                    self.next_id,
+                    at("id"),
+                    c.id
+                ));
+            }
+            if c.species as usize >= n_types {
+                return Err(format!(
+                    "{}: type {} does not exist (the checkpoint has {n_types} types)",
+                    at("species"),
+                    c.species
+                ));
+            }
+            size.add_parts(1, c.points.len() as u64, c.segments.len() as u64)
+                .map_err(|m| format!("creatures: {m}"))?;
+            let n = c.points.len();
+            if n == 0 {
+                return Err(format!(
+                    "{} is empty: a creature has at least one point (its heart)",
+                    at("points")
+                ));
+            }
+            if n > crate::body::creature::MAX_POINTS {
+                return Err(format!(
+                    "{}: {n} points is too many: at most {}",
+                    at("points"),
+                    crate::body::creature::MAX_POINTS
+                ));
+            }
+            finite(
+                &at("travel.displacement"),
+                &[c.travel.displacement.x, c.travel.displacement.y],
+            )?;
+            let (mut heart, mut mouth) = (None, None);
+            for (j, p) in c.points.iter().enumerate() {
+                let at = |field: &str| format!("creatures[{i}].points[{j}].{field}");
+                let m = &p.point;
+                if m.index as usize != j {
+                    return Err(format!(
+                        "{}: {} where {j} belongs (points are saved in index order)",
+                        at("point.index"),
+                        m.index
+                    ));
+                }
+                for (field, v) in [("position", m.position), ("previous", m.previous)] {
+                    finite(&at(&format!("point.{field}")), &[v.x, v.y])?;
+                    if !((0.0..torus.width).contains(&v.x) && (0.0..torus.height).contains(&v.y)) {
+                        return Err(format!(
+                            "{}: ({}, {}) is outside the world (0 to {} by 0 to {})",
+                            at(&format!("point.{field}")),
+                            short(v.x),
+                            short(v.y),
+                            short(torus.width),
+                            short(torus.height)
+                        ));
+                    }
+                }
+                finite(&at("point.velocity"), &[m.velocity.x, m.velocity.y])?;
+                positive(&at("point.mass"), m.mass)?;
+                finite(&at("point.friction"), &[m.friction])?;
+                for (part, flagged, slot) in [
+                    ("heart", p.heart, &mut heart),
+                    ("mouth", p.mouth, &mut mouth),
+                ] {
+                    if flagged {
+                        if let Some(first) = *slot {
+                            return Err(format!(
+                                "{}: points {first} and {j} are both the {part}: a creature has one",
+                                at(part)
+                            ));
+                        }
+                        *slot = Some(j);
+                    }
+                }
+                if p.heart && p.mouth {
+                    return Err(format!(
+                        "creatures[{i}].points[{j}] is both heart and mouth: they must be different points"
+                    ));
+                }
+            }
+            if heart.is_none() {
+                return Err(format!(
+                    "{}: no point is the heart: a creature has exactly one",
+                    at("points")
+                ));
+            }
+            for (k, seg) in c.segments.iter().enumerate() {
+                let at = |field: &str| format!("creatures[{i}].segments[{k}].{field}");
+                let g = &seg.segment;
+                for (field, point) in [("a", g.a), ("b", g.b)] {
+                    if point as usize >= n {
+                        return Err(format!(
+                            "{}: point {point} does not exist (the creature has {n} points)",
+                            at(&format!("segment.{field}"))
+                        ));
+                    }
+                }
+                if g.a == g.b {
+                    return Err(format!(
+                        "{}: the segment joins point {} to itself",
+                        at("segment"),
+                        g.a
+                    ));
+                }
+                for (field, v) in [
+                    ("length", g.length),
+                    ("amplitude", g.amplitude),
+                    ("frequency", g.frequency),
+                    ("friction", g.friction),
+                    ("stiffness", g.stiffness),
+                    ("damping", g.damping),
+                ] {
+                    non_negative(&at(&format!("segment.{field}")), v)?;
+                }
+                finite(&at("segment.phase"), &[g.phase])?;
+                finite(
+                    &at("drive"),
+                    &[seg.drive.rest_length, seg.drive.friction_term],
+                )?;
+                if let Some((sensor, reading)) = &seg.sensor {
+                    finite(
+                        &at("sensor"),
+                        &[sensor.angle_degrees, sensor.strength, reading.value],
+                    )?;
+                    non_negative(&at("sensor.distance"), sensor.distance)?;
+                    non_negative(&at("sensor.radius"), sensor.radius)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether the generator's state is all zeros (from which xoshiro draws only zeros).
+fn rng_is_zero(rng: &Xoshiro256PlusPlus) -> bool {
+    fn zero(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Number(n) => n.as_u64() == Some(0),
+            serde_json::Value::Array(a) => a.iter().all(zero),
+            serde_json::Value::Object(o) => o.values().all(zero),
+            _ => false,
+        }
+    }
+    serde_json::to_value(rng).is_ok_and(|v| zero(&v))
+}
+
+fn finite(field: &str, values: &[f64]) -> std::result::Result<(), String> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(format!("{field}: {v} is not a finite number")),
+        None => Ok(()),
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> std::result::Result<(), String> {
+    crate::base::bounds::not_non_negative(v).map_or(Ok(()), |p| Err(format!("{field}: {p}")))
+}
+
+fn positive(field: &str, v: f64) -> std::result::Result<(), String> {
+    crate::base::bounds::not_positive(v).map_or(Ok(()), |p| Err(format!("{field}: {p}")))
+}
+
+impl SavedCreature {
+    /// Its body as a description: current positions (unwrapped next to point 0), segments and
+    /// sensors, mouth and heart.
+    pub fn describe(
+        &self,
+        physics: &crate::base::physics::Physics,
+        torus: &crate::base::torus::Torus,
+    ) -> crate::body::creature::CreatureDesc {
+        use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc};
+        let origin = self
+            .points
+            .first()
+            .map_or(glam::DVec2::ZERO, |p| p.point.position);
+        CreatureDesc {
+            name: String::new(),
+            points: self
+                .points
+                .iter()
+                .map(|p| {
+                    let q = origin + torus.minimum_image(p.point.position - origin);
+                    PointDesc {
+                        x: q.x,
+                        y: q.y,
+                        mass: (p.point.mass != physics.mass).then_some(p.point.mass),
+                    }
+                })
+                .collect(),
+            segments: self
+                .segments
+                .iter()
+                .map(|s| {
+                    SegmentDesc::from_segment(&s.segment, s.sensor.as_ref().map(|x| &x.0), physics)
+                })
+                .collect(),
+            heart: self.points.iter().position(|p| p.heart).unwrap_or(0) as u16,
+            mouth: self.points.iter().position(|p| p.mouth).map(|i| i as u16),
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! A scenario with its creature files read and checked: the population a world is founded
+//! with, read from creature files, original-format files, a run's `types.ron` or a checkpoint.
+
+use std::path::{Path, PathBuf};
+
+use crate::base::error::{Error, Result};
+use crate::body::creature::CreatureDesc;
+use crate::evolution::placement::Placement;
+use crate::io::original::OriginalFile;
+use crate::io::scenario::{Rule, Scenario, WorldSize, check_fits};
+
+/// A scenario with its creature files read and checked.
+#[derive(Debug, Clone)]
+pub struct LoadedScenario {
+    pub path: PathBuf,
+    pub scenario: Scenario,
+    /// What to place, in order: one group per population entry, or per creature of an
+    /// original-format file.
+    pub groups: Vec<Group>,
+}
+
+/// Copies of one body to place.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub desc: CreatureDesc,
+    pub count: u32,
+    pub placement: Placement,
+    /// Groups with the same key share a creature type.
+    pub type_key: String,
+}
+
+impl LoadedScenario {
+    /// Reads a scenario file and every creature file it names, and checks them all. Nothing is
+    /// written.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(path, "read the scenario file", e))?;
+        Self::from_ron(&text, path)
+    }
+
+    /// As [`LoadedScenario::load`], from the scenario's text; `path` names it in errors and is
+    /// where creature paths are resolved from.
+    pub fn from_ron(text: &str, path: &Path) -> Result<Self> {
+        let scenario = Scenario::parse(text, path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut groups = Vec::with_capacity(scenario.population.len());
+        let mut world = WorldSize::default();
+        let default_count = match scenario.evolution.map(|e| e.rule) {
+            Some(Rule::Contest) => 50,
+            _ => 1,
+        };
+        for (k, entry) in scenario.population.iter().enumerate() {
+            let where_ = find_string(text, &entry.creature);
+            let count = entry.count.unwrap_or(default_count);
+            if count == 0 {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!("population[{k}].count is 0: give at least 1 or remove the entry"),
+                ));
+            }
+            if count > 1 && !matches!(entry.placement, Placement::Random { .. }) {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!(
+                        "population[{k}] places {} copies at one spot: `At` and `AsAuthored` are for count 1; use `Random` for more",
+                        count
+                    ),
+                ));
+            }
+            if let Placement::At {
+                x,
+                y,
+                angle_degrees,
+            } = entry.placement
+                && !(x.is_finite() && y.is_finite() && angle_degrees.is_finite())
+            {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!(
+                        "population[{k}].placement: coordinates and angle must be finite numbers"
+                    ),
+                ));
+            }
+            // `…/types.ron#N` (type N of a run) or `…/step_….json#N` (of a checkpoint).
+            let typed = entry.creature.rsplit_once('#').filter(|(types_path, _)| {
+                types_path.ends_with("types.ron") || types_path.ends_with(".json")
+            });
+            let (desc, file) = if let Some((types_path, index)) = typed {
+                let file = base.join(types_path);
+                let index: u32 = index.parse().map_err(|_| {
+                    Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: `{index}` after `#` is not a type number"
+                        ),
+                    )
+                })?;
+                // A file that is not there is the scenario's error, at the entry that names
+                // it (as a missing creature file is); one that is there but bad is its own.
+                if !file.is_file() {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: no {} at {} (paths are relative to the scenario's folder)",
+                            if types_path.ends_with(".json") {
+                                "checkpoint"
+                            } else {
+                                "types.ron"
+                            },
+                            file.display()
+                        ),
+                    ));
+                }
+                let types = if types_path.ends_with(".json") {
+                    let cp = crate::io::checkpoint::Checkpoint::load(&file)?;
+                    cp.types
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, t)| (i as u32, t))
+                        .collect()
+                } else {
+                    crate::evolution::species::load_types(&file)?
+                };
+                let Some((_, info)) = types.into_iter().find(|(i, _)| *i == index) else {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: {} has no type {index}",
+                            file.display()
+                        ),
+                    ));
+                };
+                let mut desc = info.description;
+                desc.name = info.name;
+                (desc, file)
+            } else {
+                let file = base.join(&entry.creature);
+                if !file.is_file() {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: no creature file at {} (paths are relative to the scenario's folder)",
+                            file.display()
+                        ),
+                    ));
+                }
+                let text = std::fs::read_to_string(&file)
+                    .map_err(|e| Error::io(&file, "read the creature file", e))?;
+                if OriginalFile::recognise(&text) {
+                    if entry.count.is_some() || entry.placement != Placement::default() {
+                        return Err(Error::input(
+                            path,
+                            where_,
+                            format!(
+                                "population[{k}] names an original creature file: its creatures go where they were, so leave out `count` and `placement`"
+                            ),
+                        ));
+                    }
+                    let original = OriginalFile::parse(&text, &file)?;
+                    for (c, body) in original.bodies() {
+                        check_fits(&body, &scenario.world)
+                            .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
+                        world.add(1, &body).map_err(|m| {
+                            Error::input(path, where_, format!("population[{k}]: {m}"))
+                        })?;
+                        groups.push(Group {
+                            type_key: format!("{}#s{}", entry.creature, c.species),
+                            desc: body,
+                            count: 1,
+                            placement: Placement::AsAuthored,
+                        });
+                    }
+                    continue;
+                }
+                (CreatureDesc::from_ron(&text, &file)?, file)
+            };
+            check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
+            world
+                .add(u64::from(count), &desc)
+                .map_err(|m| Error::input(path, where_, format!("population[{k}]: {m}")))?;
+            groups.push(Group {
+                type_key: entry.species.clone().unwrap_or_else(|| format!("#{k}")),
+                desc,
+                count,
+                placement: entry.placement,
+            });
+        }
+        Ok(LoadedScenario {
+            path: path.to_path_buf(),
+            scenario,
+            groups,
+        })
+    }
+
+    /// Total creatures the population asks for.
+    pub fn requested_population(&self) -> u64 {
+        self.groups.iter().map(|g| g.count as u64).sum()
+    }
+
+    /// Distinct creature types the population founds.
+    pub fn founding_types(&self) -> usize {
+        let mut keys: Vec<&str> = self.groups.iter().map(|g| g.type_key.as_str()).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.len()
+    }
+}
+
+/// The 1-based line and column of the first quoted occurrence of `needle` in `text`.
+fn find_string(text: &str, needle: &str) -> Option<(usize, usize)> {
+    let quoted = format!("\"{needle}\"");
+    let at = text.find(&quoted)?;
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(at, |nl| at - nl - 1) + 1;
+    Some((line, col))
+}

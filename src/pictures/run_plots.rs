@@ -1,0 +1,483 @@
+//! The plots of a run (`stickyfeet plot`), drawn with [`crate::pictures::plots`]:
+//!
+//! | file | what |
+//! |---|---|
+//! | `lineage.svg`/`.png` | population of every type over time as a lineage (Muller) plot: each type a band as tall as its creatures and its descendants', nested inside its parent's band, one colour per type ([`crate::pictures::palette`]); small types are counted in their nearest drawn ancestor |
+//! | `captures.svg`/`.png` | captures and births (children placed) per bin of steps, from `events.csv` |
+//! | `speed.svg`/`.png` | solo speed ([`crate::sim::measure::solo_motion`], per 1,000 steps) of the most numerous type that has a mouth, over time |
+//!
+//! Populations over time are rebuilt from `types.ron` and `events.csv`: a type starts with the
+//! creatures placed at step 0 (its `born` minus the children of its type in the events), gains
+//! one per child placed and loses one per creature captured. The rebuilt final counts must equal
+//! `types.ron`'s `alive`, or the run is refused (contest and tournament runs write no capture
+//! events, so they have no lineage plot).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::base::error::{Error, Result};
+use crate::io::recording::{CaptureEvent, RunFolder};
+use crate::pictures::canvas::{Colour, ImageFormat};
+use crate::pictures::palette::type_colour;
+use crate::pictures::plots::{Axes, Band, BandPlot, Chart, LinePlot, Series, ticks};
+
+/// Creatures of each type at sample steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Populations {
+    /// The sample steps, from 0 to the run's last step.
+    pub steps: Vec<u64>,
+    /// `counts[k][t]`: creatures of type `t` alive after step `steps[k]`.
+    pub counts: Vec<Vec<u32>>,
+}
+
+/// Rebuilds the population of every type at `samples` + 1 evenly spaced steps.
+pub fn populations(
+    run: &RunFolder,
+    events: &[CaptureEvent],
+    samples: usize,
+) -> Result<Populations> {
+    let n = run.types.len();
+    let mut count: Vec<i64> = run.types.iter().map(|t| t.born as i64).collect();
+    for e in events {
+        if let Some((_, t)) = e.child
+            && let Some(c) = count.get_mut(t as usize)
+        {
+            *c -= 1;
+        }
+    }
+    let samples = samples.max(1);
+    let last = run.steps.max(1);
+    let steps: Vec<u64> = (0..=samples)
+        .map(|k| (last as u128 * k as u128 / samples as u128) as u64)
+        .collect();
+    let mut counts = Vec::with_capacity(steps.len());
+    let mut next = 0;
+    let snapshot = |count: &[i64]| count.iter().map(|&c| c.max(0) as u32).collect::<Vec<u32>>();
+    for &s in &steps {
+        // Events of step e happen during step e, so they count from step e + 1 on.
+        while next < events.len() && events[next].step < s {
+            apply(&mut count, &events[next]);
+            next += 1;
+        }
+        counts.push(snapshot(&count));
+    }
+    for e in &events[next..] {
+        apply(&mut count, e);
+    }
+    for (t, info) in run.types.iter().enumerate().take(n) {
+        if count[t] != info.alive as i64 {
+            return Err(Error::Usage(format!(
+                "{}: the events do not add up to the types' counts (type {t}: {} from the events, {} in types.ron); contest and tournament runs log no events, so have no lineage",
+                run.dir.display(),
+                count[t],
+                info.alive
+            )));
+        }
+    }
+    if let Some(last) = counts.last_mut() {
+        *last = snapshot(&count);
+    }
+    Ok(Populations { steps, counts })
+}
+
+fn apply(count: &mut [i64], e: &CaptureEvent) {
+    if let Some(c) = count.get_mut(e.prey_type as usize) {
+        *c -= 1;
+    }
+    if let Some((_, t)) = e.child
+        && let Some(c) = count.get_mut(t as usize)
+    {
+        *c += 1;
+    }
+}
+
+/// The lineage (Muller) plot: the `drawn` most abundant types (summed over time), their
+/// ancestors and the founders each get a band; the rest are counted in their nearest drawn
+/// ancestor. The ten most abundant are named in the legend.
+pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPlot {
+    let n = run.types.len();
+    let parent = |t: usize| {
+        run.types[t]
+            .parent
+            .map(|p| p as usize)
+            .filter(|&p| p < n && p != t)
+    };
+    let total: Vec<u64> = (0..n)
+        .map(|t| pops.counts.iter().map(|c| u64::from(c[t])).sum())
+        .collect();
+    let mut by_total: Vec<usize> = (0..n).filter(|&t| total[t] > 0).collect();
+    by_total.sort_by(|&a, &b| total[b].cmp(&total[a]).then(a.cmp(&b)));
+    let mut keep = vec![false; n];
+    for &t in by_total.iter().take(drawn) {
+        let mut u = Some(t);
+        while let Some(x) = u {
+            if keep[x] {
+                break;
+            }
+            keep[x] = true;
+            u = parent(x);
+        }
+    }
+    for (t, k) in keep.iter_mut().enumerate() {
+        if parent(t).is_none() {
+            *k = true;
+        }
+    }
+    // Each type's nearest drawn ancestor (itself if drawn).
+    let owner: Vec<usize> = (0..n)
+        .map(|t| {
+            let mut u = t;
+            while !keep[u] {
+                match parent(u) {
+                    Some(p) => u = p,
+                    None => break,
+                }
+            }
+            u
+        })
+        .collect();
+    let mut children: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    let mut roots = Vec::new();
+    for t in (0..n).filter(|&t| keep[t]) {
+        match parent(t) {
+            Some(p) => children.entry(owner[p]).or_default().push(t),
+            None => roots.push(t),
+        }
+    }
+    // Pre-order: parents before children, so children are drawn over their parent's band.
+    let mut order = Vec::new();
+    let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
+    while let Some(t) = stack.pop() {
+        order.push(t);
+        if let Some(c) = children.get(&t) {
+            stack.extend(c.iter().rev());
+        }
+    }
+    let samples = pops.steps.len();
+    let mut own = vec![vec![0f64; samples]; n];
+    for (k, c) in pops.counts.iter().enumerate() {
+        for t in 0..n {
+            own[owner[t]][k] += f64::from(c[t]);
+        }
+    }
+    let mut clade = own.clone();
+    for &t in order.iter().rev() {
+        if let Some(p) = parent(t).map(|p| owner[p]) {
+            let add = clade[t].clone();
+            for (a, b) in clade[p].iter_mut().zip(&add) {
+                *a += b;
+            }
+        }
+    }
+    let mut lower = vec![vec![0f64; samples]; n];
+    for k in 0..samples {
+        let mut base = 0.0;
+        for &r in &roots {
+            lower[r][k] = base;
+            base += clade[r][k];
+        }
+        for &t in &order {
+            let mut next = lower[t][k] + own[t][k] / 2.0;
+            for &c in children.get(&t).into_iter().flatten() {
+                lower[c][k] = next;
+                next += clade[c][k];
+            }
+        }
+    }
+    let named: Vec<usize> = by_total
+        .iter()
+        .copied()
+        .filter(|&t| keep[t])
+        .take(10)
+        .collect();
+    let x: Vec<f64> = pops.steps.iter().map(|&s| s as f64).collect();
+    let mut plot = BandPlot::new(Axes::new(
+        &format!("Lineage of {} (seed {})", run.scenario, run.seed),
+        "step",
+        "creatures (each type nested in its parent's band)",
+    ));
+    // Named bands first, for the legend, then the rest, keeping the pre-order for nesting.
+    for &t in &order {
+        let info = &run.types[t];
+        let name = if named.contains(&t) {
+            format!("{} (peak {})", info.name, info.peak)
+        } else {
+            String::new()
+        };
+        plot.bands.push(Band {
+            name,
+            colour: type_colour(t as u32, run.is_food(t as u32)),
+            x: x.clone(),
+            lower: lower[t].clone(),
+            upper: (0..samples).map(|k| lower[t][k] + clade[t][k]).collect(),
+        });
+    }
+    plot
+}
+
+/// Captures and births per bin of steps (about 100 bins).
+pub fn captures_plot(run: &RunFolder, events: &[CaptureEvent]) -> LinePlot {
+    let last = run.steps.max(1);
+    let (_, width) = ticks(0.0, last as f64 / 100.0, 1);
+    let width = (width.max(1.0)) as u64;
+    let bins = last.div_ceil(width) as usize;
+    let mut captures = vec![0u64; bins.max(1)];
+    let mut births = vec![0u64; bins.max(1)];
+    for e in events {
+        let b = ((e.step / width) as usize).min(captures.len() - 1);
+        captures[b] += 1;
+        if e.child.is_some() {
+            births[b] += 1;
+        }
+    }
+    let series = |v: &[u64]| -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = v
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| ((k as u64 * width) as f64, c as f64))
+            .collect();
+        if let Some(&(_, y)) = pts.last() {
+            pts.push(((v.len() as u64 * width).min(last) as f64, y));
+        }
+        pts
+    };
+    let mut plot = LinePlot::new(Axes::new(
+        &format!(
+            "Captures and births in {} (seed {}): {} captures, {} births",
+            run.scenario,
+            run.seed,
+            events.len(),
+            events.iter().filter(|e| e.child.is_some()).count()
+        ),
+        "step",
+        &format!(
+            "per {} steps",
+            crate::pictures::plots::tick_label(width as f64, 1.0)
+        ),
+    ));
+    let mut c = Series::new("captures", Colour(200, 40, 40), series(&captures));
+    c.steps = true;
+    c.fill = true;
+    let mut b = Series::new("births", Colour(30, 90, 200), series(&births));
+    b.steps = true;
+    b.dashed = true;
+    plot.series = vec![c, b];
+    plot
+}
+
+/// The most numerous type with a mouth at each sample (`None` where there is none), and its
+/// solo speed, measured once per type.
+pub fn dominant_speeds(run: &RunFolder, pops: &Populations) -> Vec<(u64, Option<(u32, f64)>)> {
+    let mut speeds: BTreeMap<u32, f64> = BTreeMap::new();
+    pops.steps
+        .iter()
+        .zip(&pops.counts)
+        .map(|(&s, c)| {
+            let top = c
+                .iter()
+                .enumerate()
+                .filter(|&(t, &n)| n > 0 && !run.is_food(t as u32))
+                .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
+                .map(|(t, _)| t as u32);
+            let v = top.map(|t| {
+                let speed = *speeds.entry(t).or_insert_with(|| {
+                    crate::sim::measure::solo_motion(
+                        &run.types[t as usize].description,
+                        run.physics,
+                        2000,
+                    )
+                    .speed
+                });
+                (t, speed)
+            });
+            (s, v)
+        })
+        .collect()
+}
+
+pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> LinePlot {
+    let pts: Vec<(f64, f64)> = dominant
+        .iter()
+        .filter_map(|&(s, v)| v.map(|(_, speed)| (s as f64, speed)))
+        .collect();
+    let changes = dominant
+        .windows(2)
+        .filter(|w| w[0].1.map(|v| v.0) != w[1].1.map(|v| v.0))
+        .count();
+    let last = dominant.last().and_then(|d| d.1);
+    let mut plot = LinePlot::new(Axes::new(
+        &format!(
+            "Speed of the most numerous hunter in {} (seed {}){}",
+            run.scenario,
+            run.seed,
+            last.map_or(String::new(), |(t, v)| format!(
+                ": {} at the end, {v:.2}",
+                run.types[t as usize].name
+            ))
+        ),
+        &format!("step ({changes} changes of the most numerous type)"),
+        "solo speed per 1,000 steps",
+    ));
+    let mut s = Series::new("", Colour(20, 140, 60), pts);
+    s.steps = true;
+    plot.series = vec![s];
+    // Name the type where it takes over.
+    let mut previous = None;
+    for &(step, v) in dominant {
+        if let Some((t, speed)) = v
+            && previous != Some(t)
+        {
+            plot.notes
+                .push((step as f64, speed, run.types[t as usize].name.clone()));
+        }
+        previous = v.map(|v| v.0);
+    }
+    plot
+}
+
+/// Writes the plots of the run in `dir` into `out` in each of `formats`; returns the files.
+pub fn write_run_plots(dir: &Path, out: &Path, formats: &[ImageFormat]) -> Result<Vec<PathBuf>> {
+    let run = RunFolder::open(dir)?;
+    let events = run.events()?;
+    if !dir.join("events.csv").exists() {
+        return Err(Error::Usage(format!(
+            "{}: this run has no events.csv (its world does not evolve): nothing to plot",
+            dir.display()
+        )));
+    }
+    let pops = populations(&run, &events, 300)?;
+    let dominant = dominant_speeds(&run, &populations(&run, &events, 100)?);
+    let charts: Vec<(&str, Box<dyn Chart>)> = vec![
+        ("lineage", Box::new(lineage_plot(&run, &pops, 40))),
+        ("captures", Box::new(captures_plot(&run, &events))),
+        ("speed", Box::new(speed_plot(&run, &dominant))),
+    ];
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create the output folder", e))?;
+    let mut written = Vec::new();
+    for (name, chart) in &charts {
+        let canvas = chart.draw();
+        for f in formats {
+            let path = out.join(format!("{name}.{}", f.extension()));
+            canvas.save(&path)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::creature::{CreatureDesc, PointDesc};
+    use crate::evolution::species::TypeInfo;
+
+    fn info(name: &str, parent: Option<u32>, born: u64, alive: u64, mouth: bool) -> TypeInfo {
+        TypeInfo {
+            name: name.into(),
+            parent,
+            description: CreatureDesc {
+                name: name.into(),
+                points: vec![
+                    PointDesc {
+                        x: 0.0,
+                        y: 0.0,
+                        mass: None,
+                    },
+                    PointDesc {
+                        x: 1.0,
+                        y: 0.0,
+                        mass: None,
+                    },
+                ],
+                segments: Vec::new(),
+                heart: 0,
+                mouth: mouth.then_some(1),
+            },
+            mutations: Vec::new(),
+            first_step: 0,
+            extinct_step: None,
+            alive,
+            peak: alive,
+            born,
+            captures: 0,
+        }
+    }
+
+    fn capture(step: u64, prey_type: u32, child_type: u32) -> CaptureEvent {
+        CaptureEvent {
+            step,
+            predator: 0,
+            predator_type: 0,
+            prey: 1,
+            prey_type,
+            child: Some((100 + step, child_type)),
+            mutations: String::new(),
+        }
+    }
+
+    /// Food (type 0, 4 at the start), a hunter A (type 1, 1 at the start), its mutant B (type 2)
+    /// and B's mutant C (type 3): each capture eats a food creature.
+    fn world() -> (RunFolder, Vec<CaptureEvent>) {
+        let events = vec![
+            capture(10, 0, 1),
+            capture(20, 0, 2),
+            capture(30, 0, 3),
+            capture(40, 1, 3),
+        ];
+        let run = RunFolder {
+            dir: "x".into(),
+            scenario: "t".into(),
+            seed: 0,
+            steps: 100,
+            torus: crate::base::torus::Torus::default(),
+            physics: crate::base::physics::Physics::default(),
+            types: vec![
+                info("food", None, 4, 1, false),
+                info("A", None, 2, 1, true),
+                info("B", Some(1), 1, 1, true),
+                info("C", Some(2), 2, 2, true),
+            ],
+        };
+        (run, events)
+    }
+
+    #[test]
+    fn populations_follow_the_events_and_end_at_the_types_counts() {
+        let (run, events) = world();
+        let p = populations(&run, &events, 10).expect("adds up");
+        assert_eq!(p.steps[..4], [0, 10, 20, 30]);
+        assert_eq!(p.counts[0], vec![4, 1, 0, 0]);
+        assert_eq!(p.counts[2], vec![3, 2, 0, 0]);
+        assert_eq!(p.counts[10], vec![1, 1, 1, 2]);
+        let mut wrong = run.clone();
+        wrong.types[3].alive = 5;
+        assert!(populations(&wrong, &events, 10).is_err());
+    }
+
+    #[test]
+    fn each_band_lies_inside_its_parents_and_the_stack_is_the_population() {
+        let (run, events) = world();
+        let p = populations(&run, &events, 10).expect("adds up");
+        let plot = lineage_plot(&run, &p, 10);
+        // Founders in index order, each followed by its descendants: food, then A, B, C.
+        let names: Vec<&str> = plot
+            .bands
+            .iter()
+            .map(|b| b.name.split(' ').next().unwrap_or(""))
+            .collect();
+        assert_eq!(names, ["food", "A", "B", "C"]);
+        let band = |k: usize| &plot.bands[k];
+        for k in 0..p.steps.len() {
+            let total: u32 = p.counts[k].iter().sum();
+            let top = band(0).upper[k].max(band(1).upper[k]);
+            assert_eq!(top, f64::from(total), "sample {k}");
+            // C inside B inside A.
+            for (child, parent) in [(3, 2), (2, 1)] {
+                assert!(band(child).lower[k] >= band(parent).lower[k] - 1e-12);
+                assert!(band(child).upper[k] <= band(parent).upper[k] + 1e-12);
+            }
+        }
+        // At the end A's band is A, B and C: 1 + 1 + 2 creatures tall.
+        assert_eq!(band(1).upper[10] - band(1).lower[10], 4.0);
+    }
+}

@@ -1,0 +1,177 @@
+//! Measuring a body on its own: how fast and which way it crawls, and whether its sensors turn it
+//! towards a heart they see. Used by `stickyfeet speed`.
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::base::physics::Physics;
+use crate::base::torus::Torus;
+use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc};
+use crate::body::{Organs, Points, Segments, Sensors, Travel};
+use crate::evolution::sensing::sensor_centre;
+use crate::evolution::spawn::Pose;
+use crate::io::scenario::Evolution;
+use crate::sim::headless::{Simulation, Stages, centre_of_mass};
+
+/// How a body moves alone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SoloMotion {
+    /// Centre-of-mass displacement per 1,000 steps over the second half of the run.
+    pub speed: f64,
+    /// Path length of the centre of mass per 1,000 steps over the second half, measured in
+    /// chords of 50 steps: equals `speed` for a straight crawler, exceeds it for one that turns
+    /// or circles.
+    pub pace: f64,
+    /// Direction of that displacement minus the heart→mouth direction at the half-way step,
+    /// degrees in (−180, 180]; 0 is mouth first. `None` for a body without a mouth.
+    pub heading_degrees: Option<f64>,
+}
+
+fn axis(sim: &Simulation, creature: bevy_ecs::entity::Entity, torus: &Torus) -> Option<DVec2> {
+    let world = sim.world();
+    let points = &world.get::<Points>(creature)?.0;
+    let organs = world.get::<Organs>(creature)?;
+    let at = |i: Option<u16>| Some(points.get(i? as usize)?.position);
+    Some(torus.minimum_image(at(organs.mouth)? - at(organs.heart)?))
+}
+
+fn signed_angle(from: DVec2, to: DVec2) -> f64 {
+    from.perp_dot(to).atan2(from.dot(to)).to_degrees()
+}
+
+/// The world `desc` is measured in: the original's 70 × 52.5, or larger for big bodies.
+fn solo_world(desc: &CreatureDesc) -> Torus {
+    let t = Torus::default();
+    let reach = desc
+        .segments
+        .iter()
+        .map(|s| s.length * (1.0 + s.amplitude))
+        .sum::<f64>();
+    let scale = (4.0 * reach / t.height).max(1.0);
+    Torus {
+        width: t.width * scale,
+        height: t.height * scale,
+    }
+}
+
+/// Steps per chord of the path measured for [`SoloMotion::pace`].
+pub const CHORD: u64 = 50;
+
+/// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
+pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMotion {
+    let torus = solo_world(desc);
+    let mut sim = Simulation::new(torus, physics, 0, Stages::PHYSICS);
+    let species = sim.found_type(desc);
+    let centre = DVec2::new(torus.width, torus.height) * 0.5;
+    let e = sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
+    let half = steps / 2;
+    sim.step(half);
+    let start = sim
+        .world()
+        .get::<Travel>(e)
+        .map_or(DVec2::ZERO, |t| t.displacement);
+    let axis = axis(&sim, e, &torus);
+    let travel = |sim: &Simulation| {
+        sim.world()
+            .get::<Travel>(e)
+            .map_or(DVec2::ZERO, |t| t.displacement)
+    };
+    let mut path = 0.0;
+    let mut last = start;
+    let mut done = half;
+    while done < steps {
+        let n = CHORD.min(steps - done);
+        sim.step(n);
+        done += n;
+        let now = travel(&sim);
+        path += (now - last).length();
+        last = now;
+    }
+    let end = last;
+    let moved = end - start;
+    let n = (steps - half).max(1) as f64;
+    SoloMotion {
+        speed: moved.length() * 1000.0 / n,
+        pace: path * 1000.0 / n,
+        heading_degrees: axis
+            .filter(|a| a.length() > 0.0 && moved.length() > 1e-9)
+            .map(|a| signed_angle(a, moved)),
+    }
+}
+
+/// How much a body's own sensors turn it towards a heart: the body is simulated twice from rest
+/// for `steps` steps, once alone and once with a motionless heart placed at the centre of its
+/// first sensor that can fire (radius > 0, strength ≠ 0); the result is how many degrees closer
+/// to the heart's bearing its path ends in the second run (positive: it turned towards the heart).
+/// `None` when it has no such sensor or does not move.
+pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<f64> {
+    let torus = solo_world(desc);
+    let centre = DVec2::new(torus.width, torus.height) * 0.5;
+    let run = |with_heart: bool| -> Option<(DVec2, DVec2)> {
+        let mut sim = Simulation::with_evolution(
+            torus,
+            physics,
+            &Evolution::default(),
+            0,
+            Stages {
+                capture: false,
+                reproduction: false,
+                ..Stages::ALL
+            },
+        );
+        let species = sim.found_type(desc);
+        let e = sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
+        let start = centre_of_mass(&sim.points_of(e), &torus);
+        // The first sensor that can fire, and where it looks.
+        let world = sim.world();
+        let points = sim.points_of(e);
+        let sensors = &world.get::<Sensors>(e)?.0;
+        let target = world
+            .get::<Segments>(e)?
+            .0
+            .iter()
+            .zip(sensors)
+            .filter_map(|(s, x)| Some((s, x.as_ref()?)))
+            .filter(|(_, x)| x.radius > 0.0 && x.strength != 0.0)
+            .find_map(|(s, x)| {
+                sensor_centre(
+                    x,
+                    points[s.a as usize].position,
+                    points[s.b as usize].position,
+                    &torus,
+                )
+            })?;
+        if with_heart {
+            let food = CreatureDesc {
+                name: "heart".into(),
+                points: vec![PointDesc {
+                    x: 0.0,
+                    y: 0.0,
+                    mass: None,
+                }],
+                segments: Vec::<SegmentDesc>::new(),
+                heart: 0,
+                mouth: None,
+            };
+            let f = sim.found_type(&food);
+            sim.spawn(
+                &food,
+                Pose {
+                    translation: target,
+                    rotation: 0.0,
+                },
+                f,
+            );
+        }
+        sim.prime_sensors();
+        sim.step(steps);
+        let moved = sim.world().get::<Travel>(e)?.displacement;
+        Some((moved, torus.minimum_image(target - start)))
+    };
+    let (alone, bearing) = run(false)?;
+    let (sensed, _) = run(true)?;
+    if alone.length() < 1e-6 || sensed.length() < 1e-6 {
+        return None;
+    }
+    Some(signed_angle(alone, bearing).abs() - signed_angle(sensed, bearing).abs())
+}

@@ -1,0 +1,225 @@
+//! The step schedule, its ordered stages, and the plugins that fill them.
+//!
+//! One simulation step is one run of the [`SimulationStep`] schedule. It runs on the
+//! single-threaded executor (the multi-threaded one costs more per step than a whole step of a
+//! 100-creature world) with ambiguity detection set to `Error`, so two systems that touch the same
+//! data always run in a declared order. Its sets, chained in this order:
+//!
+//! | set | filled by | reads | writes |
+//! |---|---|---|---|
+//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::body_pass::BodyPassPlugin`] (part of [`SimulationCorePlugin`]), running the stages that [`crate::dynamics::oscillation::OscillationPlugin`], [`crate::dynamics::friction::FrictionPlugin`] and [`crate::dynamics::integration::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Swings`, `Oscillators`, `OrganPaths`, `Travel`, `Stepping`; `PartsMoved`, `Instability` |
+//! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::grid::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
+//! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::sensing::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
+//! | [`StickyFeetSystems::Capture`] | [`crate::evolution::capture::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
+//! | [`StickyFeetSystems::Reproduction`] | [`crate::evolution::reproduction::ReproductionPlugin`] | capture messages, every creature's `Points` | despawns the prey, spawns the (mutated) copy |
+//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::evolution::capture::CapturePlugin`] | | advance [`SimClock`] by one step; age capture messages |
+//!
+//! Creatures coming and going reach the stages through component hooks and observers: the
+//! [`crate::body::BodyCount`] kept by [`crate::body::Creature`]'s hooks, the hearts and mouths
+//! that came and went noted by the grid's observers ([`crate::evolution::grid::OrganChanges`]).
+//!
+//! A host app steps the schedule from one exclusive system, [`drive_simulation`], placed in
+//! `FixedUpdate` by default or in any schedule it names with [`StickyFeetPlugins::in_schedule`].
+//! The headless runner ([`crate::sim::headless::Simulation`]) has no driver: it runs the schedule N
+//! times back to back.
+
+use bevy_app::{App, FixedUpdate, Plugin, PluginGroup, PluginGroupBuilder};
+use bevy_ecs::intern::Interned;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
+
+use crate::base::clock::SimClock;
+use crate::base::parallel::Parallelism;
+use crate::base::physics::Physics;
+use crate::base::rng::SimRng;
+use crate::base::torus::Torus;
+use crate::body::BodyCount;
+use crate::dynamics::body_pass::BodyPassPlugin;
+use crate::dynamics::friction::FrictionPlugin;
+use crate::dynamics::integration::IntegrationPlugin;
+use crate::dynamics::oscillation::OscillationPlugin;
+use crate::evolution::capture::CapturePlugin;
+use crate::evolution::reproduction::ReproductionPlugin;
+use crate::evolution::sensing::SensingPlugin;
+use crate::evolution::species::TypeRegistry;
+
+pub use crate::base::labels::{SimulationStep, StickyFeetSystems};
+
+/// Pausing and speeding up the simulation in a host app. Read by [`drive_simulation`]; the
+/// headless runner ignores it.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SimulationDriver {
+    /// While true the host's schedule runs but the simulation does not step.
+    pub paused: bool,
+    /// Simulation steps per run of the host schedule.
+    pub steps_per_run: u32,
+}
+
+impl Default for SimulationDriver {
+    fn default() -> Self {
+        Self {
+            paused: false,
+            steps_per_run: 1,
+        }
+    }
+}
+
+/// Creates the [`SimulationStep`] schedule and its sets, inserts the world resources that are
+/// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), and, unless
+/// headless, adds [`drive_simulation`] to the host schedule.
+pub struct SimulationCorePlugin {
+    host_schedule: Option<Interned<dyn ScheduleLabel>>,
+}
+
+impl Plugin for SimulationCorePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<Torus>()
+            .init_resource::<Physics>()
+            .init_resource::<SimClock>()
+            .init_resource::<SimRng>()
+            .init_resource::<TypeRegistry>()
+            .init_resource::<SimulationDriver>()
+            .init_resource::<BodyCount>()
+            .init_resource::<Parallelism>();
+
+        let mut schedule = Schedule::new(SimulationStep);
+        schedule
+            .set_executor(SingleThreadedExecutor::new())
+            .set_build_settings(ScheduleBuildSettings {
+                ambiguity_detection: LogLevel::Error,
+                ..Default::default()
+            })
+            .add_systems(advance_clock.in_set(StickyFeetSystems::Clock));
+        // Chain the sets in step order.
+        for pair in StickyFeetSystems::ALL.windows(2) {
+            schedule.configure_sets(pair[0].before(pair[1]));
+        }
+        app.add_schedule(schedule);
+        app.add_plugins(BodyPassPlugin);
+
+        if let Some(host) = self.host_schedule {
+            app.add_systems(host, drive_simulation);
+        }
+    }
+}
+
+/// Advances the step counter at the end of every step.
+pub fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.step += 1;
+}
+
+/// Runs [`SimulationStep`] [`SimulationDriver::steps_per_run`] times, unless paused. This is the
+/// one system a host app's schedule holds.
+pub fn drive_simulation(world: &mut World) {
+    let driver = world
+        .get_resource::<SimulationDriver>()
+        .copied()
+        .unwrap_or_default();
+    if driver.paused {
+        return;
+    }
+    run_steps(world, u64::from(driver.steps_per_run));
+}
+
+/// Runs [`SimulationStep`] `n` times back to back, on the world's [`Parallelism`] pool if it
+/// has one (so that the sequential stages' thread takes part in the parallel ones). Stops
+/// early, and does not start, once the stability guard has found a fault
+/// ([`crate::dynamics::stability::Instability`]). Every [`TICK_CHECK_STEPS`] steps it lets the world
+/// check its change ticks, as a host app's `App::update` does.
+pub fn run_steps(world: &mut World, n: u64) {
+    let parallelism = world
+        .get_resource::<Parallelism>()
+        .cloned()
+        .unwrap_or_default();
+    let points = world.get_resource::<BodyCount>().map_or(0, |c| c.points);
+    parallelism.install_warm(points, || {
+        let mut left = n;
+        while left > 0 {
+            let chunk = left.min(TICK_CHECK_STEPS);
+            let stopped = world.schedule_scope(SimulationStep, |world, schedule| {
+                for _ in 0..chunk {
+                    if world
+                        .get_resource::<crate::dynamics::stability::Instability>()
+                        .is_some_and(|i| i.0.is_some())
+                    {
+                        return true;
+                    }
+                    schedule.run(world);
+                }
+                false
+            });
+            // What `App::update` does for a host app: keep change ticks from wrapping (a u32
+            // counter, ~10 per step) on runs of billions of steps. A no-op until enough ticks
+            // have passed.
+            world.check_change_ticks();
+            if stopped {
+                break;
+            }
+            left -= chunk;
+        }
+    });
+}
+
+/// Steps between the headless runner's calls to `World::check_change_ticks` (which only works
+/// once about 500 million ticks have passed, so the call is nearly free).
+pub const TICK_CHECK_STEPS: u64 = 1 << 16;
+
+/// The plugins of the simulation, one per stage, in the style of Bevy physics plugin groups.
+///
+/// ```
+/// use bevy_app::{App, FixedUpdate, PluginGroup};
+/// use sticky_feet::prelude::*;
+///
+/// // Step in FixedUpdate (the default) with every stage:
+/// App::new().add_plugins(StickyFeetPlugins::default());
+/// // Step in another schedule, without friction:
+/// App::new().add_plugins(
+///     StickyFeetPlugins::default()
+///         .in_schedule(bevy_app::Update)
+///         .build()
+///         .disable::<FrictionPlugin>(),
+/// );
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct StickyFeetPlugins {
+    host_schedule: Option<Interned<dyn ScheduleLabel>>,
+}
+
+impl Default for StickyFeetPlugins {
+    /// Stepped once per run of the host's `FixedUpdate`.
+    fn default() -> Self {
+        Self {
+            host_schedule: Some(FixedUpdate.intern()),
+        }
+    }
+}
+
+impl StickyFeetPlugins {
+    /// Stepped once per run of the host schedule `label`.
+    pub fn in_schedule(mut self, label: impl ScheduleLabel) -> Self {
+        self.host_schedule = Some(label.intern());
+        self
+    }
+
+    /// No driver system: the owner runs [`SimulationStep`] itself (as the headless runner does).
+    pub fn headless() -> Self {
+        Self {
+            host_schedule: None,
+        }
+    }
+}
+
+impl PluginGroup for StickyFeetPlugins {
+    fn build(self) -> PluginGroupBuilder {
+        PluginGroupBuilder::start::<Self>()
+            .add(SimulationCorePlugin {
+                host_schedule: self.host_schedule,
+            })
+            .add(OscillationPlugin)
+            .add(FrictionPlugin)
+            .add(IntegrationPlugin)
+            .add(SensingPlugin)
+            .add(CapturePlugin)
+            .add(ReproductionPlugin)
+    }
+}
