@@ -5,11 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use sticky_feet::base::error::{Error, Result};
-use sticky_feet::body::creature::CreatureDesc;
-use sticky_feet::io::checkpoint::Checkpoint;
-use sticky_feet::io::population::LoadedScenario;
-use sticky_feet::sim::run::{RunOptions, Start, execute};
+mod cli;
+
+use cli::pictures::Formats;
+
+use sticky_feet::base::error::Error;
 
 #[derive(Parser)]
 #[command(
@@ -350,16 +350,16 @@ fn main() -> ExitCode {
             quiet,
             threads,
         } => {
-            let outputs = Overrides {
+            let outputs = cli::run::Overrides {
                 steps,
                 seed,
                 record_every,
                 census_every,
                 checkpoint_every,
             };
-            run(scenario, resume, outputs, out, force, quiet, threads)
+            cli::run::run(scenario, resume, outputs, out, force, quiet, threads)
         }
-        Command::Check { files } => check(&files),
+        Command::Check { files } => cli::check::check(&files),
         Command::Batch {
             scenario,
             runs,
@@ -371,7 +371,7 @@ fn main() -> ExitCode {
             checkpoint_every,
             merge,
             quiet,
-        } => batch(
+        } => cli::batch::batch(
             &scenario,
             (first_seed, runs),
             steps,
@@ -390,8 +390,8 @@ fn main() -> ExitCode {
             force,
             quiet,
             threads,
-        } => contest(scenario, steps, seed, out, force, quiet, threads),
-        Command::Speed { path, steps, top } => speed(&path, steps, top),
+        } => cli::contest::contest(scenario, steps, seed, out, force, quiet, threads),
+        Command::Speed { path, steps, top } => cli::speed::speed(&path, steps, top),
         Command::Tournament {
             source,
             group,
@@ -401,7 +401,7 @@ fn main() -> ExitCode {
             out,
             jobs,
             quiet,
-        } => tournament(
+        } => cli::contest::tournament(
             &source,
             sticky_feet::experiments::replication::TournamentSpec {
                 group,
@@ -422,7 +422,7 @@ fn main() -> ExitCode {
             out,
             jobs,
             quiet,
-        } => replicate(
+        } => cli::replicate::replicate(
             &file,
             (runs, steps, contest_steps, tournament_steps),
             out,
@@ -434,8 +434,8 @@ fn main() -> ExitCode {
             out,
             drop_mouth_on_heart,
             force,
-        } => import(&file, out, drop_mouth_on_heart, force),
-        Command::Export { path, out } => export(&path, out),
+        } => cli::import::import(&file, out, drop_mouth_on_heart, force),
+        Command::Export { path, out } => cli::import::export(&path, out),
         Command::Render {
             path,
             step,
@@ -443,27 +443,27 @@ fn main() -> ExitCode {
             sensors,
             trail,
             scale,
-        } => render(&path, step, &out, sensors, trail, scale),
+        } => cli::pictures::render(&path, step, &out, sensors, trail, scale),
         Command::Gallery {
             path,
             out,
             top,
             columns,
             sensors,
-        } => gallery(&path, &out, top, columns as usize, sensors),
-        Command::Plot { run, out, format } => plot(&run, out, format),
+        } => cli::pictures::gallery(&path, &out, top, columns as usize, sensors),
+        Command::Plot { run, out, format } => cli::pictures::plot(&run, out, format),
         Command::Replay {
             run,
             out,
             max_frames,
-        } => replay(&run, &out, max_frames),
+        } => cli::pictures::replay(&run, &out, max_frames),
         Command::Accuracy {
             out,
             horizon,
             dts,
             problems,
             min_seconds,
-        } => accuracy(&out, horizon, dts, problems, min_seconds),
+        } => cli::accuracy::accuracy(&out, horizon, dts, problems, min_seconds),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -476,726 +476,4 @@ fn main() -> ExitCode {
             }
         }
     }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Formats {
-    Svg,
-    Png,
-    Both,
-}
-
-fn render(
-    path: &std::path::Path,
-    step: Option<u64>,
-    out: &std::path::Path,
-    sensors: bool,
-    trail: usize,
-    scale: f64,
-) -> Result<()> {
-    use sticky_feet::pictures::render::{RenderOptions, draw_scene};
-    sticky_feet::pictures::canvas::ImageFormat::of(out)?;
-    if !(scale.is_finite() && scale > 0.0 && scale <= 200.0) {
-        return Err(Error::Usage(format!(
-            "--scale {scale}: give pixels per world unit, more than 0 and at most 200"
-        )));
-    }
-    sticky_feet::io::output::check_not_input(out, &[path])?;
-    let scene = sticky_feet::pictures::scene::Scene::load(path, step, trail)?;
-    let options = RenderOptions {
-        scale,
-        sensors,
-        trails: trail > 0,
-        caption: true,
-    };
-    draw_scene(&scene, &options).save(out)?;
-    eprintln!(
-        "step {}: {} creatures; wrote {}",
-        scene.step,
-        scene.creatures.len(),
-        out.display()
-    );
-    Ok(())
-}
-
-fn gallery(
-    path: &std::path::Path,
-    out: &std::path::Path,
-    top: usize,
-    columns: usize,
-    sensors: bool,
-) -> Result<()> {
-    use sticky_feet::pictures::gallery::{GalleryOptions, draw_gallery, entries};
-    sticky_feet::pictures::canvas::ImageFormat::of(out)?;
-    let entries = entries(path, top.max(1))?;
-    let title = format!(
-        "{}: {} bodies",
-        path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned()
-        ),
-        entries.len()
-    );
-    let options = GalleryOptions {
-        columns,
-        sensors,
-        ..GalleryOptions::default()
-    };
-    draw_gallery(&title, &entries, &options).save(out)?;
-    eprintln!("{} bodies; wrote {}", entries.len(), out.display());
-    Ok(())
-}
-
-fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Result<()> {
-    use sticky_feet::pictures::canvas::ImageFormat;
-    let formats = match format {
-        Formats::Svg => vec![ImageFormat::Svg],
-        Formats::Png => vec![ImageFormat::Png],
-        Formats::Both => vec![ImageFormat::Svg, ImageFormat::Png],
-    };
-    let out = out.unwrap_or_else(|| run.join("plots"));
-    let written = sticky_feet::pictures::run_plots::write_run_plots(run, &out, &formats)?;
-    for w in written {
-        println!("{}", w.display());
-    }
-    Ok(())
-}
-
-fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Result<()> {
-    sticky_feet::io::output::check_not_input(out, &[run])?;
-    let html = sticky_feet::pictures::replay::replay_html(run, max_frames.max(1))?;
-    sticky_feet::io::output::write_atomic(out, html.as_bytes())?;
-    eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
-    Ok(())
-}
-
-fn accuracy(
-    out: &std::path::Path,
-    horizon: f64,
-    dts: Vec<f64>,
-    problems: Vec<String>,
-    min_seconds: f64,
-) -> Result<()> {
-    use sticky_feet::experiments::accuracy::{AccuracyOptions, SAMPLE_EVERY, study, write_report};
-    let mut options = AccuracyOptions {
-        horizon,
-        problems,
-        min_seconds,
-        ..AccuracyOptions::default()
-    };
-    if !dts.is_empty() {
-        options.dts = dts;
-    }
-    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
-    if !(horizon.is_finite() && horizon > 0.0 && whole(horizon / SAMPLE_EVERY)) {
-        return Err(Error::Usage(format!(
-            "--horizon {horizon}: give a positive multiple of {SAMPLE_EVERY}"
-        )));
-    }
-    if let Some(bad) = options.dts.iter().find(|&&dt| {
-        !(dt.is_finite()
-            && dt > 0.0
-            && whole(horizon / dt)
-            && whole(SAMPLE_EVERY / dt.min(SAMPLE_EVERY)))
-    }) {
-        return Err(Error::Usage(format!(
-            "--dts: {bad} does not divide the horizon {horizon} and {SAMPLE_EVERY} into whole steps; use 1.6 / 2^k"
-        )));
-    }
-    if !(min_seconds.is_finite() && min_seconds >= 0.0) {
-        return Err(Error::Usage(format!(
-            "--min-seconds {min_seconds}: give a number ≥ 0"
-        )));
-    }
-    let report = study(&options, |what| eprintln!("accuracy: {what}"))?;
-    let written = write_report(&report, out)?;
-    for o in &report.orders {
-        if let Some(f) = o.fitted {
-            eprintln!(
-                "{:<9} {:<18} order {f:.2} (nominal {})",
-                o.problem, o.integrator, o.nominal
-            );
-        }
-    }
-    eprintln!(
-        "recommended: {} at dt = {} ({})",
-        report.choice.integrator, report.choice.dt, report.choice.reason
-    );
-    for w in written {
-        eprintln!("wrote {}", w.display());
-    }
-    Ok(())
-}
-
-struct Overrides {
-    steps: Option<u64>,
-    seed: Option<u64>,
-    record_every: Option<u64>,
-    census_every: Option<u64>,
-    checkpoint_every: Option<u64>,
-}
-
-impl Overrides {
-    fn apply(&self, s: &mut sticky_feet::io::scenario::Scenario) {
-        if let Some(steps) = self.steps {
-            s.steps = steps;
-        }
-        if let Some(seed) = self.seed {
-            s.seed = seed;
-        }
-        let o = &mut s.output;
-        o.record_every = self.record_every.or(o.record_every);
-        o.census_every = self.census_every.or(o.census_every);
-        o.checkpoint_every = self.checkpoint_every.or(o.checkpoint_every);
-    }
-}
-
-fn run(
-    scenario: Option<PathBuf>,
-    resume: Option<PathBuf>,
-    overrides: Overrides,
-    out: Option<PathBuf>,
-    force: bool,
-    quiet: bool,
-    threads: usize,
-) -> Result<()> {
-    let (start, out) = match (scenario, resume) {
-        (_, Some(path)) => {
-            let mut checkpoint = Checkpoint::load(&path)?;
-            overrides.apply(&mut checkpoint.scenario);
-            // By default, into the run folder that holds `checkpoints/`.
-            let out = out
-                .or_else(|| path.parent()?.parent().map(PathBuf::from))
-                .unwrap_or_else(|| PathBuf::from("."));
-            (Start::Resume { checkpoint, path }, out)
-        }
-        (Some(path), None) => {
-            let mut loaded = LoadedScenario::load(&path)?;
-            overrides.apply(&mut loaded.scenario);
-            let s = &loaded.scenario;
-            let out = out
-                .or_else(|| s.output.dir.as_ref().map(PathBuf::from))
-                .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
-            (Start::Fresh(loaded), out)
-        }
-        (None, None) => {
-            return Err(Error::Usage(
-                "name a scenario file or --resume a checkpoint".into(),
-            ));
-        }
-    };
-    let options = RunOptions {
-        out: out.clone(),
-        overwrite: force,
-        quiet,
-        threads,
-    };
-    let summary = execute(start, &options)?;
-    if !quiet {
-        eprintln!(
-            "{} steps, {} creatures alive, {} captures, {} types ever; {:.2} s ({:.0} steps/s); wrote {}",
-            summary.steps,
-            summary.population,
-            summary.captures,
-            summary.types_ever,
-            summary.wall_seconds,
-            summary.steps_per_second,
-            out.join("summary.json").display()
-        );
-    }
-    Ok(())
-}
-
-/// Checks every file, printing a line for each (the valid ones on standard output, the others'
-/// errors on standard error); fails if any failed: with that error if one did, else with a
-/// count (exit 2).
-fn check(files: &[PathBuf]) -> Result<()> {
-    let mut errors: Vec<Error> = files.iter().filter_map(|f| check_one(f).err()).collect();
-    match errors.len() {
-        0 => Ok(()),
-        1 => Err(errors.remove(0)),
-        n => {
-            for e in &errors {
-                eprintln!("error: {e}");
-            }
-            Err(Error::Usage(format!(
-                "{n} of {} files failed the check",
-                files.len()
-            )))
-        }
-    }
-}
-
-fn check_one(file: &std::path::Path) -> Result<()> {
-    {
-        let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
-        if text.contains("tournament:") && text.contains("contest:") {
-            let r = sticky_feet::experiments::replication::Replication::load(file)?;
-            let world = file
-                .parent()
-                .unwrap_or(std::path::Path::new("."))
-                .join(&r.world);
-            let loaded = LoadedScenario::load(&world)?;
-            println!(
-                "{}: replication `{}` is valid: {} runs of {} steps of `{}`",
-                file.display(),
-                r.name,
-                r.runs,
-                r.steps.unwrap_or(loaded.scenario.steps),
-                loaded.scenario.name
-            );
-        } else if text.contains("population") {
-            let loaded = LoadedScenario::from_ron(&text, file)?;
-            println!(
-                "{}: scenario `{}` is valid: {} of {}, {} steps{}",
-                file.display(),
-                loaded.scenario.name,
-                count(loaded.requested_population(), "creature", "creatures"),
-                count(loaded.founding_types() as u64, "kind", "kinds"),
-                loaded.scenario.steps,
-                if loaded.scenario.evolution.is_some() {
-                    ", evolving"
-                } else {
-                    ""
-                }
-            );
-        } else {
-            let desc = CreatureDesc::from_ron(&text, file)?;
-            println!(
-                "{}: creature `{}` is valid: {} points, {} segments, {}",
-                file.display(),
-                desc.name,
-                desc.points.len(),
-                desc.segments.len(),
-                if desc.mouth.is_some() {
-                    "mouth and heart"
-                } else {
-                    "heart, no mouth"
-                }
-            );
-        }
-    }
-    Ok(())
-}
-
-/// `n` and the word for one or for many.
-fn count(n: u64, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
-}
-
-fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
-    use sticky_feet::base::physics::Physics;
-    use sticky_feet::evolution::species::TypeInfo;
-    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
-
-    if steps < 2 {
-        return Err(Error::Usage(format!(
-            "--steps {steps}: a speed is measured over the second half of the steps; give at least 2 (default 2000)"
-        )));
-    }
-    // A lone creature file has no count alive: its column is left blank.
-    let mut counted = true;
-    let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
-        let summary_path = path.join("summary.json");
-        let text = std::fs::read_to_string(&summary_path)
-            .map_err(|e| Error::io(&summary_path, "read the run's summary", e))?;
-        #[derive(serde::Deserialize)]
-        struct Head {
-            physics: Physics,
-        }
-        let head: Head = serde_json::from_str(&text).map_err(|e| {
-            Error::input(&summary_path, Some((e.line(), e.column())), e.to_string())
-        })?;
-        (
-            head.physics,
-            sticky_feet::sim::run::load_types(&path.join("types.ron"))?,
-        )
-    } else if let Ok(text) = std::fs::read_to_string(path)
-        && sticky_feet::io::original::OriginalFile::recognise(&text)
-    {
-        // An original creature file: one row per species (its first individual), `alive` its
-        // number of individuals. Mouths on hearts are dropped (they do not move a body).
-        let file = sticky_feet::io::original::OriginalFile::parse_with(&text, path, true)?;
-        let mut types: Vec<(u32, TypeInfo)> = Vec::new();
-        for (c, body) in file.bodies() {
-            let species = c.species.max(0) as u32;
-            match types.iter_mut().find(|(s, _)| *s == species) {
-                Some((_, t)) => t.alive += 1,
-                None => types.push((
-                    species,
-                    TypeInfo {
-                        name: format!("s{species}"),
-                        parent: Some(species),
-                        description: body,
-                        mutations: Vec::new(),
-                        first_step: 0,
-                        extinct_step: None,
-                        alive: 1,
-                        peak: 1,
-                        born: 1,
-                        captures: 0,
-                    },
-                )),
-            }
-        }
-        (Physics::default(), types)
-    } else if path.extension().is_some_and(|x| x == "json") {
-        let cp = Checkpoint::load(path)?;
-        let types = cp
-            .types
-            .into_iter()
-            .enumerate()
-            .map(|(i, t)| (i as u32, t))
-            .collect();
-        (cp.scenario.physics, types)
-    } else {
-        let desc = CreatureDesc::load(path)?;
-        let info = TypeInfo {
-            name: desc.name.clone(),
-            parent: None,
-            description: desc,
-            mutations: Vec::new(),
-            first_step: 0,
-            extinct_step: None,
-            alive: 0,
-            peak: 0,
-            born: 0,
-            captures: 0,
-        };
-        counted = false;
-        (Physics::default(), vec![(0, info)])
-    };
-    let mut chosen: Vec<&(u32, TypeInfo)> = types.iter().filter(|(_, t)| t.alive > 0).collect();
-    chosen.sort_by(|a, b| b.1.alive.cmp(&a.1.alive).then(a.0.cmp(&b.0)));
-    chosen.truncate(top);
-    for founder in types.iter().filter(|(_, t)| t.parent.is_none()) {
-        if !chosen.iter().any(|c| c.0 == founder.0) {
-            chosen.push(founder);
-        }
-    }
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    // A closed pipe (`| head`) ends the listing quietly.
-    let _ = writeln!(
-        out,
-        "type\tname\talive\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
-    );
-    for (index, t) in chosen {
-        let d = &t.description;
-        let motion = solo_motion(d, physics, steps);
-        let turn = sensor_turn(d, physics, 300);
-        let line = writeln!(
-            out,
-            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
-            t.name,
-            if counted {
-                t.alive.to_string()
-            } else {
-                String::new()
-            },
-            d.points.len(),
-            d.segments.len(),
-            motion.speed,
-            motion.pace,
-            motion
-                .heading_degrees
-                .map_or(String::new(), |h| format!("{h:.1}")),
-            turn.map_or(String::new(), |x| format!("{x:.1}")),
-        );
-        if line.is_err() {
-            break;
-        }
-    }
-    Ok(())
-}
-
-fn import(
-    file: &std::path::Path,
-    out: Option<PathBuf>,
-    drop_mouth: bool,
-    force: bool,
-) -> Result<()> {
-    use sticky_feet::io::original::OriginalFile;
-    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
-    let original = OriginalFile::parse_with(&text, file, drop_mouth)?;
-    let stem = file
-        .file_stem()
-        .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned());
-    let out = out.unwrap_or_else(|| PathBuf::from("imports").join(&stem));
-    let summary = sticky_feet::io::import::write_import(&original, file, &out, force)?;
-    for c in original.creatures.iter().filter(|c| c.dropped_mouth) {
-        eprintln!(
-            "note: {}:{}: creature {} (species {}) had its mouth on its heart; read without a mouth",
-            file.display(),
-            c.line,
-            c.individual,
-            c.species
-        );
-    }
-    println!("{summary}");
-    Ok(())
-}
-
-fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
-    let (file, warning) = sticky_feet::io::import::export_original(path)?;
-    if let Some(w) = warning {
-        eprintln!("warning: {w}");
-    }
-    let text = file.write();
-    match out {
-        Some(out) => {
-            sticky_feet::io::output::check_not_input(&out, &[path])?;
-            sticky_feet::io::output::write_atomic(&out, text.as_bytes())?;
-            eprintln!(
-                "{} in the original format; wrote {}",
-                count(file.creatures.len() as u64, "creature", "creatures"),
-                out.display()
-            );
-            Ok(())
-        }
-        None => {
-            use std::io::Write;
-            let _ = std::io::stdout().lock().write_all(text.as_bytes());
-            Ok(())
-        }
-    }
-}
-
-fn contest(
-    path: PathBuf,
-    steps: Option<u64>,
-    seed: Option<u64>,
-    out: Option<PathBuf>,
-    force: bool,
-    quiet: bool,
-    threads: usize,
-) -> Result<()> {
-    use sticky_feet::io::scenario::Rule;
-    let mut loaded = LoadedScenario::load(&path)?;
-    match loaded.scenario.evolution.map(|e| e.rule) {
-        Some(Rule::Contest | Rule::Tournament) => {}
-        _ => {
-            return Err(Error::input(
-                &path,
-                None,
-                "not a contest: give the scenario `evolution: (rule: Contest)` or `(rule: Tournament)`",
-            ));
-        }
-    }
-    let overrides = Overrides {
-        steps,
-        seed,
-        record_every: None,
-        census_every: None,
-        checkpoint_every: None,
-    };
-    overrides.apply(&mut loaded.scenario);
-    let s = &loaded.scenario;
-    let out = out
-        .or_else(|| s.output.dir.as_ref().map(PathBuf::from))
-        .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
-    let options = RunOptions {
-        out: out.clone(),
-        overwrite: force,
-        quiet,
-        threads,
-    };
-    let summary = execute(Start::Fresh(loaded), &options)?;
-    if let Some(c) = &summary.contest {
-        let captures: Vec<String> = c.captures.iter().map(|(k, v)| format!("{k} {v}")).collect();
-        println!(
-            "captures: {}; winner: {} ({}); wrote {}",
-            captures.join(", "),
-            c.winner.as_deref().unwrap_or("none, a tie"),
-            c.decided_by,
-            out.join("summary.json").display()
-        );
-    }
-    Ok(())
-}
-
-#[allow(clippy::too_many_arguments)]
-fn batch(
-    path: &std::path::Path,
-    (first, runs): (u64, u64),
-    steps: Option<u64>,
-    out: Option<PathBuf>,
-    jobs: Option<usize>,
-    shard: Option<sticky_feet::experiments::batch::Shard>,
-    checkpoint_every: Option<u64>,
-    merge_only: bool,
-    quiet: bool,
-) -> Result<()> {
-    use sticky_feet::experiments::batch::{Shard, merge, run_batch};
-    let mut loaded = LoadedScenario::load(path)?;
-    let overrides = Overrides {
-        steps,
-        seed: None,
-        record_every: None,
-        census_every: None,
-        checkpoint_every,
-    };
-    overrides.apply(&mut loaded.scenario);
-    let out = out
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-batch", loaded.scenario.name)));
-    if runs == 0 {
-        return Err(Error::Usage("--runs must be at least 1".into()));
-    }
-    let Some(last) = first.checked_add(runs - 1) else {
-        return Err(Error::Usage(format!(
-            "--first-seed {first} with --runs {runs}: the last seed would pass 2^64 - 1 ({}); choose a smaller --first-seed",
-            u64::MAX
-        )));
-    };
-    if !merge_only {
-        let seeds: Vec<u64> = (first..=last).collect();
-        let shard = shard.unwrap_or(Shard::WHOLE);
-        let jobs = cores(jobs);
-        let mine = seeds
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k % shard.count == shard.index)
-            .count();
-        let bar = sticky_feet::io::progress::bar(mine as u64, quiet);
-        let started = std::time::Instant::now();
-        let (ran, skipped) = run_batch(&loaded, &seeds, shard, &out, jobs, &|_| bar.inc(1))?;
-        bar.finish_and_clear();
-        if !quiet {
-            eprintln!(
-                "{ran} runs in {:.1} s ({skipped} already finished, skipped) with {jobs} workers",
-                started.elapsed().as_secs_f64()
-            );
-        }
-    }
-    let rows = merge(&out, &loaded)?;
-    if !quiet {
-        eprintln!(
-            "{rows} finished runs in {}",
-            out.join("batch.csv").display()
-        );
-    }
-    Ok(())
-}
-
-fn cores(jobs: Option<usize>) -> usize {
-    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-}
-
-fn tournament(
-    source: &std::path::Path,
-    spec: sticky_feet::experiments::replication::TournamentSpec,
-    out: Option<PathBuf>,
-    jobs: Option<usize>,
-    quiet: bool,
-) -> Result<()> {
-    use sticky_feet::experiments::replication::{batch_winners, run_tournament};
-    if spec.group < 2 || spec.copies == 0 || spec.steps == 0 {
-        return Err(Error::Usage(
-            "--group must be at least 2, --copies and --steps at least 1".into(),
-        ));
-    }
-    if !source.is_dir() {
-        return Err(Error::Usage(format!(
-            "{}: not a batch folder (a folder of seed_NNNN runs)",
-            source.display()
-        )));
-    }
-    let entrants = batch_winners(source)?;
-    let out = out.unwrap_or_else(|| source.join("tournament"));
-    let groups = entrants.len().div_ceil(spec.group) as u64;
-    let bar = sticky_feet::io::progress::bar(groups + u64::from(groups > 1), quiet);
-    let bracket = run_tournament(&entrants, &spec, &out, cores(jobs), &|| bar.inc(1))?;
-    bar.finish_and_clear();
-    if !quiet {
-        eprintln!(
-            "{} entrants, {} first-tier encounters; champion: {}; wrote {}",
-            entrants.len(),
-            bracket.tier1.len(),
-            bracket.champion,
-            out.join("bracket.md").display()
-        );
-    }
-    Ok(())
-}
-
-struct Bars {
-    quiet: bool,
-    bar: std::sync::Mutex<Option<sticky_feet::io::progress::Bar>>,
-}
-
-impl sticky_feet::experiments::replication::Progress for Bars {
-    fn stage(&self, name: &str, total: u64) {
-        if let Ok(mut b) = self.bar.lock() {
-            if let Some(old) = b.take() {
-                old.finish_and_clear();
-            }
-            if !self.quiet {
-                eprintln!("{name}: {total}");
-            }
-            *b = Some(sticky_feet::io::progress::bar(total, self.quiet));
-        }
-    }
-    fn tick(&self) {
-        if let Ok(b) = self.bar.lock()
-            && let Some(b) = b.as_ref()
-        {
-            b.inc(1);
-        }
-    }
-}
-
-fn replicate(
-    file: &std::path::Path,
-    (runs, steps, contest_steps, tournament_steps): (
-        Option<u64>,
-        Option<u64>,
-        Option<u64>,
-        Option<u64>,
-    ),
-    out: Option<PathBuf>,
-    jobs: Option<usize>,
-    quiet: bool,
-) -> Result<()> {
-    use sticky_feet::experiments::replication::{Replication, replicate};
-    let mut config = Replication::load(file)?;
-    if let Some(r) = runs {
-        config.runs = r.max(1);
-    }
-    if steps.is_some() {
-        config.steps = steps;
-    }
-    if let Some(s) = contest_steps {
-        config.contest.steps = s.max(1);
-    }
-    if let Some(s) = tournament_steps {
-        config.tournament.steps = s.max(1);
-    }
-    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&config.name));
-    let bars = Bars {
-        quiet,
-        bar: std::sync::Mutex::new(None),
-    };
-    let report = replicate(&config, file, &out, cores(jobs), &bars)?;
-    if let Ok(mut b) = bars.bar.lock()
-        && let Some(b) = b.take()
-    {
-        b.finish_and_clear();
-    }
-    if !quiet {
-        let (lo, hi) = report.later_share_95;
-        eprintln!(
-            "{} runs: later won {}, earlier {}, ties {} (share of later wins {:.2}, 95% {:.2}–{:.2}); champion {}; {:.0} s; wrote {}",
-            report.runs,
-            report.later_wins,
-            report.earlier_wins,
-            report.ties,
-            report.later_share,
-            lo,
-            hi,
-            report.champion,
-            report.wall_seconds,
-            out.join("report").display()
-        );
-    }
-    Ok(())
 }

@@ -191,3 +191,64 @@ fn the_example_host_app_sees_every_capture_and_exits_after_its_steps() {
     let svg = sticky_feet::pictures::render::draw_scene(&scene, &Default::default()).to_svg();
     assert_eq!(svg.matches(r#"class="creature""#).count() as u64, alive);
 }
+
+/// A host system that moves points, placed in the body pass's set without an order.
+fn nudge_points(mut bodies: Query<&mut Points>) {
+    for mut points in &mut bodies {
+        if let Some(p) = points.0.first_mut() {
+            p.velocity.x += 1e-9;
+        }
+    }
+}
+
+/// A host system that reads points after the body pass.
+fn read_points(bodies: Query<&Points>, mut seen: ResMut<Seen>) {
+    seen.frames += bodies.iter().count() as u32;
+}
+
+/// The first of the rules in docs/architecture.md, enforced: a system that writes a component a
+/// stage writes, with no declared order, stops the step schedule from building (ambiguity
+/// detection is an error); ordered after the stage's set, the same system runs.
+#[test]
+fn an_unordered_writer_of_a_stages_component_is_refused() {
+    let (mut app, _) = host(StickyFeetPlugins::default().in_schedule(Update));
+    app.add_systems(
+        SimulationStep,
+        nudge_points.in_set(StickyFeetSystems::StepBodies),
+    );
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| app.update()));
+    let message = outcome
+        .err()
+        .and_then(|e| {
+            e.downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+        })
+        .unwrap_or_default();
+    assert!(
+        message.contains("nudge_points") && message.contains("step_bodies"),
+        "the schedule should refuse the unordered pair: {message:?}"
+    );
+
+    let (mut app, _) = host(StickyFeetPlugins::default().in_schedule(Update));
+    app.init_resource::<Seen>().add_systems(
+        SimulationStep,
+        (
+            nudge_points
+                .after(StickyFeetSystems::StepBodies)
+                .before(StickyFeetSystems::GridRebuild),
+            read_points
+                .in_set(StickyFeetSystems::Clock)
+                .before(sticky_feet::sim::schedule::advance_clock),
+        ),
+    );
+    for _ in 0..3 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<SimClock>().step, 3);
+    assert_eq!(
+        app.world().resource::<Seen>().frames,
+        3,
+        "one creature seen per step"
+    );
+}

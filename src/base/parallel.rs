@@ -12,8 +12,7 @@ use bevy_ecs::prelude::*;
 
 /// Runs of items per thread in a parallel stage: enough that the runs' uneven costs even out
 /// (the thread that finishes first takes the next), few enough that handing them out costs
-/// little. With 4, the other thread of two waited at the end of each stage for the last run;
-/// 16 made the full step at 10,000 ladders on 2 threads some 3 % faster (BENCHMARKS.md).
+/// little (measured in BENCHMARKS.md).
 const RUNS_PER_THREAD: usize = 16;
 
 /// How many threads the stages may use, and from what size of world. Results are the same
@@ -88,9 +87,9 @@ impl Parallelism {
     /// is large enough to use the other threads, they poll for work instead of going to sleep
     /// between the parallel stages.
     ///
-    /// A pool thread that finds no work sleeps within some 10 µs, and waking it took about
-    /// 90 µs on the machine of BENCHMARKS.md (a virtual one): a step has several parallel
-    /// stages with sequential ones between, so each paid for a wake-up. Polling costs the
+    /// A pool thread that finds no work soon goes to sleep, and waking it costs more than a
+    /// small parallel stage (BENCHMARKS.md): a step has several parallel stages with
+    /// sequential ones between, so each would pay for a wake-up. Polling costs the
     /// other cores their idle time during `f`, nothing else; it is not done when the pool has
     /// more threads than the machine has cores (polling threads would take the cores from the
     /// one doing the work).

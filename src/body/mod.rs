@@ -28,6 +28,21 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::world::DeferredWorld;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
+
+/// Points held in a body's own component, without a heap block of their own: every body
+/// evolution makes (at most [`INLINE_SEGMENTS`] segments, so at most one point more) fits, so
+/// that a pass over the creatures streams through the ECS tables' columns instead of jumping to
+/// a heap block per list per creature (which made the physics of 10,000 creatures twice as
+/// slow). A larger body (a hand-made creature file) keeps its list on the heap.
+pub const INLINE_POINTS: usize = 16;
+/// Segments held in a body's own component (see [`INLINE_POINTS`]).
+pub const INLINE_SEGMENTS: usize = 15;
+
+/// A list of one entry per point, inline up to [`INLINE_POINTS`].
+pub type PerPoint<T> = SmallVec<[T; INLINE_POINTS]>;
+/// A list of one entry per segment, inline up to [`INLINE_SEGMENTS`].
+pub type PerSegment<T> = SmallVec<[T; INLINE_SEGMENTS]>;
 
 /// A creature: the entity that holds its body.
 #[derive(Component, Debug, Clone, PartialEq, Eq)]
@@ -98,12 +113,12 @@ pub struct PointState {
 
 /// A creature's point masses, by local index.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Points(pub Vec<PointState>);
+pub struct Points(pub PerPoint<PointState>);
 
 /// Each point's clamped friction accumulation f_i ∈ [0, 1] (by local index), written by the
 /// friction stage: 0 slides freely, 1 is fully sticky.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Frictions(pub Vec<f64>);
+pub struct Frictions(pub PerPoint<f64>);
 
 /// A point as a checkpoint and [`crate::sim::headless::Simulation::points_of`] show it: its state,
 /// its index and its friction accumulation together.
@@ -243,7 +258,7 @@ impl Spring {
 
 /// Every segment's spring, in file order (see [`Spring`]).
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Springs(pub Vec<Spring>);
+pub struct Springs(pub PerSegment<Spring>);
 
 impl Springs {
     /// The springs of `segments` with their `drives`.
@@ -320,7 +335,7 @@ pub struct Sensors(pub Vec<Option<Sensor>>);
 /// sensed parts in the count response; 0 for a segment without a sensor. The oscillation stage
 /// adds `strength × value` to the sensor's target.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct SensorReadings(pub Vec<f64>);
+pub struct SensorReadings(pub PerSegment<f64>);
 
 /// A sensor's reading, as a checkpoint holds it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -372,12 +387,12 @@ impl BodyBundle {
         BodyBundle {
             creature,
             travel,
-            points: Points(points),
-            frictions: Frictions(frictions),
+            points: Points(SmallVec::from_vec(points)),
+            frictions: Frictions(SmallVec::from_vec(frictions)),
             segments: Segments(segments),
             springs,
             sensors: Sensors(sensors),
-            readings: SensorReadings(readings),
+            readings: SensorReadings(SmallVec::from_vec(readings)),
             organs,
             paths,
         }

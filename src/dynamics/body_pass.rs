@@ -6,9 +6,8 @@
 //! reads another body. So [`step_bodies`], the one system of
 //! [`StickyFeetSystems::StepBodies`], visits each creature once and runs, while its components
 //! are in cache, the stages whose plugins are in the app ([`BodyStages`]: each physics plugin
-//! switches its stage on), in stage order. One pass through memory instead of three: the physics
-//! of 10,000 and 100,000 creatures cost about a quarter less that way than with a pass per stage
-//! (BENCHMARKS.md, item 29).
+//! switches its stage on), in stage order: one pass through memory instead of three (what that
+//! saves is measured in BENCHMARKS.md).
 //!
 //! The pass queries exactly what it reads and writes: [`Points`], [`Frictions`], [`Springs`],
 //! the oscillation stage's [`Swings`] and [`Oscillators`], [`OrganPaths`], [`Travel`] and
@@ -130,22 +129,25 @@ pub fn step_bodies(
         bodies.iter_mut(),
         &mut scratch,
         |mut body, BodyScratch { integrator, sums }: &mut BodyScratch| {
+            // The pass's own writes leave no change mark, so that a mark means someone else
+            // wrote (and so that a step does not store a tick per component per creature).
             if body.points.is_changed() && !body.points.is_added() {
                 // Something other than this pass moved the points since it last ran.
                 others_moved.store(true, Ordering::Relaxed);
             }
             refresh(&mut body);
-            let points = &mut body.points.0;
-            let frictions = &mut body.frictions.0;
-            let springs = &mut body.springs.0;
-            let (swings, oscillators) = (&body.swings.0, &mut body.oscillators.0);
+            let points = &mut body.points.bypass_change_detection().0;
+            let frictions = &mut body.frictions.bypass_change_detection().0;
+            let springs = &mut body.springs.bypass_change_detection().0;
+            let swings = &body.swings.0;
+            let oscillators = &mut body.oscillators.bypass_change_detection().0;
             if stages.oscillation {
                 oscillate_body(step, dt, restart, swings, oscillators, springs);
             }
             if stages.friction {
                 accumulate_body(frictions, springs, sums);
             }
-            let travel = &mut *body.travel;
+            let travel = body.travel.bypass_change_detection();
             if stages.integration {
                 let stepped = step_body(
                     physics_ref,
@@ -160,7 +162,7 @@ pub fn step_bodies(
                 if let Some(moved) = stepped.moved {
                     travel.displacement += moved;
                 }
-                *body.stepping = Stepping {
+                *body.stepping.bypass_change_detection() = Stepping {
                     fault: stepped.fault,
                     substeps: stepped.substeps,
                 };
@@ -169,7 +171,7 @@ pub fn step_bodies(
                 }
             }
             travel.steps += 1;
-            *body.paths = OrganPaths::of(body.organs, points);
+            *body.paths.bypass_change_detection() = OrganPaths::of(body.organs, points);
         },
     );
     moved.0 = others_moved.into_inner();
@@ -197,35 +199,41 @@ pub fn step_bodies(
 
 /// Brings what the pass derives from a body's description up to date: its springs' ends and
 /// constants when its [`Segments`] changed, its swings when its segments, sensors or readings
-/// did, and its lists to the lengths of its points and segments.
+/// did, and its lists to the lengths of its points and segments. Looks at the description's
+/// change marks only, not at the description, unless it changed.
 #[inline]
 fn refresh(body: &mut BodyItem<'_, '_>) {
     let n_points = body.points.0.len();
     if body.frictions.0.len() != n_points {
-        body.frictions.0.resize(n_points, 0.0);
+        body.frictions.bypass_change_detection().0.resize(n_points, 0.0);
     }
-    let segments = &body.segments.0;
-    let reshaped = body.springs.0.len() != segments.len();
-    if reshaped || (body.segments.is_changed() && !body.segments.is_added()) {
-        let springs = &mut body.springs.0;
-        springs.resize_with(segments.len(), || {
-            crate::body::Spring::of(&segments[0], Default::default())
-        });
-        for (spring, segment) in springs.iter_mut().zip(segments) {
-            *spring = crate::body::Spring::of(segment, spring.drive);
+    let described = body.segments.is_changed();
+    if described {
+        let segments = &body.segments.0;
+        let springs = &mut body.springs.bypass_change_detection().0;
+        if springs.len() != segments.len() || !body.segments.is_added() {
+            springs.resize_with(segments.len(), || {
+                crate::body::Spring::of(&segments[0], Default::default())
+            });
+            for (spring, segment) in springs.iter_mut().zip(segments) {
+                *spring = crate::body::Spring::of(segment, spring.drive);
+            }
+            body.oscillators.bypass_change_detection().0.clear();
         }
-        body.oscillators.0.clear();
     }
-    if body.oscillators.0.len() != segments.len() {
-        body.oscillators.0.clear();
-        body.oscillators.0.resize(segments.len(), Oscillator::UNSET);
+    let n_segments = body.springs.0.len();
+    if body.oscillators.0.len() != n_segments {
+        let oscillators = &mut body.oscillators.bypass_change_detection().0;
+        oscillators.clear();
+        oscillators.resize(n_segments, Oscillator::UNSET);
     }
-    if body.swings.0.len() != segments.len()
-        || body.segments.is_changed()
+    if described
+        || body.swings.0.len() != n_segments
         || body.sensors.is_changed()
         || body.readings.is_changed()
     {
-        let swings = &mut body.swings.0;
+        let segments = &body.segments.0;
+        let swings = &mut body.swings.bypass_change_detection().0;
         swings.clear();
         swings.extend(
             segments

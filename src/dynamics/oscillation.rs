@@ -29,11 +29,11 @@ impl Plugin for OscillationPlugin {
 /// [`crate::body::Sensors`] and [`crate::body::SensorReadings`] by the body pass whenever one
 /// of them changed.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Swings(pub Vec<Swing>);
+pub struct Swings(pub crate::body::PerSegment<Swing>);
 
 /// Each segment's [`Oscillator`], in file order, advanced step by step by the oscillation stage.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Oscillators(pub Vec<Oscillator>);
+pub struct Oscillators(pub smallvec::SmallVec<[Oscillator; 16]>);
 
 /// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
 /// one rotation per step (4 multiplications instead of a `sincos`). Each block starts afresh from

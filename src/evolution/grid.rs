@@ -24,8 +24,8 @@ const PLACEHOLDER: GridEntry = GridEntry {
 };
 
 /// One organ (heart or mouth) in a grid: where it is, where it was at the step's start, and its
-/// creature. 40 bytes: a grid is rebuilt every step, and with the 64-byte entries it once had,
-/// the full step at 100,000 creatures took some 5 % longer.
+/// creature. Kept small: a grid is rebuilt every step (BENCHMARKS.md measured what larger
+/// entries cost).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub position: DVec2,

@@ -295,7 +295,11 @@ pub struct SensorProbe {
 /// The probe of every sensor of a creature, in segment order: the sensing stage's own view of
 /// the creature's [`Sensors`], rebuilt when its sensors or segments change.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct SensorProbes(pub Vec<SensorProbe>);
+pub struct SensorProbes(pub smallvec::SmallVec<[SensorProbe; INLINE_PROBES]>);
+
+/// Sensors whose probes a creature holds without a heap block of their own (an evolved
+/// ladder has four).
+pub const INLINE_PROBES: usize = 4;
 
 impl SensorProbes {
     /// The probes of `sensors` on `segments` of a body of `points` points, with their last
@@ -306,7 +310,7 @@ impl SensorProbes {
         readings: &SensorReadings,
         points: usize,
     ) -> SensorProbes {
-        let mut probes = Vec::new();
+        let mut probes = smallvec::SmallVec::new();
         for (k, (sensor, segment)) in sensors.0.iter().zip(&segments.0).enumerate() {
             let Some(sensor) = sensor else {
                 continue;

@@ -187,7 +187,7 @@ impl Scene {
                     id: c.id,
                     species: c.species,
                     points: points.0.iter().map(|p| p.position).collect(),
-                    friction: frictions.0.clone(),
+                    friction: frictions.0.to_vec(),
                     heart: organs.heart.map_or(0, usize::from),
                     mouth: organs.mouth.map(usize::from),
                     segments: segments

@@ -1,0 +1,89 @@
+//! `stickyfeet replicate`: the paper's whole replication.
+
+use std::path::PathBuf;
+
+use sticky_feet::base::error::Result;
+
+use crate::cli::cores;
+
+pub struct Bars {
+    quiet: bool,
+    bar: std::sync::Mutex<Option<sticky_feet::io::progress::Bar>>,
+}
+
+impl sticky_feet::experiments::replication::Progress for Bars {
+    fn stage(&self, name: &str, total: u64) {
+        if let Ok(mut b) = self.bar.lock() {
+            if let Some(old) = b.take() {
+                old.finish_and_clear();
+            }
+            if !self.quiet {
+                eprintln!("{name}: {total}");
+            }
+            *b = Some(sticky_feet::io::progress::bar(total, self.quiet));
+        }
+    }
+    fn tick(&self) {
+        if let Ok(b) = self.bar.lock()
+            && let Some(b) = b.as_ref()
+        {
+            b.inc(1);
+        }
+    }
+}
+
+pub fn replicate(
+    file: &std::path::Path,
+    (runs, steps, contest_steps, tournament_steps): (
+        Option<u64>,
+        Option<u64>,
+        Option<u64>,
+        Option<u64>,
+    ),
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    use sticky_feet::experiments::replication::{Replication, replicate};
+    let mut config = Replication::load(file)?;
+    if let Some(r) = runs {
+        config.runs = r.max(1);
+    }
+    if steps.is_some() {
+        config.steps = steps;
+    }
+    if let Some(s) = contest_steps {
+        config.contest.steps = s.max(1);
+    }
+    if let Some(s) = tournament_steps {
+        config.tournament.steps = s.max(1);
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&config.name));
+    let bars = Bars {
+        quiet,
+        bar: std::sync::Mutex::new(None),
+    };
+    let report = replicate(&config, file, &out, cores(jobs), &bars)?;
+    if let Ok(mut b) = bars.bar.lock()
+        && let Some(b) = b.take()
+    {
+        b.finish_and_clear();
+    }
+    if !quiet {
+        let (lo, hi) = report.later_share_95;
+        eprintln!(
+            "{} runs: later won {}, earlier {}, ties {} (share of later wins {:.2}, 95% {:.2}–{:.2}); champion {}; {:.0} s; wrote {}",
+            report.runs,
+            report.later_wins,
+            report.earlier_wins,
+            report.ties,
+            report.later_share,
+            lo,
+            hi,
+            report.champion,
+            report.wall_seconds,
+            out.join("report").display()
+        );
+    }
+    Ok(())
+}

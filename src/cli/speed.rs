@@ -1,0 +1,131 @@
+//! `stickyfeet speed`: each type's solo speed and heading.
+
+use sticky_feet::base::error::{Error, Result};
+use sticky_feet::body::creature::CreatureDesc;
+use sticky_feet::io::checkpoint::Checkpoint;
+
+pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
+    use sticky_feet::base::physics::Physics;
+    use sticky_feet::evolution::species::TypeInfo;
+    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
+
+    if steps < 2 {
+        return Err(Error::Usage(format!(
+            "--steps {steps}: a speed is measured over the second half of the steps; give at least 2 (default 2000)"
+        )));
+    }
+    // A lone creature file has no count alive: its column is left blank.
+    let mut counted = true;
+    let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
+        let summary_path = path.join("summary.json");
+        let text = std::fs::read_to_string(&summary_path)
+            .map_err(|e| Error::io(&summary_path, "read the run's summary", e))?;
+        #[derive(serde::Deserialize)]
+        struct Head {
+            physics: Physics,
+        }
+        let head: Head = serde_json::from_str(&text).map_err(|e| {
+            Error::input(&summary_path, Some((e.line(), e.column())), e.to_string())
+        })?;
+        (
+            head.physics,
+            sticky_feet::sim::run::load_types(&path.join("types.ron"))?,
+        )
+    } else if let Ok(text) = std::fs::read_to_string(path)
+        && sticky_feet::io::original::OriginalFile::recognise(&text)
+    {
+        // An original creature file: one row per species (its first individual), `alive` its
+        // number of individuals. Mouths on hearts are dropped (they do not move a body).
+        let file = sticky_feet::io::original::OriginalFile::parse_with(&text, path, true)?;
+        let mut types: Vec<(u32, TypeInfo)> = Vec::new();
+        for (c, body) in file.bodies() {
+            let species = c.species.max(0) as u32;
+            match types.iter_mut().find(|(s, _)| *s == species) {
+                Some((_, t)) => t.alive += 1,
+                None => types.push((
+                    species,
+                    TypeInfo {
+                        name: format!("s{species}"),
+                        parent: Some(species),
+                        description: body,
+                        mutations: Vec::new(),
+                        first_step: 0,
+                        extinct_step: None,
+                        alive: 1,
+                        peak: 1,
+                        born: 1,
+                        captures: 0,
+                    },
+                )),
+            }
+        }
+        (Physics::default(), types)
+    } else if path.extension().is_some_and(|x| x == "json") {
+        let cp = Checkpoint::load(path)?;
+        let types = cp
+            .types
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| (i as u32, t))
+            .collect();
+        (cp.scenario.physics, types)
+    } else {
+        let desc = CreatureDesc::load(path)?;
+        let info = TypeInfo {
+            name: desc.name.clone(),
+            parent: None,
+            description: desc,
+            mutations: Vec::new(),
+            first_step: 0,
+            extinct_step: None,
+            alive: 0,
+            peak: 0,
+            born: 0,
+            captures: 0,
+        };
+        counted = false;
+        (Physics::default(), vec![(0, info)])
+    };
+    let mut chosen: Vec<&(u32, TypeInfo)> = types.iter().filter(|(_, t)| t.alive > 0).collect();
+    chosen.sort_by(|a, b| b.1.alive.cmp(&a.1.alive).then(a.0.cmp(&b.0)));
+    chosen.truncate(top);
+    for founder in types.iter().filter(|(_, t)| t.parent.is_none()) {
+        if !chosen.iter().any(|c| c.0 == founder.0) {
+            chosen.push(founder);
+        }
+    }
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (`| head`) ends the listing quietly.
+    let _ = writeln!(
+        out,
+        "type\tname\talive\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
+    );
+    for (index, t) in chosen {
+        let d = &t.description;
+        let motion = solo_motion(d, physics, steps);
+        let turn = sensor_turn(d, physics, 300);
+        let line = writeln!(
+            out,
+            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
+            t.name,
+            if counted {
+                t.alive.to_string()
+            } else {
+                String::new()
+            },
+            d.points.len(),
+            d.segments.len(),
+            motion.speed,
+            motion.pace,
+            motion
+                .heading_degrees
+                .map_or(String::new(), |h| format!("{h:.1}")),
+            turn.map_or(String::new(), |x| format!("{x:.1}")),
+        );
+        if line.is_err() {
+            break;
+        }
+    }
+    Ok(())
+}
