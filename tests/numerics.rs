@@ -702,7 +702,7 @@ fn each_scene_runs_only_the_systems_it_needs() {
     physics.step(1);
     assert_eq!(
         physics.system_names(),
-        ["step_bodies", "advance_clock"],
+        ["refresh_bodies", "step_bodies", "advance_clock"],
         "physics-only scene"
     );
     assert_eq!(physics.body_stages(), every_body_stage);
@@ -739,7 +739,10 @@ fn each_scene_runs_only_the_systems_it_needs() {
         species,
     );
     sim.step(1);
-    assert_eq!(sim.system_names(), ["step_bodies", "advance_clock"]);
+    assert_eq!(
+        sim.system_names(),
+        ["refresh_bodies", "step_bodies", "advance_clock"]
+    );
     assert_eq!(
         sim.body_stages(),
         BodyStages {

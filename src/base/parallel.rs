@@ -259,12 +259,47 @@ impl Parallelism {
         scratch: &mut Vec<S>,
         f: impl Fn(T, &mut S) + Sync,
     ) -> usize {
+        self.for_each_item_ahead(points, items, scratch, None::<fn(&T, &T)>, f)
+    }
+
+    /// As [`Parallelism::for_each_item`], calling `ahead(item, next)` (if any) before `f` is
+    /// called on `item`: where a pass asks the memory for the next creature's components
+    /// ([`prefetch`]) while it computes on this one's.
+    pub fn for_each_item_ahead<T: Send, S: Default + Send>(
+        &self,
+        points: usize,
+        items: impl Iterator<Item = T>,
+        scratch: &mut Vec<S>,
+        ahead: Option<impl Fn(&T, &T) + Sync>,
+        f: impl Fn(T, &mut S) + Sync,
+    ) -> usize {
+        let looks_ahead = ahead.is_some();
+        let ahead = |item: &T, next: &T| {
+            if let Some(a) = &ahead {
+                a(item, next);
+            }
+        };
         let Some(pool) = self.pool_for(points) else {
             if scratch.is_empty() {
                 scratch.push(S::default());
             }
             let s = &mut scratch[0];
-            for item in items {
+            if !looks_ahead {
+                // Internal iteration: the ECS's own loop over its tables, the fastest there is.
+                items.for_each(|item| f(item, s));
+                return 1;
+            }
+            // Each item is held back by one, so that the one after it is seen first.
+            let mut held: Option<T> = None;
+            items.for_each(|next| {
+                if let Some(item) = held.replace(next) {
+                    if let Some(n) = &held {
+                        ahead(&item, n);
+                    }
+                    f(item, s);
+                }
+            });
+            if let Some(item) = held {
                 f(item, s);
             }
             return 1;
@@ -276,15 +311,20 @@ impl Parallelism {
         }
         let chunk = listed.len().div_ceil(parts).max(1);
         let used = listed.len().div_ceil(chunk);
-        let f = &f;
+        let (f, ahead) = (&f, &ahead);
         pool.scope(|scope| {
             let mut rest: &mut [Option<T>] = &mut listed;
             for s in scratch.iter_mut().take(used) {
                 let (run, tail) = rest.split_at_mut(chunk.min(rest.len()));
                 rest = tail;
                 scope.spawn(move |_| {
-                    for item in run.iter_mut().filter_map(Option::take) {
-                        f(item, s);
+                    for k in 0..run.len() {
+                        if let (Some(item), Some(Some(n))) = (&run[k], run.get(k + 1)) {
+                            ahead(item, n);
+                        }
+                        if let Some(item) = run[k].take() {
+                            f(item, s);
+                        }
                     }
                 });
             }
@@ -292,6 +332,37 @@ impl Parallelism {
         used
     }
 }
+
+/// Asks the memory for the cache lines of `items` (a hint: it changes nothing but how soon
+/// they are there when read).
+#[inline]
+pub fn prefetch<T>(items: &[T]) {
+    prefetch_bytes(items, std::mem::size_of_val(items));
+}
+
+/// Asks the memory for the first `bytes` bytes of `item` (at most all of it), as [`prefetch`].
+#[inline]
+pub fn prefetch_bytes<T: ?Sized>(item: &T, bytes: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let start = (item as *const T).cast::<u8>();
+        let bytes = bytes.min(std::mem::size_of_val(item));
+        let mut offset = 0;
+        while offset < bytes {
+            // SAFETY: a prefetch is a hint and never faults, whatever the address; this one is
+            // inside `items`.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                    start.add(offset).cast(),
+                )
+            };
+            offset += 64;
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (item, bytes);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,7 +17,7 @@
 //! | [`Travel`] | the distance its centre of mass has travelled | the integration stage |
 //!
 //! Stages keep what they derive from these in components of their own, on the same entity,
-//! registered by their plugins (the oscillation stage's `Swings` and `Oscillators`, sensing's
+//! registered by their plugins (the oscillation stage's `Oscillation`, sensing's
 //! `SensorProbes`, capture's `MouthMemo`). Points and segments are referred to by *local index*:
 //! their place in these lists, the order of the creature file.
 
@@ -30,14 +30,18 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 
-/// Points held in a body's own component, without a heap block of their own: every body
-/// evolution makes (at most [`INLINE_SEGMENTS`] segments, so at most one point more) fits, so
-/// that a pass over the creatures streams through the ECS tables' columns instead of jumping to
-/// a heap block per list per creature (which made the physics of 10,000 creatures twice as
-/// slow). A larger body (a hand-made creature file) keeps its list on the heap.
-pub const INLINE_POINTS: usize = 16;
+/// Points held in a body's own component, without a heap block of their own. A pass over the
+/// creatures then streams through the ECS tables' columns instead of jumping to a heap block
+/// per list per creature (which made the physics of 10,000 creatures twice as slow), but each
+/// component is as large as its inline room whatever the body uses, and in a pass too large
+/// for the caches the room a body leaves unused costs memory traffic as much as the room it
+/// uses. So the room is the size of the project's evolved reference body
+/// (`assets/creatures/evolved.ron`, 10 points and 13 segments: the benchmarks' ladder), which
+/// holds every body of the original program's runs in `tests/data/turk-files/` (2 to 7
+/// points); a larger body keeps that list on the heap (the same results, more slowly).
+pub const INLINE_POINTS: usize = 10;
 /// Segments held in a body's own component (see [`INLINE_POINTS`]).
-pub const INLINE_SEGMENTS: usize = 15;
+pub const INLINE_SEGMENTS: usize = 13;
 
 /// A list of one entry per point, inline up to [`INLINE_POINTS`].
 pub type PerPoint<T> = SmallVec<[T; INLINE_POINTS]>;

@@ -1,20 +1,21 @@
 //! The body pass: the three physics stages — oscillation, friction accumulation, integration —
-//! run body by body, in one system.
+//! run body by body, in one system, after one that brings what it derives up to date.
 //!
 //! Each stage works on one body at a time ([`crate::dynamics::oscillation::oscillate_body`],
-//! [`crate::dynamics::friction::accumulate_body`], [`crate::dynamics::integrators::step_body`]), and no body's stage
-//! reads another body. So [`step_bodies`], the one system of
+//! [`crate::dynamics::friction::accumulate_body`], [`crate::dynamics::integrators::step_body`]),
+//! and no body's stage reads another body. So [`step_bodies`], in
 //! [`StickyFeetSystems::StepBodies`], visits each creature once and runs, while its components
 //! are in cache, the stages whose plugins are in the app ([`BodyStages`]: each physics plugin
 //! switches its stage on), in stage order: one pass through memory instead of three (what that
-//! saves is measured in BENCHMARKS.md).
+//! saves is measured in BENCHMARKS.md). It writes [`Points`], [`Frictions`], [`Springs`], the
+//! oscillation stage's [`Oscillation`], [`OrganPaths`] and [`Travel`], and reads [`Organs`].
+//! Its writes leave no change mark, so that a mark means someone else wrote.
 //!
-//! The pass queries exactly what it reads and writes: [`Points`], [`Frictions`], [`Springs`],
-//! the oscillation stage's [`Swings`] and [`Oscillators`], [`OrganPaths`], [`Travel`] and
-//! [`Stepping`]; it reads [`Segments`], [`Sensors`] and [`SensorReadings`] and refreshes what it
-//! derives from them (springs, swings) when they changed since it last ran. It also notes when
-//! something other than itself moved points since its last run ([`PartsMoved`]), which voids
-//! what sensing and capture keep from step to step.
+//! Before it, [`refresh_bodies`] visits the creatures whose [`Points`], [`Segments`],
+//! [`Sensors`] or [`SensorReadings`] someone changed since it last ran (the newborn too), brings
+//! what the pass derives from them (springs, swings, list lengths) up to date, and notes in
+//! [`PartsMoved`] whether something other than the pass moved points, which voids what sensing
+//! and capture keep from step to step.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -24,7 +25,7 @@ use bevy_ecs::query::QueryData;
 
 use crate::base::clock::SimClock;
 use crate::base::labels::{BodyStages, SimulationStep, StickyFeetSystems};
-use crate::base::parallel::Parallelism;
+use crate::base::parallel::{Parallelism, prefetch, prefetch_bytes};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::{
@@ -33,7 +34,7 @@ use crate::body::{
 };
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, step_body};
-use crate::dynamics::oscillation::{Oscillator, Oscillators, Swing, Swings, oscillate_body};
+use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
 use crate::dynamics::stability::{Fault, Instability, Unstable};
 
 /// Fills [`StickyFeetSystems::StepBodies`] with [`step_bodies`]. Part of
@@ -46,30 +47,13 @@ impl Plugin for BodyPassPlugin {
         app.init_resource::<BodyStages>()
             .init_resource::<Instability>()
             .init_resource::<PartsMoved>()
-            .register_required_components::<Creature, Swings>()
-            .register_required_components::<Creature, Oscillators>()
-            .register_required_components::<Creature, Stepping>()
+            .register_required_components::<Creature, Oscillation>()
             .add_systems(
                 SimulationStep,
-                step_bodies.in_set(StickyFeetSystems::StepBodies),
+                (refresh_bodies, step_bodies)
+                    .chain()
+                    .in_set(StickyFeetSystems::StepBodies),
             );
-    }
-}
-
-/// What the integration stage's last step of a creature found: a point that went non-finite or
-/// ran away (see [`crate::dynamics::stability`]), and the substeps it used.
-#[derive(Component, Debug, Clone, Copy, PartialEq)]
-pub struct Stepping {
-    pub fault: Option<Fault>,
-    pub substeps: u32,
-}
-
-impl Default for Stepping {
-    fn default() -> Self {
-        Stepping {
-            fault: None,
-            substeps: 1,
-        }
     }
 }
 
@@ -82,16 +66,15 @@ pub struct Body {
     pub points: &'static mut Points,
     pub frictions: &'static mut Frictions,
     pub springs: &'static mut Springs,
-    pub swings: &'static mut Swings,
-    pub oscillators: &'static mut Oscillators,
+    pub oscillation: &'static mut Oscillation,
     pub paths: &'static mut OrganPaths,
     pub travel: &'static mut Travel,
-    pub stepping: &'static mut Stepping,
     pub organs: &'static Organs,
-    pub segments: Ref<'static, Segments>,
-    pub sensors: Ref<'static, Sensors>,
-    pub readings: Ref<'static, SensorReadings>,
 }
+
+/// Points from which the body pass asks for the next body's components ahead
+/// ([`crate::base::parallel::prefetch`]): below it the world's bodies stay in cache.
+pub const PREFETCH_POINTS: usize = 4_096;
 
 /// What one run of bodies needs of its own.
 #[derive(Debug, Default)]
@@ -99,6 +82,8 @@ pub struct BodyScratch {
     integrator: Scratch,
     /// Friction sums.
     sums: Vec<f64>,
+    /// The bodies of this run that faulted in this step: id, entity, fault, substeps used.
+    faults: Vec<(u64, Entity, Fault, u32)>,
 }
 
 /// Steps every creature by one time step: for each body, the oscillation, the friction
@@ -114,7 +99,6 @@ pub fn step_bodies(
     parallelism: Res<Parallelism>,
     count: Res<BodyCount>,
     mut instability: ResMut<Instability>,
-    mut moved: ResMut<PartsMoved>,
     mut bodies: Query<Body>,
     mut scratch: Local<Vec<BodyScratch>>,
 ) {
@@ -123,24 +107,41 @@ pub fn step_bodies(
     let stages = *stages;
     let (physics_ref, torus_ref) = (&*physics, &*torus);
     let faulty = AtomicBool::new(false);
-    let others_moved = AtomicBool::new(false);
-    parallelism.for_each_item(
+    // In a world too large for the caches, each body's components are asked for while the one
+    // before is computed on; in a small one they are in cache already.
+    let far = count.points >= PREFETCH_POINTS;
+    parallelism.for_each_item_ahead(
         count.points,
         bodies.iter_mut(),
         &mut scratch,
-        |mut body, BodyScratch { integrator, sums }: &mut BodyScratch| {
+        far.then_some(|this: &BodyItem<'_, '_>, next: &BodyItem<'_, '_>| {
+            // As much of the next body's lists as this one's fill (bodies of a world are much
+            // alike; a guess that is off costs a miss, not a wrong result): reading the next
+            // one's lengths would wait for the very memory this asks for.
+            let (n, m) = (this.points.0.len(), this.springs.0.len());
+            prefetch_bytes(&*next.points, n * size_of::<crate::body::PointState>());
+            prefetch_bytes(&*next.frictions, n * size_of::<f64>());
+            prefetch_bytes(&*next.springs, m * size_of::<crate::body::Spring>());
+            prefetch_bytes(&next.oscillation.swings, m * size_of::<Swing>());
+            prefetch_bytes(&next.oscillation.oscillators, m * size_of::<Oscillator>());
+            prefetch(std::slice::from_ref(&*next.travel));
+            prefetch(std::slice::from_ref(&*next.paths));
+        }),
+        |mut body,
+         BodyScratch {
+             integrator,
+             sums,
+             faults,
+         }: &mut BodyScratch| {
             // The pass's own writes leave no change mark, so that a mark means someone else
             // wrote (and so that a step does not store a tick per component per creature).
-            if body.points.is_changed() && !body.points.is_added() {
-                // Something other than this pass moved the points since it last ran.
-                others_moved.store(true, Ordering::Relaxed);
-            }
-            refresh(&mut body);
             let points = &mut body.points.bypass_change_detection().0;
             let frictions = &mut body.frictions.bypass_change_detection().0;
             let springs = &mut body.springs.bypass_change_detection().0;
-            let swings = &body.swings.0;
-            let oscillators = &mut body.oscillators.bypass_change_detection().0;
+            let Oscillation {
+                swings,
+                oscillators,
+            } = body.oscillation.bypass_change_detection();
             if stages.oscillation {
                 oscillate_body(step, dt, restart, swings, oscillators, springs);
             }
@@ -162,11 +163,8 @@ pub fn step_bodies(
                 if let Some(moved) = stepped.moved {
                     travel.displacement += moved;
                 }
-                *body.stepping.bypass_change_detection() = Stepping {
-                    fault: stepped.fault,
-                    substeps: stepped.substeps,
-                };
-                if stepped.fault.is_some() {
+                if let Some(fault) = stepped.fault {
+                    faults.push((body.creature.id, body.entity, fault, stepped.substeps));
                     faulty.store(true, Ordering::Relaxed);
                 }
             }
@@ -174,22 +172,28 @@ pub fn step_bodies(
             *body.paths.bypass_change_detection() = OrganPaths::of(body.organs, points);
         },
     );
-    moved.0 = others_moved.into_inner();
-    if faulty.into_inner() && instability.0.is_none() {
+    if faulty.into_inner() {
         // The faulty creature of lowest id (not the first met: the order of the tables is no
         // part of the result).
-        let first = bodies
+        let first = scratch
             .iter()
-            .filter_map(|b| b.stepping.fault.map(|f| (b, f)))
-            .min_by_key(|(b, _)| b.creature.id);
-        if let Some((b, fault)) = first {
+            .flat_map(|s| s.faults.iter())
+            .min_by_key(|f| f.0)
+            .copied();
+        for s in scratch.iter_mut() {
+            s.faults.clear();
+        }
+        if let Some((id, entity, fault, substeps)) = first
+            && instability.0.is_none()
+            && let Ok(b) = bodies.get(entity)
+        {
             instability.0 = Some(Box::new(Unstable::new(
                 step,
-                b.creature.id,
-                b.entity,
+                id,
+                entity,
                 fault,
                 &physics,
-                b.stepping.substeps,
+                substeps,
                 &b.points.0,
                 &b.springs.0,
             )));
@@ -197,49 +201,77 @@ pub fn step_bodies(
     }
 }
 
-/// Brings what the pass derives from a body's description up to date: its springs' ends and
+/// What [`refresh_bodies`] looks at of a creature whose description or points changed.
+type Described<'a> = (
+    Ref<'a, Points>,
+    &'a mut Frictions,
+    Ref<'a, Segments>,
+    Ref<'a, Sensors>,
+    Ref<'a, SensorReadings>,
+    &'a mut Springs,
+    &'a mut Oscillation,
+);
+
+/// Brings what the body pass derives from a body's description up to date, for the bodies
+/// whose description changed since it last ran (the newborn too): its springs' ends and
 /// constants when its [`Segments`] changed, its swings when its segments, sensors or readings
-/// did, and its lists to the lengths of its points and segments. Looks at the description's
-/// change marks only, not at the description, unless it changed.
-#[inline]
-fn refresh(body: &mut BodyItem<'_, '_>) {
-    let n_points = body.points.0.len();
-    if body.frictions.0.len() != n_points {
-        body.frictions.bypass_change_detection().0.resize(n_points, 0.0);
-    }
-    let described = body.segments.is_changed();
-    if described {
-        let segments = &body.segments.0;
-        let springs = &mut body.springs.bypass_change_detection().0;
-        if springs.len() != segments.len() || !body.segments.is_added() {
-            springs.resize_with(segments.len(), || {
-                crate::body::Spring::of(&segments[0], Default::default())
+/// did, its lists to the lengths of its points and segments. And notes in [`PartsMoved`]
+/// whether something other than the body pass moved points (the body pass's writes leave no
+/// change mark).
+#[allow(clippy::type_complexity)]
+pub fn refresh_bodies(
+    mut moved: ResMut<PartsMoved>,
+    mut bodies: Query<
+        Described<'_>,
+        Or<(
+            Changed<Points>,
+            Changed<Segments>,
+            Changed<Sensors>,
+            Changed<SensorReadings>,
+        )>,
+    >,
+) {
+    let mut others_moved = false;
+    for (points, mut frictions, segments, sensors, readings, mut springs, mut oscillation) in
+        &mut bodies
+    {
+        others_moved |= points.is_changed() && !points.is_added();
+        let n_points = points.0.len();
+        if frictions.0.len() != n_points {
+            frictions.bypass_change_detection().0.resize(n_points, 0.0);
+        }
+        let oscillation = oscillation.bypass_change_detection();
+        let springs = &mut springs.bypass_change_detection().0;
+        if segments.is_changed() && (springs.len() != segments.0.len() || !segments.is_added()) {
+            springs.resize_with(segments.0.len(), || {
+                crate::body::Spring::of(&segments.0[0], Default::default())
             });
-            for (spring, segment) in springs.iter_mut().zip(segments) {
+            for (spring, segment) in springs.iter_mut().zip(&segments.0) {
                 *spring = crate::body::Spring::of(segment, spring.drive);
             }
-            body.oscillators.bypass_change_detection().0.clear();
+            oscillation.oscillators.clear();
+        }
+        let n_segments = springs.len();
+        if oscillation.oscillators.len() != n_segments {
+            oscillation.oscillators.clear();
+            oscillation
+                .oscillators
+                .resize(n_segments, Oscillator::UNSET);
+        }
+        if segments.is_changed()
+            || oscillation.swings.len() != n_segments
+            || sensors.is_changed()
+            || readings.is_changed()
+        {
+            oscillation.swings.clear();
+            oscillation.swings.extend(
+                segments
+                    .0
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| Swing::of(s, modulation_of(&sensors, &readings, k))),
+            );
         }
     }
-    let n_segments = body.springs.0.len();
-    if body.oscillators.0.len() != n_segments {
-        let oscillators = &mut body.oscillators.bypass_change_detection().0;
-        oscillators.clear();
-        oscillators.resize(n_segments, Oscillator::UNSET);
-    }
-    if described
-        || body.swings.0.len() != n_segments
-        || body.sensors.is_changed()
-        || body.readings.is_changed()
-    {
-        let segments = &body.segments.0;
-        let swings = &mut body.swings.bypass_change_detection().0;
-        swings.clear();
-        swings.extend(
-            segments
-                .iter()
-                .enumerate()
-                .map(|(k, s)| Swing::of(s, modulation_of(&body.sensors, &body.readings, k))),
-        );
-    }
+    moved.0 = others_moved;
 }

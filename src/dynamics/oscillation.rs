@@ -24,16 +24,17 @@ impl Plugin for OscillationPlugin {
     }
 }
 
-/// Each segment's [`Swing`], in file order: the oscillation stage's view of its segments, with
-/// what their sensors add at their last readings. Derived from [`crate::body::Segments`],
-/// [`crate::body::Sensors`] and [`crate::body::SensorReadings`] by the body pass whenever one
-/// of them changed.
+/// The oscillation stage's state of a body, segment by segment in file order: one component,
+/// so that the body pass streams through one list of them, not two.
 #[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Swings(pub crate::body::PerSegment<Swing>);
-
-/// Each segment's [`Oscillator`], in file order, advanced step by step by the oscillation stage.
-#[derive(Component, Debug, Clone, Default, PartialEq)]
-pub struct Oscillators(pub smallvec::SmallVec<[Oscillator; 16]>);
+pub struct Oscillation {
+    /// Each segment's [`Swing`]: its oscillation with what its sensor adds at its last reading.
+    /// Derived from [`crate::body::Segments`], [`crate::body::Sensors`] and
+    /// [`crate::body::SensorReadings`] by the body pass whenever one of them changed.
+    pub swings: crate::body::PerSegment<Swing>,
+    /// Each segment's [`Oscillator`], advanced step by step.
+    pub oscillators: crate::body::PerSegment<Oscillator>,
+}
 
 /// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
 /// one rotation per step (4 multiplications instead of a `sincos`). Each block starts afresh from

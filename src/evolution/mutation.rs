@@ -66,10 +66,6 @@ use crate::body::{SensedPart, SensorTarget};
 /// Most segments a body may have; growth mutations stop there (original).
 pub const MAX_SEGMENTS: usize = 15;
 
-// Every body evolution makes fits in a body's components without a heap block.
-const _: () = assert!(
-    MAX_SEGMENTS <= crate::body::INLINE_SEGMENTS && MAX_SEGMENTS < crate::body::INLINE_POINTS
-);
 /// Probability that a child is mutated (paper).
 pub const MUTATION_PROBABILITY: f64 = 0.1;
 /// After each mutation, probability of another one (paper).

@@ -7,7 +7,7 @@
 //!
 //! | set | filled by | reads | writes |
 //! |---|---|---|---|
-//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::body_pass::BodyPassPlugin`] (part of [`SimulationCorePlugin`]), running the stages that [`crate::dynamics::oscillation::OscillationPlugin`], [`crate::dynamics::friction::FrictionPlugin`] and [`crate::dynamics::integration::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Swings`, `Oscillators`, `OrganPaths`, `Travel`, `Stepping`; `PartsMoved`, `Instability` |
+//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::body_pass::BodyPassPlugin`] (part of [`SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::oscillation::OscillationPlugin`], [`crate::dynamics::friction::FrictionPlugin`] and [`crate::dynamics::integration::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Oscillation`, `OrganPaths`, `Travel`; `PartsMoved`, `Instability` |
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::grid::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::sensing::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
 //! | [`StickyFeetSystems::Capture`] | [`crate::evolution::capture::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
