@@ -149,6 +149,7 @@ pub fn detect_captures(
     parallelism: Res<Parallelism>,
     mut mouths: Query<(Entity, &Creature, &Organs, &OrganPaths, &mut MouthMemo)>,
     creatures: Query<&Creature>,
+    others: Query<&OrganPaths>,
     mut found: Local<Vec<Vec<Candidate>>>,
     mut candidates: Local<Vec<Candidate>>,
     mut eaten: Local<Vec<Entity>>,
@@ -189,7 +190,7 @@ pub fn detect_captures(
                     }
                 }
             }
-            test.mouth(grid, (entity, creature), paths.mouth, memo, out);
+            test.mouth(grid, (entity, creature), paths.mouth, memo, &others, out);
         },
     );
     candidates.clear();
@@ -253,6 +254,7 @@ impl MouthTest {
         (predator, creature): (Entity, &Creature),
         [mouth_at, mouth_before]: [DVec2; 2],
         memo: &mut MouthMemo,
+        others: &Query<&OrganPaths>,
         out: &mut Vec<Candidate>,
     ) {
         let torus = &self.torus;
@@ -275,7 +277,12 @@ impl MouthTest {
                     .minimum_image(heart.position - mouth_at)
                     .length_squared(),
             );
-            let previous = heart.previous;
+            // The heart's start, from its creature's paths (not in the grid's entries, so that
+            // they stay small).
+            let Ok(paths) = others.get(heart.owner) else {
+                return;
+            };
+            let previous = paths.heart[1];
             let o = torus.minimum_image(start - previous);
             let delta = mouth_motion - torus.minimum_image(heart.position - previous);
             if let Some(time) = swept_hit(o, delta, r) {

@@ -19,17 +19,15 @@ use crate::body::{BodyCount, Creature, OrganPaths, Organs, SensedPart};
 
 const PLACEHOLDER: GridEntry = GridEntry {
     position: DVec2::ZERO,
-    previous: DVec2::ZERO,
     owner: Entity::PLACEHOLDER,
 };
 
-/// One organ (heart or mouth) in a grid: where it is, where it was at the step's start, and its
-/// creature. Kept small: a grid is rebuilt every step (BENCHMARKS.md measured what larger
-/// entries cost).
+/// One organ (heart or mouth) in a grid: where it is and its creature (whose [`OrganPaths`]
+/// have the rest). Kept small, 24 bytes: a grid is rebuilt every step, and sensing scans its
+/// cells (BENCHMARKS.md measured what larger entries cost).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub position: DVec2,
-    pub previous: DVec2,
     pub owner: Entity,
 }
 
@@ -141,6 +139,7 @@ impl PointGrid {
     }
 
     /// As [`PointGrid::any_near`], with each entry's position and creature.
+    #[inline(always)]
     pub fn any_position_near(
         &self,
         p: DVec2,
@@ -590,11 +589,7 @@ fn organ_grid(
         // is correctly rounded and monotone): one root per step, not one per organ.
         let moved = torus.minimum_image(position - previous).length_squared();
         max_motion_squared = max_motion_squared.max(moved);
-        staging.push(GridEntry {
-            position,
-            previous,
-            owner,
-        });
+        staging.push(GridEntry { position, owner });
     });
     grid.rebuild(staging.iter().copied());
     grid.listed = staging;

@@ -424,16 +424,24 @@ pub fn sense(
     };
     let near = &*near;
     let (arrivals, departures) = (&grids.arrivals[..], &grids.departures[..]);
+    // The widest reach is worked out afresh from every probe when creatures went (it may
+    // shrink); otherwise it only grows, with the probes rebuilt here (creatures arriving widen
+    // it as they come: `widen_reach`).
+    let afresh = !departures.is_empty();
     let used = parallelism.for_each_item(
         count.points,
         bodies.iter_mut(),
         &mut scratch,
         |(own, points, segments, sensors, mut probes, mut readings), out: &mut SensingScratch| {
-            if sensors.is_changed() || segments.is_changed() {
+            let rebuilt = sensors.is_changed() || segments.is_changed();
+            if rebuilt {
                 *probes = SensorProbes::of(&sensors, &segments, &readings, points.0.len());
             }
             if probes.0.is_empty() {
                 return;
+            }
+            if afresh || rebuilt {
+                out.reach = probes.widest(out.reach);
             }
             let points = &points.0[..];
             for probe in probes.bypass_change_detection().0.iter_mut() {
@@ -453,10 +461,13 @@ pub fn sense(
                     *r = probe.memo.value;
                 }
             }
-            out.reach = probes.widest(out.reach);
         },
     );
-    let mut widest = SensorReach::default();
+    let mut widest = if afresh {
+        SensorReach::default()
+    } else {
+        *reach
+    };
     for s in scratch[..used].iter_mut() {
         widest = SensorReach {
             hearts: widest.hearts.max(s.reach.hearts),
@@ -576,9 +587,16 @@ impl Reader<'_> {
 
     /// Updates `probe.memo` to what the sensor of creature `own` (whose points are `points`)
     /// reads now, in full: 1 or 0, or the count, of other creatures' hearts (or mouths) within
-    /// its radius of its centre.
+    /// its radius of its centre. Out of line (the common case keeps its reading), with the
+    /// grid's query inlined into it.
     #[inline(never)]
     fn read(&self, probe: &mut SensorProbe, points: &[PointState], own: Entity) {
+        self.read_inline(probe, points, own);
+    }
+
+    /// [`Reader::read`]'s body.
+    #[inline(always)]
+    fn read_inline(&self, probe: &mut SensorProbe, points: &[PointState], own: Entity) {
         // A sensor of strength 0 changes nothing, whatever it reads: it is not read (its
         // probe's radius is 0; a read one's is positive).
         if probe.radius == 0.0 {

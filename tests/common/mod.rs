@@ -50,7 +50,6 @@ pub fn bin() -> &'static Path {
 pub fn still_entry(i: u64, p: DVec2) -> sticky_feet::evolution::grid::GridEntry {
     sticky_feet::evolution::grid::GridEntry {
         position: p,
-        previous: p,
         owner: sticky_feet::bevy_ecs::entity::Entity::from_raw_u32(i as u32)
             .expect("an entity index"),
     }
