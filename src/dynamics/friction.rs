@@ -21,7 +21,7 @@ impl Plugin for FrictionPlugin {
 
 /// The friction stage for one body: each point's clamped sum of its segments' terms, into
 /// `frictions` (one per point; `sums` is scratch).
-#[inline(always)]
+#[inline]
 pub fn accumulate_body(frictions: &mut [f64], segments: &[Spring], sums: &mut Vec<f64>) {
     sums.clear();
     sums.resize(frictions.len(), 0.0);

@@ -176,7 +176,7 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
 
 /// The oscillation stage for one body: every segment's drive at `step` (`restart`: forget the
 /// rolling sin/cos, as after a change of dt).
-#[inline(always)]
+#[inline]
 pub fn oscillate_body(
     step: u64,
     dt: f64,
