@@ -195,53 +195,6 @@ impl Parallelism {
             Some(pool) => pool.install(|| rayon::join(a, b)),
         }
     }
-
-    /// Calls `f(i, &mut items[i], out)` for every item, in parallel when the world (`points`)
-    /// is large enough, each consecutive run of items with its own buffer of `outs` (cleared
-    /// first, keeping its capacity); returns how many buffers hold results, in item order.
-    pub fn for_each_mut_collect<T: Send, U: Send>(
-        &self,
-        points: usize,
-        items: &mut [T],
-        outs: &mut Vec<Vec<U>>,
-        f: impl Fn(usize, &mut T, &mut Vec<U>) + Sync,
-    ) -> usize {
-        let n = items.len();
-        let (pool, parts) = match self.pool_for(points) {
-            Some(pool) if n > 1 => (Some(pool), (self.threads * RUNS_PER_THREAD).min(n)),
-            _ => (None, 1),
-        };
-        if outs.len() < parts {
-            outs.resize_with(parts, Vec::new);
-        }
-        let chunk = n.div_ceil(parts).max(1);
-        match pool {
-            None => {
-                let out = &mut outs[0];
-                out.clear();
-                for (i, item) in items.iter_mut().enumerate() {
-                    f(i, item, out);
-                }
-                1
-            }
-            Some(pool) => {
-                use rayon::prelude::*;
-                pool.install(|| {
-                    items
-                        .par_chunks_mut(chunk)
-                        .zip(outs.par_iter_mut())
-                        .enumerate()
-                        .for_each(|(c, (slice, out))| {
-                            out.clear();
-                            for (j, item) in slice.iter_mut().enumerate() {
-                                f(c * chunk + j, item, out);
-                            }
-                        })
-                });
-                n.div_ceil(chunk)
-            }
-        }
-    }
 }
 
 impl Parallelism {

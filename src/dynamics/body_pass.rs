@@ -29,7 +29,7 @@ use crate::base::parallel::{Parallelism, prefetch, prefetch_bytes};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::{
-    BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, Points, Segments,
+    BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, Points, SegmentDrive, Segments,
     SensorReadings, Sensors, Springs, Travel, modulation_of,
 };
 use crate::dynamics::friction::accumulate_body;
@@ -37,9 +37,9 @@ use crate::dynamics::integrators::{Scratch, step_body};
 use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
 use crate::dynamics::stability::{Fault, Instability, Unstable};
 
-/// Fills [`StickyFeetSystems::StepBodies`] with [`step_bodies`]. Part of
-/// [`crate::sim::schedule::SimulationCorePlugin`]; the stages it runs are those whose plugins switched
-/// them on in [`BodyStages`].
+/// Fills [`StickyFeetSystems::StepBodies`] with [`refresh_bodies`] and then [`step_bodies`]. Part
+/// of [`crate::sim::schedule::SimulationCorePlugin`]; the stages it runs are those whose plugins
+/// switched them on in [`BodyStages`].
 pub struct BodyPassPlugin;
 
 impl Plugin for BodyPassPlugin {
@@ -243,12 +243,13 @@ pub fn refresh_bodies(
         let oscillation = oscillation.bypass_change_detection();
         let springs = &mut springs.bypass_change_detection().0;
         if segments.is_changed() && (springs.len() != segments.0.len() || !segments.is_added()) {
-            springs.resize_with(segments.0.len(), || {
-                crate::body::Spring::of(&segments.0[0], Default::default())
-            });
-            for (spring, segment) in springs.iter_mut().zip(&segments.0) {
-                *spring = crate::body::Spring::of(segment, spring.drive);
-            }
+            // Each spring from its segment, keeping the drives it had (a new one's is set by
+            // the next oscillation).
+            let drives = springs.iter().map(|s| s.drive).collect::<Vec<_>>();
+            let drives = drives
+                .into_iter()
+                .chain(std::iter::repeat(SegmentDrive::default()));
+            *springs = Springs::of(&segments.0, drives).0;
             oscillation.oscillators.clear();
         }
         let n_segments = springs.len();

@@ -148,8 +148,7 @@ pub fn detect_captures(
     mut writer: MessageWriter<Capture>,
     parallelism: Res<Parallelism>,
     mut mouths: Query<(Entity, &Creature, &Organs, &OrganPaths, &mut MouthMemo)>,
-    creatures: Query<&Creature>,
-    others: Query<&OrganPaths>,
+    others: Query<(&Creature, &OrganPaths)>,
     mut found: Local<Vec<Vec<Candidate>>>,
     mut candidates: Local<Vec<Candidate>>,
     mut eaten: Local<Vec<Entity>>,
@@ -202,7 +201,7 @@ pub fn detect_captures(
     }
     // The prey's id and type, for the order and the message.
     for c in candidates.iter_mut() {
-        if let Ok(prey) = creatures.get(c.prey) {
+        if let Ok((prey, _)) = others.get(c.prey) {
             (c.prey_id, c.prey_type) = (prey.id, prey.species);
         }
     }
@@ -254,7 +253,7 @@ impl MouthTest {
         (predator, creature): (Entity, &Creature),
         [mouth_at, mouth_before]: [DVec2; 2],
         memo: &mut MouthMemo,
-        others: &Query<&OrganPaths>,
+        others: &Query<(&Creature, &OrganPaths)>,
         out: &mut Vec<Candidate>,
     ) {
         let torus = &self.torus;
@@ -279,7 +278,7 @@ impl MouthTest {
             );
             // The heart's start, from its creature's paths (not in the grid's entries, so that
             // they stay small).
-            let Ok(paths) = others.get(heart.owner) else {
+            let Ok((_, paths)) = others.get(heart.owner) else {
                 return;
             };
             let previous = paths.heart[1];

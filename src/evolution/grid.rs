@@ -48,8 +48,6 @@ pub struct PointGrid {
     cursors: Vec<u32>,
     entries: Vec<GridEntry>,
     staging: Vec<(u32, GridEntry)>,
-    /// The entries as they were listed, before the sort (scratch).
-    listed: Vec<GridEntry>,
 }
 
 impl PointGrid {
@@ -313,6 +311,25 @@ pub struct SensorReach {
     pub mouths: f64,
 }
 
+impl SensorReach {
+    /// This reach widened by a sensor of `senses` that reaches `reach` (0 for one that cannot
+    /// fire).
+    #[inline]
+    pub fn widen(self, senses: SensedPart, reach: f64) -> SensorReach {
+        match senses {
+            SensedPart::Heart => SensorReach {
+                hearts: self.hearts.max(reach),
+                ..self
+            },
+            SensedPart::Mouth => SensorReach {
+                mouths: self.mouths.max(reach),
+                ..self
+            },
+            SensedPart::Plant => self,
+        }
+    }
+}
+
 /// Where the heart and mouth of a creature are (its [`OrganPaths`]), for the organs it has.
 fn organs_at(organs: &Organs, paths: &OrganPaths) -> impl Iterator<Item = (SensedPart, DVec2)> {
     let heart = organs.heart.map(|_| (SensedPart::Heart, paths.heart[0]));
@@ -542,22 +559,26 @@ pub fn rebuild_grids(
     let (heart_motion, mouth_motion) = parallelism.join(
         count.points,
         || {
-            organ_grid(&mut grids.hearts, torus, heart_cell, count.creatures, |f| {
-                for (e, organs, paths) in bodies {
-                    if organs.heart.is_some() {
-                        f(e, paths.heart);
-                    }
-                }
-            })
+            let hearts = bodies.iter().filter(|b| b.1.heart.is_some());
+            let hearts = hearts.map(|(e, _, paths)| (e, paths.heart));
+            organ_grid(
+                &mut grids.hearts,
+                torus,
+                heart_cell,
+                count.creatures,
+                hearts,
+            )
         },
         || {
-            organ_grid(&mut grids.mouths, torus, mouth_cell, count.creatures, |f| {
-                for (e, organs, paths) in bodies {
-                    if organs.mouth.is_some() {
-                        f(e, paths.mouth);
-                    }
-                }
-            })
+            let mouths = bodies.iter().filter(|b| b.1.mouth.is_some());
+            let mouths = mouths.map(|(e, _, paths)| (e, paths.mouth));
+            organ_grid(
+                &mut grids.mouths,
+                torus,
+                mouth_cell,
+                count.creatures,
+                mouths,
+            )
         },
     );
     grids.max_heart_motion = heart_motion.unwrap_or(0.0);
@@ -565,16 +586,15 @@ pub fn rebuild_grids(
     grids.mouth_travel += mouth_motion.unwrap_or(0.0);
 }
 
-/// Fills `grid` with the organs `organs` calls its argument with (each creature's
-/// `[position, previous]`), in cells at least `cell` wide for about `expected` of them
-/// (empties it for `None`); returns the largest distance one of them moved in the step
-/// (minimum image), if it was built.
+/// Fills `grid` with `organs` (each creature's organ at `[position, previous]`), in cells at
+/// least `cell` wide for about `expected` of them (empties it for `None`); returns the largest
+/// distance one of them moved in the step (minimum image), if it was built.
 fn organ_grid(
     grid: &mut PointGrid,
     torus: &Torus,
     cell: Option<f64>,
     expected: usize,
-    organs: impl FnOnce(&mut dyn FnMut(Entity, [DVec2; 2])),
+    organs: impl Iterator<Item = (Entity, [DVec2; 2])>,
 ) -> Option<f64> {
     let Some(cell) = cell else {
         grid.rebuild(std::iter::empty());
@@ -582,17 +602,13 @@ fn organ_grid(
     };
     grid.configure(torus, cell, expected);
     let mut max_motion_squared: f64 = 0.0;
-    let mut staging = std::mem::take(&mut grid.listed);
-    staging.clear();
-    organs(&mut |owner, [position, previous]| {
+    grid.rebuild(organs.map(|(owner, [position, previous])| {
         // The square root of the largest square is the largest length, bit for bit (the root
         // is correctly rounded and monotone): one root per step, not one per organ.
         let moved = torus.minimum_image(position - previous).length_squared();
         max_motion_squared = max_motion_squared.max(moved);
-        staging.push(GridEntry { position, owner });
-    });
-    grid.rebuild(staging.iter().copied());
-    grid.listed = staging;
+        GridEntry { position, owner }
+    }));
     Some(max_motion_squared.sqrt())
 }
 

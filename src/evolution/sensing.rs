@@ -95,11 +95,6 @@ impl SensorTurn {
     /// No turn (for a segment without a sensor).
     pub const NONE: SensorTurn = SensorTurn { sin: 0.0, cos: 1.0 };
 
-    /// The turn of `sensor`, or [`SensorTurn::NONE`].
-    pub fn of_optional(sensor: Option<&Sensor>) -> SensorTurn {
-        sensor.map_or(SensorTurn::NONE, SensorTurn::of)
-    }
-
     pub fn of(sensor: &Sensor) -> SensorTurn {
         let (sin, cos) = libm::sincos(sensor.angle_degrees.to_radians());
         SensorTurn { sin, cos }
@@ -315,8 +310,8 @@ impl SensorProbes {
             let Some(sensor) = sensor else {
                 continue;
             };
-            let live = sensor.radius > 0.0 && sensor.strength != 0.0;
-            let read = live
+            let reach = reach_of(sensor);
+            let read = reach > 0.0
                 && (segment.a as usize) < points
                 && (segment.b as usize) < points
                 && sensor.senses != SensedPart::Plant;
@@ -327,7 +322,7 @@ impl SensorProbes {
                 turn: SensorTurn::of(sensor),
                 distance: sensor.distance,
                 radius: if read { sensor.radius } else { 0.0 },
-                reach: if live { sensor.radius } else { 0.0 },
+                reach,
                 senses: sensor.senses,
                 memo: SensorMemo::unread(readings.0.get(k).copied().unwrap_or(0.0)),
             });
@@ -337,33 +332,29 @@ impl SensorProbes {
 
     /// The widest reach among these probes of sensors of hearts, and of mouths, with `reach`.
     fn widest(&self, reach: SensorReach) -> SensorReach {
-        self.0.iter().fold(reach, |r, p| match p.senses {
-            SensedPart::Heart => SensorReach {
-                hearts: r.hearts.max(p.reach),
-                ..r
-            },
-            SensedPart::Mouth => SensorReach {
-                mouths: r.mouths.max(p.reach),
-                ..r
-            },
-            SensedPart::Plant => r,
-        })
+        self.0.iter().fold(reach, |r, p| r.widen(p.senses, p.reach))
+    }
+}
+
+/// How far `sensor` reaches: its radius if it can fire (radius > 0, strength ≠ 0), else 0.
+#[inline]
+fn reach_of(sensor: &Sensor) -> f64 {
+    if sensor.radius > 0.0 && sensor.strength != 0.0 {
+        sensor.radius
+    } else {
+        0.0
     }
 }
 
 /// Widens [`SensorReach`] for a creature that arrives with wider sensors, so that the grids are
 /// sized for them from its first step.
-fn widen_reach(
-    added: On<Add<Creature>>,
-    bodies: Query<(&Sensors, &Segments, &SensorReadings, &Points)>,
-    mut reach: ResMut<SensorReach>,
-) {
-    if let Ok((sensors, segments, readings, points)) = bodies.get(added.entity) {
-        if sensors.0.iter().all(Option::is_none) {
-            return;
-        }
-        let probes = SensorProbes::of(sensors, segments, readings, points.0.len());
-        *reach = probes.widest(*reach);
+fn widen_reach(added: On<Add<Creature>>, bodies: Query<&Sensors>, mut reach: ResMut<SensorReach>) {
+    if let Ok(sensors) = bodies.get(added.entity) {
+        *reach = sensors
+            .0
+            .iter()
+            .flatten()
+            .fold(*reach, |r, s| r.widen(s.senses, reach_of(s)));
     }
 }
 
