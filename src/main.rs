@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv and types.ron; positions.csv with --record-every; checkpoints/step_N.json with --checkpoint-every.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json with --checkpoint-every.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
     )]
     Run {
         /// Scenario file (RON).
@@ -54,6 +54,9 @@ enum Command {
         /// Write a checkpoint every K steps (and at the end).
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
         checkpoint_every: Option<u64>,
+        /// Keep every type's body in bodies.jsonl.gz, not only those of types that mattered.
+        #[arg(long)]
+        all_bodies: bool,
         /// Replace a run already in the output folder.
         #[arg(long)]
         force: bool,
@@ -99,7 +102,7 @@ enum Command {
     },
     /// Run a contest (or tournament) scenario and print its captures by type and its winner.
     #[command(
-        after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.ron#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs.\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
+        after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.csv#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs.\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
     )]
     Contest {
         scenario: PathBuf,
@@ -192,7 +195,7 @@ Examples:
     },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
-        after_help = "PATH is a creature file, a run folder (its types.ron and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
+        after_help = "PATH is a creature file, a run folder (its types.csv and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
 Columns: type, name, alive (at the end of the run), points, segments, speed (centre-of-mass
 displacement per 1,000 steps over the second half of --steps), heading (degrees from the
 heart→mouth direction, 0 = mouth first), sensor_turn (degrees closer to a heart placed at its
@@ -279,7 +282,7 @@ Examples:
     },
     /// Plot a run: lineage (Muller) plot, captures and births over time, speed of the top type.
     #[command(
-        after_help = "Writes DIR/lineage, DIR/captures and DIR/speed, each as .svg and .png (or --format). The\nlineage plot nests each type's band inside its parent's; populations are rebuilt from types.ron\nand events.csv. The speed plot measures the most numerous type with a mouth, alone.\n\nExample:\n  stickyfeet plot runs/demo --out runs/demo/plots"
+        after_help = "Writes DIR/lineage, DIR/captures and DIR/speed, each as .svg and .png (or --format). The\nlineage plot nests each type's band inside its parent's; populations are rebuilt from types.csv\nand events.csv. The speed plot measures the most numerous type with a mouth, alone.\n\nExample:\n  stickyfeet plot runs/demo --out runs/demo/plots"
     )]
     Plot {
         run: PathBuf,
@@ -346,6 +349,7 @@ fn main() -> ExitCode {
             record_every,
             census_every,
             checkpoint_every,
+            all_bodies,
             force,
             quiet,
             threads,
@@ -356,6 +360,7 @@ fn main() -> ExitCode {
                 record_every,
                 census_every,
                 checkpoint_every,
+                all_bodies,
             };
             cli::run::run(scenario, resume, outputs, out, force, quiet, threads)
         }

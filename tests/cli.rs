@@ -221,11 +221,12 @@ fn a_run_writes_its_summary_and_sampled_positions() {
         names,
         [
             ".stickyfeet.json",
+            "bodies.jsonl.gz",
             "census.csv",
             "events.csv",
             "positions.csv",
             "summary.json",
-            "types.ron"
+            "types.csv"
         ]
     );
 }
@@ -368,8 +369,9 @@ fn a_resumed_run_ends_exactly_as_an_uninterrupted_one() {
         assert_eq!(a[key], b[key], "{key}");
     }
     // The resumed folder's tables continue the interrupted ones: identical to the straight run's.
-    for file in ["census.csv", "events.csv", "types.ron"] {
-        assert_eq!(read("straight", file), read("resumed", file), "{file}");
+    for file in ["census.csv", "events.csv", "types.csv", "bodies.jsonl.gz"] {
+        let bytes = |run: &str| std::fs::read(dir.path().join(run).join(file)).expect("file");
+        assert!(bytes("straight") == bytes("resumed"), "{file}");
     }
     assert_eq!(read("straight", "census.csv").lines().count(), 1 + 25);
 }

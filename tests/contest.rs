@@ -11,7 +11,7 @@ fn alive(sim: &Simulation) -> Vec<u64> {
     sim.world()
         .resource::<TypeRegistry>()
         .types
-        .iter()
+        .values()
         .map(|t| t.alive)
         .collect()
 }
@@ -36,7 +36,7 @@ fn a_contest_keeps_its_50_50_ratio_and_ignores_same_type_captures() {
     assert_eq!(sim.creatures().len(), 100);
     let types = sim.world().resource::<TypeRegistry>();
     assert_eq!(types.types.len(), 2);
-    assert!(types.types.iter().all(|t| t.born == 50));
+    assert!(types.types.values().all(|t| t.born == 50));
     let counters = *sim.world().resource::<EvolutionCounters>();
     let scores = sim.world().resource::<ContestScores>().clone();
     assert_eq!(counters.births, 0);
@@ -140,13 +140,39 @@ fn a_contest_can_take_its_types_from_a_run() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let types = sticky_feet::sim::run::load_types(&dir.path().join("r/types.ron")).expect("types");
-    let last = types.last().expect("types").0;
+    let types = sticky_feet::sim::run::load_types(&dir.path().join("r")).expect("types");
+    // The last type whose body the run kept; `types.ron#N`, as earlier versions named it, reads
+    // the folder's types.csv too.
+    let (&last, _) = types
+        .iter()
+        .rev()
+        .find(|(_, t)| t.description.is_some())
+        .expect("a kept body");
     std::fs::write(
         dir.path().join("c.ron"),
-        format!("(steps: 100, evolution: (rule: Contest), population: [(creature: \"r/types.ron#0\", count: 5), (creature: \"r/types.ron#{last}\", count: 5)])"),
+        format!("(steps: 100, evolution: (rule: Contest), population: [(creature: \"r/types.ron#0\", count: 5), (creature: \"r/types.csv#{last}\", count: 5)])"),
     )
     .expect("write");
+    // A type whose body was not kept is refused with what to do.
+    if let Some((&lost, _)) = types.iter().find(|(_, t)| t.description.is_none()) {
+        std::fs::write(
+            dir.path().join("lost.ron"),
+            format!("(steps: 100, evolution: (rule: Contest), population: [(creature: \"r/types.csv#0\", count: 5), (creature: \"r/types.csv#{lost}\", count: 5)])"),
+        )
+        .expect("write");
+        let out = std::process::Command::new(bin())
+            .args(["contest", "lost.ron", "--out", "lost", "--quiet"])
+            .current_dir(dir.path())
+            .output()
+            .expect("contest");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&format!("did not keep the body of type {lost}"))
+                && err.contains("--all-bodies"),
+            "{err}"
+        );
+    }
     let out = std::process::Command::new(bin())
         .args(["contest", "c.ron", "--out", "c", "--quiet"])
         .current_dir(dir.path())

@@ -126,13 +126,19 @@ fn a_killed_run_resumes_to_the_same_state() {
         String::from_utf8_lossy(&resumed.stderr)
     );
     assert_eq!(hash(&killed), hash(&straight_dir));
-    for file in ["census.csv", "events.csv", "types.ron"] {
-        assert_eq!(
-            std::fs::read_to_string(killed.join(file)).expect("file"),
-            std::fs::read_to_string(dir.path().join("straight").join(file)).expect("file"),
-            "{file}"
+    for file in ["census.csv", "events.csv", "types.csv", "bodies.jsonl.gz"] {
+        assert!(
+            std::fs::read(killed.join(file)).expect("file")
+                == std::fs::read(dir.path().join("straight").join(file)).expect("file"),
+            "{file} differs from the uninterrupted run's"
         );
     }
+    // The history held types that left during the run, not only those kept at its end.
+    let types = std::fs::read_to_string(killed.join("types.csv")).expect("types.csv");
+    assert!(
+        types.lines().skip(1).any(|l| !l.starts_with("60000,")),
+        "no type left the registry: {types}"
+    );
     assert!(
         std::fs::read_dir(&killed).expect("dir").all(|e| !e
             .expect("entry")

@@ -546,19 +546,46 @@ fn the_lone_ancestor_world_evolves() {
         100 - counters.placement_failures
     );
     // Moving creatures replace the food.
-    let food_left = types.types[1].alive;
+    let food_left = types.types[&1].alive;
     assert!(food_left <= 99 - 20, "food left: {food_left}");
-    assert_eq!(types.types[1].born, 99);
+    assert_eq!(types.types[&1].born, 99);
     // New types arose from the ancestor's line, each with a recorded parent.
-    assert!(types.types.len() > 3, "{} types", types.types.len());
-    for t in &types.types[2..] {
-        let parent = t.parent.expect("mutants have parents") as usize;
+    assert!(types.count() > 3, "{} types", types.count());
+    for t in types.types.values().filter(|t| t.parent.is_some()) {
+        let parent = t.parent.expect("mutants have parents");
         assert!(
-            parent < types.types.len() && parent != 1,
-            "a food parent: {t:?}"
+            types.types.contains_key(&parent) && parent != 1,
+            "a food parent, or one not kept: {t:?}"
         );
         assert!(!t.mutations.is_empty());
     }
+    // The registry keeps exactly the founders, the types alive and their ancestors.
+    let mut wanted: std::collections::BTreeSet<u32> = types
+        .types
+        .iter()
+        .filter(|(_, t)| t.parent.is_none())
+        .map(|(&i, _)| i)
+        .collect();
+    for (_, c) in sim.creatures() {
+        let mut t = Some(c.species);
+        while let Some(i) = t {
+            wanted.insert(i);
+            t = types.types.get(&i).and_then(|x| x.parent);
+        }
+    }
+    assert!(
+        types.count() as usize > types.types.len(),
+        "no type left the registry in {} types",
+        types.count()
+    );
+    assert_eq!(
+        types
+            .types
+            .keys()
+            .copied()
+            .collect::<std::collections::BTreeSet<_>>(),
+        wanted
+    );
     // Every creature alive is a valid body.
     for (e, c) in sim.creatures() {
         let desc = describe_creature(sim.world(), e, "x").expect("creature");

@@ -185,18 +185,17 @@ fn a_gallery_shows_the_most_numerous_hunters_with_their_labels() {
     ));
     let svg = std::fs::read_to_string(dir.path().join("g.svg")).expect("svg");
     let run = RunFolder::open(&dir.path().join("run")).expect("run");
-    let mut hunters: Vec<(u64, usize)> = run
+    let mut hunters: Vec<(u64, u32)> = run
         .types
         .iter()
-        .enumerate()
-        .filter(|(i, t)| t.alive > 0 && !run.is_food(*i as u32))
-        .map(|(i, t)| (t.alive, i))
+        .filter(|(i, t)| t.alive > 0 && !run.is_food(**i))
+        .map(|(&i, t)| (t.alive, i))
         .collect();
     hunters.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
     let shown = hunters.len().min(4);
     assert!(shown >= 1);
     assert_eq!(count(&svg, "creature"), shown);
-    let top = &run.types[hunters[0].1];
+    let top = &run.types[&hunters[0].1];
     assert!(
         svg.contains(&format!(">{}</text>", top.name)),
         "{}",
@@ -230,12 +229,14 @@ fn plots_rebuild_the_populations_and_write_every_file() {
     let events = run.events().expect("events");
     let pops =
         sticky_feet::pictures::run_plots::populations(&run, &events, 40).expect("populations");
-    // At the start: the ancestor and 99 food; at the end: what types.ron says is alive.
+    // At the start: the ancestor and 99 food; at the end: what types.csv says is alive. Every
+    // type is in it, with no gap in the indices.
     assert_eq!(pops.counts[0][0], 1);
     assert_eq!(pops.counts[0][1], 99);
     let end: Vec<u64> = pops.counts[40].iter().map(|&c| u64::from(c)).collect();
-    let alive: Vec<u64> = run.types.iter().map(|t| t.alive).collect();
+    let alive: Vec<u64> = run.types.values().map(|t| t.alive).collect();
     assert_eq!(end, alive);
+    assert!(run.types.keys().copied().eq(0..run.types.len() as u32));
     let captures = std::fs::read_to_string(dir.path().join("plots/captures.svg")).expect("svg");
     assert!(captures.contains(&format!("{} captures", events.len())));
 }

@@ -188,7 +188,7 @@ fn the_replay_page_draws_the_recorded_creatures_in_chromium() {
         &url(&format!("frame=-1&select={}", hunter.id)),
     );
     let dom = String::from_utf8_lossy(&out.stdout);
-    let name = &run.types[hunter.species as usize].name;
+    let name = &run.types[&hunter.species].name;
     assert!(
         dom.contains(&format!("creature {}</b>", hunter.id))
             && dom.contains(&format!("<b>{name}</b>")),

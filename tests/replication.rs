@@ -78,6 +78,19 @@ fn a_small_replication_writes_its_whole_report_and_resumes_unchanged() {
     assert_eq!(n("runs"), 3);
     assert_eq!(n("early_step"), 10_000);
     assert_eq!(n("later_wins") + n("earlier_wins") + n("ties"), 3);
+    // The disk it takes, part by part, adds up.
+    let disk = &json["disk"];
+    let part = |k: &str| disk[k].as_u64().expect(k);
+    assert!(part("run_checkpoints") > 0 && part("run_tables") > 0);
+    assert_eq!(
+        part("run_checkpoints") + part("run_tables") + part("contests") + part("tournament"),
+        part("total")
+    );
+    let md = std::fs::read_to_string(report.join("report.md")).expect("report.md");
+    assert!(
+        md.contains("Disk: ") && md.contains("the runs' checkpoints"),
+        "{md}"
+    );
     let contests = json["contests"].as_array().expect("contests");
     assert_eq!(contests.len(), 3);
     let csv = std::fs::read_to_string(report.join("contests.csv")).expect("csv");
@@ -89,6 +102,7 @@ fn a_small_replication_writes_its_whole_report_and_resumes_unchanged() {
         .count();
     let svg = std::fs::read_to_string(report.join("figure5.svg")).expect("svg");
     assert_eq!(svg.matches(r#"class="dot""#).count(), run);
+    assert_eq!(part("contests") > 0, run > 0);
     for c in contests.iter().filter(|c| c["outcome"] != "same type") {
         let seed = c["seed"].as_u64().expect("seed");
         let dir = out.join(format!("contests/seed_{seed:04}"));

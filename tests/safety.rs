@@ -565,7 +565,14 @@ fn an_error_found_in_a_staging_folder_names_the_folder_the_user_gave() {
 fn a_missing_run_file_named_by_a_scenario_is_bad_input_at_its_line() {
     let dir = tempfile::tempdir().expect("temp dir");
     for (reference, what) in [
-        ("gone/types.ron#3", "no types.ron at"),
+        (
+            "gone/types.ron#3",
+            "no types.csv (nor an earlier version's types.ron) in gone",
+        ),
+        (
+            "gone/types.csv#3",
+            "no types.csv (nor an earlier version's types.ron) in gone",
+        ),
         (
             "gone/checkpoints/step_0000001000.json#0",
             "no checkpoint at",

@@ -349,12 +349,12 @@ fn a_segment_naming_a_missing_point_is_refused() {
 #[test]
 fn a_creature_of_an_unknown_type_is_refused() {
     let mut cp = real_checkpoint();
-    let types = cp["types"].as_array().expect("types").len();
+    let types = cp["type_count"].as_u64().expect("type_count");
     cp["creatures"][3]["species"] = json!(types);
     checkpoint_refused(
         &cp,
         &[&format!(
-            "creatures[3].species: type {types} does not exist"
+            "creatures[3].species: type {types} is not among the checkpoint's"
         )],
     );
 }

@@ -37,6 +37,41 @@ pub fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
+/// `s` as one CSV field: as it is, or in double quotes (inner quotes doubled) if it holds a
+/// comma, a quote or a line break.
+pub fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
+}
+
+/// The fields of one CSV line, quoted fields unquoted ([`csv_field`]'s inverse); `None` if a
+/// quote is left open.
+pub fn split_csv(line: &str) -> Option<Vec<String>> {
+    let mut fields = Vec::new();
+    let mut field = String::new();
+    let mut chars = line.chars().peekable();
+    let mut quoted = false;
+    while let Some(c) = chars.next() {
+        match (quoted, c) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            (true, '"') => quoted = false,
+            (false, '"') if field.is_empty() => quoted = true,
+            (false, ',') => fields.push(std::mem::take(&mut field)),
+            (_, c) => field.push(c),
+        }
+    }
+    (!quoted).then(|| {
+        fields.push(field);
+        fields
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -65,5 +100,15 @@ mod tests {
         }
         assert_eq!(fixed(1414.2135, 3), "1414.214");
         assert_eq!(fixed(1e300, 3), "1e300");
+    }
+
+    #[test]
+    fn csv_fields_round_trip_through_quotes() {
+        let fields = ["plain", "a,b", "say \"hi\"", "", "x\ny"];
+        let line: Vec<String> = fields.iter().map(|f| csv_field(f).into_owned()).collect();
+        let line = line.join(",");
+        assert_eq!(line, "plain,\"a,b\",\"say \"\"hi\"\"\",,\"x\ny\"");
+        assert_eq!(split_csv(&line), Some(fields.map(String::from).to_vec()));
+        assert_eq!(split_csv("a,\"open"), None);
     }
 }

@@ -28,6 +28,7 @@ pub fn batch(
         record_every: None,
         census_every: None,
         checkpoint_every,
+        all_bodies: false,
     };
     overrides.apply(&mut loaded.scenario);
     let out = out

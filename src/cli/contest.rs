@@ -36,6 +36,7 @@ pub fn contest(
         record_every: None,
         census_every: None,
         checkpoint_every: None,
+        all_bodies: false,
     };
     overrides.apply(&mut loaded.scenario);
     let s = &loaded.scenario;

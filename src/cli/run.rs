@@ -13,6 +13,8 @@ pub struct Overrides {
     pub record_every: Option<u64>,
     pub census_every: Option<u64>,
     pub checkpoint_every: Option<u64>,
+    /// Keep every type's body in bodies.jsonl.gz (`bodies_from_peak: Some(0)`).
+    pub all_bodies: bool,
 }
 
 impl Overrides {
@@ -27,6 +29,9 @@ impl Overrides {
         o.record_every = self.record_every.or(o.record_every);
         o.census_every = self.census_every.or(o.census_every);
         o.checkpoint_every = self.checkpoint_every.or(o.checkpoint_every);
+        if self.all_bodies {
+            o.bodies_from_peak = Some(0);
+        }
     }
 }
 

@@ -29,7 +29,9 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         })?;
         (
             head.physics,
-            sticky_feet::sim::run::load_types(&path.join("types.ron"))?,
+            sticky_feet::sim::run::load_types(path)?
+                .into_iter()
+                .collect(),
         )
     } else if let Ok(text) = std::fs::read_to_string(path)
         && sticky_feet::io::original::OriginalFile::recognise(&text)
@@ -47,7 +49,7 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
                     TypeInfo {
                         name: format!("s{species}"),
                         parent: Some(species),
-                        description: body,
+                        description: Some(body),
                         mutations: Vec::new(),
                         first_step: 0,
                         extinct_step: None,
@@ -62,19 +64,14 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         (Physics::default(), types)
     } else if path.extension().is_some_and(|x| x == "json") {
         let cp = Checkpoint::load(path)?;
-        let types = cp
-            .types
-            .into_iter()
-            .enumerate()
-            .map(|(i, t)| (i as u32, t))
-            .collect();
+        let types = cp.types.into_iter().collect();
         (cp.scenario.physics, types)
     } else {
         let desc = CreatureDesc::load(path)?;
         let info = TypeInfo {
             name: desc.name.clone(),
             parent: None,
-            description: desc,
+            description: Some(desc),
             mutations: Vec::new(),
             first_step: 0,
             extinct_step: None,
@@ -102,7 +99,10 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
         "type\tname\talive\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
     );
     for (index, t) in chosen {
-        let d = &t.description;
+        // Every type alive at a run's end, and every founder, has its body kept.
+        let Some(d) = &t.description else {
+            continue;
+        };
         let motion = solo_motion(d, physics, steps);
         let turn = sensor_turn(d, physics, 300);
         let line = writeln!(

@@ -221,21 +221,26 @@ impl ContestResult {
         // itself) by adding the index to repeated ones.
         let name = |t: u32| {
             let n = types.name(t);
-            let repeated = types.types.iter().filter(|x| x.name == n).count() > 1;
+            let repeated = types.types.values().filter(|x| x.name == n).count() > 1;
             if repeated {
                 format!("{n}#{t}")
             } else {
                 n.to_string()
             }
         };
-        let founders: Vec<u32> = (0..types.types.len() as u32).collect();
+        let founders: Vec<u32> = types
+            .types
+            .iter()
+            .filter(|(_, t)| t.parent.is_none())
+            .map(|(&i, _)| i)
+            .collect();
         let captures: BTreeMap<String, u64> = founders
             .iter()
             .map(|&t| (name(t), scores.captures.get(&t).copied().unwrap_or(0)))
             .collect();
         let alive: BTreeMap<String, u64> = founders
             .iter()
-            .map(|&t| (name(t), types.types[t as usize].alive))
+            .map(|&t| (name(t), types.types.get(&t).map_or(0, |x| x.alive)))
             .collect();
         let best = |m: &BTreeMap<String, u64>| {
             let top = m.values().copied().max().unwrap_or(0);

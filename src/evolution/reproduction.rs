@@ -278,6 +278,10 @@ pub fn reproduce(
                 counters.placement_failures += 1;
             }
         }
+        if placed.is_none() {
+            // A new type whose only child found no place never lived: it leaves at once.
+            world.resource_mut::<TypeRegistry>().release(species, step);
+        }
         let mut log = world.resource_mut::<EventLog>();
         if log.enabled {
             log.events.push(LifeEvent {

@@ -1,4 +1,14 @@
 //! Creature types (the paper's species) and their lineage.
+//!
+//! The registry keeps what the simulation needs and no more: every founding type, every type
+//! with a creature alive, and every ancestor of one (the lineage tree pruned to its living
+//! lines), each with its body. A type whose last creature dies and that has no kept
+//! descendant leaves the registry, and so may its ancestors in turn; a run writes each such
+//! type's record as it leaves ([`TypeRegistry::take_departed`], `types.csv` in a run folder),
+//! so memory follows the living world, not the history of the run. Nothing the simulation
+//! does depends on a type that left: only live creatures capture and reproduce.
+
+use std::collections::{BTreeMap, HashMap};
 
 use bevy_ecs::prelude::*;
 
@@ -11,8 +21,10 @@ pub struct TypeInfo {
     pub name: String,
     /// The type this one was mutated from; `None` for founders.
     pub parent: Option<u32>,
-    /// The body every creature of this type is born with.
-    pub description: CreatureDesc,
+    /// The body every creature of this type is born with. Always there in a world's registry
+    /// and in checkpoints; read from a run's history, `None` for a type whose body the run did
+    /// not keep ([`crate::io::scenario::OutputOptions::bodies_from_peak`]).
+    pub description: Option<CreatureDesc>,
     /// The mutations that made it from its parent (empty for founders).
     pub mutations: Vec<String>,
     /// Step at which its first creature appeared.
@@ -29,13 +41,59 @@ pub struct TypeInfo {
     pub captures: u64,
 }
 
-/// Every type a world has seen, indexed by [`crate::body::Creature::species`].
+/// Types by index ([`crate::body::Creature::species`]).
+pub type TypeTable = BTreeMap<u32, TypeInfo>;
+
+/// A type that left the registry at `step`, with its final record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Departed {
+    pub step: u64,
+    pub index: u32,
+    pub info: TypeInfo,
+}
+
+/// The types a world keeps (see the module's notes), indexed by [`crate::body::Creature::species`].
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct TypeRegistry {
-    pub types: Vec<TypeInfo>,
+    /// Founders, types with creatures alive, and their ancestors.
+    pub types: TypeTable,
+    /// Types ever registered: the next type's index.
+    count: u32,
+    /// Of each kept type, how many kept types name it as their parent.
+    children: HashMap<u32, u32>,
+    /// Whether types that leave are kept in `departed` until taken (a run turns it on and takes
+    /// them after every stretch of steps; otherwise they are dropped).
+    pub record_departures: bool,
+    departed: Vec<Departed>,
 }
 
 impl TypeRegistry {
+    /// A registry holding `types`, of `count` types ever registered (at least one more than the
+    /// highest index).
+    pub fn from_table(types: TypeTable, count: u32) -> TypeRegistry {
+        let count = count.max(types.keys().next_back().map_or(0, |&i| i + 1));
+        let mut children = HashMap::new();
+        for info in types.values() {
+            if let Some(p) = info.parent
+                && types.contains_key(&p)
+            {
+                *children.entry(p).or_insert(0) += 1;
+            }
+        }
+        TypeRegistry {
+            types,
+            count,
+            children,
+            record_departures: false,
+            departed: Vec::new(),
+        }
+    }
+
+    /// Types ever registered, kept or not.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+
     /// Registers a founding type with body `description` and returns its index.
     pub fn found(&mut self, description: &CreatureDesc, step: u64) -> u32 {
         self.push(
@@ -55,8 +113,11 @@ impl TypeRegistry {
         mutations: Vec<String>,
         step: u64,
     ) -> u32 {
-        let name = format!("t{}", self.types.len());
+        let name = format!("t{}", self.count);
         description.name = name.clone();
+        if self.types.contains_key(&parent) {
+            *self.children.entry(parent).or_insert(0) += 1;
+        }
         self.push(name, Some(parent), description, mutations, step)
     }
 
@@ -68,36 +129,41 @@ impl TypeRegistry {
         mutations: Vec<String>,
         step: u64,
     ) -> u32 {
-        self.types.push(TypeInfo {
-            name,
-            parent,
-            description,
-            mutations,
-            first_step: step,
-            extinct_step: None,
-            alive: 0,
-            peak: 0,
-            born: 0,
-            captures: 0,
-        });
-        (self.types.len() - 1) as u32
+        let index = self.count;
+        self.count += 1;
+        self.types.insert(
+            index,
+            TypeInfo {
+                name,
+                parent,
+                description: Some(description),
+                mutations,
+                first_step: step,
+                extinct_step: None,
+                alive: 0,
+                peak: 0,
+                born: 0,
+                captures: 0,
+            },
+        );
+        index
     }
 
-    /// The name of type `species`, or `"?"` if unknown.
+    /// The name of type `species`, or `"?"` if it is not kept.
     pub fn name(&self, species: u32) -> &str {
-        self.types
-            .get(species as usize)
-            .map_or("?", |t| t.name.as_str())
+        self.types.get(&species).map_or("?", |t| t.name.as_str())
     }
 
-    /// The body of type `species`.
+    /// The body of type `species`, if it is kept.
     pub fn description(&self, species: u32) -> Option<&CreatureDesc> {
-        self.types.get(species as usize).map(|t| &t.description)
+        self.types
+            .get(&species)
+            .and_then(|t| t.description.as_ref())
     }
 
     /// Counts a creature of type `species` placed at `step`.
     pub fn born(&mut self, species: u32, step: u64) {
-        if let Some(t) = self.types.get_mut(species as usize) {
+        if let Some(t) = self.types.get_mut(&species) {
             if t.born == 0 {
                 t.first_step = step;
             }
@@ -108,47 +174,78 @@ impl TypeRegistry {
         }
     }
 
-    /// Counts a creature of type `species` removed at `step`.
+    /// Counts a creature of type `species` removed at `step`; a type left with no creature and
+    /// no kept descendant leaves the registry.
     pub fn died(&mut self, species: u32, step: u64) {
-        if let Some(t) = self.types.get_mut(species as usize) {
+        if let Some(t) = self.types.get_mut(&species) {
             t.alive = t.alive.saturating_sub(1);
             if t.alive == 0 {
                 t.extinct_step = Some(step);
+                self.release(species, step);
             }
         }
     }
 
+    /// Lets type `species` leave at `step` if nothing keeps it (it is no founder, has no
+    /// creature alive and no kept descendant), and then its ancestors that nothing keeps
+    /// either. Reproduction calls it for a new type whose first child found no place.
+    pub fn release(&mut self, species: u32, step: u64) {
+        let mut next = Some(species);
+        while let Some(t) = next {
+            let Some(info) = self.types.get(&t) else {
+                return;
+            };
+            let kept = info.parent.is_none()
+                || info.alive > 0
+                || self.children.get(&t).is_some_and(|&n| n > 0);
+            if kept {
+                return;
+            }
+            let Some(info) = self.types.remove(&t) else {
+                return;
+            };
+            self.children.remove(&t);
+            next = info.parent;
+            if let Some(p) = info.parent
+                && let Some(n) = self.children.get_mut(&p)
+            {
+                *n = n.saturating_sub(1);
+            }
+            if self.record_departures {
+                self.departed.push(Departed {
+                    step,
+                    index: t,
+                    info,
+                });
+            }
+        }
+    }
+
+    /// The types that left since the last call, in the order they left.
+    pub fn take_departed(&mut self) -> Vec<Departed> {
+        std::mem::take(&mut self.departed)
+    }
+
     /// Counts a capture by a creature of type `species`.
     pub fn captured(&mut self, species: u32) {
-        if let Some(t) = self.types.get_mut(species as usize) {
+        if let Some(t) = self.types.get_mut(&species) {
             t.captures += 1;
         }
     }
 
     /// Types with at least one creature alive.
     pub fn live_types(&self) -> usize {
-        self.types.iter().filter(|t| t.alive > 0).count()
+        self.types.values().filter(|t| t.alive > 0).count()
     }
 
     /// The type with the most creatures alive (lowest index on ties), and its count.
     pub fn most_numerous(&self) -> Option<(u32, u64)> {
-        self.types
-            .iter()
-            .enumerate()
-            .filter(|(_, t)| t.alive > 0)
-            .fold(None, |best: Option<(u32, u64)>, (i, t)| match best {
+        self.types.iter().filter(|(_, t)| t.alive > 0).fold(
+            None,
+            |best: Option<(u32, u64)>, (&i, t)| match best {
                 Some((_, n)) if n >= t.alive => best,
-                _ => Some((i as u32, t.alive)),
-            })
+                _ => Some((i, t.alive)),
+            },
+        )
     }
-}
-
-/// Reads a run's `types.ron`.
-pub fn load_types(path: &std::path::Path) -> crate::base::error::Result<Vec<(u32, TypeInfo)>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| crate::base::error::Error::io(path, "read the types", e))?;
-    let map: std::collections::BTreeMap<u32, TypeInfo> = crate::body::creature::ron_options()
-        .from_str(&text)
-        .map_err(|e| crate::base::error::Error::ron(path, &e))?;
-    Ok(map.into_iter().collect())
 }

@@ -107,10 +107,11 @@ pub fn checkpoint(data: &[u8]) -> bool {
     // What loads has been validated: every type's body is one a scenario would take (the
     // fuzzer found children born from bodies that were not: fuzz/artifacts-found/checkpoint/).
     let torus = cp.scenario.world;
-    for t in &cp.types {
+    for t in cp.types.values() {
         assert!(
-            t.description.validate().is_ok()
-                && crate::io::scenario::check_fits(&t.description, &torus).is_ok(),
+            t.description.as_ref().is_some_and(
+                |d| d.validate().is_ok() && crate::io::scenario::check_fits(d, &torus).is_ok()
+            ),
             "an accepted checkpoint holds a type whose body a scenario refuses"
         );
     }

@@ -16,7 +16,7 @@
 //! | `report/figure5.svg`, `.png` | captures by the earlier against the later creature, diagonal drawn |
 //! | `report/bracket.md` | the tournament, tier by tier |
 //! | `report/winners.svg`, `.png` | gallery of the tournament's entrants, the final's winner first |
-//! | `report/report.md`, `report/report.json` | the counts with a 95 % interval, and the rest |
+//! | `report/report.md`, `report/report.json` | the counts with a 95 % interval, the disk the replication takes, and the rest |
 //!
 //! Everything already finished (a run's `summary.json`, a contest's) is kept and skipped, so an
 //! interrupted replication resumes where it stopped.
@@ -130,10 +130,9 @@ pub fn most_numerous(checkpoint: &Checkpoint) -> Option<(u32, String, u64)> {
     checkpoint
         .types
         .iter()
-        .enumerate()
-        .filter(|(_, t)| t.alive > 0 && t.description.mouth.is_some())
-        .max_by(|a, b| a.1.alive.cmp(&b.1.alive).then(b.0.cmp(&a.0)))
-        .map(|(i, t)| (i as u32, t.name.clone(), t.alive))
+        .filter(|(_, t)| t.alive > 0 && t.description.as_ref().is_some_and(|d| d.mouth.is_some()))
+        .max_by(|a, b| a.1.alive.cmp(&b.1.alive).then(b.0.cmp(a.0)))
+        .map(|(&i, t)| (i, t.name.clone(), t.alive))
 }
 
 /// The checkpoint file of step `step` of the run in `run`.
@@ -553,6 +552,61 @@ pub struct Report {
     pub contests: Vec<RunContest>,
     pub champion: String,
     pub wall_seconds: f64,
+    /// Bytes on disk of the replication's folders (the report's own files aside).
+    pub disk: DiskUse,
+}
+
+/// What a replication's folder holds on disk, in bytes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct DiskUse {
+    /// The lone-ancestor runs' checkpoints (the contests and the tournament take their
+    /// creatures from them).
+    pub run_checkpoints: u64,
+    /// The rest of the runs' folders: their tables (`events.csv`, `types.csv`, …) and summaries.
+    pub run_tables: u64,
+    pub contests: u64,
+    pub tournament: u64,
+    pub total: u64,
+}
+
+impl DiskUse {
+    /// Measures the replication folder `out`.
+    pub fn of(out: &Path) -> DiskUse {
+        let mut d = DiskUse::default();
+        walk(&out.join("runs"), &mut |path, bytes| {
+            if path.components().any(|c| c.as_os_str() == "checkpoints") {
+                d.run_checkpoints += bytes;
+            } else {
+                d.run_tables += bytes;
+            }
+        });
+        walk(&out.join("contests"), &mut |_, bytes| d.contests += bytes);
+        walk(&out.join("tournament"), &mut |_, bytes| {
+            d.tournament += bytes
+        });
+        d.total = d.run_checkpoints + d.run_tables + d.contests + d.tournament;
+        d
+    }
+}
+
+/// Calls `f` with every file under `dir` and its size.
+fn walk(dir: &Path, f: &mut dyn FnMut(&Path, u64)) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let path = e.path();
+        match e.metadata() {
+            Ok(m) if m.is_dir() => walk(&path, f),
+            Ok(m) => f(&path, m.len()),
+            Err(_) => {}
+        }
+    }
+}
+
+/// `bytes` for people: `12.3 MB`.
+fn megabytes(bytes: u64) -> String {
+    format!("{:.1} MB", bytes as f64 / 1e6)
 }
 
 /// What `stickyfeet replicate` reports as it goes.
@@ -726,6 +780,7 @@ pub fn replicate(
             .as_ref()
             .map_or_else(|| "–".to_string(), |b| b.champion.clone()),
         wall_seconds: started.elapsed().as_secs_f64(),
+        disk: DiskUse::of(out),
     };
     write_report(&report, bracket.as_ref(), &entrants, &loaded, out)?;
     Ok(report)
@@ -774,7 +829,7 @@ fn write_report(
 
     let (lo, hi) = report.later_share_95;
     let md = format!(
-        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n",
+        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n\nDisk: {} in all: the runs' checkpoints {}, the runs' tables {}, the contests {}, the tournament {}.\n",
         report.name,
         report.runs,
         report.steps,
@@ -789,7 +844,12 @@ fn write_report(
         lo,
         hi,
         report.champion,
-        report.wall_seconds
+        report.wall_seconds,
+        megabytes(report.disk.total),
+        megabytes(report.disk.run_checkpoints),
+        megabytes(report.disk.run_tables),
+        megabytes(report.disk.contests),
+        megabytes(report.disk.tournament),
     );
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
     let json =
@@ -844,11 +904,15 @@ fn winners(
             continue;
         };
         let cp = Checkpoint::load(Path::new(file))?;
-        let Some(info) = cp.types.get(e.species as usize) else {
+        let Some((info, body)) = cp
+            .types
+            .get(&e.species)
+            .and_then(|t| Some((t, t.description.as_ref()?)))
+        else {
             continue;
         };
         let motion = crate::sim::measure::solo_motion(
-            &info.description,
+            body,
             loaded.scenario.physics,
             crate::pictures::gallery::SPEED_STEPS,
         );
@@ -859,7 +923,7 @@ fn winners(
                 e.label.clone()
             },
             species: e.species,
-            desc: info.description.clone(),
+            desc: body.clone(),
             alive: info.alive,
             captures: info.captures,
             speed: motion.speed,

@@ -14,11 +14,13 @@ use crate::base::error::{Error, Result};
 use crate::base::text::short;
 use crate::body::{PointMass, Segment, SegmentDrive, Sensor, SensorReading, Travel};
 use crate::evolution::reproduction::EvolutionCounters;
-use crate::evolution::species::TypeInfo;
+use crate::evolution::species::{TypeInfo, TypeTable};
 use crate::io::scenario::Scenario;
 
-/// Format version of checkpoint files; a file of another version is refused.
-pub const FORMAT: u32 = 1;
+/// Format version of checkpoint files. Format 1 held every type that ever lived, as a list;
+/// format 2 holds the types the world keeps ([`crate::evolution::species`]), by index, and how
+/// many there ever were. Both are read; a file of another version is refused.
+pub const FORMAT: u32 = 2;
 
 /// One saved world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -35,8 +37,51 @@ pub struct Checkpoint {
     pub next_id: u64,
     pub initial_placement_failures: u64,
     pub counters: EvolutionCounters,
-    pub types: Vec<TypeInfo>,
+    /// The types the world keeps, by index (format 1: every type, as a list).
+    #[serde(deserialize_with = "list_or_table")]
+    pub types: TypeTable,
+    /// Types ever registered (format 1: the length of its list).
+    #[serde(default)]
+    pub type_count: Option<u32>,
     pub creatures: Vec<SavedCreature>,
+}
+
+/// Format 2's table of types by index, or format 1's list (type `i` at position `i`).
+fn list_or_table<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<TypeTable, D::Error> {
+    struct Types;
+    impl<'de> serde::de::Visitor<'de> for Types {
+        type Value = TypeTable;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table of types by index (or a list of types)")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> std::result::Result<TypeTable, A::Error> {
+            let mut table = TypeTable::new();
+            while let Some(t) = seq.next_element::<TypeInfo>()? {
+                table.insert(table.len() as u32, t);
+            }
+            Ok(table)
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<TypeTable, A::Error> {
+            let mut table = TypeTable::new();
+            while let Some((i, t)) = map.next_entry::<u32, TypeInfo>()? {
+                if table.insert(i, t).is_some() {
+                    return Err(serde::de::Error::custom(format!(
+                        "type {i} is listed twice"
+                    )));
+                }
+            }
+            Ok(table)
+        }
+    }
+    d.deserialize_any(Types)
 }
 
 /// [`crate::sim::headless::Stages`] as saved.
@@ -101,12 +146,12 @@ impl Checkpoint {
                 format!("not a checkpoint: {e}"),
             )
         })?;
-        if header.format != Some(FORMAT) {
+        if !matches!(header.format, Some(1 | FORMAT)) {
             return Err(Error::input(
                 path,
                 None,
                 format!(
-                    "checkpoint format {:?}, but this program reads format {FORMAT}: resume it with the version that wrote it",
+                    "checkpoint format {:?}, but this program reads formats 1 to {FORMAT}: resume it with the version that wrote it",
                     header.format
                 ),
             ));
@@ -151,19 +196,28 @@ impl Checkpoint {
         if self.types.is_empty() {
             return Err("types is empty: a world has at least one creature type".into());
         }
-        let n_types = self.types.len();
-        for (i, t) in self.types.iter().enumerate() {
+        let highest = self.types.keys().next_back().copied().unwrap_or(0);
+        if let Some(count) = self.type_count
+            && count <= highest
+        {
+            return Err(format!(
+                "type_count {count} is not above the highest type, {highest}: the next type would repeat an index"
+            ));
+        }
+        for (&i, t) in &self.types {
             if let Some(parent) = t.parent
-                && parent as usize >= i
+                && (parent >= i || !self.types.contains_key(&parent))
             {
                 return Err(format!(
-                    "types[{i}].parent: type {parent} is not an earlier type (a type's parent comes before it)"
+                    "types[{i}].parent: type {parent} is not an earlier type in the checkpoint (a type's parent comes before it, and is kept with it)"
                 ));
             }
-            t.description
-                .validate()
+            let Some(body) = &t.description else {
+                return Err(format!("types[{i}].description is missing"));
+            };
+            body.validate()
                 .map_err(|m| format!("types[{i}].description: {m}"))?;
-            crate::io::scenario::check_fits(&t.description, &self.scenario.world)
+            crate::io::scenario::check_fits(body, &self.scenario.world)
                 .map_err(|m| format!("types[{i}].description: {m}"))?;
         }
         let torus = &s.world;
@@ -186,11 +240,12 @@ impl Checkpoint {
                     c.id
                 ));
             }
-            if c.species as usize >= n_types {
+            if !self.types.contains_key(&c.species) {
                 return Err(format!(
-                    "{}: type {} does not exist (the checkpoint has {n_types} types)",
+                    "{}: type {} is not among the checkpoint's {} types",
                     at("species"),
-                    c.species
+                    c.species,
+                    self.types.len()
                 ));
             }
             size.add_parts(1, c.points.len() as u64, c.segments.len() as u64)

@@ -149,16 +149,17 @@ fn scenario_name(source: &Path) -> String {
 /// cannot hold.
 pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
     if path.is_dir() {
-        let types = crate::evolution::species::load_types(&path.join("types.ron"))?;
+        let types = crate::io::history::load_types(path)?;
         let creatures: Vec<OriginalCreature> = types
             .into_iter()
             .filter(|(_, t)| t.alive > 0)
+            .filter_map(|(index, t)| Some((index, t.description?)))
             .enumerate()
-            .map(|(i, (index, t))| OriginalCreature {
+            .map(|(i, (index, body))| OriginalCreature {
                 line: 0,
                 species: index as i64,
                 individual: i as i64,
-                body: t.description,
+                body,
                 dropped_mouth: false,
             })
             .collect();
@@ -205,7 +206,10 @@ pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
         dt: s.physics.dt,
         world_width: s.world.width,
         birth_count: cp.next_id,
-        species_count: cp.types.len() as u64,
+        species_count: u64::from(
+            cp.type_count
+                .unwrap_or(cp.types.keys().next_back().map_or(0, |&i| i + 1)),
+        ),
         world_seed: (s.seed % (i64::MAX as u64)) as i64,
         creatures,
     };

@@ -1,7 +1,8 @@
-//! Files: scenarios, the original program's creature files, checkpoints, reading a run folder back,
-//! writing files safely, progress bars.
+//! Files: scenarios, the original program's creature files, checkpoints, a run's tables and type
+//! history, reading a run folder back, writing files safely, progress bars.
 
 pub mod checkpoint;
+pub mod history;
 pub mod import;
 pub mod original;
 pub mod output;
@@ -9,3 +10,4 @@ pub mod population;
 pub mod progress;
 pub mod recording;
 pub mod scenario;
+pub mod table;

@@ -245,11 +245,14 @@ impl Drop for Staging {
 /// left alone.
 /// The summary comes last: it is moved aside first and put in place last, so that a folder
 /// with a `summary.json` always holds that run's files.
-pub const RUN_FILES: [&str; 7] = [
+pub const RUN_FILES: [&str; 9] = [
     MARKER,
     "census.csv",
     "events.csv",
     "positions.csv",
+    "types.csv",
+    "bodies.jsonl.gz",
+    // An earlier version's history, replaced with the run it belongs to.
     "types.ron",
     "checkpoints",
     SUMMARY,

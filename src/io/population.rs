@@ -84,9 +84,12 @@ impl LoadedScenario {
                     ),
                 ));
             }
-            // `…/types.ron#N` (type N of a run) or `…/step_….json#N` (of a checkpoint).
+            // `…/types.csv#N` (type N of a run; `types.ron#N` too, as earlier versions named
+            // it) or `…/step_….json#N` (of a checkpoint).
             let typed = entry.creature.rsplit_once('#').filter(|(types_path, _)| {
-                types_path.ends_with("types.ron") || types_path.ends_with(".json")
+                types_path.ends_with(crate::io::history::TYPES_CSV)
+                    || types_path.ends_with(crate::io::history::TYPES_RON)
+                    || types_path.ends_with(".json")
             });
             let (desc, file) = if let Some((types_path, index)) = typed {
                 let file = base.join(types_path);
@@ -99,34 +102,36 @@ impl LoadedScenario {
                         ),
                     )
                 })?;
+                let checkpoint = types_path.ends_with(".json");
+                let run = file.parent().unwrap_or(Path::new("."));
                 // A file that is not there is the scenario's error, at the entry that names
                 // it (as a missing creature file is); one that is there but bad is its own.
-                if !file.is_file() {
+                let there = if checkpoint {
+                    file.is_file()
+                } else {
+                    crate::io::history::has_types(run)
+                };
+                if !there {
                     return Err(Error::input(
                         path,
                         where_,
                         format!(
-                            "population[{k}].creature: no {} at {} (paths are relative to the scenario's folder)",
-                            if types_path.ends_with(".json") {
-                                "checkpoint"
+                            "population[{k}].creature: no {} {} (paths are relative to the scenario's folder)",
+                            if checkpoint {
+                                "checkpoint at"
                             } else {
-                                "types.ron"
+                                "types.csv (nor an earlier version's types.ron) in"
                             },
-                            file.display()
+                            if checkpoint { &file } else { run }.display()
                         ),
                     ));
                 }
-                let types = if types_path.ends_with(".json") {
-                    let cp = crate::io::checkpoint::Checkpoint::load(&file)?;
-                    cp.types
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, t)| (i as u32, t))
-                        .collect()
+                let types = if checkpoint {
+                    crate::io::checkpoint::Checkpoint::load(&file)?.types
                 } else {
-                    crate::evolution::species::load_types(&file)?
+                    crate::io::history::load_types(run)?
                 };
-                let Some((_, info)) = types.into_iter().find(|(i, _)| *i == index) else {
+                let Some(info) = types.get(&index) else {
                     return Err(Error::input(
                         path,
                         where_,
@@ -136,8 +141,17 @@ impl LoadedScenario {
                         ),
                     ));
                 };
-                let mut desc = info.description;
-                desc.name = info.name;
+                let Some(mut desc) = info.description.clone() else {
+                    return Err(Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: the run did not keep the body of type {index} (its peak was {}; a run keeps the bodies of types that reached `bodies_from_peak` creatures, and of those alive at its end): rerun it with `--all-bodies`, or name a type it kept",
+                            info.peak
+                        ),
+                    ));
+                };
+                desc.name = info.name.clone();
                 (desc, file)
             } else {
                 let file = base.join(&entry.creature);

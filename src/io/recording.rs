@@ -12,7 +12,7 @@ use serde::Deserialize;
 use crate::base::error::{Error, Result};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
-use crate::evolution::species::TypeInfo;
+use crate::evolution::species::TypeTable;
 use crate::io::checkpoint::Checkpoint;
 
 /// A run folder: what its `summary.json` says, and every type that lived in it.
@@ -24,8 +24,8 @@ pub struct RunFolder {
     pub steps: u64,
     pub torus: Torus,
     pub physics: Physics,
-    /// By type index: `types[i]` is type `i`.
-    pub types: Vec<TypeInfo>,
+    /// Every type that lived in it, by index; a type whose body the run did not keep has none.
+    pub types: TypeTable,
 }
 
 #[derive(Deserialize)]
@@ -41,7 +41,8 @@ struct SummaryHead {
 }
 
 impl RunFolder {
-    /// Opens a run folder: its `summary.json` (required), its types from `types.ron`, else from
+    /// Opens a run folder: its `summary.json` (required), its types from `types.csv` (or an
+    /// earlier version's `types.ron`), else from
     /// its last checkpoint, else from the founders of the scenario it ran.
     pub fn open(dir: &Path) -> Result<RunFolder> {
         let summary = dir.join(crate::io::output::SUMMARY);
@@ -66,21 +67,8 @@ impl RunFolder {
                 .last()
                 .and_then(|(_, p)| Checkpoint::load(p).ok())
         };
-        let types_path = dir.join("types.ron");
-        let types = if types_path.exists() {
-            let listed = crate::evolution::species::load_types(&types_path)?;
-            let mut types = Vec::with_capacity(listed.len());
-            for (i, t) in listed {
-                if i as usize != types.len() {
-                    return Err(Error::input(
-                        &types_path,
-                        None,
-                        format!("type {i} is out of order: types must be numbered 0, 1, 2, …"),
-                    ));
-                }
-                types.push(t);
-            }
-            types
+        let types = if crate::io::history::has_types(dir) {
+            crate::io::history::load_types(dir)?
         } else if let Some(cp) = last_checkpoint() {
             cp.types
         } else {
@@ -143,26 +131,25 @@ impl RunFolder {
     /// Whether type `t` is a food type (a body without a mouth).
     pub fn is_food(&self, t: u32) -> bool {
         self.types
-            .get(t as usize)
-            .is_some_and(|t| t.description.mouth.is_none())
+            .get(&t)
+            .and_then(|t| t.description.as_ref())
+            .is_some_and(|d| d.mouth.is_none())
     }
 }
 
 /// The founding types of a scenario, in the order a fresh world registers them.
-fn founders_of(scenario_file: &str) -> Result<Vec<TypeInfo>> {
+fn founders_of(scenario_file: &str) -> Result<TypeTable> {
     let loaded = crate::io::population::LoadedScenario::load(Path::new(scenario_file))?;
     let mut keys: Vec<&str> = Vec::new();
-    let mut types = Vec::new();
+    let mut registry = crate::evolution::species::TypeRegistry::default();
     for g in &loaded.groups {
         if keys.contains(&g.type_key.as_str()) {
             continue;
         }
         keys.push(&g.type_key);
-        let mut registry = crate::evolution::species::TypeRegistry::default();
         registry.found(&g.desc, 0);
-        types.extend(registry.types);
     }
-    Ok(types)
+    Ok(registry.types)
 }
 
 fn list_checkpoints(dir: &Path) -> Vec<(u64, PathBuf)> {

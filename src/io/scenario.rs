@@ -172,6 +172,10 @@ pub struct OutputOptions {
     pub checkpoint_every: Option<u64>,
     /// Output folder if the command line names none; `runs/<name>` if absent.
     pub dir: Option<String>,
+    /// Keep the body (in `bodies.jsonl.gz`) of every type that reached this many creatures at
+    /// once, besides founders and the types alive at the end and their ancestors; 0 keeps
+    /// every type's body. Default [`crate::io::history::BODIES_FROM_PEAK`].
+    pub bodies_from_peak: Option<u64>,
 }
 
 impl Scenario {

@@ -36,18 +36,19 @@ pub struct GalleryEntry {
 /// Steps each body is simulated alone to measure its speed.
 pub const SPEED_STEPS: u64 = 2000;
 
-fn entry(run: &RunFolder, t: u32, title: String) -> GalleryEntry {
-    let info = &run.types[t as usize];
-    let motion = solo_motion(&info.description, run.physics, SPEED_STEPS);
-    GalleryEntry {
+fn entry(run: &RunFolder, t: u32, title: String) -> Option<GalleryEntry> {
+    let info = run.types.get(&t)?;
+    let body = info.description.as_ref()?;
+    let motion = solo_motion(body, run.physics, SPEED_STEPS);
+    Some(GalleryEntry {
         title,
         species: t,
-        desc: info.description.clone(),
+        desc: body.clone(),
         alive: info.alive,
         captures: info.captures,
         speed: motion.speed,
         heading: motion.heading_degrees,
-    }
+    })
 }
 
 /// The `top` most numerous types with a mouth alive at the end of the run in `run`.
@@ -55,15 +56,14 @@ pub fn entries_of_run(run: &RunFolder, top: usize) -> Vec<GalleryEntry> {
     let mut alive: Vec<(u32, u64)> = run
         .types
         .iter()
-        .enumerate()
-        .filter(|(i, t)| t.alive > 0 && !run.is_food(*i as u32))
-        .map(|(i, t)| (i as u32, t.alive))
+        .filter(|(i, t)| t.alive > 0 && !run.is_food(**i))
+        .map(|(&i, t)| (i, t.alive))
         .collect();
     alive.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
     alive
         .into_iter()
         .take(top)
-        .map(|(t, _)| entry(run, t, run.types[t as usize].name.clone()))
+        .filter_map(|(t, _)| entry(run, t, run.types.get(&t)?.name.clone()))
         .collect()
 }
 

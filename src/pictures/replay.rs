@@ -57,7 +57,8 @@ struct Data<'a> {
     seed: u64,
     steps: u64,
     world: [f64; 2],
-    types: Vec<TypeData<'a>>,
+    /// By type index (a JSON object), the types whose bodies the run kept.
+    types: std::collections::BTreeMap<u32, TypeData<'a>>,
     frames: Vec<FrameData>,
     /// `[step, predator, predator_type, prey, prey_type, child or null]`.
     events: Vec<(u64, u64, u32, u64, u32, Option<u64>)>,
@@ -109,17 +110,16 @@ fn page(
     let types = run
         .types
         .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let d = &t.description;
-            TypeData {
+        .filter_map(|(&i, t)| Some((i, t, t.description.as_ref()?)))
+        .map(|(i, t, d)| {
+            let data = TypeData {
                 name: &t.name,
                 parent: t.parent,
                 parent_name: t
                     .parent
-                    .map(|p| run.types.get(p as usize).map_or("?", |x| x.name.as_str())),
+                    .map(|p| run.types.get(&p).map_or("?", |x| x.name.as_str())),
                 food: d.mouth.is_none(),
-                colour: type_colour(i as u32, d.mouth.is_none()).hex(),
+                colour: type_colour(i, d.mouth.is_none()).hex(),
                 heart: d.heart,
                 mouth: d.mouth,
                 segments: d
@@ -162,7 +162,8 @@ fn page(
                 born: t.born,
                 captures: t.captures,
                 alive: t.alive,
-            }
+            };
+            (i, data)
         })
         .collect();
     let frames = kept_frames(frames.len(), max_frames)

@@ -36,8 +36,10 @@ pub fn populations(
     events: &[CaptureEvent],
     samples: usize,
 ) -> Result<Populations> {
-    let n = run.types.len();
-    let mut count: Vec<i64> = run.types.iter().map(|t| t.born as i64).collect();
+    let n = type_slots(run);
+    let mut count: Vec<i64> = (0..n as u32)
+        .map(|t| run.types.get(&t).map_or(0, |t| t.born as i64))
+        .collect();
     for e in events {
         if let Some((_, t)) = e.child
             && let Some(c) = count.get_mut(t as usize)
@@ -64,7 +66,8 @@ pub fn populations(
     for e in &events[next..] {
         apply(&mut count, e);
     }
-    for (t, info) in run.types.iter().enumerate().take(n) {
+    for (&t, info) in &run.types {
+        let t = t as usize;
         if count[t] != info.alive as i64 {
             return Err(Error::Usage(format!(
                 "{}: the events do not add up to the types' counts (type {t}: {} from the events, {} in types.ron); contest and tournament runs log no events, so have no lineage",
@@ -78,6 +81,11 @@ pub fn populations(
         *last = snapshot(&count);
     }
     Ok(Populations { steps, counts })
+}
+
+/// One more than the highest type index: the length of tables indexed by type.
+fn type_slots(run: &RunFolder) -> usize {
+    run.types.keys().next_back().map_or(0, |&t| t as usize + 1)
 }
 
 fn apply(count: &mut [i64], e: &CaptureEvent) {
@@ -95,9 +103,10 @@ fn apply(count: &mut [i64], e: &CaptureEvent) {
 /// ancestors and the founders each get a band; the rest are counted in their nearest drawn
 /// ancestor. The ten most abundant are named in the legend.
 pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPlot {
-    let n = run.types.len();
+    let n = type_slots(run);
     let parent = |t: usize| {
-        run.types[t]
+        run.types
+            .get(&(t as u32))?
             .parent
             .map(|p| p as usize)
             .filter(|&p| p < n && p != t)
@@ -198,11 +207,9 @@ pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPl
     ));
     // Named bands first, for the legend, then the rest, keeping the pre-order for nesting.
     for &t in &order {
-        let info = &run.types[t];
-        let name = if named.contains(&t) {
-            format!("{} (peak {})", info.name, info.peak)
-        } else {
-            String::new()
+        let name = match run.types.get(&(t as u32)) {
+            Some(info) if named.contains(&t) => format!("{} (peak {})", info.name, info.peak),
+            _ => String::new(),
         };
         plot.bands.push(Band {
             name,
@@ -265,10 +272,10 @@ pub fn captures_plot(run: &RunFolder, events: &[CaptureEvent]) -> LinePlot {
     plot
 }
 
-/// The most numerous type with a mouth at each sample (`None` where there is none), and its
-/// solo speed, measured once per type.
+/// The most numerous type with a mouth at each sample (`None` where there is none, or where
+/// the run did not keep its body), and its solo speed, measured once per type.
 pub fn dominant_speeds(run: &RunFolder, pops: &Populations) -> Vec<(u64, Option<(u32, f64)>)> {
-    let mut speeds: BTreeMap<u32, f64> = BTreeMap::new();
+    let mut speeds: BTreeMap<u32, Option<f64>> = BTreeMap::new();
     pops.steps
         .iter()
         .zip(&pops.counts)
@@ -279,16 +286,12 @@ pub fn dominant_speeds(run: &RunFolder, pops: &Populations) -> Vec<(u64, Option<
                 .filter(|&(t, &n)| n > 0 && !run.is_food(t as u32))
                 .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
                 .map(|(t, _)| t as u32);
-            let v = top.map(|t| {
+            let v = top.and_then(|t| {
                 let speed = *speeds.entry(t).or_insert_with(|| {
-                    crate::sim::measure::solo_motion(
-                        &run.types[t as usize].description,
-                        run.physics,
-                        2000,
-                    )
-                    .speed
+                    let body = run.types.get(&t)?.description.as_ref()?;
+                    Some(crate::sim::measure::solo_motion(body, run.physics, 2000).speed)
                 });
-                (t, speed)
+                Some((t, speed?))
             });
             (s, v)
         })
@@ -312,7 +315,7 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
             run.seed,
             last.map_or(String::new(), |(t, v)| format!(
                 ": {} at the end, {v:.2}",
-                run.types[t as usize].name
+                run.types.get(&t).map_or("?", |x| x.name.as_str())
             ))
         ),
         &format!("step ({changes} changes of the most numerous type)"),
@@ -327,8 +330,11 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
         if let Some((t, speed)) = v
             && previous != Some(t)
         {
-            plot.notes
-                .push((step as f64, speed, run.types[t as usize].name.clone()));
+            plot.notes.push((
+                step as f64,
+                speed,
+                run.types.get(&t).map_or("?".into(), |x| x.name.clone()),
+            ));
         }
         previous = v.map(|v| v.0);
     }
@@ -375,7 +381,7 @@ mod tests {
         TypeInfo {
             name: name.into(),
             parent,
-            description: CreatureDesc {
+            description: Some(CreatureDesc {
                 name: name.into(),
                 points: vec![
                     PointDesc {
@@ -392,7 +398,7 @@ mod tests {
                 segments: Vec::new(),
                 heart: 0,
                 mouth: mouth.then_some(1),
-            },
+            }),
             mutations: Vec::new(),
             first_step: 0,
             extinct_step: None,
@@ -431,12 +437,14 @@ mod tests {
             steps: 100,
             torus: crate::base::torus::Torus::default(),
             physics: crate::base::physics::Physics::default(),
-            types: vec![
-                info("food", None, 4, 1, false),
-                info("A", None, 2, 1, true),
-                info("B", Some(1), 1, 1, true),
-                info("C", Some(2), 2, 2, true),
-            ],
+            types: (0..)
+                .zip([
+                    info("food", None, 4, 1, false),
+                    info("A", None, 2, 1, true),
+                    info("B", Some(1), 1, 1, true),
+                    info("C", Some(2), 2, 2, true),
+                ])
+                .collect(),
         };
         (run, events)
     }
@@ -450,7 +458,9 @@ mod tests {
         assert_eq!(p.counts[2], vec![3, 2, 0, 0]);
         assert_eq!(p.counts[10], vec![1, 1, 1, 2]);
         let mut wrong = run.clone();
-        wrong.types[3].alive = 5;
+        if let Some(c) = wrong.types.get_mut(&3) {
+            c.alive = 5;
+        }
         assert!(populations(&wrong, &events, 10).is_err());
     }
 

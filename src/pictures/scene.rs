@@ -12,7 +12,7 @@ use crate::base::clock::SimClock;
 use crate::base::error::{Error, Result};
 use crate::base::torus::Torus;
 use crate::body::{Creature, Frictions, Organs, Points, Segments, Sensor, Sensors};
-use crate::evolution::species::{TypeInfo, TypeRegistry};
+use crate::evolution::species::{TypeRegistry, TypeTable};
 use crate::io::checkpoint::Checkpoint;
 use crate::io::recording::{Frame, RunFolder};
 
@@ -74,8 +74,8 @@ pub struct Scene {
     pub torus: Torus,
     pub step: u64,
     pub creatures: Vec<SceneCreature>,
-    /// Every type, by index (for colours: food types, bodies without a mouth, are grey).
-    pub types: Vec<TypeInfo>,
+    /// The types, by index (for colours: food types, bodies without a mouth, are grey).
+    pub types: TypeTable,
     pub trails: Vec<Trail>,
 }
 
@@ -96,8 +96,9 @@ impl Scene {
     /// Whether type `t` is a food type (no mouth).
     pub fn is_food(&self, t: u32) -> bool {
         self.types
-            .get(t as usize)
-            .is_some_and(|t| t.description.mouth.is_none())
+            .get(&t)
+            .and_then(|t| t.description.as_ref())
+            .is_some_and(|d| d.mouth.is_none())
     }
 
     /// The world a checkpoint holds.
@@ -138,12 +139,12 @@ impl Scene {
     }
 
     /// A recorded frame; each creature's segments, heart, mouth and sensors are its type's.
-    pub fn from_frame(frame: &Frame, types: &[TypeInfo], torus: Torus) -> Scene {
+    pub fn from_frame(frame: &Frame, types: &TypeTable, torus: Torus) -> Scene {
         let creatures = frame
             .creatures
             .iter()
             .map(|c| {
-                let desc = types.get(c.species as usize).map(|t| &t.description);
+                let desc = types.get(&c.species).and_then(|t| t.description.as_ref());
                 let n = c.points.len();
                 SceneCreature {
                     id: c.id,
@@ -167,7 +168,7 @@ impl Scene {
             torus,
             step: frame.step,
             creatures,
-            types: types.to_vec(),
+            types: types.clone(),
             trails: Vec::new(),
         }
     }
@@ -178,7 +179,7 @@ impl Scene {
         let step = world.get_resource::<SimClock>().map_or(0, |c| c.step);
         let types = world
             .get_resource::<TypeRegistry>()
-            .map_or_else(Vec::new, |t| t.types.clone());
+            .map_or_else(TypeTable::new, |t| t.types.clone());
         let mut q = world.query::<(&Creature, &Points, &Frictions, &Organs, &Segments, &Sensors)>();
         let mut creatures: Vec<SceneCreature> = q
             .iter(world)

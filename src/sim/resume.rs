@@ -106,6 +106,7 @@ impl Checkpoint {
             initial_placement_failures,
             counters: EvolutionCounters::of(world),
             types: world.resource::<TypeRegistry>().types.clone(),
+            type_count: Some(world.resource::<TypeRegistry>().count()),
             creatures,
         }
     }
@@ -121,9 +122,17 @@ impl Checkpoint {
         world.resource_mut::<SimClock>().step = self.step;
         world.insert_resource(SimRng(self.rng.clone()));
         world.insert_resource(CreatureIds { next: self.next_id });
-        world.insert_resource(TypeRegistry {
-            types: self.types.clone(),
-        });
+        // A format-1 checkpoint holds every type that ever lived: the types nothing keeps
+        // leave at once (dropped: a run resumed from it writes types.csv from here on).
+        let mut types = TypeRegistry::from_table(
+            self.types.clone(),
+            self.type_count.unwrap_or(self.types.len() as u32),
+        );
+        let indices: Vec<u32> = types.types.keys().rev().copied().collect();
+        for i in indices {
+            types.release(i, self.step);
+        }
+        world.insert_resource(types);
         if world.contains_resource::<EvolutionCounters>() {
             world.insert_resource(self.counters);
         }

@@ -8,17 +8,17 @@
 //! | `summary.json` | always | see [`Summary`] |
 //! | `census.csv` | the world evolves | every `census_every` steps (and step 0) |
 //! | `events.csv` | the world evolves | one row per capture |
-//! | `types.ron` | the world evolves | every type that ever lived, by index: name, parent, body, counts |
+//! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
+//! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
 //! | `checkpoints/step_NNNNNNNNNN.json` | `checkpoint_every` | the whole state; also at the end |
 //!
-//! A resumed run writing into the folder of the run it resumes keeps the rows of `census.csv`,
-//! `events.csv` and `positions.csv` up to the checkpoint and continues them, so the folder ends
-//! as an uninterrupted run's would.
+//! A resumed run writing into the folder of the run it resumes keeps the rows of its tables up
+//! to the checkpoint and continues them, so the folder ends as an uninterrupted run's would.
+//! What a run holds in memory and in its checkpoints follows the living world, not its
+//! history: types leave the registry as their lines die out, and are written to `types.csv`
+//! as they go.
 
-use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -26,11 +26,13 @@ use serde::Serialize;
 
 use crate::base::error::{Error, Result};
 use crate::evolution::reproduction::{EventLog, EvolutionCounters};
-use crate::evolution::species::{TypeInfo, TypeRegistry};
+use crate::evolution::species::TypeRegistry;
 use crate::io::checkpoint::Checkpoint;
-use crate::io::output::{Marker, RunFolder, partial_name, write_atomic};
+use crate::io::history::{self, KeepBodies};
+use crate::io::output::{Marker, RunFolder, write_atomic};
 use crate::io::population::LoadedScenario;
 use crate::io::scenario::Scenario;
+use crate::io::table::{Table, csv_step};
 use crate::sim::headless::{CreatureReport, Simulation};
 
 /// Where a run starts.
@@ -115,110 +117,6 @@ const EVENTS_HEADER: &str =
     "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
 const POSITIONS_HEADER: &str = "step,creature,type,point,x,y,friction";
 
-/// A CSV file written under a temporary name, renamed into place by [`Table::finish`]. A table
-/// dropped unfinished (the run failed) removes its temporary file, and puts back the rows of the
-/// killed run it continued, so that nothing is left half-written and nothing already written
-/// is lost.
-struct Table {
-    path: PathBuf,
-    tmp: PathBuf,
-    /// The killed run's rows, moved aside while they are copied into `tmp`.
-    aside: Option<PathBuf>,
-    out: Option<BufWriter<File>>,
-}
-
-impl Table {
-    /// Starts `path` with `header`. With `keep` (a resumed run), first copies the rows of the
-    /// interrupted run whose step (first column) passes it: from `path` if that run finished,
-    /// else from its temporary file (a run killed before its end), skipping a last row cut
-    /// short by the kill.
-    fn create(path: PathBuf, header: &str, keep: Option<&dyn Fn(u64) -> bool>) -> Result<Table> {
-        let tmp = partial_name(&path);
-        // A killed run's rows are in `tmp`, which is about to be rewritten: move them aside.
-        let aside = tmp.with_extension("resume");
-        let source = match keep {
-            Some(_) if path.exists() => Some(path.clone()),
-            Some(_) if tmp.exists() => {
-                std::fs::rename(&tmp, &aside).map_err(|e| Error::io(&tmp, "read", e))?;
-                Some(aside.clone())
-            }
-            _ => None,
-        };
-        let mut table = Table {
-            aside: (source.as_ref() == Some(&aside)).then_some(aside),
-            path,
-            out: None,
-            tmp,
-        };
-        let file = File::create(&table.tmp).map_err(|e| Error::io(&table.path, "create", e))?;
-        let mut out = BufWriter::new(file);
-        let shown = table.path.clone();
-        let w = |e| Error::io(&shown, "write", e);
-        writeln!(out, "{header}").map_err(w)?;
-        if let (Some(keep), Some(source)) = (keep, source.as_ref()) {
-            let columns = header.split(',').count();
-            let old = File::open(source).map_err(|e| Error::io(source, "read", e))?;
-            for line in BufReader::new(old).lines().skip(1) {
-                let line = line.map_err(|e| Error::io(source, "read", e))?;
-                let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
-                if step.is_some_and(keep) && line.split(',').count() == columns {
-                    writeln!(out, "{line}").map_err(w)?;
-                }
-            }
-        }
-        table.out = Some(out);
-        Ok(table)
-    }
-
-    fn writer(&mut self) -> Result<&mut BufWriter<File>> {
-        self.out
-            .as_mut()
-            .ok_or_else(|| Error::Usage(format!("{}: table already closed", self.path.display())))
-    }
-
-    // Errors name the file by its final name: the temporary one is an implementation detail.
-    fn row(&mut self, args: std::fmt::Arguments<'_>) -> Result<()> {
-        let path = self.path.clone();
-        let out = self.writer()?;
-        out.write_fmt(args)
-            .and_then(|_| out.write_all(b"\n"))
-            .map_err(|e| Error::io(&path, "write", e))
-    }
-
-    /// Pushes what is buffered to the (temporary) file, so progress can be watched.
-    fn flush(&mut self) -> Result<()> {
-        let path = self.path.clone();
-        self.writer()?
-            .flush()
-            .map_err(|e| Error::io(&path, "write", e))
-    }
-
-    fn finish(mut self) -> Result<()> {
-        let path = self.path.clone();
-        let out = self.writer()?;
-        out.flush()
-            .and_then(|_| out.get_ref().sync_all())
-            .map_err(|e| Error::io(&path, "write", e))?;
-        self.out = None;
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))?;
-        if let Some(aside) = self.aside.take() {
-            let _ = std::fs::remove_file(aside);
-        }
-        Ok(())
-    }
-}
-
-impl Drop for Table {
-    fn drop(&mut self) {
-        if self.out.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-            if let Some(aside) = self.aside.take() {
-                let _ = std::fs::rename(aside, &self.tmp);
-            }
-        }
-    }
-}
-
 fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     let step = sim.steps_done();
     let population = sim.creatures().len();
@@ -268,6 +166,55 @@ fn drain_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
             e.prey_type,
             e.mutations.join(" ")
         ))?;
+    }
+    Ok(())
+}
+
+/// Writes the types that left the registry since the last call: a `types.csv` row each, and
+/// the body of those that mattered ([`KeepBodies`]).
+fn drain_departed(
+    types: &mut Table,
+    bodies: &mut Table,
+    sim: &mut Simulation,
+    keep: KeepBodies,
+) -> Result<()> {
+    let departed = sim
+        .world_mut()
+        .resource_mut::<TypeRegistry>()
+        .take_departed();
+    for d in &departed {
+        let body = d
+            .info
+            .description
+            .as_ref()
+            .filter(|_| keep.keeps(&d.info, false));
+        types.row(format_args!(
+            "{}",
+            history::type_row(d.step, d.index, &d.info, body.is_some())
+        ))?;
+        if let Some(body) = body {
+            bodies.row(format_args!(
+                "{}",
+                history::body_line(d.step, d.index, body)?
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+/// At the end: a row and the body of every type still kept (founders, the living, their
+/// ancestors), at the last step.
+fn write_kept_types(types: &mut Table, bodies: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let step = sim.steps_done();
+    let registry = sim.world().resource::<TypeRegistry>();
+    for (&index, info) in &registry.types {
+        types.row(format_args!(
+            "{}",
+            history::type_row(step, index, info, info.description.is_some())
+        ))?;
+        if let Some(body) = &info.description {
+            bodies.row(format_args!("{}", history::body_line(step, index, body)?))?;
+        }
     }
     Ok(())
 }
@@ -470,19 +417,70 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let resumed = resumed_from > 0 && resuming_in_place;
     let upto = move |s: u64| s <= resumed_from;
     let before = move |s: u64| s < resumed_from;
-    let table = |wanted: bool, name: &str, header: &str, keep: &dyn Fn(u64) -> bool| {
+    let table = |wanted: bool,
+                 name: &str,
+                 header: &str,
+                 step_of: &dyn Fn(&str) -> Option<u64>,
+                 keep: &dyn Fn(u64) -> bool| {
         wanted
-            .then(|| Table::create(out.join(name), header, resumed.then_some(keep)))
+            .then(|| Table::create(out.join(name), header, step_of, resumed.then_some(keep)))
             .transpose()
     };
-    let mut census = table(evolves, "census.csv", CENSUS_HEADER, &upto)?;
-    let mut events = table(evolves, "events.csv", EVENTS_HEADER, &before)?;
+    let mut census = table(
+        evolves,
+        "census.csv",
+        CENSUS_HEADER,
+        &csv_step(CENSUS_HEADER.split(',').count()),
+        &upto,
+    )?;
+    let mut events = table(
+        evolves,
+        "events.csv",
+        EVENTS_HEADER,
+        &csv_step(EVENTS_HEADER.split(',').count()),
+        &before,
+    )?;
     let mut positions = table(
         output.record_every.is_some(),
         "positions.csv",
         POSITIONS_HEADER,
+        &csv_step(POSITIONS_HEADER.split(',').count()),
         &upto,
     )?;
+    // Types leave the registry during a step, so their rows are of the steps before the
+    // checkpoint's; those still kept at the end are written at the last step, and are in the
+    // checkpoint again.
+    let mut types = table(
+        evolves,
+        history::TYPES_CSV,
+        history::TYPES_HEADER,
+        &history::type_row_step,
+        &before,
+    )?;
+    let mut bodies = table(
+        evolves,
+        history::BODIES,
+        "",
+        &history::body_line_step,
+        &before,
+    )?;
+    // A run that records positions keeps every body, so that its replay draws every creature.
+    let from_peak = output
+        .bodies_from_peak
+        .unwrap_or(if output.record_every.is_some() {
+            0
+        } else {
+            history::BODIES_FROM_PEAK
+        });
+    let keep_bodies = KeepBodies {
+        from_peak,
+        all: from_peak == 0,
+    };
+    if evolves {
+        sim.world_mut()
+            .resource_mut::<TypeRegistry>()
+            .record_departures = true;
+    }
     if resumed_from == 0 || !resuming_in_place {
         if let Some(t) = census.as_mut() {
             census_row(t, &mut sim)?;
@@ -526,7 +524,14 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             if let Some(t) = events.as_mut() {
                 drain_events(t, &mut sim)?;
             }
-            for t in [census, events, positions].into_iter().flatten() {
+            if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+                drain_departed(t, b, &mut sim, keep_bodies)?;
+                write_kept_types(t, b, &mut sim)?;
+            }
+            for t in [census, events, positions, types, bodies]
+                .into_iter()
+                .flatten()
+            {
                 t.finish()?;
             }
             return Err(Error::Unstable {
@@ -537,6 +542,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         done = next;
         if let Some(t) = events.as_mut() {
             drain_events(t, &mut sim)?;
+        }
+        if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+            drain_departed(t, b, &mut sim, keep_bodies)?;
         }
         if let Some(t) = census.as_mut()
             && done % census_every == 0
@@ -554,9 +562,15 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         {
             // What the tables hold up to here reaches the disk before the checkpoint does, so
             // a run killed after it can be resumed with all its rows.
-            for t in [census.as_mut(), events.as_mut(), positions.as_mut()]
-                .into_iter()
-                .flatten()
+            for t in [
+                census.as_mut(),
+                events.as_mut(),
+                positions.as_mut(),
+                types.as_mut(),
+                bodies.as_mut(),
+            ]
+            .into_iter()
+            .flatten()
             {
                 t.flush()?;
             }
@@ -575,24 +589,15 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
-    for t in [census, events, positions].into_iter().flatten() {
-        t.finish()?;
+    if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+        drain_departed(t, b, &mut sim, keep_bodies)?;
+        write_kept_types(t, b, &mut sim)?;
     }
-    if evolves {
-        let types = sim.world().resource::<TypeRegistry>();
-        let records: BTreeMap<u32, &TypeInfo> = types
-            .types
-            .iter()
-            .enumerate()
-            .map(|(i, info)| (i as u32, info))
-            .collect();
-        let pretty = ron::ser::PrettyConfig::new()
-            .struct_names(false)
-            .compact_structs(true)
-            .depth_limit(4);
-        let text = ron::ser::to_string_pretty(&records, pretty)
-            .map_err(|e| Error::Usage(format!("cannot encode types.ron: {e}")))?;
-        write_atomic(&out.join("types.ron"), text.as_bytes())?;
+    for t in [census, events, positions, types, bodies]
+        .into_iter()
+        .flatten()
+    {
+        t.finish()?;
     }
     if output.checkpoint_every.is_some() {
         save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
@@ -636,16 +641,17 @@ fn summarise(
     let world = sim.world();
     let types = world.resource::<TypeRegistry>();
     let counters = EvolutionCounters::of(world);
-    let most_numerous = types.most_numerous().map(|(t, count)| {
-        let info = &types.types[t as usize];
-        TopType {
+    let most_numerous = types.most_numerous().and_then(|(t, count)| {
+        let info = types.types.get(&t)?;
+        let body = info.description.as_ref()?;
+        Some(TopType {
             r#type: t,
             name: info.name.clone(),
             count,
             parent: info.parent,
-            points: info.description.points.len(),
-            segments: info.description.segments.len(),
-        }
+            points: body.points.len(),
+            segments: body.segments.len(),
+        })
     });
     let steps = sim.steps_done();
     let run = steps - resumed_from;
@@ -668,7 +674,7 @@ fn summarise(
         captures: counters.captures,
         births: counters.births,
         placement_failures: counters.placement_failures + sim.placement_failures,
-        types_ever: types.types.len(),
+        types_ever: types.count() as usize,
         live_types: types.live_types(),
         most_numerous,
         state_hash: format!("{:016x}", sim.state_hash()),
@@ -683,4 +689,4 @@ fn summarise(
     }
 }
 
-pub use crate::evolution::species::load_types;
+pub use crate::io::history::load_types;

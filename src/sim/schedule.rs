@@ -149,9 +149,12 @@ pub fn run_steps(world: &mut World, n: u64) {
                 false
             });
             // What `App::update` does for a host app: keep change ticks from wrapping (a u32
-            // counter, ~10 per step) on runs of billions of steps. A no-op until enough ticks
-            // have passed.
+            // counter, ~10 per step) on runs of billions of steps (a no-op until enough ticks
+            // have passed), and let go of the removed-component records that every despawn
+            // leaves (nothing here reads them: observers see creatures go), which would
+            // otherwise grow with every capture of the run.
             world.check_change_ticks();
+            world.clear_trackers();
             if stopped {
                 break;
             }
