@@ -319,3 +319,26 @@ fn an_earlier_versions_run_folder_still_reads() {
     let out = stickyfeet(&["contest", "c.ron", "--out", "c", "--quiet"], dir.path());
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// Every despawned creature leaves a record per component for Bevy's `RemovedComponents`;
+/// nothing here reads them (observers see creatures go), and kept they grew with every capture
+/// of a run. The stepping loop lets them go, as `App::update` does for a host.
+#[test]
+fn the_records_of_despawned_creatures_do_not_pile_up() {
+    let mut sim = sticky_feet::sim::headless::Simulation::from_scenario(&scenario("waddler"));
+    let pending = |sim: &sticky_feet::sim::headless::Simulation| -> usize {
+        sim.world()
+            .removed_components()
+            .iter()
+            .map(|(_, m)| m.len())
+            .sum()
+    };
+    let gone: Vec<_> = sim.creatures().into_iter().map(|(e, _)| e).collect();
+    assert!(!gone.is_empty());
+    for e in gone {
+        sim.world_mut().despawn(e);
+    }
+    assert!(pending(&sim) > 0, "a despawn leaves records");
+    sim.step(2 * sticky_feet::sim::schedule::TICK_CHECK_STEPS);
+    assert_eq!(pending(&sim), 0);
+}
