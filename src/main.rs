@@ -195,15 +195,18 @@ Examples:
     },
     /// Measure bodies alone: speed, heading, and how far their sensors turn them towards a heart.
     #[command(
-        after_help = "PATH is a creature file, a run folder (its types.csv and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species).
+        after_help = "PATH is a creature file, a run folder (its types.csv and summary.json), a checkpoint, or an\noriginal program's creature file (one row per species, its first creature; --per-creature: one\nrow per creature of a checkpoint or an original file).
 Columns: type, name, alive (at the end of the run), points, segments, speed (centre-of-mass
-displacement per 1,000 steps over the second half of --steps), heading (degrees from the
-heart→mouth direction, 0 = mouth first), sensor_turn (degrees closer to a heart placed at its
-first live sensor after 300 steps; blank: no live sensor).
+displacement per 1,000 steps over the second half of --steps), pace (path length per 1,000
+steps, in chords of 50), heading (direction of that displacement from the heart→mouth direction
+averaged over the same steps on the circle, degrees in (-180, 180]: 0 mouth first, ±180 tail
+first; as the figures measured from the original are), sensor_turn (degrees closer to a heart
+placed at its first live sensor after 300 steps; blank: no live sensor).
 
 Examples:
   stickyfeet speed assets/creatures/ancestor.ron
-  stickyfeet speed runs/lone_ancestor --top 5"
+  stickyfeet speed runs/lone_ancestor --top 5
+  stickyfeet speed tests/data/turk-files/run24-creatures_2000000.txt --per-creature"
     )]
     Speed {
         path: PathBuf,
@@ -213,6 +216,9 @@ Examples:
         /// For a run: the most numerous types alive at the end (and the founders).
         #[arg(long, default_value_t = 10)]
         top: usize,
+        /// One row per creature (of a checkpoint or an original file), not per type.
+        #[arg(long)]
+        per_creature: bool,
     },
     /// Read an original program's creature file into creature files and a scenario.
     #[command(
@@ -396,7 +402,12 @@ fn main() -> ExitCode {
             quiet,
             threads,
         } => cli::contest::contest(scenario, steps, seed, out, force, quiet, threads),
-        Command::Speed { path, steps, top } => cli::speed::speed(&path, steps, top),
+        Command::Speed {
+            path,
+            steps,
+            top,
+            per_creature,
+        } => cli::speed::speed(&path, steps, top, per_creature),
         Command::Tournament {
             source,
             group,

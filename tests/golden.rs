@@ -62,12 +62,14 @@ fn tournament() {
     assert_eq!(hash(dir.path(), &args, "t", true), "15892d1ad0efa77d");
 }
 
+/// Moved from b9b9463112d0adc5 when the file's time came to be read as written (60333.348, not
+/// the binary32 60333.34765625): every imported phase is f·time further on.
 #[test]
 fn original_run24_at_20000_steps() {
     let dir = tempfile::tempdir().expect("temp dir");
     let s = scenario_file("original_run24.ron");
     let args = ["run", &s, "--steps", "20000"];
-    assert_eq!(hash(dir.path(), &args, "o", false), "b9b9463112d0adc5");
+    assert_eq!(hash(dir.path(), &args, "o", false), "3845555b07436956");
 }
 
 /// The main job (2,000,000 steps, seed 3, the replication's slowest run), and resumes from its

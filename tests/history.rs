@@ -65,16 +65,16 @@ fn run(dir: &Path, args: &[&str]) {
 #[test]
 fn the_history_lists_every_type_once_and_the_checkpoint_only_the_living_lines() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let steps = 50_000u64;
+    let steps = 60_000u64;
     run(
         dir.path(),
         &[
             "--seed",
             "7",
             "--steps",
-            "50000",
+            "60000",
             "--checkpoint-every",
-            "50000",
+            "60000",
             "--out",
             "r",
         ],
@@ -87,7 +87,7 @@ fn the_history_lists_every_type_once_and_the_checkpoint_only_the_living_lines() 
     // Some types left during the run; the rest were written at its end.
     let left_early = rows.values().filter(|r| r["left"] != steps.to_string());
     assert!(left_early.count() > 0, "no type left the registry");
-    let cp = Checkpoint::load(&r.join("checkpoints/step_0000050000.json")).expect("checkpoint");
+    let cp = Checkpoint::load(&r.join("checkpoints/step_0000060000.json")).expect("checkpoint");
     let kept: BTreeSet<u32> = rows
         .iter()
         .filter(|(_, r)| r["left"] == steps.to_string())
@@ -125,7 +125,24 @@ fn the_history_lists_every_type_once_and_the_checkpoint_only_the_living_lines() 
         }
     }
 
-    // Bodies: founders, types that reached 5 at once, and every type kept at the end.
+    // Only founders and living types hold a body in the checkpoint: an extinct ancestor wrote
+    // its body out as it died out.
+    assert!(
+        cp.types
+            .values()
+            .any(|t| t.alive == 0 && t.parent.is_some()),
+        "no extinct ancestor is kept: the world was not busy enough"
+    );
+    for (i, t) in &cp.types {
+        assert_eq!(
+            t.description.is_some(),
+            t.parent.is_none() || t.alive > 0,
+            "type {i}: {t:?}"
+        );
+    }
+    // Bodies: founders, types that reached 5 at once, every type kept at the end, and the
+    // ancestors of living types (some of whose lines died out later); `body` says which.
+    let in_file = bodies(&r);
     let expected: BTreeSet<u32> = rows
         .iter()
         .filter(|(i, r)| {
@@ -135,11 +152,21 @@ fn the_history_lists_every_type_once_and_the_checkpoint_only_the_living_lines() 
         })
         .map(|(&i, _)| i)
         .collect();
-    assert_eq!(bodies(&r), expected);
-    for (i, row) in &rows {
-        assert_eq!(row["body"] == "1", expected.contains(i), "{row:?}");
+    assert!(expected.is_subset(&in_file));
+    let parents: BTreeSet<u32> = rows
+        .values()
+        .filter_map(|r| r["parent"].parse().ok())
+        .collect();
+    for i in in_file.difference(&expected) {
+        assert!(
+            parents.contains(i),
+            "type {i}'s body kept, but it is no ancestor"
+        );
     }
-    assert!(expected.len() < ever as usize, "some bodies were let go");
+    for (i, row) in &rows {
+        assert_eq!(row["body"] == "1", in_file.contains(i), "{row:?}");
+    }
+    assert!(in_file.len() < ever as usize, "some bodies were let go");
 
     // With --all-bodies: every body, and the same history otherwise, in the same world.
     run(
@@ -148,7 +175,7 @@ fn the_history_lists_every_type_once_and_the_checkpoint_only_the_living_lines() 
             "--seed",
             "7",
             "--steps",
-            "50000",
+            "60000",
             "--all-bodies",
             "--out",
             "all",

@@ -6,6 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
+use sticky_feet::glam::DVec2;
 use sticky_feet::io::original::OriginalFile;
 use sticky_feet::prelude::*;
 use sticky_feet::sim::measure::solo_motion;
@@ -186,14 +187,43 @@ fn bad_files_are_refused_with_their_line() {
 /// program (`reference/original-measured.md`), and measured here for the same creature (each the
 /// only individual of its species, so the comparison is creature for creature). The original
 /// resumes a file at the time it records, so the bodies are taken on at that time.
-const SPEEDS: [(&str, i64, f64, f64); 6] = [
-    ("run24-creatures_0600000.txt", 97, 2.435, 2.43529),
+const SPEEDS: [(&str, i64, f64, f64); 9] = [
+    ("run24-creatures_0600000.txt", 97, 2.435, 2.43521),
     ("run24-creatures_0600000.txt", 85, 0.088, 0.08835),
-    ("run24-creatures_2000000.txt", 324, 9.533, 9.52812),
-    ("run24-creatures_2000000.txt", 247, 3.758, 3.76528),
-    ("run24-creatures_0200000.txt", 30, 2.362, 2.36205),
-    ("run06-creatures_0200000.txt", 8, 8.181, 8.18157),
+    ("run24-creatures_2000000.txt", 324, 9.533, 9.52158),
+    ("run24-creatures_2000000.txt", 247, 3.758, 3.75772),
+    ("run24-creatures_2000000.txt", 328, 5.524, 5.52358),
+    ("run24-creatures_2000000.txt", 330, 3.566, 3.56575),
+    ("run24-creatures_2000000.txt", 293, 0.153, 0.15269),
+    ("run24-creatures_0200000.txt", 30, 2.362, 2.36198),
+    ("run06-creatures_0200000.txt", 8, 8.181, 8.18131),
 ];
+
+/// The file's time is read as the decimal it is written (into f64), not rounded to binary32:
+/// feet switch on the sign of cos θ once a step, so a clock off by 2·10⁻³ (197024.78 read as
+/// 197024.78125) moves some bodies' speeds by several tenths of a per cent. With the clock as
+/// written, species 247 and 328 of run 24 at 2,000,000 steps crawl within 0.1 % of the
+/// original's speeds (3.758, 5.524); on the rounded clock they were 0.2 % off (3.76528,
+/// 5.53492).
+#[test]
+fn the_files_clock_is_read_as_written() {
+    let file = "run24-creatures_2000000.txt";
+    let text = std::fs::read_to_string(reference(file)).expect("file");
+    let f = OriginalFile::parse_with(&text, &reference(file), true).expect("reads");
+    assert_eq!(f.time, 197024.78);
+    assert_ne!(f.time, f64::from(197024.78_f32));
+    for (species, original) in [(247, 3.758), (328, 5.524)] {
+        let (_, body) = f
+            .bodies()
+            .find(|(c, _)| c.species == species)
+            .expect("species present");
+        let speed = solo_motion(&body, Physics::default(), 2000).speed;
+        assert!(
+            (speed - original).abs() < 0.001 * original,
+            "species {species}: {speed} vs the original's {original}"
+        );
+    }
+}
 
 #[test]
 fn evolved_creatures_crawl_here_as_fast_as_in_the_original() {
@@ -457,5 +487,84 @@ fn two_hearts_or_two_mouths_on_one_creature_are_refused() {
             "point 10.587331 29.729578 1.0 false true true",
         ),
         &["bad.txt:15:1:", "mouth", "point 0 already is"],
+    );
+}
+
+/// Directions measured from the original program (`reference/original-measured.md`): each
+/// species' heading, degrees from the heart→mouth axis, averaged over the window and over its
+/// individuals on the circle. Here: the same average of [`solo_motion`]'s headings.
+const HEADINGS: [(&str, i64, f64); 15] = [
+    ("run24-creatures_0200000.txt", 6, 66.0),
+    ("run24-creatures_0200000.txt", 3, 17.0),
+    ("run24-creatures_0200000.txt", 12, 67.0),
+    ("run24-creatures_0600000.txt", 98, 71.0),
+    ("run24-creatures_0600000.txt", 90, 59.0),
+    ("run24-creatures_2000000.txt", 219, 65.0),
+    ("run24-creatures_2000000.txt", 255, 65.0),
+    ("run24-creatures_2000000.txt", 240, 72.0),
+    ("run24-creatures_2000000.txt", 313, 43.0),
+    ("run24-creatures_2000000.txt", 267, 45.0),
+    ("run24-creatures_2000000.txt", 319, 59.0),
+    ("run24-creatures_2000000.txt", 118, 52.0),
+    ("run24-creatures_2000000.txt", 316, 59.0),
+    ("run24-creatures_2000000.txt", 324, 44.0),
+    ("run06-creatures_0200000.txt", 6, 90.0),
+];
+
+#[test]
+fn headings_are_measured_as_the_originals_figures_are() {
+    for (file, species, original) in HEADINGS {
+        let text = std::fs::read_to_string(reference(file)).expect("file");
+        let f = OriginalFile::parse_with(&text, &reference(file), true).expect("reads");
+        let mut sum = DVec2::ZERO;
+        for (_, body) in f.bodies().filter(|(c, _)| c.species == species) {
+            let heading = solo_motion(&body, Physics::default(), 2000)
+                .heading_degrees
+                .expect("it moves");
+            sum += DVec2::from_angle(heading.to_radians());
+        }
+        let mean = sum.to_angle().to_degrees();
+        let off = (mean - original + 180.0).rem_euclid(360.0) - 180.0;
+        assert!(
+            off.abs() < 1.5,
+            "{file} species {species}: heading {mean:.1}° vs the original's {original}°"
+        );
+    }
+}
+
+#[test]
+fn speed_per_creature_lists_every_individual() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = reference("run24-creatures_2000000.txt");
+    let out = stickyfeet(
+        &["speed", file.to_str().expect("utf-8"), "--per-creature"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let f = OriginalFile::parse_with(&std::fs::read_to_string(&file).expect("file"), &file, true)
+        .expect("reads");
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len(), f.creatures.len());
+    for (row, c) in rows.iter().zip(&f.creatures) {
+        assert!(
+            row.starts_with(&format!(
+                "{}\ts{}-i{}\t",
+                c.species, c.species, c.individual
+            )),
+            "{row}"
+        );
+    }
+    // A run folder holds types, not creatures.
+    let run = repo().join("tests/data/old-run");
+    let out = stickyfeet(
+        &["speed", run.to_str().expect("utf-8"), "--per-creature"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("give one of its checkpoints"),
+        "{}",
+        stderr(&out)
     );
 }

@@ -4,7 +4,70 @@ use sticky_feet::base::error::{Error, Result};
 use sticky_feet::body::creature::CreatureDesc;
 use sticky_feet::io::checkpoint::Checkpoint;
 
-pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
+/// `--per-creature`: one row per creature of an original file or a checkpoint.
+fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
+    use sticky_feet::base::physics::Physics;
+    let (physics, rows): (Physics, Vec<(u64, String, CreatureDesc)>) = if original {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(path, "read the creature file", e))?;
+        let file = sticky_feet::io::original::OriginalFile::parse_with(&text, path, true)?;
+        let rows = file
+            .bodies()
+            .map(|(c, body)| {
+                (
+                    c.species.max(0) as u64,
+                    format!("s{}-i{}", c.species, c.individual),
+                    body,
+                )
+            })
+            .collect();
+        (Physics::default(), rows)
+    } else {
+        let cp = Checkpoint::load(path)?;
+        let s = &cp.scenario;
+        let rows = cp
+            .creatures
+            .iter()
+            .map(|c| {
+                let name = cp.types.get(&c.species).map_or("?", |t| t.name.as_str());
+                (
+                    u64::from(c.species),
+                    format!("{name}-i{}", c.id),
+                    c.describe(&s.physics, &s.world),
+                )
+            })
+            .collect();
+        (s.physics, rows)
+    };
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "type\tcreature\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
+    );
+    for (species, name, d) in rows {
+        let motion = sticky_feet::sim::measure::solo_motion(&d, physics, steps);
+        let turn = sticky_feet::sim::measure::sensor_turn(&d, physics, 300);
+        let line = writeln!(
+            out,
+            "{species}\t{name}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
+            d.points.len(),
+            d.segments.len(),
+            motion.speed,
+            motion.pace,
+            motion
+                .heading_degrees
+                .map_or(String::new(), |h| format!("{h:.1}")),
+            turn.map_or(String::new(), |x| format!("{x:.1}")),
+        );
+        if line.is_err() {
+            break;
+        }
+    }
+    Ok(())
+}
+
+pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool) -> Result<()> {
     use sticky_feet::base::physics::Physics;
     use sticky_feet::evolution::species::TypeInfo;
     use sticky_feet::sim::measure::{sensor_turn, solo_motion};
@@ -16,6 +79,19 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize) -> Result<()> {
     }
     // A lone creature file has no count alive: its column is left blank.
     let mut counted = true;
+    let is_original = !path.is_dir()
+        && std::fs::read_to_string(path)
+            .is_ok_and(|t| sticky_feet::io::original::OriginalFile::recognise(&t));
+    let is_checkpoint = !path.is_dir() && path.extension().is_some_and(|x| x == "json");
+    if per_creature && !(is_original || is_checkpoint) {
+        return Err(Error::Usage(format!(
+            "{}: --per-creature lists the creatures of an original program's file or of a checkpoint; a run folder or a creature file holds types, not creatures (give one of its checkpoints)",
+            path.display()
+        )));
+    }
+    if per_creature {
+        return creatures(path, is_original, steps);
+    }
     let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
         let summary_path = path.join("summary.json");
         let text = std::fs::read_to_string(&summary_path)

@@ -2,11 +2,14 @@
 //!
 //! The registry keeps what the simulation needs and no more: every founding type, every type
 //! with a creature alive, and every ancestor of one (the lineage tree pruned to its living
-//! lines), each with its body. A type whose last creature dies and that has no kept
-//! descendant leaves the registry, and so may its ancestors in turn; a run writes each such
-//! type's record as it leaves ([`TypeRegistry::take_departed`], `types.csv` in a run folder),
-//! so memory follows the living world, not the history of the run. Nothing the simulation
-//! does depends on a type that left: only live creatures capture and reproduce.
+//! lines). A type whose last creature dies and that has no kept descendant leaves the
+//! registry, and so may its ancestors in turn; a run writes each such type's record as it
+//! leaves ([`TypeRegistry::take_departed`], `types.csv` in a run folder). An ancestor kept for
+//! its living descendants lets its body go when its last creature dies
+//! ([`TypeRegistry::take_bodies`], `bodies.jsonl.gz`): only founders and types alive hold a
+//! body. So memory follows the living world, not the history of the run (the lineage of the
+//! living grows by a record of some 200 bytes per type). Nothing the simulation does depends on
+//! a type that left or on an extinct type's body: only live creatures capture and reproduce.
 
 use std::collections::{BTreeMap, HashMap};
 
@@ -21,9 +24,11 @@ pub struct TypeInfo {
     pub name: String,
     /// The type this one was mutated from; `None` for founders.
     pub parent: Option<u32>,
-    /// The body every creature of this type is born with. Always there in a world's registry
-    /// and in checkpoints; read from a run's history, `None` for a type whose body the run did
-    /// not keep ([`crate::io::scenario::OutputOptions::bodies_from_peak`]).
+    /// The body every creature of this type is born with. In a world's registry and its
+    /// checkpoints: there for founders and types with creatures alive, `None` for an extinct
+    /// ancestor (its body was written out as it died out). Read from a run's history: `None`
+    /// for a type whose body the run did not keep
+    /// ([`crate::io::scenario::OutputOptions::bodies_from_peak`]).
     pub description: Option<CreatureDesc>,
     /// The mutations that made it from its parent (empty for founders).
     pub mutations: Vec<String>,
@@ -52,6 +57,14 @@ pub struct Departed {
     pub info: TypeInfo,
 }
 
+/// The body of an ancestor that died out at `step`, let go by the registry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LetGo {
+    pub step: u64,
+    pub index: u32,
+    pub body: CreatureDesc,
+}
+
 /// The types a world keeps (see the module's notes), indexed by [`crate::body::Creature::species`].
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct TypeRegistry {
@@ -65,6 +78,7 @@ pub struct TypeRegistry {
     /// them after every stretch of steps; otherwise they are dropped).
     pub record_departures: bool,
     departed: Vec<Departed>,
+    let_go: Vec<LetGo>,
 }
 
 impl TypeRegistry {
@@ -86,6 +100,7 @@ impl TypeRegistry {
             children,
             record_departures: false,
             departed: Vec::new(),
+            let_go: Vec::new(),
         }
     }
 
@@ -182,6 +197,18 @@ impl TypeRegistry {
             if t.alive == 0 {
                 t.extinct_step = Some(step);
                 self.release(species, step);
+                // Still kept, for its living descendants: its body is needed no more.
+                if let Some(t) = self.types.get_mut(&species)
+                    && t.parent.is_some()
+                    && let Some(body) = t.description.take()
+                    && self.record_departures
+                {
+                    self.let_go.push(LetGo {
+                        step,
+                        index: species,
+                        body,
+                    });
+                }
             }
         }
     }
@@ -224,6 +251,11 @@ impl TypeRegistry {
     /// The types that left since the last call, in the order they left.
     pub fn take_departed(&mut self) -> Vec<Departed> {
         std::mem::take(&mut self.departed)
+    }
+
+    /// The bodies of ancestors that died out since the last call, in that order.
+    pub fn take_bodies(&mut self) -> Vec<LetGo> {
+        std::mem::take(&mut self.let_go)
     }
 
     /// Counts a capture by a creature of type `species`.

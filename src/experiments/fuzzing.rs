@@ -109,7 +109,7 @@ pub fn checkpoint(data: &[u8]) -> bool {
     let torus = cp.scenario.world;
     for t in cp.types.values() {
         assert!(
-            t.description.as_ref().is_some_and(
+            t.description.as_ref().is_none_or(
                 |d| d.validate().is_ok() && crate::io::scenario::check_fits(d, &torus).is_ok()
             ),
             "an accepted checkpoint holds a type whose body a scenario refuses"

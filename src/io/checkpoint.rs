@@ -213,7 +213,11 @@ impl Checkpoint {
                 ));
             }
             let Some(body) = &t.description else {
-                return Err(format!("types[{i}].description is missing"));
+                // An extinct ancestor lets its body go; a founder or a living type may not.
+                if t.parent.is_none() || t.alive > 0 {
+                    return Err(format!("types[{i}].description is missing"));
+                }
+                continue;
             };
             body.validate()
                 .map_err(|m| format!("types[{i}].description: {m}"))?;

@@ -9,8 +9,9 @@
 //!   mutations that made it.
 //! - `bodies.jsonl.gz`: gzip-compressed JSON lines, `{"left":S,"type":T,"body":{…}}`, the
 //!   bodies of the types that mattered: founders, types that reached
-//!   [`crate::io::scenario::OutputOptions::bodies_from_peak`] creatures at once, and every type
-//!   kept at the end (the living and their ancestors); of all types with `all_bodies`.
+//!   [`crate::io::scenario::OutputOptions::bodies_from_peak`] creatures at once, every ancestor
+//!   of living types (written as it dies out, `left` its extinction step) and every type alive
+//!   at the end; of all types with `bodies_from_peak: Some(0)`.
 //!
 //! [`load_types`] reads them back, or a run's `types.ron` of versions that wrote the whole
 //! history at the end.

@@ -8,7 +8,10 @@
 //! three `controller` lines, then `creature_end`.
 //!
 //! How a creature becomes a [`CreatureDesc`]:
-//! - numbers are read as the binary32 values the original wrote;
+//! - numbers are read as the binary32 values the original wrote, except the file's time, read
+//!   as the decimal it is written (into f64): the original's browser version, which the parity
+//!   figures were measured with, keeps its clock in doubles, and feet switch on the sign of
+//!   cos θ, so a clock rounded by 10⁻³ moves some bodies' speeds by up to a few per cent;
 //! - the creature phase P is added to every segment's phase (in binary32, wrapped into [0, 1));
 //! - the file's `time` is kept: the original resumes its clock there, so a world built from the
 //!   file moves each segment's phase on by f·time ([`OriginalCreature::body_at_time`]);
@@ -146,7 +149,7 @@ impl OriginalFile {
                 ("counter", None) => {
                     line.fields(3)?;
                     file.counter = line.whole(1, "the step counter")?;
-                    file.time = line.num(2)?;
+                    file.time = line.decimal(2)?;
                     file.dt = line.num(3)?;
                     if file.dt <= 0.0 {
                         return Err(line.error(&format!(
@@ -635,6 +638,15 @@ impl<'a> Line<'a> {
         let s = self.raw(k)?;
         match s.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v as f64),
+            _ => Err(self.error(&format!("field {k} `{s}` is not a finite number"))),
+        }
+    }
+
+    /// A finite number read as the decimal it is written, into f64 (not rounded to binary32).
+    fn decimal(&self, k: usize) -> Result<f64> {
+        let s = self.raw(k)?;
+        match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
             _ => Err(self.error(&format!("field {k} `{s}` is not a finite number"))),
         }
     }

@@ -22,8 +22,10 @@ pub struct SoloMotion {
     /// chords of 50 steps: equals `speed` for a straight crawler, exceeds it for one that turns
     /// or circles.
     pub pace: f64,
-    /// Direction of that displacement minus the heart→mouth direction at the half-way step,
-    /// degrees in (−180, 180]; 0 is mouth first. `None` for a body without a mouth.
+    /// Direction of that displacement minus the heart→mouth direction averaged over the same
+    /// steps (the mean of its unit vectors, taken every step: an average on the circle, as the
+    /// figures measured from the original are), degrees in (−180, 180]; 0 is mouth first, ±180
+    /// tail first. `None` for a body without a mouth, or one that does not move.
     pub heading_degrees: Option<f64>,
 }
 
@@ -70,18 +72,28 @@ pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMot
         .world()
         .get::<Travel>(e)
         .map_or(DVec2::ZERO, |t| t.displacement);
-    let axis = axis(&sim, e, &torus);
     let travel = |sim: &Simulation| {
         sim.world()
             .get::<Travel>(e)
             .map_or(DVec2::ZERO, |t| t.displacement)
     };
+    // The heart→mouth direction, summed as unit vectors at every step of the window.
+    let mut axes = DVec2::ZERO;
+    let mut sample = |sim: &Simulation| {
+        if let Some(a) = axis(sim, e, &torus).filter(|a| a.length() > 0.0) {
+            axes += a.normalize();
+        }
+    };
+    sample(&sim);
     let mut path = 0.0;
     let mut last = start;
     let mut done = half;
     while done < steps {
         let n = CHORD.min(steps - done);
-        sim.step(n);
+        for _ in 0..n {
+            sim.step(1);
+            sample(&sim);
+        }
         done += n;
         let now = travel(&sim);
         path += (now - last).length();
@@ -93,9 +105,8 @@ pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMot
     SoloMotion {
         speed: moved.length() * 1000.0 / n,
         pace: path * 1000.0 / n,
-        heading_degrees: axis
-            .filter(|a| a.length() > 0.0 && moved.length() > 1e-9)
-            .map(|a| signed_angle(a, moved)),
+        heading_degrees: (axes.length() > 1e-9 && moved.length() > 1e-9)
+            .then(|| signed_angle(axes, moved)),
     }
 }
 

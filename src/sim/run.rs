@@ -171,26 +171,36 @@ fn drain_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
 }
 
 /// Writes the types that left the registry since the last call: a `types.csv` row each, and
-/// the body of those that mattered ([`KeepBodies`]).
+/// the body of those that mattered ([`KeepBodies`]); and the bodies that ancestors of living
+/// types let go as they died out.
 fn drain_departed(
     types: &mut Table,
     bodies: &mut Table,
     sim: &mut Simulation,
     keep: KeepBodies,
 ) -> Result<()> {
-    let departed = sim
-        .world_mut()
-        .resource_mut::<TypeRegistry>()
-        .take_departed();
+    let (let_go, departed) = {
+        let mut registry = sim.world_mut().resource_mut::<TypeRegistry>();
+        (registry.take_bodies(), registry.take_departed())
+    };
+    // An ancestor's body, let go as it died out (it is an ancestor of living types).
+    for b in &let_go {
+        bodies.row(format_args!(
+            "{}",
+            history::body_line(b.step, b.index, &b.body)?
+        ))?;
+    }
     for d in &departed {
         let body = d
             .info
             .description
             .as_ref()
             .filter(|_| keep.keeps(&d.info, false));
+        // No body left: it was written when the type died out, as an ancestor.
+        let written = body.is_some() || d.info.description.is_none();
         types.row(format_args!(
             "{}",
-            history::type_row(d.step, d.index, &d.info, body.is_some())
+            history::type_row(d.step, d.index, &d.info, written)
         ))?;
         if let Some(body) = body {
             bodies.row(format_args!(
@@ -208,9 +218,10 @@ fn write_kept_types(types: &mut Table, bodies: &mut Table, sim: &mut Simulation)
     let step = sim.steps_done();
     let registry = sim.world().resource::<TypeRegistry>();
     for (&index, info) in &registry.types {
+        // A kept type without a body let it go as it died out, and it was written then.
         types.row(format_args!(
             "{}",
-            history::type_row(step, index, info, info.description.is_some())
+            history::type_row(step, index, info, true)
         ))?;
         if let Some(body) = &info.description {
             bodies.row(format_args!("{}", history::body_line(step, index, body)?))?;
