@@ -229,7 +229,8 @@ Examples:
         /// Output folder; default imports/<file stem>.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Read a creature whose mouth sits on its heart without its mouth, instead of refusing it.
+        /// Read a creature whose mouth sits on its heart without its mouth (by default it is kept
+        /// there, as the original has it; the scenario written says `preset: Original`).
         #[arg(long)]
         drop_mouth_on_heart: bool,
         /// Replace an existing output folder.

@@ -283,6 +283,55 @@ fn a_creature_never_captures_itself() {
     assert_eq!(sim.creatures().len(), 1);
 }
 
+/// The original lets a creature's mouth sit on its heart (`preset: Original`): as in the
+/// original's capture rule (c2 ≠ c1), it never captures itself, though its mouth is always
+/// inside its own heart; it captures another creature's heart, and its own heart can be
+/// captured.
+#[test]
+fn a_mouth_on_the_heart_captures_others_never_itself_and_can_be_captured() {
+    let mut sim = gliding_world();
+    let mut one = stick(true);
+    one.mouth = Some(0);
+    assert!(one.validate().is_err() && one.validate_allowing_mouth_on_heart().is_ok());
+    let me = launch(&mut sim, &one, DVec2::new(30.0, 30.0), DVec2::new(0.5, 0.0));
+    sim.step(200);
+    assert_eq!(sim.world().resource::<EvolutionCounters>().captures, 0);
+    assert_eq!(sim.creatures().len(), 1);
+
+    // A resting prey whose heart lies ahead of the gliding mouth-on-heart.
+    let at = sim.points_of(me)[0].position;
+    let prey = launch(
+        &mut sim,
+        &stick(false),
+        at + DVec2::new(3.0, 0.0),
+        DVec2::ZERO,
+    );
+    sim.step(80);
+    let log = events(&mut sim);
+    assert!(
+        log.iter().any(|e| e.predator_type == 0 && e.prey_type == 1),
+        "it should eat the prey: {log:?}"
+    );
+    assert!(sim.world().get_entity(prey).is_err());
+
+    // A hunter whose mouth arrives at the mouth-on-heart's heart eats it.
+    let mut sim = gliding_world();
+    let target = launch(&mut sim, &one, DVec2::new(30.0, 30.0), DVec2::ZERO);
+    launch(
+        &mut sim,
+        &stick(true),
+        DVec2::new(26.0, 30.0),
+        DVec2::new(1.0, 0.0),
+    );
+    sim.step(40);
+    let log = events(&mut sim);
+    assert!(
+        log.iter().any(|e| e.prey_type == 0),
+        "the mouth-on-heart should be eaten: {log:?}"
+    );
+    assert!(sim.world().get_entity(target).is_err());
+}
+
 #[test]
 fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
     // A 10 × 10 world tiled with motionless square food bodies 1.2 wide on a 1.25 lattice: no

@@ -52,7 +52,32 @@ fn every_reference_file_reads_and_round_trips_losslessly() {
         );
         // Writing again gives the same text: a fixed point.
         assert_eq!(second.write(), written, "{name}");
+        // Read as the original reads it (a mouth on the heart kept), it round-trips too.
+        use sticky_feet::io::original::MouthOnHeart::Keep;
+        let kept = OriginalFile::parse_as(&text, &path, Keep).unwrap_or_else(|e| panic!("{e}"));
+        let again = OriginalFile::parse_as(&kept.write(), Path::new("written.txt"), Keep)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let key = |f: &OriginalFile| -> Vec<(i64, i64, CreatureDesc)> {
+            f.creatures
+                .iter()
+                .map(|c| (c.species, c.individual, c.body.clone()))
+                .collect()
+        };
+        assert!(key(&kept) == key(&again), "{name}");
+        assert_eq!(again.write(), kept.write(), "{name}");
     }
+    // The one mouth on a heart among them.
+    let path = reference("run24-creatures_2000000.txt");
+    let text = std::fs::read_to_string(&path).expect("reference file");
+    let kept = OriginalFile::parse_as(&text, &path, sticky_feet::io::original::MouthOnHeart::Keep)
+        .expect("reads");
+    let shared: Vec<i64> = kept
+        .creatures
+        .iter()
+        .filter(|c| c.body.mouth_on_heart())
+        .map(|c| c.species)
+        .collect();
+    assert_eq!(shared, [326]);
 }
 
 #[test]
@@ -294,12 +319,21 @@ fn import_writes_a_world_that_loads_and_nothing_on_error() {
     };
     let src = reference("run24-creatures_2000000.txt");
     let src = src.to_str().expect("utf-8");
-    // One creature has its mouth on its heart: refused, nothing written.
-    let out = run(&["import", src, "--out", "w"]);
+    // A bad line: refused, nothing written.
+    let text = std::fs::read_to_string(src).expect("file");
+    let broken = dir.path().join("broken.txt");
+    std::fs::write(
+        &broken,
+        text.replacen("world_width 70.0", "world_width seventy", 1),
+    )
+    .expect("write");
+    let out = run(&["import", "broken.txt", "--out", "w"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("run24-creatures_2000000.txt:1899:1:"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("broken.txt:2:1:"));
     assert!(!dir.path().join("w").exists() && !dir.path().join("w.partial").exists());
-    let out = run(&["import", src, "--out", "w", "--drop-mouth-on-heart"]);
+    // One creature (species 326, at line 1899) has its mouth on its heart: the original allows
+    // it, and so does the scenario written (`preset: Original`); no flag is needed.
+    let out = run(&["import", src, "--out", "w"]);
     assert!(
         out.status.success(),
         "{}",
@@ -325,6 +359,46 @@ fn import_writes_a_world_that_loads_and_nothing_on_error() {
         loaded.scenario.preset,
         sticky_feet::io::scenario::Preset::Original
     );
+    let shared: Vec<&str> = loaded
+        .groups
+        .iter()
+        .filter(|g| g.desc.mouth_on_heart())
+        .map(|g| g.desc.name.as_str())
+        .collect();
+    assert_eq!(shared.len(), 1, "{shared:?}");
+    // Under the paper's preset, that body is refused, naming what to do.
+    let scenario = std::fs::read_to_string(dir.path().join("w/scenario.ron")).expect("scenario");
+    assert!(scenario.contains("preset: Original,"));
+    std::fs::write(
+        dir.path().join("w/paper.ron"),
+        scenario.replace("preset: Original,", ""),
+    )
+    .expect("write");
+    let err = LoadedScenario::load(&dir.path().join("w/paper.ron"))
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        err.contains("mouth and heart are both point") && err.contains("`preset: Original`"),
+        "{err}"
+    );
+    // So is the original file named straight by a scenario of the paper's preset, at its line.
+    std::fs::write(
+        dir.path().join("direct.ron"),
+        format!("(steps: 1, population: [(creature: {src:?})])"),
+    )
+    .expect("write");
+    let err = LoadedScenario::load(&dir.path().join("direct.ron"))
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        err.contains("run24-creatures_2000000.txt:1899:1:") && err.contains("preset: Original"),
+        "{err}"
+    );
+    // --drop-mouth-on-heart still reads it without a mouth.
+    let out = run(&["import", src, "--out", "d", "--drop-mouth-on-heart"]);
+    assert!(out.status.success());
+    let dropped = LoadedScenario::load(&dir.path().join("d/scenario.ron")).expect("loads");
+    assert!(dropped.groups.iter().all(|g| !g.desc.mouth_on_heart()));
     let sim = Simulation::from_scenario(&loaded);
     // Every creature where it was: the first creature's first point.
     let f = OriginalFile::parse_with(

@@ -129,10 +129,16 @@ pub fn ron_options() -> ron::Options {
 impl CreatureDesc {
     /// Parses and validates a creature file's text. `file` names it in errors.
     pub fn from_ron(text: &str, file: &Path) -> Result<Self> {
+        Self::from_ron_with(text, file, false)
+    }
+
+    /// As [`CreatureDesc::from_ron`]; with `mouth_on_heart`, a mouth on the heart is let be (as
+    /// the original program lets it: `preset: Original`).
+    pub fn from_ron_with(text: &str, file: &Path, mouth_on_heart: bool) -> Result<Self> {
         let mut desc: CreatureDesc = ron_options()
             .from_str(text)
             .map_err(|e| Error::ron(file, &e))?;
-        desc.validate()
+        desc.check(mouth_on_heart)
             .map_err(|message| Error::input(file, None, message))?;
         if desc.name.is_empty() {
             desc.name = file
@@ -164,6 +170,21 @@ impl CreatureDesc {
     /// Checks what parsing cannot: indices in range, mouth and heart on different points, one
     /// connected body. Returns the problem in one line, naming the field.
     pub fn validate(&self) -> std::result::Result<(), String> {
+        self.check(false)
+    }
+
+    /// As [`CreatureDesc::validate`], but a mouth may sit on the heart, as the original program
+    /// lets it (`preset: Original`).
+    pub fn validate_allowing_mouth_on_heart(&self) -> std::result::Result<(), String> {
+        self.check(true)
+    }
+
+    /// Whether the mouth sits on the heart.
+    pub fn mouth_on_heart(&self) -> bool {
+        self.mouth == Some(self.heart)
+    }
+
+    fn check(&self, mouth_on_heart: bool) -> std::result::Result<(), String> {
         let n = self.points.len();
         if n == 0 {
             return Err(
@@ -204,9 +225,9 @@ impl CreatureDesc {
                     n - 1
                 ));
             }
-            if mouth == self.heart {
+            if mouth == self.heart && !mouth_on_heart {
                 return Err(format!(
-                    "mouth and heart are both point {mouth}: they must be different points"
+                    "mouth and heart are both point {mouth}: they must be different points (the original program lets them coincide: a scenario with `preset: Original` takes such a body)"
                 ));
             }
         }

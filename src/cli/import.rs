@@ -12,9 +12,16 @@ pub fn import(
     drop_mouth: bool,
     force: bool,
 ) -> Result<()> {
-    use sticky_feet::io::original::OriginalFile;
+    use sticky_feet::io::original::{MouthOnHeart, OriginalFile};
     let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
-    let original = OriginalFile::parse_with(&text, file, drop_mouth)?;
+    // The scenario an import writes says `preset: Original`, which takes a mouth on the heart
+    // as the original does.
+    let rule = if drop_mouth {
+        MouthOnHeart::Drop
+    } else {
+        MouthOnHeart::Keep
+    };
+    let original = OriginalFile::parse_as(&text, file, rule)?;
     let stem = file
         .file_stem()
         .map_or_else(|| "import".into(), |s| s.to_string_lossy().into_owned());

@@ -181,6 +181,8 @@ impl Checkpoint {
     /// [`crate::io::scenario::WorldSize`]. Returns the problem in one line, naming the field.
     pub fn validate(&self) -> std::result::Result<(), String> {
         let s = &self.scenario;
+        // The original lets a creature's mouth sit on its heart; the paper does not.
+        let shared_organs = s.preset == crate::io::scenario::Preset::Original;
         if s.population.is_empty() {
             return Err("scenario.population is empty".into());
         }
@@ -219,8 +221,12 @@ impl Checkpoint {
                 }
                 continue;
             };
-            body.validate()
-                .map_err(|m| format!("types[{i}].description: {m}"))?;
+            if shared_organs {
+                body.validate_allowing_mouth_on_heart()
+            } else {
+                body.validate()
+            }
+            .map_err(|m| format!("types[{i}].description: {m}"))?;
             crate::io::scenario::check_fits(body, &self.scenario.world)
                 .map_err(|m| format!("types[{i}].description: {m}"))?;
         }
@@ -313,9 +319,9 @@ impl Checkpoint {
                         *slot = Some(j);
                     }
                 }
-                if p.heart && p.mouth {
+                if p.heart && p.mouth && !shared_organs {
                     return Err(format!(
-                        "creatures[{i}].points[{j}] is both heart and mouth: they must be different points"
+                        "creatures[{i}].points[{j}] is both heart and mouth: they must be different points (unless the scenario's preset is Original)"
                     ));
                 }
             }

@@ -15,8 +15,10 @@
 //! - the creature phase P is added to every segment's phase (in binary32, wrapped into [0, 1));
 //! - the file's `time` is kept: the original resumes its clock there, so a world built from the
 //!   file moves each segment's phase on by f·time ([`OriginalCreature::body_at_time`]);
-//! - a creature must have exactly one point flagged as its heart and at most one as its mouth,
-//!   and the mouth may not sit on the heart (this project keeps them apart);
+//! - a creature must have exactly one point flagged as its heart and at most one as its mouth;
+//!   a mouth on the heart, which the original allows, is read as it is under `preset: Original`
+//!   ([`MouthOnHeart::Keep`], what `import` does), refused otherwise (the paper: a different
+//!   point), or dropped ([`MouthOnHeart::Drop`], `--drop-mouth-on-heart`);
 //! - counts and identities (`counter`, `birth_count`, `species_count`, `num_creatures`, the
 //!   species and individual of `ids`) are whole numbers ≥ 0, the time step is > 0, and `ids`
 //!   has all three fields;
@@ -44,6 +46,17 @@ use crate::body::{SensedPart, SensorTarget};
 /// Controller types of the original.
 const CONSTANT: i64 = 1;
 const SENSOR: i64 = 2;
+
+/// How a creature whose mouth sits on its heart (which the original allows) is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MouthOnHeart {
+    /// Refused, with its line (the paper: a different point).
+    Refuse,
+    /// Read without a mouth ([`OriginalCreature::dropped_mouth`]).
+    Drop,
+    /// Read as it is, as the original does (`preset: Original`).
+    Keep,
+}
 
 /// A whole creature file.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +138,16 @@ impl OriginalFile {
     /// heart (which the original allows) is read without a mouth instead (its
     /// [`OriginalCreature::dropped_mouth`] says so).
     pub fn parse_with(text: &str, path: &Path, drop_mouth_on_heart: bool) -> Result<OriginalFile> {
+        let rule = if drop_mouth_on_heart {
+            MouthOnHeart::Drop
+        } else {
+            MouthOnHeart::Refuse
+        };
+        OriginalFile::parse_as(text, path, rule)
+    }
+
+    /// As [`OriginalFile::parse`], a mouth on the heart read by `rule`.
+    pub fn parse_as(text: &str, path: &Path, rule: MouthOnHeart) -> Result<OriginalFile> {
         let mut file = OriginalFile {
             counter: 0,
             time: 0.0,
@@ -409,10 +432,7 @@ impl OriginalFile {
                             b.line, b.pnum, b.snum, b.points.len(), b.segments.len()
                         )));
                     }
-                    let built = current
-                        .take()
-                        .map(|b| b.build(&line, drop_mouth_on_heart))
-                        .transpose()?;
+                    let built = current.take().map(|b| b.build(&line, rule)).transpose()?;
                     file.creatures.extend(built);
                 }
                 (k, None) if CREATURE_KEYWORDS.contains(&k) => {
@@ -741,7 +761,7 @@ impl Building {
         Ok(())
     }
 
-    fn build(mut self, end: &Line, drop_mouth_on_heart: bool) -> Result<OriginalCreature> {
+    fn build(mut self, end: &Line, rule: MouthOnHeart) -> Result<OriginalCreature> {
         let Some(heart) = self.heart else {
             return Err(Error::input(
                 end.path,
@@ -749,16 +769,16 @@ impl Building {
                 "the creature has no heart point",
             ));
         };
-        let dropped_mouth = self.mouth == Some(heart) && drop_mouth_on_heart;
+        let dropped_mouth = self.mouth == Some(heart) && rule == MouthOnHeart::Drop;
         if dropped_mouth {
             self.mouth = None;
         }
-        if self.mouth == Some(heart) {
+        if self.mouth == Some(heart) && rule == MouthOnHeart::Refuse {
             return Err(Error::input(
                 end.path,
                 Some((self.line, 1)),
                 format!(
-                    "the creature's mouth and heart are both point {heart}: this project keeps them on different points (import with --drop-mouth-on-heart to read it without a mouth)"
+                    "the creature's mouth and heart are both point {heart}: the paper keeps them on different points (a scenario with `preset: Original` reads it as the original does; import with --drop-mouth-on-heart to read it without a mouth)"
                 ),
             ));
         }
@@ -782,8 +802,12 @@ impl Building {
             heart,
             mouth: self.mouth,
         };
-        body.validate()
-            .map_err(|m| Error::input(end.path, Some((self.line, 1)), m))?;
+        (if rule == MouthOnHeart::Keep {
+            body.validate_allowing_mouth_on_heart()
+        } else {
+            body.validate()
+        })
+        .map_err(|m| Error::input(end.path, Some((self.line, 1)), m))?;
         Ok(OriginalCreature {
             line: self.line,
             species: self.species,

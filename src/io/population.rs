@@ -45,6 +45,8 @@ impl LoadedScenario {
         let base = path.parent().unwrap_or(Path::new("."));
         let mut groups = Vec::with_capacity(scenario.population.len());
         let mut world = WorldSize::default();
+        // The original lets a creature's mouth sit on its heart; the paper does not.
+        let shared_organs = scenario.preset == crate::io::scenario::Preset::Original;
         let default_count = match scenario.evolution.map(|e| e.rule) {
             Some(Rule::Contest) => 50,
             _ => 1,
@@ -177,7 +179,12 @@ impl LoadedScenario {
                             ),
                         ));
                     }
-                    let original = OriginalFile::parse(&text, &file)?;
+                    let rule = if shared_organs {
+                        crate::io::original::MouthOnHeart::Keep
+                    } else {
+                        crate::io::original::MouthOnHeart::Refuse
+                    };
+                    let original = OriginalFile::parse_as(&text, &file, rule)?;
                     for (c, body) in original.bodies() {
                         check_fits(&body, &scenario.world)
                             .map_err(|m| Error::input(&file, Some((c.line, 1)), m))?;
@@ -193,8 +200,22 @@ impl LoadedScenario {
                     }
                     continue;
                 }
-                (CreatureDesc::from_ron(&text, &file)?, file)
+                (
+                    CreatureDesc::from_ron_with(&text, &file, shared_organs)?,
+                    file,
+                )
             };
+            if desc.mouth_on_heart() && !shared_organs {
+                return Err(Error::input(
+                    path,
+                    where_,
+                    format!(
+                        "population[{k}].creature: {} has its mouth on its heart (point {}); the paper keeps them on different points: give the scenario `preset: Original` to take it as the original does",
+                        file.display(),
+                        desc.heart
+                    ),
+                ));
+            }
             check_fits(&desc, &scenario.world).map_err(|m| Error::input(&file, None, m))?;
             world
                 .add(u64::from(count), &desc)

@@ -142,7 +142,7 @@ impl Default for Evolution {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PopulationEntry {
-    /// Path of the creature file, relative to the scenario file. `…/types.ron#N` is type N of a
+    /// Path of the creature file, relative to the scenario file. `…/types.csv#N` is type N of a
     /// run, `…/step_NNNNNNNNNN.json#N` type N of a checkpoint. An original program's creature file (`creatures_NNNNNNN.txt`) puts all its creatures
     /// where they were, each of its species one type (leave `count` and `placement` out).
     pub creature: String,
