@@ -2,7 +2,10 @@
 //! the page draws, at a given frame, as many creatures as the run recorded there, paints the
 //! canvas, shows a clicked creature's type, and a screenshot of it is not blank.
 //!
-//! Without Chromium the tests fail under CI (`CI=true`) and are skipped elsewhere, with a note.
+//! The browser test needs Chromium, so it is ignored by a plain `cargo test` (the summary counts
+//! it as ignored, and names the command that runs it); `.ci/run` runs it, having installed
+//! Chromium: `cargo test --locked --test replay_browser -- --ignored`. Asked for without
+//! Chromium, it fails, saying how to install it.
 
 mod common;
 
@@ -35,19 +38,12 @@ fn chromium() -> Option<PathBuf> {
     })
 }
 
-fn require_chromium() -> Option<PathBuf> {
-    let found = chromium();
-    if found.is_none() {
-        let ci = std::env::var("CI").is_ok_and(|v| v == "true" || v == "1");
-        assert!(
-            !ci,
-            "CI=true but no chromium found: .ci/run must install Debian's chromium package"
-        );
-        eprintln!(
-            "note: chromium not found; skipping the browser test (install Debian's `chromium`)"
-        );
-    }
-    found
+fn require_chromium() -> PathBuf {
+    chromium().unwrap_or_else(|| {
+        panic!(
+            "no chromium found (tried $CHROMIUM, chromium, chromium-browser): install Debian's chromium (apt-get install -y chromium), or leave this test out (a plain `cargo test` ignores it)"
+        )
+    })
 }
 
 fn headless(chromium: &Path, extra: &[&str], url: &str) -> Output {
@@ -132,10 +128,9 @@ fn recorded_run(dir: &Path) -> RunFolder {
 }
 
 #[test]
+#[ignore = "needs Chromium: cargo test --locked --test replay_browser -- --ignored"]
 fn the_replay_page_draws_the_recorded_creatures_in_chromium() {
-    let Some(chromium) = require_chromium() else {
-        return;
-    };
+    let chromium = require_chromium();
     let dir = tempfile::tempdir().expect("temp dir");
     let run = recorded_run(dir.path());
     let frames = run.positions().expect("read").expect("positions");
