@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json with --checkpoint-every.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
     )]
     Run {
         /// Scenario file (RON).
@@ -51,7 +51,7 @@ enum Command {
         /// Write a census.csv row every K steps (default 10000).
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
         census_every: Option<u64>,
-        /// Write a checkpoint every K steps (and at the end).
+        /// Write a checkpoint every K steps (one is written at the end in any case).
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
         checkpoint_every: Option<u64>,
         /// Keep every type's body in bodies.jsonl.gz, not only those of types that mattered.

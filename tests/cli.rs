@@ -223,6 +223,7 @@ fn a_run_writes_its_summary_and_sampled_positions() {
             ".stickyfeet.json",
             "bodies.jsonl.gz",
             "census.csv",
+            "checkpoints",
             "events.csv",
             "positions.csv",
             "summary.json",
@@ -537,4 +538,40 @@ fn the_help_examples_run_in_order() {
     }
     assert!(dir.path().join("world.png").is_file());
     assert!(dir.path().join("replay.html").is_file());
+}
+
+#[test]
+fn every_run_ends_with_a_checkpoint_so_that_it_can_be_drawn_and_resumed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/waddler.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let out = stickyfeet(&["run", s, "--steps", "300", "--out", "o"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("draw its last step: stickyfeet render o --out o/world.png"),
+        "{}",
+        stderr(&out)
+    );
+    let last = dir.path().join("o/checkpoints/step_0000000300.json");
+    assert!(last.is_file(), "no final checkpoint");
+    let out = stickyfeet(&["render", "o", "--out", "o/world.png"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.path().join("o/world.png").is_file());
+    let out = stickyfeet(
+        &[
+            "run",
+            "--resume",
+            "o/checkpoints/step_0000000300.json",
+            "--steps",
+            "400",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        dir.path()
+            .join("o/checkpoints/step_0000000400.json")
+            .is_file()
+    );
 }

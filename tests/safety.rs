@@ -255,7 +255,12 @@ fn a_forced_run_replaces_the_old_one_whole_and_only_when_it_succeeds() {
     assert_eq!(summary(&dir.path().join("o"))["scenario"], "waddler");
     assert_eq!(
         names(&dir.path().join("o")),
-        [".stickyfeet.json", "my-notes.md", "summary.json"]
+        [
+            ".stickyfeet.json",
+            "checkpoints",
+            "my-notes.md",
+            "summary.json"
+        ]
     );
     assert_eq!(
         std::fs::read_to_string(dir.path().join("o/my-notes.md")).expect("read"),

@@ -87,6 +87,11 @@ pub fn run(
             summary.steps_per_second,
             out.join("summary.json").display()
         );
+        eprintln!(
+            "draw its last step: stickyfeet render {} --out {}",
+            out.display(),
+            out.join("world.png").display()
+        );
     }
     Ok(())
 }

@@ -11,7 +11,7 @@
 //! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
 //! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
-//! | `checkpoints/step_NNNNNNNNNN.json` | `checkpoint_every` | the whole state; also at the end |
+//! | `checkpoints/step_NNNNNNNNNN.json` | at the end, and every `checkpoint_every` | the whole state |
 //!
 //! A resumed run writing into the folder of the run it resumes keeps the rows of its tables up
 //! to the checkpoint and continues them, so the folder ends as an uninterrupted run's would.
@@ -610,9 +610,8 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     {
         t.finish()?;
     }
-    if output.checkpoint_every.is_some() {
-        save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
-    }
+    // The last state, always: a finished run can be drawn, resumed, extended and exported.
+    save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
 
     let summary = summarise(&mut sim, &scenario, &scenario_file, resumed_from, wall);
     let json = serde_json::to_vec_pretty(&summary)
