@@ -369,27 +369,22 @@ fn import_writes_a_world_that_loads_and_nothing_on_error() {
     // Under the paper's preset, that body is refused, naming what to do.
     let scenario = std::fs::read_to_string(dir.path().join("w/scenario.ron")).expect("scenario");
     assert!(scenario.contains("preset: Original,"));
-    std::fs::write(
-        dir.path().join("w/paper.ron"),
-        scenario.replace("preset: Original,", ""),
-    )
-    .expect("write");
-    let err = LoadedScenario::load(&dir.path().join("w/paper.ron"))
-        .expect_err("refused")
-        .to_string();
+    let refused = |name: &str, text: String| {
+        std::fs::write(dir.path().join(name), text).expect("write");
+        LoadedScenario::load(&dir.path().join(name))
+            .expect_err("refused")
+            .to_string()
+    };
+    let err = refused("w/paper.ron", scenario.replace("preset: Original,", ""));
     assert!(
         err.contains("mouth and heart are both point") && err.contains("`preset: Original`"),
         "{err}"
     );
     // So is the original file named straight by a scenario of the paper's preset, at its line.
-    std::fs::write(
-        dir.path().join("direct.ron"),
+    let err = refused(
+        "direct.ron",
         format!("(steps: 1, population: [(creature: {src:?})])"),
-    )
-    .expect("write");
-    let err = LoadedScenario::load(&dir.path().join("direct.ron"))
-        .expect_err("refused")
-        .to_string();
+    );
     assert!(
         err.contains("run24-creatures_2000000.txt:1899:1:") && err.contains("preset: Original"),
         "{err}"

@@ -46,20 +46,7 @@ fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
         "type\tcreature\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
     );
     for (species, name, d) in rows {
-        let motion = sticky_feet::sim::measure::solo_motion(&d, physics, steps);
-        let turn = sticky_feet::sim::measure::sensor_turn(&d, physics, 300);
-        let line = writeln!(
-            out,
-            "{species}\t{name}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
-            d.points.len(),
-            d.segments.len(),
-            motion.speed,
-            motion.pace,
-            motion
-                .heading_degrees
-                .map_or(String::new(), |h| format!("{h:.1}")),
-            turn.map_or(String::new(), |x| format!("{x:.1}")),
-        );
+        let line = writeln!(out, "{species}\t{name}\t{}", measured(&d, physics, steps));
         if line.is_err() {
             break;
         }
@@ -67,10 +54,27 @@ fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
     Ok(())
 }
 
+/// The columns both listings end with: `points segments speed pace heading sensor_turn`.
+fn measured(d: &CreatureDesc, physics: sticky_feet::base::physics::Physics, steps: u64) -> String {
+    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
+    let motion = solo_motion(d, physics, steps);
+    let turn = sensor_turn(d, physics, 300);
+    format!(
+        "{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
+        d.points.len(),
+        d.segments.len(),
+        motion.speed,
+        motion.pace,
+        motion
+            .heading_degrees
+            .map_or(String::new(), |h| format!("{h:.1}")),
+        turn.map_or(String::new(), |x| format!("{x:.1}")),
+    )
+}
+
 pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool) -> Result<()> {
     use sticky_feet::base::physics::Physics;
     use sticky_feet::evolution::species::TypeInfo;
-    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
 
     if steps < 2 {
         return Err(Error::Usage(format!(
@@ -79,17 +83,17 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool)
     }
     // A lone creature file has no count alive: its column is left blank.
     let mut counted = true;
-    let is_original = !path.is_dir()
-        && std::fs::read_to_string(path)
-            .is_ok_and(|t| sticky_feet::io::original::OriginalFile::recognise(&t));
-    let is_checkpoint = !path.is_dir() && path.extension().is_some_and(|x| x == "json");
-    if per_creature && !(is_original || is_checkpoint) {
-        return Err(Error::Usage(format!(
-            "{}: --per-creature lists the creatures of an original program's file or of a checkpoint; a run folder or a creature file holds types, not creatures (give one of its checkpoints)",
-            path.display()
-        )));
-    }
     if per_creature {
+        let is_original = !path.is_dir()
+            && std::fs::read_to_string(path)
+                .is_ok_and(|t| sticky_feet::io::original::OriginalFile::recognise(&t));
+        let is_checkpoint = !path.is_dir() && path.extension().is_some_and(|x| x == "json");
+        if !(is_original || is_checkpoint) {
+            return Err(Error::Usage(format!(
+                "{}: --per-creature lists the creatures of an original program's file or of a checkpoint; a run folder or a creature file holds types, not creatures (give one of its checkpoints)",
+                path.display()
+            )));
+        }
         return creatures(path, is_original, steps);
     }
     let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
@@ -179,25 +183,16 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool)
         let Some(d) = &t.description else {
             continue;
         };
-        let motion = solo_motion(d, physics, steps);
-        let turn = sensor_turn(d, physics, 300);
         let line = writeln!(
             out,
-            "{index}\t{}\t{}\t{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
+            "{index}\t{}\t{}\t{}",
             t.name,
             if counted {
                 t.alive.to_string()
             } else {
                 String::new()
             },
-            d.points.len(),
-            d.segments.len(),
-            motion.speed,
-            motion.pace,
-            motion
-                .heading_degrees
-                .map_or(String::new(), |h| format!("{h:.1}")),
-            turn.map_or(String::new(), |x| format!("{x:.1}")),
+            measured(d, physics, steps),
         );
         if line.is_err() {
             break;

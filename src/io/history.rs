@@ -39,20 +39,18 @@ const COLUMNS: usize = 15;
 /// Peak population from which a type's body is kept, unless the scenario says otherwise.
 pub const BODIES_FROM_PEAK: u64 = 5;
 
-/// Which bodies a run keeps.
+/// Which bodies of the types that leave a run's registry it keeps (those still kept at the end
+/// are written in any case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct KeepBodies {
-    /// Of types that reached this many creatures at once.
+    /// Those of founders and of types that reached this many creatures at once: 0 keeps all.
     pub from_peak: u64,
-    /// Of every type.
-    pub all: bool,
 }
 
 impl KeepBodies {
-    /// Whether the body of `info`, leaving the registry (`at_end`: written at the run's end,
-    /// still kept), is kept.
-    pub fn keeps(&self, info: &TypeInfo, at_end: bool) -> bool {
-        self.all || at_end || info.parent.is_none() || info.peak >= self.from_peak
+    /// Whether the body of `info`, leaving the registry, is kept.
+    pub fn keeps(&self, info: &TypeInfo) -> bool {
+        info.parent.is_none() || info.peak >= self.from_peak
     }
 }
 
@@ -84,7 +82,8 @@ pub fn type_row(left: u64, index: u32, info: &TypeInfo, body: bool) -> String {
     )
 }
 
-/// The step of a whole `types.csv` row (its `left`), `None` for anything else.
+/// The step of a whole `types.csv` row (its `left`), `None` for anything else. (Its names may
+/// be quoted, so it is split as CSV, not as [`crate::io::table::csv_step`] splits.)
 pub fn type_row_step(line: &str) -> Option<u64> {
     split_csv(line)
         .filter(|f| f.len() == COLUMNS)

@@ -20,8 +20,10 @@ use flate2::write::GzEncoder;
 use crate::base::error::{Error, Result};
 use crate::io::output::partial_name;
 
-/// The step of a CSV row of `columns` plain (unquoted, comma-free) fields: its first field.
-pub fn csv_step(columns: usize) -> impl Fn(&str) -> Option<u64> {
+/// The step of a row of the CSV table whose header is `header`, its fields plain (unquoted,
+/// comma-free): its first field, if it has as many fields as the header.
+pub fn csv_step(header: &str) -> impl Fn(&str) -> Option<u64> {
+    let columns = header.split(',').count();
     move |line: &str| {
         (line.split(',').count() == columns)
             .then(|| line.split(',').next())

@@ -191,11 +191,7 @@ fn drain_departed(
         ))?;
     }
     for d in &departed {
-        let body = d
-            .info
-            .description
-            .as_ref()
-            .filter(|_| keep.keeps(&d.info, false));
+        let body = d.info.description.as_ref().filter(|_| keep.keeps(&d.info));
         // No body left: it was written when the type died out, as an ancestor.
         let written = body.is_some() || d.info.description.is_none();
         types.row(format_args!(
@@ -441,21 +437,21 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         evolves,
         "census.csv",
         CENSUS_HEADER,
-        &csv_step(CENSUS_HEADER.split(',').count()),
+        &csv_step(CENSUS_HEADER),
         &upto,
     )?;
     let mut events = table(
         evolves,
         "events.csv",
         EVENTS_HEADER,
-        &csv_step(EVENTS_HEADER.split(',').count()),
+        &csv_step(EVENTS_HEADER),
         &before,
     )?;
     let mut positions = table(
         output.record_every.is_some(),
         "positions.csv",
         POSITIONS_HEADER,
-        &csv_step(POSITIONS_HEADER.split(',').count()),
+        &csv_step(POSITIONS_HEADER),
         &upto,
     )?;
     // Types leave the registry during a step, so their rows are of the steps before the
@@ -476,16 +472,14 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         &before,
     )?;
     // A run that records positions keeps every body, so that its replay draws every creature.
-    let from_peak = output
-        .bodies_from_peak
-        .unwrap_or(if output.record_every.is_some() {
-            0
-        } else {
-            history::BODIES_FROM_PEAK
-        });
     let keep_bodies = KeepBodies {
-        from_peak,
-        all: from_peak == 0,
+        from_peak: output
+            .bodies_from_peak
+            .unwrap_or(if output.record_every.is_some() {
+                0
+            } else {
+                history::BODIES_FROM_PEAK
+            }),
     };
     if evolves {
         sim.world_mut()
