@@ -95,9 +95,9 @@ pub mod prelude {
     pub use crate::base::torus::Torus;
     pub use crate::body::creature::CreatureDesc;
     pub use crate::body::{
-        BodyCount, Creature, Frictions, OrganPaths, Organs, PointMass, PointState, Points, Segment,
-        SegmentDrive, Segments, SensedPart, Sensor, SensorReading, SensorReadings, SensorTarget,
-        Sensors, Spring, Springs, Travel,
+        BodyCount, Creature, Frictions, Modulation, MoreTargets, OrganPaths, Organs, PointMass,
+        PointState, Points, Segment, SegmentDrive, Segments, SensedPart, Sensor, SensorReading,
+        SensorReadings, SensorTarget, Sensors, Spring, Springs, Travel,
     };
     pub use crate::dynamics::friction::FrictionPlugin;
     pub use crate::dynamics::integration::IntegrationPlugin;

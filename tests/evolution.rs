@@ -463,6 +463,7 @@ fn watcher() -> CreatureDesc {
         senses: SensedPart::Heart,
         strength: -0.1,
         target: SensorTarget::Amplitude,
+        also: MoreTargets::NONE,
     });
     d
 }
@@ -894,4 +895,107 @@ fn a_resting_mouth_catches_a_heart_that_arrives_or_comes_near() {
             "arrives: {arrives}"
         );
     }
+}
+
+#[test]
+fn a_sensor_reading_of_one_adds_every_weight_to_its_own_target() {
+    // Creature 311 of the test file: its segment 3 senses hearts and drives all three targets
+    // (the original's controllers: AMP 0.1, FOOT_AMP −0.2, FOOT_SHIFT 0.5, so f_k −0.5).
+    let path = repo().join("tests/data/several-targets/creatures_0200000.txt");
+    let file = sticky_feet::io::original::OriginalFile::parse(
+        &std::fs::read_to_string(&path).expect("test file"),
+        &path,
+    )
+    .expect("reads");
+    let body = file
+        .creatures
+        .iter()
+        .find(|c| c.individual == 311)
+        .expect("creature 311")
+        .body
+        .clone();
+    let weights = [0.1f32 as f64, -0.2f32 as f64, -0.5f32 as f64];
+    let mut sim = sensing_world(SensorResponse::AllOrNothing);
+    let me_type = sim.found_type(&body);
+    let food_type = sim.found_type(&stick(false));
+    let me = sim.spawn(
+        &body,
+        Pose::centred(&body, DVec2::new(35.0, 26.0), 0.0),
+        me_type,
+    );
+    sim.prime_sensors();
+    assert_eq!(reading_of(&sim, me, 3), 0.0, "alone, it reads 0");
+    // A heart at the centre of segment 3's sensor.
+    let torus = Torus::default();
+    let points = sim.points_of(me);
+    let seg = sim.world().get::<Segments>(me).expect("segments").0[3];
+    let sensor = sim.world().get::<Sensors>(me).expect("sensors").0[3].expect("sensor");
+    let centre = sticky_feet::evolution::sensing::sensor_centre(
+        &sensor,
+        points[seg.a as usize].position,
+        points[seg.b as usize].position,
+        &torus,
+    )
+    .expect("a centre");
+    sim.spawn(
+        &stick(false),
+        Pose {
+            translation: centre,
+            rotation: 0.0,
+        },
+        food_type,
+    );
+    sim.prime_sensors();
+    assert_eq!(reading_of(&sim, me, 3), 1.0);
+    sim.step(1);
+    let drive = sim.world().get::<Springs>(me).expect("springs").0[3].drive;
+    let dt = Physics::default().dt;
+    let at = |m: [f64; 3]| sticky_feet::dynamics::oscillation::drive_at(&seg, 0, dt, m);
+    assert_eq!(drive, at(weights));
+    // Each weight reaches its own target: without any one of them the drive differs.
+    for k in 0..3 {
+        let mut less = weights;
+        less[k] = 0.0;
+        assert_ne!(drive, at(less), "weight {k}");
+    }
+    assert_ne!(drive, at([0.0; 3]));
+}
+
+fn reading_of(sim: &Simulation, creature: Entity, segment: usize) -> f64 {
+    sim.world()
+        .get::<SensorReadings>(creature)
+        .expect("readings")
+        .0[segment]
+}
+
+#[test]
+fn the_preset_chooses_what_a_target_mutation_does() {
+    use sticky_feet::evolution::mutation::{MutationRules, TargetMutation};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let ancestor = repo().join("assets/creatures/ancestor.ron");
+    let rules = |preset: &str, evolution: &str| {
+        let path = dir.path().join("s.ron");
+        std::fs::write(
+            &path,
+            format!(
+                "(steps: 1, preset: {preset}, evolution: ({evolution}), population: [(creature: {ancestor:?})])"
+            ),
+        )
+        .expect("write");
+        let loaded = LoadedScenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        *Simulation::from_scenario(&loaded)
+            .world()
+            .resource::<MutationRules>()
+    };
+    let rule = |t| MutationRules { sensor_targets: t };
+    assert_eq!(rules("Paper", ""), rule(TargetMutation::Switch));
+    assert_eq!(rules("Original", ""), rule(TargetMutation::Add));
+    assert_eq!(
+        rules("Paper", "target_mutation: Add"),
+        rule(TargetMutation::Add)
+    );
+    assert_eq!(
+        rules("Original", "target_mutation: Switch"),
+        rule(TargetMutation::Switch)
+    );
 }

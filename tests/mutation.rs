@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sticky_feet::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
-use sticky_feet::body::{SensedPart, SensorTarget};
+use sticky_feet::body::{MoreTargets, SensedPart, SensorTarget};
 use sticky_feet::evolution::mutation::{
     AMPLITUDE_RANGE, AMPLITUDE_STRENGTH_RANGE, ANCESTOR_SENSOR, FREQUENCY_RANGE, FRICTION_RANGE,
     FRICTION_STRENGTH_RANGE, LENGTH_RANGE, MAX_SEGMENTS, MUTATE_AGAIN, MUTATION_PROBABILITY,
@@ -256,6 +256,7 @@ fn check(before: &CreatureDesc, after: &CreatureDesc, m: Mutation) -> Result<(),
                 SensorTargetAmplitude => (
                     SensorDesc {
                         target: SensorTarget::Amplitude,
+                        also: MoreTargets::NONE,
                         strength: s.strength,
                         ..was
                     },
@@ -264,6 +265,7 @@ fn check(before: &CreatureDesc, after: &CreatureDesc, m: Mutation) -> Result<(),
                 SensorTargetFrictionTerm => (
                     SensorDesc {
                         target: SensorTarget::FrictionTerm,
+                        also: MoreTargets::NONE,
                         strength: s.strength,
                         ..was
                     },
@@ -272,6 +274,7 @@ fn check(before: &CreatureDesc, after: &CreatureDesc, m: Mutation) -> Result<(),
                 _ => (
                     SensorDesc {
                         target: SensorTarget::FrictionMagnitude,
+                        also: MoreTargets::NONE,
                         strength: s.strength,
                         ..was
                     },
@@ -583,4 +586,68 @@ fn within_ranges_rejects_what_no_file_may_hold() {
     assert!(
         bad(&|d| d.segments[0].sensor.as_mut().expect("sensor").angle_degrees = -720.0).is_ok()
     );
+}
+
+#[test]
+fn a_target_mutation_switches_under_the_paper_and_adds_under_the_original() {
+    use SensorTarget::{Amplitude, FrictionMagnitude, FrictionTerm};
+    use sticky_feet::evolution::mutation::{MutationRules, TargetMutation, try_mutate_once_with};
+    let drives = |d: &CreatureDesc| -> Vec<(SensorTarget, f64)> {
+        d.segments[0]
+            .sensor
+            .as_ref()
+            .expect("sensor")
+            .drives()
+            .map(|m| (m.target, m.strength))
+            .collect()
+    };
+    let mut start = creature("ancestor");
+    start.segments[0].sensor = Some(SensorDesc {
+        strength: 0.1,
+        ..ANCESTOR_SENSOR
+    });
+    let rules = |t| MutationRules { sensor_targets: t };
+    // The first seed whose first mutation gives segment 0 the friction term.
+    let mutate =
+        |d: &mut CreatureDesc, rule, seed| try_mutate_once_with(d, rules(rule), &mut rng(seed));
+    let seed_of = |want: Mutation, from: &CreatureDesc| -> u64 {
+        (0..10_000)
+            .find(|&seed| mutate(&mut from.clone(), TargetMutation::Switch, seed) == Some(want))
+            .expect("a seed")
+    };
+    let seed = seed_of(Mutation::SensorTargetFrictionTerm, &start);
+    let (mut paper, mut original) = (start.clone(), start.clone());
+    mutate(&mut paper, TargetMutation::Switch, seed);
+    mutate(&mut original, TargetMutation::Add, seed);
+    // The same draw: the paper's sensor drives only the new target, the original's both.
+    let [(target, s)] = drives(&paper)[..] else {
+        panic!("{:?}", drives(&paper))
+    };
+    assert_eq!(target, FrictionTerm);
+    assert!((-1.0..1.0).contains(&s) && s != 0.0);
+    assert_eq!(drives(&original), [(Amplitude, 0.1), (FrictionTerm, s)]);
+    // A third target joins in controller order; validation and ranges hold.
+    let seed = seed_of(Mutation::SensorTargetFrictionMagnitude, &original);
+    let mut three = original.clone();
+    mutate(&mut three, TargetMutation::Add, seed);
+    let got = drives(&three);
+    assert_eq!(
+        got.iter().map(|d| d.0).collect::<Vec<_>>(),
+        [Amplitude, FrictionMagnitude, FrictionTerm]
+    );
+    assert_eq!((got[0], got[2]), ((Amplitude, 0.1), (FrictionTerm, s)));
+    within_ranges(&three).unwrap_or_else(|e| panic!("{e}"));
+    // Given a target it drives, the original redraws that strength and keeps the rest.
+    let seed = seed_of(Mutation::SensorTargetAmplitude, &three);
+    let mut again = three.clone();
+    mutate(&mut again, TargetMutation::Add, seed);
+    let now = drives(&again);
+    assert_eq!(now.len(), 3);
+    assert_ne!(now[0].1, 0.1);
+    assert!((-0.2..0.2).contains(&now[0].1));
+    assert_eq!(&now[1..], &got[1..]);
+    // The paper's switch on that sensor leaves one target.
+    let mut switched = three.clone();
+    mutate(&mut switched, TargetMutation::Switch, seed);
+    assert_eq!(drives(&switched), [(Amplitude, now[0].1)]);
 }

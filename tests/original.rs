@@ -637,3 +637,166 @@ fn speed_per_creature_lists_every_individual() {
         stderr(&out)
     );
 }
+
+/// `run24-creatures_0200000.txt` with a second and a third controller of four segments turned to
+/// SENSOR, as the original's "switch what the sensor modifies" mutations leave them
+/// (tests/data/README.md): sensors that drive two or three targets.
+fn several_targets() -> PathBuf {
+    repo().join("tests/data/several-targets/creatures_0200000.txt")
+}
+
+/// Every target a sensor drives, with its strength, the first first.
+fn drives(body: &CreatureDesc, segment: usize) -> Vec<(SensorTarget, f64)> {
+    body.segments[segment]
+        .sensor
+        .as_ref()
+        .expect("a sensor")
+        .drives()
+        .map(|m| (m.target, m.strength))
+        .collect()
+}
+
+#[test]
+fn sensors_that_drive_several_targets_read_and_round_trip() {
+    use SensorTarget::{Amplitude, FrictionMagnitude, FrictionTerm};
+    let path = several_targets();
+    let text = std::fs::read_to_string(&path).expect("test file");
+    let file = OriginalFile::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let body = |species: i64, individual: i64| -> CreatureDesc {
+        file.creatures
+            .iter()
+            .find(|c| (c.species, c.individual) == (species, individual))
+            .expect("creature")
+            .body
+            .clone()
+    };
+    // Numbers as the binary32 values written; FOOT_SHIFT's weight w is f_k −w.
+    let w = |v: f32| v as f64;
+    let a = body(28, 277);
+    assert_eq!(
+        drives(&a, 0),
+        [
+            (Amplitude, w(-0.14236164)),
+            (FrictionMagnitude, w(0.35)),
+            (FrictionTerm, w(0.4))
+        ]
+    );
+    assert_eq!(
+        drives(&a, 1),
+        [(Amplitude, w(-0.14236164)), (FrictionTerm, w(-0.25))]
+    );
+    assert_eq!(drives(&a, 2), [(Amplitude, w(-0.14236164))]);
+    let b = body(12, 311);
+    // No AMP controller: the first target is the foot magnitude.
+    assert_eq!(
+        drives(&b, 0),
+        [(FrictionMagnitude, w(0.6)), (FrictionTerm, w(0.3))]
+    );
+    assert_eq!(
+        b.segments[0].sensor.as_ref().map(|s| s.senses),
+        Some(SensedPart::Mouth)
+    );
+    assert_eq!(
+        drives(&b, 3),
+        [
+            (Amplitude, w(0.1)),
+            (FrictionMagnitude, w(-0.2)),
+            (FrictionTerm, w(-0.5))
+        ]
+    );
+    // The other 55 creatures read as in the unchanged reference file.
+    let plain = reference("run24-creatures_0200000.txt");
+    let plain = OriginalFile::parse(&std::fs::read_to_string(&plain).expect("file"), &plain)
+        .expect("reads");
+    let changed = file
+        .creatures
+        .iter()
+        .zip(&plain.creatures)
+        .filter(|(x, y)| x.body != y.body)
+        .count();
+    assert_eq!((file.creatures.len(), changed), (57, 2));
+    // Written, every controller comes back as it was, and reading it back gives the same bodies.
+    let written = file.write();
+    for line in [
+        "controller 1 2 0.35 -1",
+        "controller 2 2 -0.4 -1",
+        "controller 2 2 0.25 -1",
+        "controller 0 2 0.1 -1",
+    ] {
+        assert!(written.contains(line), "{line}");
+    }
+    let controllers = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.starts_with("controller"))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(controllers(&written), controllers(&text));
+    let back = OriginalFile::parse(&written, Path::new("written.txt")).expect("reads back");
+    for (x, y) in file.creatures.iter().zip(&back.creatures) {
+        assert_eq!(x.body, y.body, "creature {}", x.individual);
+    }
+    assert_eq!(back.write(), written);
+    // A creature file holds them as `also`, and reads back the same.
+    let ron = a.to_ron();
+    assert!(
+        ron.contains("also: [") && ron.contains("target: FrictionMagnitude"),
+        "{ron}"
+    );
+    assert_eq!(
+        CreatureDesc::from_ron(&ron, Path::new("a.ron")).expect("reads"),
+        a
+    );
+}
+
+#[test]
+fn a_world_of_several_target_sensors_imports_runs_and_exports_them() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let src = several_targets();
+    let src = src.to_str().expect("utf-8");
+    let ok = |args: &[&str]| {
+        let out = stickyfeet(args, dir.path());
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    ok(&["import", src, "--out", "w"]);
+    // `speed` measures every species of it, the sensor turn included.
+    let speeds = ok(&["speed", src, "--steps", "2000"]);
+    assert_eq!(speeds.lines().count(), 1 + 10, "{speeds}");
+    ok(&[
+        "run",
+        "w/scenario.ron",
+        "--steps",
+        "1",
+        "--out",
+        "r",
+        "--quiet",
+    ]);
+    let ckpt = dir.path().join("r/checkpoints/step_0000000001.json");
+    ok(&["export", ckpt.to_str().expect("utf-8"), "--out", "back.txt"]);
+    let read = |p: &Path| {
+        OriginalFile::parse(&std::fs::read_to_string(p).expect("file"), p).expect("reads")
+    };
+    let (before, after) = (read(Path::new(src)), read(&dir.path().join("back.txt")));
+    assert_eq!(before.creatures.len(), after.creatures.len());
+    let sensors = |body: &CreatureDesc| -> Vec<Option<sticky_feet::body::creature::SensorDesc>> {
+        body.segments.iter().map(|s| s.sensor.clone()).collect()
+    };
+    // In the file's order (the export numbers them by this world's creature ids).
+    let mut several = 0;
+    for (c, d) in before.creatures.iter().zip(&after.creatures) {
+        assert_eq!(
+            sensors(&c.body),
+            sensors(&d.body),
+            "creature {}",
+            c.individual
+        );
+        several += c
+            .body
+            .segments
+            .iter()
+            .filter(|s| s.sensor.as_ref().is_some_and(|x| !x.also.is_empty()))
+            .count();
+    }
+    assert_eq!(several, 4);
+}

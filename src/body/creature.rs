@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::bounds::{finite, non_negative, non_negative_opt, positive_opt, unit_interval};
 use crate::base::error::{Error, Result};
-use crate::body::{SensedPart, SensorTarget};
+use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Most points a body may have (local indices are `u16`).
 pub const MAX_POINTS: usize = 4096;
@@ -119,6 +119,31 @@ pub struct SensorDesc {
     pub strength: f64,
     #[serde(default)]
     pub target: SensorTarget,
+    /// Further targets, each with its strength: `also: [(target: FrictionTerm, strength:
+    /// -0.5)]`. The original program's sensors can drive all three; the paper's drive one.
+    #[serde(default, skip_serializing_if = "MoreTargets::is_empty")]
+    pub also: MoreTargets,
+}
+
+impl SensorDesc {
+    /// Whether a reading changes anything: some target's strength is not 0.
+    pub fn acts(&self) -> bool {
+        self.strength != 0.0 || self.also.as_slice().iter().any(|m| m.strength != 0.0)
+    }
+
+    /// Whether it can ever fire: a radius above 0 and a strength that is not 0.
+    pub fn can_fire(&self) -> bool {
+        self.radius > 0.0 && self.acts()
+    }
+
+    /// Every target it drives with its strength, the first first.
+    pub fn drives(&self) -> impl Iterator<Item = Modulation> + '_ {
+        std::iter::once(Modulation {
+            target: self.target,
+            strength: self.strength,
+        })
+        .chain(self.also.as_slice().iter().copied())
+    }
 }
 
 /// The RON options of every file this crate reads and writes (`Some(..)` may be left out).
@@ -208,6 +233,11 @@ impl CreatureDesc {
                 return Err(format!(
                     "segments[{k}] joins point {} to itself: a segment needs two different points",
                     s.a
+                ));
+            }
+            if let Some(t) = s.sensor.as_ref().and_then(|x| x.also.repeats(x.target)) {
+                return Err(format!(
+                    "segments[{k}].sensor drives {t:?} twice: name each target once (`target` and the entries of `also`)"
                 ));
             }
         }

@@ -301,6 +301,131 @@ pub enum SensorTarget {
     FrictionMagnitude,
 }
 
+impl SensorTarget {
+    /// The three targets in the original program's controller order (amplitude, foot
+    /// magnitude, foot shift), the order of [`Sensor::modulation`]'s array.
+    pub const ALL: [SensorTarget; 3] = [
+        SensorTarget::Amplitude,
+        SensorTarget::FrictionMagnitude,
+        SensorTarget::FrictionTerm,
+    ];
+
+    /// Its place in [`SensorTarget::ALL`] and in [`Sensor::modulation`]'s array.
+    #[inline]
+    pub fn slot(self) -> usize {
+        match self {
+            SensorTarget::Amplitude => 0,
+            SensorTarget::FrictionMagnitude => 1,
+            SensorTarget::FrictionTerm => 2,
+        }
+    }
+}
+
+/// One more target a sensor drives, and how strongly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Modulation {
+    pub target: SensorTarget,
+    /// Added to the target, times the reading, while the sensor fires.
+    #[serde(deserialize_with = "crate::base::bounds::finite")]
+    pub strength: f64,
+}
+
+/// The targets a sensor drives besides its first (`Sensor::target`): none for the paper's
+/// sensor, which has one target; up to two for the original program's, whose three
+/// controllers (one per target) can each read the sensor (its "switch what the sensor
+/// modifies" mutations turn one more on and leave the others be). Written as a list, left out
+/// when empty; each target appears at most once in a sensor ([`MoreTargets::repeats`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoreTargets {
+    len: u8,
+    items: [Modulation; 2],
+}
+
+impl MoreTargets {
+    /// Most entries: the targets other than the first.
+    pub const CAPACITY: usize = 2;
+    const EMPTY: Modulation = Modulation {
+        target: SensorTarget::Amplitude,
+        strength: 0.0,
+    };
+
+    /// No more targets (the paper's sensor).
+    pub const NONE: MoreTargets = MoreTargets {
+        len: 0,
+        items: [Self::EMPTY; 2],
+    };
+
+    /// These entries; `None` when there are more than [`MoreTargets::CAPACITY`].
+    pub fn from_slice(items: &[Modulation]) -> Option<MoreTargets> {
+        let mut more = MoreTargets::NONE;
+        for &m in items {
+            if !more.push(m) {
+                return None;
+            }
+        }
+        Some(more)
+    }
+
+    /// Appends `m`; false when full.
+    pub fn push(&mut self, m: Modulation) -> bool {
+        let Some(slot) = self.items.get_mut(self.len as usize) else {
+            return false;
+        };
+        *slot = m;
+        self.len += 1;
+        true
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn as_slice(&self) -> &[Modulation] {
+        &self.items[..self.len as usize]
+    }
+
+    pub fn as_mut_slice(&mut self) -> &mut [Modulation] {
+        &mut self.items[..self.len as usize]
+    }
+
+    /// A target that appears twice among `first` and these, if any.
+    pub fn repeats(&self, first: SensorTarget) -> Option<SensorTarget> {
+        let mut seen = [false; 3];
+        seen[first.slot()] = true;
+        for m in self.as_slice() {
+            if std::mem::replace(&mut seen[m.target.slot()], true) {
+                return Some(m.target);
+            }
+        }
+        None
+    }
+}
+
+impl Default for MoreTargets {
+    fn default() -> Self {
+        MoreTargets::NONE
+    }
+}
+
+impl Serialize for MoreTargets {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.as_slice().serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for MoreTargets {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let items = Vec::<Modulation>::deserialize(d)?;
+        MoreTargets::from_slice(&items).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "{} more targets: a sensor drives at most three targets (its first and two more)",
+                items.len()
+            ))
+        })
+    }
+}
+
 /// A proximity sensor carried by a segment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sensor {
@@ -314,19 +439,43 @@ pub struct Sensor {
     /// Modulation strength m, added to the target while the sensor fires.
     pub strength: f64,
     pub target: SensorTarget,
+    /// Further targets it drives (the original program's sensors; none in the paper's).
+    #[serde(default, skip_serializing_if = "MoreTargets::is_empty")]
+    pub also: MoreTargets,
 }
 
 impl Sensor {
     /// What this sensor adds to (amplitude, friction magnitude m_k, friction term f_k) when it
-    /// reads `value`.
+    /// reads `value`: each target it drives gets its own strength × `value`, the others 0.
     #[inline]
     pub fn modulation(&self, value: f64) -> [f64; 3] {
-        let m = self.strength * value;
-        match self.target {
-            SensorTarget::Amplitude => [m, 0.0, 0.0],
-            SensorTarget::FrictionMagnitude => [0.0, m, 0.0],
-            SensorTarget::FrictionTerm => [0.0, 0.0, m],
+        let mut out = [0.0; 3];
+        out[self.target.slot()] = self.strength * value;
+        for m in self.also.as_slice() {
+            out[m.target.slot()] = m.strength * value;
         }
+        out
+    }
+
+    /// Whether a reading changes anything: some target's strength is not 0.
+    #[inline]
+    pub fn acts(&self) -> bool {
+        self.strength != 0.0 || self.also.as_slice().iter().any(|m| m.strength != 0.0)
+    }
+
+    /// Whether it can ever fire: a radius above 0 and a strength that is not 0.
+    #[inline]
+    pub fn can_fire(&self) -> bool {
+        self.radius > 0.0 && self.acts()
+    }
+
+    /// Every target it drives with its strength, the first first.
+    pub fn drives(&self) -> impl Iterator<Item = Modulation> + '_ {
+        std::iter::once(Modulation {
+            target: self.target,
+            strength: self.strength,
+        })
+        .chain(self.also.as_slice().iter().copied())
     }
 }
 

@@ -20,7 +20,7 @@
 //! | sensor | `sensor_radius` | 1/12 | U[0.3, 4.0) | original |
 //! | sensor | `sensor_distance` | 1/12 | U[0.5, 6.0) | original |
 //! | sensor | `sensor_sensed_part` | 1/12 | heart ↔ mouth | original |
-//! | sensor | `sensor_target_amplitude` | 1/12 | target a, strength U[−0.2, 0.2) | paper's switch (the original adds a controller), original's range |
+//! | sensor | `sensor_target_amplitude` | 1/12 | target a, strength U[−0.2, 0.2): the sensor's only target ([`TargetMutation::Switch`]) or one more ([`TargetMutation::Add`]) | switch: paper; add: original (`preset: Original`); range: original |
 //! | sensor | `sensor_target_friction_term` | 1/12 | target f_k, strength U[−1, 1) | as above |
 //! | sensor | `sensor_target_friction_magnitude` | 1/12 | target m_k, strength U[−1, 1) | as above |
 //! | body | `move_mouth` / `move_heart` | 1/6 (½ each) | to a uniform point that is neither organ; food (no mouth): the heart | paper; this project keeps the organs apart |
@@ -33,6 +33,12 @@
 //! Details:
 //! - A sensor mutation on a segment without a sensor first gives it the ancestor's inert sensor
 //!   ([`ANCESTOR_SENSOR`]: 140°, distance 3, radius 1.7, senses hearts, strength 0).
+//! - The target kinds follow [`MutationRules::sensor_targets`]. `Switch` (the paper's "switch what
+//!   the sensor modifies") makes the new target the sensor's only one. `Add` (the original's,
+//!   which turns one more of a segment's three controllers to SENSOR and leaves the others be)
+//!   sets the new target's strength and keeps the others; the sensor's targets are then kept in
+//!   the original's controller order (amplitude, friction magnitude, friction term), without the
+//!   ones of strength 0, as `import` reads them.
 //! - The copy kind applies only to bodies of two or more segments, and only if another segment
 //!   has a sensor different from this one's.
 //! - Add dangling, connect and triangle need room: at most [`MAX_SEGMENTS`] segments (original).
@@ -56,12 +62,13 @@
 use std::fmt;
 use std::ops::Range;
 
+use bevy_ecs::prelude::Resource;
 use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
 use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
-use crate::body::{SensedPart, SensorTarget};
+use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Most segments a body may have; growth mutations stop there (original).
 pub const MAX_SEGMENTS: usize = 15;
@@ -103,7 +110,26 @@ pub const ANCESTOR_SENSOR: SensorDesc = SensorDesc {
     senses: SensedPart::Heart,
     strength: 0.0,
     target: SensorTarget::Amplitude,
+    also: MoreTargets::NONE,
 };
+
+/// What the three "target" kinds do to a sensor that already drives a target.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TargetMutation {
+    /// The new target becomes the sensor's only one (the paper).
+    #[default]
+    Switch,
+    /// The new target is added (or its strength redrawn) and the others kept (the original
+    /// program).
+    Add,
+}
+
+/// Where the mutation rules of the paper and the original program differ, the ones in force
+/// (a resource of an evolving world; the scenario's preset chooses).
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MutationRules {
+    pub sensor_targets: TargetMutation,
+}
 
 /// Random segments the triangle mutation tries before it gives up (original).
 const TRIANGLE_TRIES: usize = 20;
@@ -234,6 +260,15 @@ pub fn mutate_once(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Mut
 /// As [`mutate_once`], but returns `None`, with `desc` unchanged, for a body no mutation can
 /// change (one without segments).
 pub fn try_mutate_once(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mutation> {
+    try_mutate_once_with(desc, MutationRules::default(), rng)
+}
+
+/// As [`try_mutate_once`], under `rules` (the paper's are [`MutationRules::default`]).
+pub fn try_mutate_once_with(
+    desc: &mut CreatureDesc,
+    rules: MutationRules,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Option<Mutation> {
     if desc.segments.is_empty() {
         return None;
     }
@@ -242,7 +277,7 @@ pub fn try_mutate_once(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) ->
         for _ in 0..KIND_ATTEMPTS {
             let picked = attempt(desc, rng, |desc, rng| match category {
                 0 => mutate_segment(desc, rng),
-                1 => mutate_sensor(desc, rng),
+                1 => mutate_sensor(desc, rules.sensor_targets, rng),
                 _ => mutate_body(desc, rng),
             });
             if picked.is_some() {
@@ -334,6 +369,18 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
                     short(*v)
                 ));
             }
+            if let Some((i, m)) = sensor
+                .also
+                .as_slice()
+                .iter()
+                .enumerate()
+                .find(|(_, m)| !finite(m.strength))
+            {
+                return Err(format!(
+                    "segments[{k}].sensor.also[{i}].strength = {} is out of range",
+                    short(m.strength)
+                ));
+            }
         }
     }
     Ok(())
@@ -409,7 +456,11 @@ fn new_phase(current: f64, rng: &mut Xoshiro256PlusPlus) -> f64 {
 // ---------------------------------------------------------------------------------------------
 // Sensors
 
-fn mutate_sensor(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mutation> {
+fn mutate_sensor(
+    desc: &mut CreatureDesc,
+    targets: TargetMutation,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Option<Mutation> {
     let n = desc.segments.len();
     if n == 0 {
         return None;
@@ -450,21 +501,47 @@ fn mutate_sensor(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Optio
             Mutation::SensorSensedPart
         }
         9 => {
-            sensor.target = SensorTarget::Amplitude;
-            sensor.strength = rng.random_range(AMPLITUDE_STRENGTH_RANGE);
+            let strength = rng.random_range(AMPLITUDE_STRENGTH_RANGE);
+            set_target(sensor, SensorTarget::Amplitude, strength, targets);
             Mutation::SensorTargetAmplitude
         }
         10 => {
-            sensor.target = SensorTarget::FrictionTerm;
-            sensor.strength = rng.random_range(FRICTION_STRENGTH_RANGE);
+            let strength = rng.random_range(FRICTION_STRENGTH_RANGE);
+            set_target(sensor, SensorTarget::FrictionTerm, strength, targets);
             Mutation::SensorTargetFrictionTerm
         }
         _ => {
-            sensor.target = SensorTarget::FrictionMagnitude;
-            sensor.strength = rng.random_range(FRICTION_STRENGTH_RANGE);
+            let strength = rng.random_range(FRICTION_STRENGTH_RANGE);
+            set_target(sensor, SensorTarget::FrictionMagnitude, strength, targets);
             Mutation::SensorTargetFrictionMagnitude
         }
     })
+}
+
+/// Makes `sensor` drive `target` with `strength`: as its only target (`Switch`), or beside the
+/// others it drives (`Add`: they are then listed in controller order, those of strength 0 left
+/// out).
+fn set_target(sensor: &mut SensorDesc, target: SensorTarget, strength: f64, rule: TargetMutation) {
+    let mut strengths = [None; 3];
+    if rule == TargetMutation::Add {
+        for m in sensor.drives().filter(|m| m.strength != 0.0) {
+            strengths[m.target.slot()] = Some(m.strength);
+        }
+    }
+    strengths[target.slot()] = Some(strength);
+    let mut drives = SensorTarget::ALL
+        .into_iter()
+        .zip(strengths)
+        .filter_map(|(target, s)| s.map(|strength| Modulation { target, strength }));
+    // `target` is among them, so there is a first.
+    let first = drives.next().unwrap_or(Modulation { target, strength });
+    sensor.target = first.target;
+    sensor.strength = first.strength;
+    sensor.also = MoreTargets::NONE;
+    for m in drives {
+        // At most three targets: two after the first.
+        sensor.also.push(m);
+    }
 }
 
 fn other_part(part: SensedPart) -> SensedPart {

@@ -27,7 +27,7 @@ use crate::base::torus::Torus;
 use crate::body::creature::CreatureDesc;
 use crate::body::{BodyCount, Creature, Points};
 use crate::evolution::capture::{Capture, read_captures};
-use crate::evolution::mutation::try_mutate_once;
+use crate::evolution::mutation::{MutationRules, try_mutate_once_with};
 use crate::evolution::placement::{Occupancy, TorusBox};
 use crate::evolution::spawn::spawn_creature;
 use crate::evolution::species::TypeRegistry;
@@ -233,6 +233,10 @@ pub fn reproduce(
         return;
     }
     let settings = *world.resource::<ReproductionSettings>();
+    let rules = world
+        .get_resource::<MutationRules>()
+        .copied()
+        .unwrap_or_default();
     let step = world.resource::<SimClock>().step;
     // The boxes are taken while every creature is alive, before a prey goes.
     occupancy.ready(world);
@@ -252,7 +256,7 @@ pub fn reproduce(
         };
         let (child, mutations) = {
             let mut rng = world.resource_mut::<SimRng>();
-            mutated_copy(parent, &settings, &mut rng)
+            mutated_copy(parent, &settings, rules, &mut rng)
         };
         let species = if mutations.is_empty() {
             capture.predator_type
@@ -298,16 +302,17 @@ pub fn reproduce(
     }
 }
 
-/// A copy of `parent`, mutated with `settings.mutation_probability`, then again while a draw
-/// falls under `settings.mutate_again`. Returns the child and what was applied.
+/// A copy of `parent`, mutated (under `rules`) with `settings.mutation_probability`, then again
+/// while a draw falls under `settings.mutate_again`. Returns the child and what was applied.
 pub fn mutated_copy(
     mut parent: CreatureDesc,
     settings: &ReproductionSettings,
+    rules: MutationRules,
     rng: &mut SimRng,
 ) -> (CreatureDesc, Vec<crate::evolution::mutation::Mutation>) {
     let mut applied = Vec::new();
     if rng.0.random::<f64>() < settings.mutation_probability {
-        while let Some(m) = try_mutate_once(&mut parent, &mut rng.0) {
+        while let Some(m) = try_mutate_once_with(&mut parent, rules, &mut rng.0) {
             applied.push(m);
             if rng.0.random::<f64>() >= settings.mutate_again {
                 break;

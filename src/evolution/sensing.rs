@@ -339,7 +339,7 @@ impl SensorProbes {
 /// How far `sensor` reaches: its radius if it can fire (radius > 0, strength ≠ 0), else 0.
 #[inline]
 fn reach_of(sensor: &Sensor) -> f64 {
-    if sensor.radius > 0.0 && sensor.strength != 0.0 {
+    if sensor.can_fire() {
         sensor.radius
     } else {
         0.0

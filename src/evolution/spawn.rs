@@ -224,6 +224,7 @@ impl From<&SensorDesc> for Sensor {
             senses: d.senses,
             strength: d.strength,
             target: d.target,
+            also: d.also,
         }
     }
 }
@@ -237,6 +238,7 @@ impl From<&Sensor> for SensorDesc {
             senses: x.senses,
             strength: x.strength,
             target: x.target,
+            also: x.also,
         }
     }
 }

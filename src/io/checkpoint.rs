@@ -371,6 +371,15 @@ impl Checkpoint {
                     )?;
                     non_negative(&at("sensor.distance"), sensor.distance)?;
                     non_negative(&at("sensor.radius"), sensor.radius)?;
+                    let more: Vec<f64> =
+                        sensor.also.as_slice().iter().map(|m| m.strength).collect();
+                    finite(&at("sensor.also"), &more)?;
+                    if let Some(t) = sensor.also.repeats(sensor.target) {
+                        return Err(format!(
+                            "{}: the sensor drives {t:?} twice",
+                            at("sensor.also")
+                        ));
+                    }
                 }
             }
         }

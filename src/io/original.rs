@@ -22,14 +22,14 @@
 //! - counts and identities (`counter`, `birth_count`, `species_count`, `num_creatures`, the
 //!   species and individual of `ids`) are whole numbers ≥ 0, the time step is > 0, and `ids`
 //!   has all three fields;
-//! - a sensor keeps its geometry (`angle_degrees` = atan2(sin, cos)); its strength and target come
-//!   from the segment's one SENSOR controller: AMP → `Amplitude` w, FOOT_AMP →
-//!   `FrictionMagnitude` w, FOOT_SHIFT → `FrictionTerm` −w (the original subtracts it from the
-//!   first point, the paper adds f_k to it); no SENSOR controller → strength 0. Sensor type 0 is
-//!   `Heart`, 1 `Mouth`, and the fork's 2 `Plant`;
+//! - a sensor keeps its geometry (`angle_degrees` = atan2(sin, cos)); its targets and strengths
+//!   come from the segment's SENSOR controllers of non-zero weight, in slot order (the first is
+//!   `target`, the others `also`): AMP → `Amplitude` w, FOOT_AMP → `FrictionMagnitude` w,
+//!   FOOT_SHIFT → `FrictionTerm` −w (the original subtracts it from the first point, the paper
+//!   adds f_k to it); no SENSOR controller → strength 0. Sensor type 0 is `Heart`, 1 `Mouth`,
+//!   and the fork's 2 `Plant`;
 //! - what this project cannot represent is refused with its line: a CONSTANT controller of
-//!   non-zero weight, two live SENSOR controllers on one segment, a controller reading another
-//!   segment's sensor;
+//!   non-zero weight, a controller reading another segment's sensor;
 //! - colours, groups and the fork's `carnivore` flag are not kept.
 //!
 //! Writing uses binary32 values in their shortest form, as the original does, so that
@@ -41,7 +41,7 @@ use std::path::Path;
 
 use crate::base::error::{Error, Result};
 use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
-use crate::body::{SensedPart, SensorTarget};
+use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Controller types of the original.
 const CONSTANT: i64 = 1;
@@ -376,6 +376,7 @@ impl OriginalFile {
                             senses,
                             strength: 0.0,
                             target: SensorTarget::Amplitude,
+                            also: MoreTargets::NONE,
                         },
                     ));
                 }
@@ -408,17 +409,9 @@ impl OriginalFile {
                                     "the controller reads the sensor of segment {source}: this project's sensors act on their own segment only"
                                 )));
                             }
-                            if open.live.is_some() {
-                                return Err(line.error(
-                                    "a second SENSOR controller with non-zero weight on one segment: this project's sensors have one target",
-                                ));
-                            }
-                            let (target, strength) = match slot {
-                                0 => (SensorTarget::Amplitude, weight),
-                                1 => (SensorTarget::FrictionMagnitude, weight),
-                                _ => (SensorTarget::FrictionTerm, -weight),
-                            };
-                            open.live = Some((target, strength));
+                            // FOOT_SHIFT is subtracted from the first point: f_k −w.
+                            open.live[slot as usize] =
+                                Some(if slot == 2 { -weight } else { weight });
                         }
                         k => return Err(line.error(&format!("controller type {k}: 1 (constant) or 2 (sensor)"))),
                     }
@@ -571,6 +564,7 @@ fn write_creature(out: &mut String, c: &OriginalCreature) {
             senses: SensedPart::Heart,
             strength: 0.0,
             target: SensorTarget::Amplitude,
+            also: MoreTargets::NONE,
         });
         let (sin, cos) = libm::sincos(sensor.angle_degrees.to_radians());
         let kind = match sensor.senses {
@@ -586,19 +580,20 @@ fn write_creature(out: &mut String, c: &OriginalCreature) {
             f(sensor.distance),
             f(sensor.radius)
         );
-        let live = (sensor.strength != 0.0).then_some(match sensor.target {
-            SensorTarget::Amplitude => (0, sensor.strength),
-            SensorTarget::FrictionMagnitude => (1, sensor.strength),
-            SensorTarget::FrictionTerm => (2, -sensor.strength),
-        });
-        for slot in 0..3 {
-            match live {
-                Some((k, w)) if k == slot => {
-                    let _ = writeln!(out, "controller {slot} {SENSOR} {} -1", f(w));
-                }
-                _ => {
-                    let _ = writeln!(out, "controller {slot} {CONSTANT} 0.0 -1");
-                }
+        // One controller per target, in slot order: SENSOR with the target's weight (FOOT_SHIFT
+        // negated back) where the sensor drives it, CONSTANT 0 elsewhere.
+        let mut weights = [0.0; 3];
+        for m in sensor.drives() {
+            weights[m.target.slot()] = match m.target {
+                SensorTarget::FrictionTerm => -m.strength,
+                _ => m.strength,
+            };
+        }
+        for (slot, w) in weights.into_iter().enumerate() {
+            if w != 0.0 {
+                let _ = writeln!(out, "controller {slot} {SENSOR} {} -1", f(w));
+            } else {
+                let _ = writeln!(out, "controller {slot} {CONSTANT} 0.0 -1");
             }
         }
     }
@@ -697,7 +692,9 @@ impl<'a> Line<'a> {
 struct OpenSegment {
     sensor: Option<(usize, SensorDesc)>,
     controllers: [bool; 3],
-    live: Option<(SensorTarget, f64)>,
+    /// The strength of each live SENSOR controller, by slot (its target's
+    /// [`SensorTarget::slot`]).
+    live: [Option<f64>; 3],
 }
 
 /// A creature being read.
@@ -751,9 +748,19 @@ impl Building {
                 line.error("the segment before this line lacks one of its three controller lines")
             );
         }
-        if let Some((target, strength)) = open.live {
-            sensor.target = target;
-            sensor.strength = strength;
+        // The live controllers in slot order: the first is the sensor's target, the others
+        // its further targets (the original's sensors can drive all three).
+        let mut live = SensorTarget::ALL
+            .into_iter()
+            .zip(open.live)
+            .filter_map(|(target, w)| w.map(|strength| Modulation { target, strength }));
+        if let Some(first) = live.next() {
+            sensor.target = first.target;
+            sensor.strength = first.strength;
+            for m in live {
+                // Three slots: at most two after the first.
+                sensor.also.push(m);
+            }
         }
         if let Some(s) = self.segments.last_mut() {
             s.sensor = Some(sensor);

@@ -30,6 +30,7 @@ use crate::base::error::{Error, Result};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::creature::{CreatureDesc, ron_options};
+use crate::evolution::mutation::{MutationRules, TargetMutation};
 use crate::evolution::placement::Placement;
 use crate::evolution::reproduction::ReproductionSettings;
 use crate::evolution::sensing::SensorResponse;
@@ -75,6 +76,10 @@ pub struct Evolution {
     /// Whether sensors see across the world's seam (the paper's torus) or not (the original
     /// program); default: the preset's.
     pub sensing_wraps: Option<bool>,
+    /// What a mutation that gives a sensor a target does to the targets it drives: `Switch`
+    /// (the paper: the new one replaces them) or `Add` (the original program: the others are
+    /// kept); default: the preset's.
+    pub target_mutation: Option<TargetMutation>,
     /// What a capture does: `LoneAncestor` (the prey dies, the predator is copied, maybe
     /// mutated), `Contest` (the prey moves to a free place and the capture is counted for the
     /// predator's type) or `Tournament` (the prey dies, the predator is copied unmutated).
@@ -97,6 +102,13 @@ impl Evolution {
         self.sensor_response.unwrap_or_default()
     }
 
+    /// The mutation rules in force (the paper's unless set).
+    pub fn mutation_rules(&self) -> MutationRules {
+        MutationRules {
+            sensor_targets: self.target_mutation.unwrap_or_default(),
+        }
+    }
+
     /// Whether sensing wraps round the torus (it does unless set).
     pub fn wraps(&self) -> bool {
         self.sensing_wraps.unwrap_or(true)
@@ -111,6 +123,11 @@ impl Evolution {
             SensorResponse::AllOrNothing
         });
         self.sensing_wraps.get_or_insert(!original);
+        self.target_mutation.get_or_insert(if original {
+            TargetMutation::Add
+        } else {
+            TargetMutation::Switch
+        });
     }
 }
 
@@ -132,6 +149,7 @@ impl Default for Evolution {
             heart_radius: 0.5,
             sensor_response: None,
             sensing_wraps: None,
+            target_mutation: None,
             rule: Rule::LoneAncestor,
             reproduction: ReproductionSettings::default(),
         }

@@ -1,7 +1,8 @@
 //! Drawing a world as the paper draws it (its Figures 1 and 3): each segment a line, each point
 //! a disc whose size grows with its stickiness (f_i), the mouth an open circle, the heart a red
 //! disc, one colour per type ([`crate::pictures::palette`]); optionally each live sensor (radius and
-//! strength not 0) as a dashed circle where it looks, and each heart's recent trail. A body that straddles the torus seam is drawn
+//! strength not 0) as a dashed circle where it looks (with one smaller ring inside for each
+//! further target it drives), and each heart's recent trail. A body that straddles the torus seam is drawn
 //! whole on both sides, clipped to the world. World y points up, as in the paper.
 //!
 //! In the SVG every creature is one `<g class="creature">` (holding its copies across the seam),
@@ -14,6 +15,10 @@ use crate::evolution::sensing::sensor_centre_unwrapped;
 use crate::pictures::canvas::{Anchor, Canvas, Colour, Style, TextStyle};
 use crate::pictures::palette::type_colour;
 use crate::pictures::scene::{Scene, SceneCreature};
+
+/// How much smaller each further target's ring is than the sensor's circle (a fraction of its
+/// radius).
+const SENSOR_RING_STEP: f64 = 0.15;
 
 /// What a snapshot shows and how large.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,15 +122,16 @@ pub fn draw_body(
             let thin = Style::stroke(colour, 0.04 * s).with_opacity(0.6);
             canvas.line(view.px(mid), view.px(centre), &thin);
             let (cx, cy) = view.px(centre);
-            canvas.circle(
-                cx,
-                cy,
-                x.sensor.radius * s,
-                &Style::stroke(colour, 0.05 * s)
-                    .dashed(0.25 * s, 0.2 * s)
-                    .with_opacity(0.7),
-                Some("sensor"),
-            );
+            let ring = Style::stroke(colour, 0.05 * s)
+                .dashed(0.25 * s, 0.2 * s)
+                .with_opacity(0.7);
+            canvas.circle(cx, cy, x.sensor.radius * s, &ring, Some("sensor"));
+            // A sensor that drives more than one target gets one inner ring per further target.
+            let targets = x.sensor.drives().filter(|m| m.strength != 0.0).count();
+            for i in 1..targets {
+                let r = x.sensor.radius * (1.0 - SENSOR_RING_STEP * i as f64);
+                canvas.circle(cx, cy, r * s, &ring, Some("sensor-target"));
+            }
         }
     }
     let line = Style::stroke(colour, SEGMENT_WIDTH * s);

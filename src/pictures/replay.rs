@@ -22,6 +22,9 @@ use crate::pictures::palette::type_colour;
 pub const TEMPLATE: &str = include_str!("../../assets/replay.html");
 const SLOT: &str = "/*STICKYFEET_DATA*/null";
 
+/// A sensor as the page reads it (see [`TypeData::sensors`]).
+type SensorRow = (usize, f64, f64, f64, String, Vec<(String, f64)>);
+
 #[derive(Serialize)]
 struct TypeData<'a> {
     name: &'a str,
@@ -33,8 +36,9 @@ struct TypeData<'a> {
     mouth: Option<u16>,
     /// `[a, b, length, amplitude, frequency, phase, friction]`.
     segments: Vec<(u16, u16, f64, f64, f64, f64, f64)>,
-    /// `[segment, angle_degrees, distance, radius, strength, target, senses]`.
-    sensors: Vec<(usize, f64, f64, f64, f64, String, String)>,
+    /// `[segment, angle_degrees, distance, radius, senses, [[target, strength], …]]`: every
+    /// target the sensor drives, its first first.
+    sensors: Vec<SensorRow>,
     mutations: &'a [String],
     first_step: u64,
     extinct_step: Option<u64>,
@@ -148,9 +152,10 @@ fn page(
                                 x.angle_degrees,
                                 x.distance,
                                 x.radius,
-                                x.strength,
-                                format!("{:?}", x.target),
                                 format!("{:?}", x.senses),
+                                x.drives()
+                                    .map(|m| (format!("{:?}", m.target), m.strength))
+                                    .collect(),
                             )
                         })
                     })

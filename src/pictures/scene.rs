@@ -27,7 +27,7 @@ pub struct SceneSensor {
 impl SceneSensor {
     /// Whether the sensor can ever fire (radius and strength not 0).
     pub fn live(&self) -> bool {
-        self.sensor.radius > 0.0 && self.sensor.strength != 0.0
+        self.sensor.can_fire()
     }
 }
 

@@ -78,10 +78,7 @@ impl Stages {
             for s in &b.segments {
                 oscillates |= s.amplitude != 0.0;
                 sticks |= s.friction != 0.0;
-                senses |= s
-                    .sensor
-                    .as_ref()
-                    .is_some_and(|x| x.radius > 0.0 && x.strength != 0.0);
+                senses |= s.sensor.as_ref().is_some_and(|x| x.can_fire());
             }
         }
         let capture = evolution.is_some() && mouths;
@@ -180,6 +177,7 @@ impl Simulation {
             .insert_resource(HeartRadius(evolution.heart_radius))
             .insert_resource(evolution.response())
             .insert_resource(crate::evolution::sensing::SensingWraps(evolution.wraps()))
+            .insert_resource(evolution.mutation_rules())
             .insert_resource(evolution.reproduction);
         let mut plugins = StickyFeetPlugins::headless().build();
         if !stages.oscillation {

@@ -143,7 +143,7 @@ pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<
             .iter()
             .zip(sensors)
             .filter_map(|(s, x)| Some((s, x.as_ref()?)))
-            .filter(|(_, x)| x.radius > 0.0 && x.strength != 0.0)
+            .filter(|(_, x)| x.can_fire())
             .find_map(|(s, x)| {
                 sensor_centre(
                     x,
