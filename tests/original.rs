@@ -768,11 +768,35 @@ fn a_world_of_several_target_sensors_imports_runs_and_exports_them() {
         "w/scenario.ron",
         "--steps",
         "1",
+        "--record-every",
+        "1",
         "--out",
         "r",
         "--quiet",
     ]);
     let ckpt = dir.path().join("r/checkpoints/step_0000000001.json");
+    // Drawn, each further target is a ring inside its sensor's circle: 2 + 1 for creature 277,
+    // 1 + 2 for creature 311 (more if one of them straddles the seam, drawn on both sides).
+    ok(&[
+        "render",
+        ckpt.to_str().expect("utf-8"),
+        "--sensors",
+        "--out",
+        "c.svg",
+    ]);
+    let svg = std::fs::read_to_string(dir.path().join("c.svg")).expect("svg");
+    let rings = svg.matches(r#"class="sensor-target""#).count();
+    assert!(rings >= 6 && rings % 3 == 0, "{rings} rings");
+    // The replay page lists every target of a sensor with its strength (a type shows its first
+    // creature's body: species 28 has one, creature 277).
+    ok(&["replay", "r", "--out", "r.html"]);
+    let page = std::fs::read_to_string(dir.path().join("r.html")).expect("page");
+    assert!(
+        page.contains(
+            r#"[["Amplitude",-0.14236164093017578],["FrictionMagnitude",0.3499999940395355],["FrictionTerm",0.4000000059604645]]"#
+        ),
+        "the replay page lacks the three targets of type s28's segment 0"
+    );
     ok(&["export", ckpt.to_str().expect("utf-8"), "--out", "back.txt"]);
     let read = |p: &Path| {
         OriginalFile::parse(&std::fs::read_to_string(p).expect("file"), p).expect("reads")
