@@ -786,7 +786,7 @@ fn a_world_of_several_target_sensors_imports_runs_and_exports_them() {
     ]);
     let svg = std::fs::read_to_string(dir.path().join("c.svg")).expect("svg");
     let rings = svg.matches(r#"class="sensor-target""#).count();
-    assert!(rings >= 6 && rings % 3 == 0, "{rings} rings");
+    assert!(rings >= 6 && rings.is_multiple_of(3), "{rings} rings");
     // The replay page lists every target of a sensor with its strength (a type shows its first
     // creature's body: species 28 has one, creature 277).
     ok(&["replay", "r", "--out", "r.html"]);
