@@ -56,6 +56,17 @@ pub struct Scratch {
     segment_decay: Vec<f64>,
     /// Per point, for [`substeps_needed`].
     pub(crate) load: Vec<[f64; 2]>,
+    /// Force evaluations made with this scratch (one per pass over the springs): the
+    /// deterministic cost the work-precision report counts.
+    evaluations: u64,
+}
+
+impl Scratch {
+    /// How many times the forces have been evaluated with this scratch (one pass over a body's
+    /// springs each).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
 }
 
 /// What one step of one body produced.
@@ -357,6 +368,7 @@ fn euler_step(
     scratch: &mut Scratch,
 ) -> Stepped {
     let n = points.len();
+    scratch.evaluations += 1;
     let force = &mut scratch.force;
     force.clear();
     force.resize(n, DVec2::ZERO);
@@ -508,10 +520,16 @@ fn held_euler_substep(
     h: f64,
 ) {
     let Scratch {
-        x, v, force, rest, ..
+        x,
+        v,
+        force,
+        rest,
+        evaluations,
+        ..
     } = scratch;
     rest.clear();
     rest.extend(segments.iter().map(|s| s.drive.rest_length));
+    *evaluations += 1;
     spring_forces(torus, segments, x, v, rest, true, force);
     for (i, (p, friction)) in points.iter().zip(frictions).enumerate() {
         let damping = physics.base_damping + physics.friction * friction;
@@ -542,10 +560,12 @@ fn verlet_substep(
         coefficient,
         terms,
         clocks,
+        evaluations,
         ..
     } = scratch;
     rest_lengths(clocks, When::Start, rest);
     coefficients_at(physics, segments, clocks, n, from, terms, coefficient);
+    *evaluations += 1;
     accelerations(torus, points, segments, x, v, rest, coefficient, acc);
     vs.clear();
     for i in 0..n {
@@ -554,6 +574,7 @@ fn verlet_substep(
     }
     rest_lengths(clocks, When::End, rest);
     coefficients_at(physics, segments, clocks, n, to, terms, coefficient);
+    *evaluations += 1;
     accelerations(torus, points, segments, x, vs, rest, coefficient, acc2);
     for i in 0..n {
         v[i] += (acc[i] + acc2[i]) * (0.5 * h);
@@ -674,6 +695,7 @@ fn split_substep(
         switches,
         clocks,
         segment_decay,
+        evaluations,
         ..
     } = scratch;
     switch_times(clocks, from, to, switches);
@@ -701,12 +723,14 @@ fn split_substep(
         damp_segment(torus, s, decay, points, x, v);
     }
     rest_lengths(clocks, When::Start, rest);
+    *evaluations += 1;
     spring_forces(torus, segments, x, v, rest, false, force);
     for i in 0..n {
         v[i] += force[i] * (0.5 * h / points[i].mass);
         x[i] += v[i] * h;
     }
     rest_lengths(clocks, When::End, rest);
+    *evaluations += 1;
     spring_forces(torus, segments, x, v, rest, false, force);
     for i in 0..n {
         v[i] += force[i] * (0.5 * h / points[i].mass);
@@ -750,6 +774,7 @@ fn rk4_substep(
         terms,
         switches,
         clocks,
+        evaluations,
         ..
     } = scratch;
     switch_times(clocks, from, to, switches);
@@ -774,6 +799,7 @@ fn rk4_substep(
         let at = |when: When, tau: f64| if whole { when } else { When::At(tau) };
         // k1 at (x, v).
         rest_lengths(clocks, at(When::Start, start), rest);
+        *evaluations += 1;
         accelerations(torus, points, segments, x, v, rest, coefficient, acc);
         dx.clear();
         dv.clear();
@@ -791,6 +817,7 @@ fn rk4_substep(
             if stage == 4 {
                 rest_lengths(clocks, at(When::End, end), rest);
             }
+            *evaluations += 1;
             accelerations(torus, points, segments, xs, vs, rest, coefficient, acc);
             let weight = if stage == 4 { 1.0 } else { 2.0 };
             for i in 0..n {

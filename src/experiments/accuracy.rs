@@ -148,10 +148,14 @@ impl Problem {
             "undamped" => {
                 let mut desc = bundled("evolved");
                 let corners = desc.points.clone();
-                for s in &mut desc.segments {
-                    // At rest in the file's shape, so that the kicks are small oscillations.
+                for (k, s) in desc.segments.iter_mut().enumerate() {
+                    // Rest lengths within 5 % of the file's shape, so that the body starts off
+                    // its rest shape (from rest shape, the semi-implicit Euler's first-order
+                    // error term vanishes and it looks second order) and the kicks add small
+                    // oscillations.
                     let (a, b) = (&corners[s.a as usize], &corners[s.b as usize]);
-                    s.length = (a.x - b.x).hypot(a.y - b.y);
+                    s.length =
+                        (a.x - b.x).hypot(a.y - b.y) * (1.0 + 0.05 * libm::sin(1.3 * k as f64));
                     s.amplitude = 0.0;
                     s.friction = 0.0;
                     s.damping = Some(0.0);
@@ -182,6 +186,17 @@ impl Problem {
         })
     }
 }
+
+impl Problem {
+    /// Whether the body crawls (friction grips it), so that its crawl speed is measured.
+    pub fn crawls(&self) -> bool {
+        self.physics.friction > 0.0
+    }
+}
+
+/// A run of the conservative problem whose energy moved by this fraction of its start is
+/// unstable, whatever its position error.
+pub const ENERGY_LIMIT: f64 = 1.0;
 
 /// A body on its own, in the form the per-body stages compute on.
 #[derive(Debug, Clone)]
@@ -275,6 +290,16 @@ pub struct Trajectory {
     pub top_speed: f64,
     /// The step at which the guard stopped it, if it did.
     pub stopped_at: Option<u64>,
+    /// Force evaluations made (one pass over the springs each).
+    pub evaluations: u64,
+}
+
+impl Trajectory {
+    /// The crawl speed: the centre of mass's distance from its start at the last sample, per
+    /// unit of time.
+    pub fn speed(&self, horizon: f64) -> Option<f64> {
+        self.centre.last().map(|c| c.length() / horizon)
+    }
 }
 
 /// Runs `body` under `physics` for `horizon`, sampling every [`SAMPLE_EVERY`].
@@ -308,6 +333,7 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             &mut scratch,
         );
         centre += stepped.moved.unwrap_or(DVec2::ZERO);
+        out.evaluations = scratch.evaluations();
         if stepped.fault.is_some() {
             out.stopped_at = Some(step);
             break;
@@ -341,17 +367,26 @@ pub struct Row {
     pub centre_error: Option<f64>,
     /// Largest |E − E₀| / E₀ at the samples (conservative problem only).
     pub energy_drift: Option<f64>,
-    /// Wall-clock µs per unit of simulated time.
+    /// The crawl speed's error relative to the reference's, signed (crawling problems only).
+    pub speed_error: Option<f64>,
+    /// Force evaluations per unit of simulated time: the deterministic cost.
+    pub evaluations_per_time: f64,
+    /// Wall-clock µs per unit of simulated time: the fastest of the timed batches.
     pub micros_per_time: f64,
-    /// The original's (modified Euler's) error at this run's run time ÷ this run's error
-    /// (log-log interpolation along the original's sweep); above 1 is better.
+    /// The slowest of the timed batches (the spread of the timing).
+    pub micros_slowest: f64,
+    /// The original's (modified Euler's) error at this run's cost in force evaluations ÷ this
+    /// run's error, from the line fitted to the original's sweep; above 1 is better.
     pub error_advantage: Option<f64>,
-    /// The original's run time to reach this run's error ÷ this run's run time; above 1 is
-    /// better.
+    /// The same at equal wall-clock time: the lowest and highest ratio that the timings'
+    /// spread allows (lines fitted to the original's fastest and slowest timings).
+    pub error_advantage_wall: Option<(f64, f64)>,
+    /// The original's cost in force evaluations to reach this run's error (its fitted line) ÷
+    /// this run's; above 1 is better.
     pub speedup: Option<f64>,
-    /// True when the original never reached this error in the sweep: `speedup` is then its
-    /// slowest run's time ÷ this run's, a lower bound.
-    pub speedup_at_least: bool,
+    /// True when this run's error lies outside the range of the original's swept errors, so
+    /// that `speedup` extrapolates the original's fitted line.
+    pub extrapolated: bool,
 }
 
 /// An integrator's fitted order on one problem.
@@ -409,11 +444,11 @@ fn drift(t: &Trajectory, e0: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Wall-clock µs per simulated time unit of `simulate(body, physics, horizon)`: the fastest of
-/// five batches, each repeated to a fifth of `min_seconds` (the minimum is robust to other load
-/// on the machine).
-fn time_it(body: &Body, physics: &Physics, horizon: f64, min_seconds: f64) -> f64 {
-    let mut best = f64::INFINITY;
+/// Wall-clock µs per simulated time unit of `simulate(body, physics, horizon)`: the fastest and
+/// the slowest of five batches, each repeated to a fifth of `min_seconds` (the fastest is robust
+/// to other load on the machine; the two show the spread).
+fn time_it(body: &Body, physics: &Physics, horizon: f64, min_seconds: f64) -> (f64, f64) {
+    let (mut best, mut worst) = (f64::INFINITY, 0.0f64);
     for _ in 0..5 {
         let start = Instant::now();
         let mut runs = 0u32;
@@ -424,9 +459,11 @@ fn time_it(body: &Body, physics: &Physics, horizon: f64, min_seconds: f64) -> f6
                 break;
             }
         }
-        best = best.min(start.elapsed().as_secs_f64() * 1e6 / (f64::from(runs) * horizon));
+        let t = start.elapsed().as_secs_f64() * 1e6 / (f64::from(runs) * horizon);
+        best = best.min(t);
+        worst = worst.max(t);
     }
-    best
+    (best, worst)
 }
 
 /// Least-squares slope of log y against log x.
@@ -441,21 +478,6 @@ pub fn fitted_slope(points: &[(f64, f64)]) -> Option<f64> {
     let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
     (sxx > 0.0).then(|| sxy / sxx)
-}
-
-/// y at x on the piecewise log-log line through `curve` (x ascending), if x is inside it.
-fn interpolate(curve: &[(f64, f64)], x: f64) -> Option<f64> {
-    curve.windows(2).find_map(|w| {
-        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
-        (x >= x0.min(x1) && x <= x0.max(x1)).then(|| {
-            if x1 == x0 {
-                y0
-            } else {
-                let t = (x.ln() - x0.ln()) / (x1.ln() - x0.ln());
-                (y0.ln() + t * (y1.ln() - y0.ln())).exp()
-            }
-        })
-    })
 }
 
 /// Runs the study.
@@ -490,6 +512,7 @@ pub fn study(options: &AccuracyOptions, mut progress: impl FnMut(&str)) -> Resul
             ..problem.physics
         };
         let reference = simulate(&body, &rk(reference_dt), options.horizon);
+        let reference_speed = reference.speed(options.horizon).filter(|v| *v > 0.0);
         let coarser = simulate(&body, &rk(2.0 * reference_dt), options.horizon);
         let (self_error, _) = distance_error(&coarser, &reference, unit);
         // RK4: halving the step divides the error by 16, so the reference's own error is about
@@ -513,8 +536,21 @@ pub fn study(options: &AccuracyOptions, mut progress: impl FnMut(&str)) -> Resul
                 } else {
                     (f64::NAN, f64::NAN)
                 };
-                let stable = finished && position < 1.0;
-                let micros = time_it(&body, &physics, options.horizon, options.min_seconds);
+                let energy = (finished && problem.conservative).then(|| drift(&run, e0));
+                // Where energy is conserved, a run whose energy doubled (or halved) has
+                // blown up, whatever its positions say so far.
+                let stable = finished && position < 1.0 && energy.is_none_or(|d| d < ENERGY_LIMIT);
+                let speed_error = (finished && problem.crawls())
+                    .then(|| Some(run.speed(options.horizon)? / reference_speed? - 1.0))
+                    .flatten();
+                let (micros, slowest) =
+                    time_it(&body, &physics, options.horizon, options.min_seconds);
+                let steps = (options.horizon / dt).round() as u64;
+                // A run the guard stopped would have gone on at its steps' pace.
+                let evaluations_per_time = match run.stopped_at {
+                    None => run.evaluations as f64 / options.horizon,
+                    Some(at) => run.evaluations as f64 / ((at + 1) as f64 * dt),
+                };
                 if stable && position > floor && position <= 0.1 {
                     fit.push((dt, position));
                 }
@@ -522,15 +558,19 @@ pub fn study(options: &AccuracyOptions, mut progress: impl FnMut(&str)) -> Resul
                     problem: name.to_string(),
                     integrator: integrator.name().to_string(),
                     dt,
-                    steps: (options.horizon / dt).round() as u64,
+                    steps,
                     stable,
                     position_error: finished.then_some(position),
                     centre_error: finished.then_some(centre),
-                    energy_drift: (finished && problem.conservative).then(|| drift(&run, e0)),
+                    energy_drift: energy,
+                    speed_error,
+                    evaluations_per_time,
                     micros_per_time: micros,
+                    micros_slowest: slowest,
                     error_advantage: None,
+                    error_advantage_wall: None,
                     speedup: None,
-                    speedup_at_least: false,
+                    extrapolated: false,
                 });
             }
             orders.push(Order {
@@ -555,35 +595,107 @@ pub fn study(options: &AccuracyOptions, mut progress: impl FnMut(&str)) -> Resul
 
 /// The (run time, error) curve of one method on one problem: stable runs, by run time.
 fn curve(rows: &[Row], problem: &str, integrator: &str) -> Vec<(f64, f64)> {
+    curve_by(rows, problem, integrator, |r| r.micros_per_time)
+}
+
+/// The (cost, error) curve of one method on one problem, the cost `cost` of each stable run,
+/// by cost.
+fn curve_by(
+    rows: &[Row],
+    problem: &str,
+    integrator: &str,
+    cost: impl Fn(&Row) -> f64,
+) -> Vec<(f64, f64)> {
     let mut c: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| r.problem == problem && r.integrator == integrator && r.stable)
-        .filter_map(|r| Some((r.micros_per_time, r.position_error?)))
+        .filter_map(|r| Some((cost(r), r.position_error?)))
         .filter(|(t, e)| *t > 0.0 && *e > 0.0)
         .collect();
     c.sort_by(|a, b| a.0.total_cmp(&b.0));
     c
 }
 
-/// Fills in every run's comparison with the original on `problem`.
+/// A straight line in log-log: log y = intercept + slope · log x.
+#[derive(Debug, Clone, Copy)]
+struct LogLine {
+    intercept: f64,
+    slope: f64,
+}
+
+impl LogLine {
+    /// The least-squares line through `points` (x, y > 0); `None` for fewer than two distinct x.
+    fn fit(points: &[(f64, f64)]) -> Option<LogLine> {
+        if points.len() < 2 {
+            return None;
+        }
+        let logs: Vec<(f64, f64)> = points.iter().map(|(x, y)| (x.ln(), y.ln())).collect();
+        let n = logs.len() as f64;
+        let mx = logs.iter().map(|p| p.0).sum::<f64>() / n;
+        let my = logs.iter().map(|p| p.1).sum::<f64>() / n;
+        let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        (sxx > 0.0).then(|| LogLine {
+            slope: sxy / sxx,
+            intercept: my - sxy / sxx * mx,
+        })
+    }
+
+    fn y(&self, x: f64) -> f64 {
+        (self.intercept + self.slope * x.ln()).exp()
+    }
+
+    /// x at which the line reaches `y` (none for a flat line).
+    fn x(&self, y: f64) -> Option<f64> {
+        (self.slope != 0.0).then(|| ((y.ln() - self.intercept) / self.slope).exp())
+    }
+}
+
+/// The original's runs a line is fitted to: stable, error in (0, 0.1] (past that its error
+/// stops shrinking with cost the way it does below).
+fn original_points(curve: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    curve.into_iter().filter(|(_, e)| *e <= 0.1).collect()
+}
+
+/// Fills in every run's comparison with the original on `problem`: lines fitted to the
+/// original's error against its cost (in force evaluations, and in wall time at its fastest
+/// and slowest timings), read at this run's cost and error.
 fn compare(problem: &str, rows: &mut [Row]) {
-    let original = curve(rows, problem, Integrator::ModifiedEuler.name());
-    let mut inverse: Vec<(f64, f64)> = original.iter().map(|(t, e)| (*e, *t)).collect();
-    inverse.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let me = Integrator::ModifiedEuler.name();
+    let by_evaluations = original_points(curve_by(rows, problem, me, |r| r.evaluations_per_time));
+    let line = LogLine::fit(&by_evaluations);
+    let fast = LogLine::fit(&original_points(curve_by(rows, problem, me, |r| {
+        r.micros_per_time
+    })));
+    let slow = LogLine::fit(&original_points(curve_by(rows, problem, me, |r| {
+        r.micros_slowest
+    })));
+    let (lowest, highest) = by_evaluations
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, e)| {
+            (lo.min(*e), hi.max(*e))
+        });
     for r in rows.iter_mut().filter(|r| r.problem == problem && r.stable) {
         let Some(error) = r.position_error.filter(|e| *e > 0.0) else {
             continue;
         };
-        r.error_advantage = interpolate(&original, r.micros_per_time).map(|e| e / error);
-        r.speedup = interpolate(&inverse, error).map(|t| t / r.micros_per_time);
-        let finest = inverse.first().copied();
-        if r.speedup.is_none()
-            && let Some((best_error, _)) = finest
-            && error < best_error
-        {
-            let slowest = original.iter().map(|(t, _)| *t).fold(0.0, f64::max);
-            r.speedup = Some(slowest / r.micros_per_time);
-            r.speedup_at_least = true;
+        if let Some(line) = line {
+            r.error_advantage = Some(line.y(r.evaluations_per_time) / error);
+            r.speedup = line.x(error).map(|c| c / r.evaluations_per_time);
+            r.extrapolated = !(lowest..=highest).contains(&error);
+        }
+        if let (Some(fast), Some(slow)) = (fast, slow) {
+            // Every pairing of the original's timings with this run's.
+            let ratios = [
+                fast.y(r.micros_per_time),
+                fast.y(r.micros_slowest),
+                slow.y(r.micros_per_time),
+                slow.y(r.micros_slowest),
+            ]
+            .map(|e| e / error);
+            let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = ratios.iter().copied().fold(0.0, f64::max);
+            r.error_advantage_wall = Some((lo, hi));
         }
     }
 }
@@ -631,11 +743,13 @@ fn choose(rows: &[Row]) -> Choice {
         .iter()
         .map(|x| {
             format!(
-                "{}: error {:.1e}, {} lower than the original's at equal run time; the original \
-                 needs {} its run time to reach it",
+                "{}: error {:.1e}, {} lower than the original's at equal cost in force \
+                 evaluations ({} at equal wall-clock time); the original needs {} its force \
+                 evaluations to reach it",
                 x.problem,
                 x.position_error.unwrap_or(f64::NAN),
-                x.error_advantage.map_or("–".into(), |a| format!("{a:.0}×")),
+                advantage_text(x),
+                wall_text(x),
                 speedup_text(x),
             )
         })
@@ -659,14 +773,36 @@ impl Row {
 }
 
 fn advantage_text(r: &Row) -> String {
-    r.error_advantage.map_or("–".into(), |x| format!("{x:.1}×"))
+    r.error_advantage
+        .map_or("–".into(), |x| format!("{}×", figure(x)))
+}
+
+fn wall_text(r: &Row) -> String {
+    r.error_advantage_wall.map_or("–".into(), |(lo, hi)| {
+        format!("{}–{}×", figure(lo), figure(hi))
+    })
 }
 
 fn speedup_text(r: &Row) -> String {
     match r.speedup {
-        Some(x) if r.speedup_at_least => format!("≥ {x:.1}×"),
-        Some(x) => format!("{x:.2}×"),
+        Some(x) if r.extrapolated => format!("{}× (extrapolated)", figure(x)),
+        Some(x) => format!("{}×", figure(x)),
         None => "–".into(),
+    }
+}
+
+fn percent(v: Option<f64>) -> String {
+    v.map_or("–".into(), |x| format!("{:+.3} %", 100.0 * x))
+}
+
+/// A ratio with sense: two significant digits below 100, whole numbers above.
+fn figure(x: f64) -> String {
+    if x >= 100.0 {
+        format!("{x:.0}")
+    } else if x >= 10.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
     }
 }
 
@@ -681,8 +817,12 @@ pub fn markdown(report: &Report) -> String {
     s.push_str(&format!(
         "Written by `stickyfeet accuracy`. Horizon {} time units; errors against RK4 with switch \
          times at a much finer step (see `sticky_feet::experiments::accuracy`). Position error: the largest \
-         distance of any point from the reference at any sample, in mean segment lengths. Run \
-         time: µs of one core per unit of simulated time.\n\n",
+         distance of any point from the reference at any sample, in mean segment lengths. Speed \
+         error: the crawl speed (the centre of mass's distance at the horizon ÷ the horizon) \
+         against the reference's. Cost: force evaluations (passes over the springs) per unit of \
+         simulated time, which is deterministic, and µs of one core per unit of simulated time, \
+         the fastest and slowest of five timed batches. On the undamped problem a run whose \
+         energy moved by {ENERGY_LIMIT} of its start or more is unstable.\n\n",
         report.horizon
     ));
     s.push_str(&format!(
@@ -700,20 +840,21 @@ pub fn markdown(report: &Report) -> String {
             o.points
         ));
     }
-    s.push_str("\n## Against the original at equal run time and equal error (dt = 0.1 runs)\n\nError advantage: the original's error at the same run time ÷ this error. Speed-up: the original's run time to reach this error ÷ this run time. Both interpolated along the original's sweep.\n\n| problem | integrator | error advantage | speed-up at equal error |\n|---|---|---|---|\n");
+    s.push_str("\n## Against the original at equal cost and equal error (dt = 0.1 runs)\n\nA least-squares line is fitted to the original's log error against its log cost (its stable runs with errors up to 0.1). Error advantage: that line's error at this run's cost ÷ this run's error, at equal force evaluations and, as the range the timings' spread allows, at equal wall-clock time. Speed-up: the line's cost at this run's error ÷ this run's cost, in force evaluations (extrapolated where this error lies outside the original's swept errors).\n\n| problem | integrator | error advantage, equal evaluations | equal wall time | speed-up at equal error |\n|---|---|---|---|---|\n");
     for r in report.rows.iter().filter(|r| r.at_original_dt()) {
         s.push_str(&format!(
-            "| {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} |\n",
             r.problem,
             r.integrator,
             advantage_text(r),
+            wall_text(r),
             speedup_text(r)
         ));
     }
-    s.push_str("\n## Error at the original's dt = 0.1\n\n| problem | integrator | position error | centre-of-mass error | energy drift | µs per time unit |\n|---|---|---|---|---|---|\n");
+    s.push_str("\n## Error at the original's dt = 0.1\n\n| problem | integrator | position error | speed error | centre-of-mass error | energy drift | evaluations per time unit | µs per time unit |\n|---|---|---|---|---|---|---|---|\n");
     for r in report.rows.iter().filter(|r| r.at_original_dt()) {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.0} | {:.2}–{:.2} |\n",
             r.problem,
             r.integrator,
             if r.stable {
@@ -721,29 +862,36 @@ pub fn markdown(report: &Report) -> String {
             } else {
                 "unstable".into()
             },
+            percent(r.speed_error),
             fmt_opt(r.centre_error),
             fmt_opt(r.energy_drift),
-            r.micros_per_time
+            r.evaluations_per_time,
+            r.micros_per_time,
+            r.micros_slowest
         ));
     }
     s.push_str("\n## References\n\n| problem | reference dt | its estimated position error |\n|---|---|---|\n");
     for (p, dt, e) in &report.references {
         s.push_str(&format!("| {p} | {dt:.3e} | {e:.1e} |\n"));
     }
-    s.push_str("\n## Every run\n\n| problem | integrator | dt | steps | stable | position error | centre-of-mass error | energy drift | µs per time unit | error advantage | speed-up |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n## Every run\n\n| problem | integrator | dt | steps | stable | position error | speed error | centre-of-mass error | energy drift | evaluations per time unit | µs per time unit | error advantage (evaluations; wall time) | speed-up |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &report.rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {:.2}–{:.2} | {}; {} | {} |\n",
             r.problem,
             r.integrator,
             r.dt,
             r.steps,
             if r.stable { "yes" } else { "**no**" },
             fmt_opt(r.position_error),
+            percent(r.speed_error),
             fmt_opt(r.centre_error),
             fmt_opt(r.energy_drift),
+            r.evaluations_per_time,
             r.micros_per_time,
+            r.micros_slowest,
             advantage_text(r),
+            wall_text(r),
             speedup_text(r)
         ));
     }
@@ -753,12 +901,12 @@ pub fn markdown(report: &Report) -> String {
 /// The report's rows as CSV.
 pub fn csv(report: &Report) -> String {
     let mut s = String::from(
-        "problem,integrator,dt,steps,stable,position_error,centre_error,energy_drift,micros_per_time,error_advantage,speedup\n",
+        "problem,integrator,dt,steps,stable,position_error,centre_error,energy_drift,micros_per_time,error_advantage,speedup,speed_error,evaluations_per_time,micros_slowest,error_advantage_wall_low,error_advantage_wall_high,extrapolated\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
     for r in &report.rows {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{:.4},{},{}\n",
+            "{},{},{},{},{},{},{},{},{:.4},{},{},{},{},{:.4},{},{},{}\n",
             r.problem,
             r.integrator,
             r.dt,
@@ -769,7 +917,13 @@ pub fn csv(report: &Report) -> String {
             opt(r.energy_drift),
             r.micros_per_time,
             opt(r.error_advantage),
-            opt(r.speedup)
+            opt(r.speedup),
+            opt(r.speed_error),
+            r.evaluations_per_time,
+            r.micros_slowest,
+            opt(r.error_advantage_wall.map(|w| w.0)),
+            opt(r.error_advantage_wall.map(|w| w.1)),
+            r.extrapolated
         ));
     }
     s
@@ -791,7 +945,7 @@ fn colour(i: Integrator) -> Colour {
 #[cfg(feature = "pictures")]
 pub fn plot(report: &Report, problem: &str) -> LinePlot {
     let mut plot = LinePlot::new(Axes::new(
-        &format!("{problem}: error against run time (ME the original; × unstable, ○ dt = 0.1)"),
+        &format!("{problem}: error against run time (○ dt = 0.1; × unstable, at its steps' cost)"),
         "log₁₀ µs per unit of simulated time",
         "log₁₀ position error / segment length",
     ));
@@ -828,14 +982,34 @@ pub fn plot(report: &Report, problem: &str) -> LinePlot {
             .filter_map(|r| r.position_error)
             .fold(1e-12, f64::max)
             .log10();
+        // The method's µs per step on its stable runs (their median): where an unstable run
+        // would sit had it run its steps.
+        let mut per_step: Vec<f64> = report
+            .rows
+            .iter()
+            .filter(|r| r.problem == problem && r.integrator == i.name() && r.stable)
+            .map(|r| r.micros_per_time * r.dt)
+            .collect();
+        per_step.sort_by(f64::total_cmp);
+        let per_step = per_step.get(per_step.len() / 2).copied();
+        // One row per method in a strip above the stable runs.
+        let row = Integrator::ALL.iter().position(|&m| m == i).unwrap_or(0) as f64;
+        let mut labelled = false;
         for r in report
             .rows
             .iter()
             .filter(|r| r.problem == problem && r.integrator == i.name())
         {
             if !r.stable {
-                plot.notes
-                    .push((r.micros_per_time.log10(), top, "×".into()));
+                // The row's first (its largest dt, leftmost) names the method.
+                let x = per_step.map_or(r.micros_per_time, |m| m / r.dt).log10();
+                let text = if labelled {
+                    "×".to_string()
+                } else {
+                    format!("× {short}")
+                };
+                labelled = true;
+                plot.notes.push((x, top + 1.0 + 0.9 * row, text));
             } else if r.at_original_dt()
                 && let Some(e) = r.position_error
             {

@@ -424,7 +424,13 @@ impl Chart for ScatterPlot {
 
 impl Chart for LinePlot {
     fn draw(&self) -> Canvas {
-        let all = || self.series.iter().flat_map(|s| s.points.iter());
+        // The notes are inside the frame too.
+        let all = || {
+            self.series
+                .iter()
+                .flat_map(|s| s.points.iter().copied())
+                .chain(self.notes.iter().map(|n| (n.0, n.1)))
+        };
         let x = fit(all().map(|p| p.0), self.axes.x_range);
         let y = fit(all().map(|p| p.1), self.axes.y_range);
         let named: Vec<(&str, Colour)> = self
