@@ -607,18 +607,176 @@ fn a_nan_in_one_point_stops_the_world_and_names_it() {
     assert!(sim.try_step(1).is_err());
 }
 
+/// The ancestor alone with no damping or friction at all, under `integrator` (its segment
+/// swings its rest length between 0.8 and 1.2).
+fn undamped_ancestor(integrator: Integrator) -> (Simulation, Entity) {
+    let desc = creature("ancestor");
+    alone(&desc, original_ancestor_pose(&desc), quiet(integrator))
+}
+
+/// The segment length of a two-point body.
+fn span(sim: &Simulation, e: Entity) -> f64 {
+    let p = sim.points_of(e);
+    Torus::default()
+        .minimum_image(p[0].position - p[1].position)
+        .length()
+}
+
+#[test]
+fn an_undamped_body_is_stopped_as_it_stretches_not_when_it_is_garbage() {
+    // Modified Euler gains a factor √(1 + (h·ω)²/2) ≈ 1.025 of amplitude per step on the
+    // undamped ancestor (h·ω = 0.316). Before the shape test the guard stopped it at step 338,
+    // when a point jumped a quarter of the world; its segment (longest rest length 1.2) had
+    // passed twice its rest length at step 128.
+    let (mut sim, e) = undamped_ancestor(Integrator::ModifiedEuler);
+    let mut longest: f64 = 0.0;
+    for _ in 0..1000u64 {
+        sim.step(1);
+        longest = longest.max(span(&sim, e));
+        if sim.instability().is_some() {
+            break;
+        }
+    }
+    let fault = sim.instability().expect("the guard stops it").clone();
+    // Measured: the energy test stops it at step 159 (15.460 against the 14.4 its spring would
+    // hold stretched by twice its longest rest length, 1.2), its segment at most 3.4 long.
+    assert_eq!(fault.step, 159);
+    match fault.fault.kind {
+        FaultKind::Energy { energy, limit } => {
+            assert!((limit - 14.4).abs() < 1e-9, "{limit}");
+            assert!((energy - 15.46).abs() < 5e-4, "{energy}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!((longest - 3.4).abs() < 0.05, "{longest}");
+    let message = fault.to_string();
+    for part in [
+        "the simulation became unstable at step 159: creature 0, point 0: the body's energy is 15.460",
+        "in a scene with no damping at all",
+        "`integrator: SemiImplicitEuler`",
+        "base_damping ≥",
+    ] {
+        assert!(message.contains(part), "{message} lacks {part}");
+    }
+    // The base damping it names holds it (modified Euler is stable while h·ω²/2 < λ).
+    let base: f64 = message
+        .split("base_damping ≥ ")
+        .nth(1)
+        .and_then(|rest| rest.trim_end_matches('.').parse().ok())
+        .unwrap_or_else(|| panic!("no base damping in {message}"));
+    let desc = creature("ancestor");
+    let damped = Physics {
+        damping: 0.0,
+        base_damping: base,
+        ..quiet(Integrator::ModifiedEuler)
+    };
+    let (mut sim, e) = alone(&desc, original_ancestor_pose(&desc), damped);
+    sim.step(5000);
+    assert!(sim.instability().is_none(), "base_damping {base}");
+    assert!(span(&sim, e) < 1.3, "{}", span(&sim, e));
+    // A symplectic method keeps the same undamped, driven body bounded and is never stopped.
+    let (mut sim, e) = undamped_ancestor(Integrator::SemiImplicitEuler);
+    let mut longest: f64 = 0.0;
+    for _ in 0..5000 {
+        sim.step(1);
+        longest = longest.max(span(&sim, e));
+    }
+    assert!(sim.instability().is_none());
+    assert!(longest < 1.3, "{longest}");
+}
+
+#[test]
+fn the_stretch_test_stops_a_segment_past_six_times_the_longest_rest_length() {
+    use sticky_feet::dynamics::stability::{STRETCH_LIMIT, shape_fault};
+    assert_eq!(STRETCH_LIMIT, 6.0);
+    let desc = body(
+        &[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0), (2.0, 0.0, 1.0)],
+        vec![segment(0, 1, 1.0), segment(1, 2, 0.5)],
+    );
+    let (mut sim, e) = alone(&desc, Pose::IDENTITY, Physics::default());
+    sim.step(8);
+    assert!(sim.instability().is_none());
+    // Point 2 pulled to 6.1 from point 1: past 6 × 1 (the longest rest length), though the
+    // world's quarter (13.125) is far off.
+    let torus = Torus::default();
+    let stretched = |x: f64| {
+        let mut points: Vec<PointState> = sim
+            .world()
+            .get::<Points>(e)
+            .map(|p| p.0.to_vec())
+            .unwrap_or_default();
+        points[2].position = points[1].position + DVec2::new(x, 0.0);
+        let springs: Vec<sticky_feet::body::Spring> = sim
+            .world()
+            .get::<sticky_feet::body::Springs>(e)
+            .map(|s| s.0.to_vec())
+            .unwrap_or_default();
+        shape_fault(&torus, &points, &springs, &[], false)
+    };
+    assert_eq!(stretched(5.9), None);
+    match stretched(6.1).map(|f| f.kind) {
+        Some(FaultKind::Stretched {
+            segment,
+            length,
+            limit,
+            world,
+        }) => {
+            assert_eq!(segment, 1);
+            assert!((length - 6.1).abs() < 1e-9 && (limit - 6.0).abs() < 1e-12);
+            assert!(!world);
+        }
+        other => panic!("{other:?}"),
+    }
+    // In a world whose shorter side is 8, a quarter of it (2) is the tighter limit.
+    let small = Torus {
+        width: 8.0,
+        height: 20.0,
+    };
+    let points = [
+        PointState {
+            position: DVec2::new(1.0, 1.0),
+            previous: DVec2::new(1.0, 1.0),
+            velocity: DVec2::ZERO,
+            mass: 1.0,
+        },
+        PointState {
+            position: DVec2::new(3.5, 1.0),
+            previous: DVec2::new(3.5, 1.0),
+            velocity: DVec2::ZERO,
+            mass: 1.0,
+        },
+    ];
+    let spring = sticky_feet::body::Spring {
+        a: 0,
+        b: 1,
+        stiffness: 5.0,
+        damping: 0.5,
+        drive: sticky_feet::body::SegmentDrive {
+            rest_length: 1.0,
+            ..Default::default()
+        },
+    };
+    match shape_fault(&small, &points, &[spring], &[], false).map(|f| f.kind) {
+        Some(FaultKind::Stretched { limit, world, .. }) => {
+            assert!(world && (limit - 2.0).abs() < 1e-12, "{limit}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 #[test]
 fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
+    // Within every limit at the start, so it runs until the guard stops it.
     let dir = tempfile::tempdir().expect("temp dir");
     let creature = repo().join("assets/creatures/ancestor.ron");
     std::fs::write(
-        dir.path().join("stiff.ron"),
+        dir.path().join("undamped.ron"),
         format!(
             r#"(
-    name: "stiff",
+    name: "undamped",
     steps: 2000,
-    physics: (stiffness: 1000000.0),
-    population: [(creature: "{}", placement: At(x: 35.0, y: 26.25, angle_degrees: 17.0))],
+    physics: (damping: 0.0, friction: 0.0, base_damping: 0.0),
+    population: [(creature: "{}", placement: At(x: 35.0, y: 26.25, angle_degrees: 17.188733853924695))],
     output: (record_every: 1),
 )
 "#,
@@ -627,7 +785,7 @@ fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
     )
     .expect("write");
     let out = std::process::Command::new(bin())
-        .args(["run", "stiff.ron", "--out", "out"])
+        .args(["run", "undamped.ron", "--out", "out"])
         .current_dir(dir.path())
         .output()
         .expect("run");
@@ -635,12 +793,10 @@ fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     for part in [
-        "stiff.ron: the simulation became unstable at step",
-        "creature 0",
-        "dt·√(k_s/μ) = 141.421",
+        "undamped.ron: the simulation became unstable at step 159: creature 0, point 0",
+        "dt·√(k_s/μ) = 0.316",
         "ModifiedEuler is stable below h·ω = 2.000",
-        "`integrator: SplitExactDamping`",
-        "substeps:",
+        "`integrator: SemiImplicitEuler`",
     ] {
         assert!(err.contains(part), "{err} lacks {part}");
     }
@@ -649,6 +805,214 @@ fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
         std::fs::read_to_string(dir.path().join("out/positions.csv")).expect("positions kept");
     assert!(positions.lines().count() > 2, "{positions}");
     assert!(!dir.path().join("out/summary.json").exists());
+}
+
+/// The lone-ancestor world's scenario text with `physics` for its physics, creature paths
+/// absolute.
+fn lone_ancestor_with(physics: &str) -> String {
+    let text = std::fs::read_to_string(repo().join("scenarios/lone_ancestor.ron")).expect("read");
+    let start = text.find("physics: (").expect("physics");
+    let end = start + text[start..].find("),").expect("end of physics") + 2;
+    format!("{}physics: {physics},{}", &text[..start], &text[end..])
+        .replace("\"../assets", &format!("\"{}/assets", repo().display()))
+}
+
+fn preflight_of(text: &str) -> Option<sticky_feet::dynamics::stability::Unstable> {
+    let loaded = LoadedScenario::from_ron(text, std::path::Path::new("s.ron"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    Simulation::from_scenario(&loaded).preflight()
+}
+
+#[test]
+fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
+    // At dt = 0.2 the ancestor's sticky points damp at (c + k_f)/m = 10.5: h·λ = 2.1, past the
+    // Euler methods' 2. Before the preflight it ran 85 steps, captured and bred from garbage.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let coarse = lone_ancestor_with("(dt: 0.2)");
+    std::fs::write(dir.path().join("coarse.ron"), &coarse).expect("write");
+    let out = stickyfeet(
+        &["run", "coarse.ron", "--out", "out", "--steps", "300"],
+        dir.path(),
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for part in [
+        "coarse.ron: the simulation would be unstable from step 0: creature 0's stability numbers exceed the limits of ModifiedEuler",
+        "h·λ = 2.100 for its strongest damping",
+        "h = dt/substeps = 0.2/1 = 0.2",
+        "Fix: `integrator: SplitExactDamping` (or SemiImplicitEuler or VelocityVerlet with `substeps: 3`)",
+    ] {
+        assert!(err.contains(part), "{err} lacks {part}");
+    }
+    assert!(!dir.path().join("out").exists(), "nothing is written");
+    let found = preflight_of(&coarse).expect("refused");
+    assert_eq!(
+        (found.creature, found.fault.kind),
+        (0, FaultKind::BeyondLimits)
+    );
+    assert!(
+        (found.numbers.damping - 2.1).abs() < 1e-12,
+        "{:?}",
+        found.numbers
+    );
+    // Each fix it names is accepted, and the substeps make the original's method stable too.
+    for fixed in [
+        "(dt: 0.2, integrator: SplitExactDamping)",
+        "(dt: 0.2, integrator: SemiImplicitEuler, substeps: 3)",
+        "(dt: 0.2, integrator: VelocityVerlet, substeps: 3)",
+        "(dt: 0.2, substeps: 2)",
+        "(dt: 0.2, integrator: SemiImplicitEuler, auto_substeps: true)",
+    ] {
+        assert!(
+            preflight_of(&lone_ancestor_with(fixed)).is_none(),
+            "{fixed}"
+        );
+    }
+    std::fs::write(
+        dir.path().join("fixed.ron"),
+        lone_ancestor_with("(dt: 0.2, substeps: 2)"),
+    )
+    .expect("write");
+    let out = stickyfeet(
+        &[
+            "run",
+            "fixed.ron",
+            "--out",
+            "fixed",
+            "--steps",
+            "300",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The stiff ancestor (k_s = 10⁶: dt·√(k_s/μ) = 141) is refused before its first step too.
+    let stiff = lone_ancestor_with("(stiffness: 1000000.0)");
+    let message = preflight_of(&stiff).expect("refused").to_string();
+    assert!(message.contains("dt·√(k_s/μ) = 141.421"), "{message}");
+    // Every shipped scenario is within its limits.
+    for entry in std::fs::read_dir(repo().join("scenarios")).expect("scenarios") {
+        let path = entry.expect("entry").path();
+        let Ok(loaded) = LoadedScenario::load(&path) else {
+            continue;
+        };
+        let found = Simulation::from_scenario(&loaded).preflight();
+        assert!(
+            found.is_none(),
+            "{}: {}",
+            path.display(),
+            found.map(|f| f.to_string()).unwrap_or_default()
+        );
+    }
+}
+
+/// Every `dt ≤ X` in `message` with the substeps named after it (`substeps: N`, "with no
+/// substeps", or those used now).
+fn numbers_after(message: &str, prefix: &str) -> Vec<f64> {
+    message
+        .split(prefix)
+        .skip(1)
+        .filter_map(|rest| {
+            let end = rest
+                .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+                .unwrap_or(rest.len());
+            rest[..end].trim_end_matches('.').parse().ok()
+        })
+        .collect()
+}
+
+#[test]
+fn every_hint_can_be_followed_and_every_label_says_what_it_shows() {
+    // k_s = 10¹²: dt·ω ≈ 1.4·10⁵, past what 4,096 substeps can hold.
+    let mut s = segment(0, 1, 1.0);
+    s.stiffness = Some(1e12);
+    let desc = body(&[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)], vec![s]);
+    let pose = Pose::centred(&desc, DVec2::new(35.0, 26.25), 0.0);
+    let refusal = |physics: Physics| {
+        let (mut sim, _) = alone(&desc, pose, physics);
+        sim.preflight().map(|u| u.to_string())
+    };
+    for integrator in Integrator::ALL {
+        for auto_substeps in [false, true] {
+            if integrator == Integrator::ModifiedEuler && auto_substeps {
+                continue;
+            }
+            let physics = Physics {
+                integrator,
+                auto_substeps,
+                ..Physics::default()
+            };
+            let message = refusal(physics).unwrap_or_else(|| panic!("{integrator:?}"));
+            let substeps = numbers_after(&message, "substeps: ");
+            assert!(
+                substeps.iter().all(|&n| (1.0..=4096.0).contains(&n)),
+                "{message}"
+            );
+            if auto_substeps {
+                assert!(!message.contains("auto_substeps: true"), "{message}");
+            }
+            // The dt it names, with 4,096 substeps, is within the limits.
+            let dts = numbers_after(&message, "dt ≤ ");
+            assert!(!dts.is_empty(), "{message}");
+            let followed = Physics {
+                dt: dts[0],
+                substeps: 4096,
+                integrator: if integrator == Integrator::ModifiedEuler {
+                    Integrator::SplitExactDamping
+                } else {
+                    integrator
+                },
+                ..physics
+            };
+            assert_eq!(refusal(followed), None, "{message}");
+        }
+    }
+    // The segment's number is at dt, the body's at h = dt/substeps, each labelled so.
+    let mut s = segment(0, 1, 1.0);
+    s.stiffness = Some(1e6);
+    let desc = body(&[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)], vec![s]);
+    let physics = Physics {
+        integrator: Integrator::SemiImplicitEuler,
+        substeps: 10,
+        ..Physics::default()
+    };
+    let (mut sim, _) = alone(&desc, pose, physics);
+    let message = sim.preflight().expect("refused").to_string();
+    for part in [
+        "dt·√(k_s/μ) = 141.421",
+        "h·ω_max = 14.142 for the whole body",
+        "h = dt/substeps = 0.1/10 = 0.01",
+        "Fix: set `substeps: 142` (or `auto_substeps: true`)",
+        "with the 10 substeps used now",
+    ] {
+        assert!(message.contains(part), "{message} lacks {part}");
+    }
+    let followed = Physics {
+        substeps: 142,
+        ..physics
+    };
+    let (mut sim, _) = alone(&desc, pose, followed);
+    assert!(sim.preflight().is_none());
+    // Modified Euler with automatic substeps and nothing to damp is refused at load: no
+    // substep count holds it.
+    let undamped =
+        lone_ancestor_with("(damping: 0.0, friction: 0.0, base_damping: 0.0, auto_substeps: true)");
+    let err = LoadedScenario::from_ron(&undamped, std::path::Path::new("u.ron"))
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        err.starts_with("u.ron: physics: `auto_substeps: true` cannot make `integrator: ModifiedEuler` stable here"),
+        "{err}"
+    );
+    assert!(err.contains("SplitExactDamping"), "{err}");
+    for accepted in [
+        "(damping: 0.0, friction: 0.0, base_damping: 0.5, auto_substeps: true)",
+        "(damping: 0.0, friction: 0.0, base_damping: 0.0, auto_substeps: true, integrator: VelocityVerlet)",
+    ] {
+        LoadedScenario::from_ron(&lone_ancestor_with(accepted), std::path::Path::new("u.ron"))
+            .unwrap_or_else(|e| panic!("{accepted}: {e}"));
+    }
 }
 
 #[test]

@@ -256,11 +256,14 @@ fn a_huge_time_step_fails_with_a_short_line() {
     let err = stderr(&out);
     assert!(!out.status.success(), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
+    // Refused before its first step (nothing written), by the numbers known at load.
     assert!(
-        err.contains("the simulation became unstable at step"),
+        err.contains("s.ron: the simulation would be unstable from step 0"),
         "{err}"
     );
     assert!(err.contains("1e300"), "{err}");
+    assert!(err.contains("Fix: a smaller dt, dt ≤ 9.524e-2"), "{err}");
+    assert!(!dir.path().join("o").exists(), "{err}");
     assert!(longest_digits(&err) <= 12, "{err}");
     assert!(err.len() < 1000, "{} characters: {err}", err.len());
     // A value out of range is short too.
@@ -539,4 +542,88 @@ fn a_damaged_checkpoint_is_not_resumed() {
         !dir.path().join("o").exists(),
         "output written despite the error"
     );
+}
+
+// ---- Coincident points -----------------------------------------------------------------------
+
+#[test]
+fn a_segment_between_coincident_points_is_refused_and_never_made_by_mutation() {
+    // Its spring has no direction at zero length, so before this check the body stayed
+    // collapsed for ever (speed 0, exit 0).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("collapsed.ron");
+    std::fs::write(
+        &path,
+        "(name: \"collapsed\", points: [(x: 1.0, y: 2.0), (x: 1.0, y: 2.0), (x: 2.0, y: 2.0)],\n segments: [(a: 1, b: 2, length: 1.0), (a: 0, b: 1, length: 1.0)], heart: 0, mouth: 2)\n",
+    )
+    .expect("write");
+    let err = CreatureDesc::load(&path).expect_err("refused").to_string();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for part in [
+        "collapsed.ron: creature `collapsed`: segments[1] joins points 0 and 1, which are both at (1, 2), with length 1",
+        "has no direction",
+        "move one of the points, or give the segment length 0",
+    ] {
+        assert!(err.contains(part), "{err} lacks {part}");
+    }
+    let out = stickyfeet(&["check", "collapsed.ron"], dir.path());
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    // At length 0 the same points are a joint, and load.
+    let joint = std::fs::read_to_string(&path)
+        .expect("read")
+        .replace("(a: 0, b: 1, length: 1.0)", "(a: 0, b: 1, length: 0.0)");
+    std::fs::write(&path, joint).expect("write");
+    let desc = CreatureDesc::load(&path).expect("a zero-length joint loads");
+    assert_eq!(desc.coincident_segment(), None);
+
+    // Mutation never makes one. Body A: points 0 and 2 coincide, unjoined, both dangling from
+    // point 1 (connecting them would join them at length 0.5). Body B: a zero-length joint
+    // (a new length would pull it to 0.5–1.5 with no direction to push along).
+    let point = |x: f64, y: f64| sticky_feet::body::creature::PointDesc { x, y, mass: None };
+    let seg = |a: u16, b: u16, length: f64| sticky_feet::body::creature::SegmentDesc {
+        a,
+        b,
+        length,
+        amplitude: 0.1,
+        frequency: 1.0,
+        phase: 0.0,
+        friction: 1.0,
+        stiffness: None,
+        damping: None,
+        sensor: None,
+    };
+    let a = CreatureDesc {
+        name: "a".into(),
+        points: vec![point(0.0, 0.0), point(1.0, 0.0), point(0.0, 0.0)],
+        segments: vec![seg(0, 1, 1.0), seg(1, 2, 1.0)],
+        heart: 1,
+        mouth: None,
+    };
+    let b = CreatureDesc {
+        name: "b".into(),
+        points: vec![point(0.0, 0.0), point(0.0, 0.0), point(1.0, 0.0)],
+        segments: vec![seg(0, 1, 0.0), seg(1, 2, 1.0)],
+        heart: 2,
+        mouth: None,
+    };
+    for body in [&a, &b] {
+        body.validate().expect("valid");
+        let mut changed = 0;
+        for seed in 0..3000u64 {
+            use rand::SeedableRng;
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut child = body.clone();
+            sticky_feet::evolution::mutation::try_mutate_once(&mut child, &mut rng)
+                .expect("a mutation applies");
+            assert_eq!(
+                child.coincident_segment(),
+                None,
+                "{}, seed {seed}: {child:?}",
+                body.name
+            );
+            child.validate().expect("a valid child");
+            changed += usize::from(child != *body);
+        }
+        assert_eq!(changed, 3000, "{}", body.name);
+    }
 }

@@ -231,12 +231,38 @@ impl CreatureDesc {
                 ));
             }
         }
+        if let Some(k) = self.coincident_segment() {
+            let s = &self.segments[k];
+            let p = &self.points[s.a as usize];
+            return Err(format!(
+                "{}segments[{k}] joins points {} and {}, which are both at ({}, {}), with length {}: a spring between coincident points has no direction, so it would never push them apart; move one of the points, or give the segment length 0",
+                if self.name.is_empty() {
+                    String::new()
+                } else {
+                    format!("creature `{}`: ", self.name)
+                },
+                s.a,
+                s.b,
+                crate::base::text::short(p.x),
+                crate::base::text::short(p.y),
+                crate::base::text::short(s.length),
+            ));
+        }
         if let Some(lost) = self.first_unconnected_point() {
             return Err(format!(
                 "the body is disconnected: point {lost} is not joined to point 0 by any chain of segments"
             ));
         }
         Ok(())
+    }
+
+    /// The first segment of length > 0 whose two points are at the same place, if any (its
+    /// spring would have no direction: such a body is refused, and mutation never makes one).
+    pub fn coincident_segment(&self) -> Option<usize> {
+        self.segments.iter().position(|s| {
+            let (a, b) = (self.points.get(s.a as usize), self.points.get(s.b as usize));
+            s.length > 0.0 && matches!((a, b), (Some(a), Some(b)) if a.x == b.x && a.y == b.y)
+        })
     }
 
     /// The lowest-numbered point not reachable from point 0 along segments, if any.

@@ -35,7 +35,9 @@ use crate::body::{
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, step_body};
 use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
-use crate::dynamics::stability::{Fault, Instability, Unstable};
+use crate::dynamics::stability::{
+    Fault, Instability, SHAPE_CHECK_EVERY, Unstable, shape_fault, undamped,
+};
 
 /// Fills [`StickyFeetSystems::StepBodies`] with [`refresh_bodies`] and then [`step_bodies`]. Part
 /// of [`crate::sim::schedule::SimulationCorePlugin`]; the stages it runs are those whose plugins
@@ -163,7 +165,22 @@ pub fn step_bodies(
                 if let Some(moved) = stepped.moved {
                     travel.displacement += moved;
                 }
-                if let Some(fault) = stepped.fault {
+                // The guard's shape test, every few steps: a stretch past the limit, or (with
+                // no damping at all) an energy past it.
+                let fault = stepped.fault.or_else(|| {
+                    ((step + 1) % SHAPE_CHECK_EVERY == 0)
+                        .then(|| {
+                            shape_fault(
+                                torus_ref,
+                                points,
+                                springs,
+                                swings,
+                                undamped(physics_ref, springs),
+                            )
+                        })
+                        .flatten()
+                });
+                if let Some(fault) = fault {
                     faults.push((body.creature.id, body.entity, fault, stepped.substeps));
                     faulty.store(true, Ordering::Relaxed);
                 }

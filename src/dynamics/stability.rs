@@ -25,19 +25,37 @@ use glam::DVec2;
 use crate::base::bounds::MAX_SUBSTEPS;
 use crate::base::physics::{Integrator, Physics};
 use crate::base::text::{fixed, short};
+use crate::base::torus::Torus;
 use crate::body::{PointState, Spring};
+use crate::dynamics::oscillation::Swing;
 
 /// Margin kept below an integrator's limit when substeps are chosen automatically (the body
 /// bound already over-estimates ω).
 pub const AUTO_SUBSTEP_MARGIN: f64 = 0.5;
 
 /// What went wrong with a point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FaultKind {
     /// Its position or velocity is NaN or infinite.
     NonFinite,
     /// It moved more than a quarter of the world in one step.
     Runaway,
+    /// One of its segments is longer than the stretch limit ([`shape_fault`]): `length`
+    /// against `limit`, which is [`STRETCH_LIMIT`] × the body's longest rest length, or a
+    /// quarter of the world's shorter side when that is less (`world`).
+    Stretched {
+        segment: u16,
+        length: f64,
+        limit: f64,
+        world: bool,
+    },
+    /// In a scene with no damping at all, the body's internal energy (kinetic about its centre
+    /// of mass, plus its springs') passed `limit`, the energy its springs would hold each
+    /// stretched by [`ENERGY_REACH`] × the body's longest rest length ([`shape_fault`]).
+    Energy { energy: f64, limit: f64 },
+    /// Found before the first step ([`preflight`]): the body's stability numbers exceed the
+    /// integrator's limits at the substeps it would use.
+    BeyondLimits,
 }
 
 /// The first bad point of a body after a step.
@@ -76,6 +94,115 @@ impl Fault {
     }
 }
 
+/// The guard's stretch limit: a segment longer than this many times its body's longest rest
+/// length (L·(1 + |a|) of its longest segment, the sensor's addition to a included) stops the
+/// run. Measured (README, "The guard"): in the main job (2,000,000 steps of the lone-ancestor
+/// world) no segment passes 2.44 times it (seeds 1 to 3: 2.44, 1.77, 2.04; a newborn's new
+/// segment may start stretched, a connection's rest length being clamped to 1.5), and on the
+/// bundled bodies alone under every integrator none passes 1.22 times it.
+pub const STRETCH_LIMIT: f64 = 6.0;
+
+/// The energy test's reach ([`shape_fault`]): in a scene with no damping, a body with more
+/// internal energy than its springs would hold each stretched by this many times its longest
+/// rest length is stopped.
+pub const ENERGY_REACH: f64 = 2.0;
+
+/// The guard's shape test ([`shape_fault`]) runs after every step whose count is a multiple of
+/// this (it costs a pass over the segments).
+pub const SHAPE_CHECK_EVERY: u64 = 8;
+
+/// Whether a scene has no damping at all for a body with `springs`: no base damping, no
+/// friction, no spring damping. Only there is the energy test of [`shape_fault`] run.
+#[inline]
+pub fn undamped(physics: &Physics, springs: &[Spring]) -> bool {
+    physics.base_damping == 0.0
+        && physics.friction == 0.0
+        && springs.iter().all(|s| s.damping == 0.0)
+}
+
+/// The guard's shape test of one body after a step: a segment longer than the stretch limit
+/// (the smaller of [`STRETCH_LIMIT`] × the body's longest rest length and a quarter of the
+/// world's shorter side, past which minimum-image distances stop meaning anything), or, when
+/// `energy_test` (a scene with no damping, [`undamped`]), more internal energy than its springs
+/// would hold each stretched by [`ENERGY_REACH`] × that rest length. `swings` gives the
+/// rest lengths' bases and amplitudes (may be empty: then the springs' current rest lengths).
+pub fn shape_fault(
+    torus: &Torus,
+    points: &[PointState],
+    springs: &[Spring],
+    swings: &[Swing],
+    energy_test: bool,
+) -> Option<Fault> {
+    let n = points.len();
+    let mut rest: f64 = 0.0;
+    for (k, s) in springs.iter().enumerate() {
+        rest = rest.max(s.drive.rest_length);
+        if let Some(w) = swings.get(k) {
+            rest = rest.max(w.length * (1.0 + w.amplitude.abs()));
+        }
+    }
+    let quarter = torus.runaway_distance();
+    let stretch = STRETCH_LIMIT * rest;
+    let (limit, world) = if rest > 0.0 && stretch < quarter {
+        (stretch, false)
+    } else {
+        (quarter, true)
+    };
+    let limit_squared = limit * limit;
+    for (k, s) in springs.iter().enumerate() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        if a >= n || b >= n {
+            continue;
+        }
+        let d = torus.minimum_image(points[a].position - points[b].position);
+        let squared = d.length_squared();
+        // Written so that NaN fails too (the per-step check names a NaN first).
+        if squared > limit_squared || squared.is_nan() {
+            return Some(Fault {
+                point: s.a,
+                kind: FaultKind::Stretched {
+                    segment: k as u16,
+                    length: squared.sqrt(),
+                    limit,
+                    world,
+                },
+            });
+        }
+    }
+    if !energy_test || rest == 0.0 {
+        return None;
+    }
+    let (mut mass, mut momentum, mut kinetic) = (0.0, DVec2::ZERO, 0.0);
+    for p in points {
+        mass += p.mass;
+        momentum += p.velocity * p.mass;
+        kinetic += 0.5 * p.mass * p.velocity.length_squared();
+    }
+    if mass > 0.0 {
+        kinetic -= 0.5 * momentum.length_squared() / mass;
+    }
+    let reach = ENERGY_REACH * rest;
+    let (mut potential, mut bound) = (0.0, 0.0);
+    for s in springs {
+        let (a, b) = (s.a as usize, s.b as usize);
+        if a >= n || b >= n {
+            continue;
+        }
+        let d = torus.minimum_image(points[a].position - points[b].position);
+        let extension = d.length() - s.drive.rest_length;
+        potential += 0.5 * s.stiffness * extension * extension;
+        bound += 0.5 * s.stiffness * reach * reach;
+    }
+    let energy = kinetic + potential;
+    (energy > bound && bound > 0.0).then_some(Fault {
+        point: 0,
+        kind: FaultKind::Energy {
+            energy,
+            limit: bound,
+        },
+    })
+}
+
 /// The stability numbers of one body under some physics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Numbers {
@@ -97,6 +224,18 @@ impl Numbers {
         segments: &[Spring],
         substeps: u32,
     ) -> Numbers {
+        Numbers::with_friction(physics, points, segments, substeps, physics.friction)
+    }
+
+    /// As [`Numbers::of`], with point friction `friction` in place of `physics.friction` (0 for
+    /// a body none of whose points can ever stick).
+    pub fn with_friction(
+        physics: &Physics,
+        points: &[PointState],
+        segments: &[Spring],
+        substeps: u32,
+        friction: f64,
+    ) -> Numbers {
         let h = physics.dt / f64::from(substeps.max(1));
         let n = points.len();
         let mut worst: Option<(usize, f64)> = None;
@@ -111,7 +250,12 @@ impl Numbers {
                 worst = Some((k, number));
             }
         }
-        let (spring, damping) = body_rates(physics, points, segments, &mut Vec::new());
+        let (spring, damping) = body_rates(
+            physics.base_damping + friction,
+            points,
+            segments,
+            &mut Vec::new(),
+        );
         Numbers {
             worst_segment: worst,
             body_spring: h * spring.sqrt(),
@@ -119,13 +263,19 @@ impl Numbers {
             h,
         }
     }
+
+    /// Whether these numbers are within `integrator`'s limits (NaN is not).
+    pub fn within(&self, integrator: Integrator) -> bool {
+        self.body_spring <= integrator.spring_limit() && self.damping <= integrator.damping_limit()
+    }
 }
 
 /// A body's bound ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin) and its strongest damping
-/// rate, maxᵢ of 2 Σ k_d / mᵢ and (c + k_f) / mᵢ (`load` is scratch). What both the guard's
-/// numbers and the automatic substeps are computed from.
+/// rate, maxᵢ of 2 Σ k_d / mᵢ and `point_damping` / mᵢ (c + k_f: base damping and full
+/// friction; `load` is scratch). What both the guard's numbers and the automatic substeps are
+/// computed from.
 fn body_rates(
-    physics: &Physics,
+    point_damping: f64,
     points: &[PointState],
     segments: &[Spring],
     load: &mut Vec<[f64; 2]>,
@@ -146,7 +296,7 @@ fn body_rates(
     let mut damping: f64 = 0.0;
     for (p, [k, d]) in points.iter().zip(load.iter()) {
         spring = spring.max(2.0 * k / p.mass);
-        damping = damping.max((2.0 * d).max(physics.base_damping + physics.friction) / p.mass);
+        damping = damping.max((2.0 * d).max(point_damping) / p.mass);
     }
     (spring, damping)
 }
@@ -159,7 +309,12 @@ pub fn substeps_needed(
     segments: &[Spring],
     load: &mut Vec<[f64; 2]>,
 ) -> u32 {
-    let (spring, damping) = body_rates(physics, points, segments, load);
+    let (spring, damping) = body_rates(
+        physics.base_damping + physics.friction,
+        points,
+        segments,
+        load,
+    );
     let integrator = physics.integrator;
     let dt = physics.dt;
     let need_spring = dt * spring.sqrt() / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
@@ -172,21 +327,24 @@ pub fn substeps_needed(
     }
 }
 
-/// A run stopped by the guard: where, what, and what to change.
+/// A run stopped by the guard, or refused by the [`preflight`]: where, what, and what to change.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Unstable {
-    /// The step whose integration went wrong (its state is the one after that step).
+    /// The step whose integration went wrong (its state is the one after that step); for the
+    /// preflight, the step the run would start from.
     pub step: u64,
     /// The creature's id and entity.
     pub creature: u64,
     pub entity: Entity,
     pub fault: Fault,
     pub physics: Physics,
-    /// Substeps the step used.
+    /// Substeps the step used (or would use).
     pub substeps: u32,
     pub numbers: Numbers,
     /// The worst segment's end points and parameters (k_s, k_d, masses of its ends).
     pub segment: Option<(u16, u16, f64, f64, f64, f64)>,
+    /// The body's heaviest point mass (for the base damping that would hold modified Euler).
+    pub heaviest: f64,
 }
 
 impl Unstable {
@@ -203,6 +361,24 @@ impl Unstable {
         segments: &[Spring],
     ) -> Unstable {
         let numbers = Numbers::of(physics, points, segments, substeps);
+        Unstable::with_numbers(
+            step, creature, entity, fault, physics, substeps, points, segments, numbers,
+        )
+    }
+
+    /// As [`Unstable::new`], with the body's `numbers` given.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_numbers(
+        step: u64,
+        creature: u64,
+        entity: Entity,
+        fault: Fault,
+        physics: &Physics,
+        substeps: u32,
+        points: &[PointState],
+        segments: &[Spring],
+        numbers: Numbers,
+    ) -> Unstable {
         let segment = numbers.worst_segment.and_then(|(k, _)| {
             let s = segments.get(k)?;
             let ma = points.get(s.a as usize)?.mass;
@@ -218,7 +394,124 @@ impl Unstable {
             substeps,
             numbers,
             segment,
+            heaviest: points.iter().map(|p| p.mass).fold(0.0, f64::max),
         }
+    }
+
+    /// The substeps of a step of dt that `integrator` needs to keep this body's numbers within
+    /// [`AUTO_SUBSTEP_MARGIN`] of its limits (the count `auto_substeps` would choose, uncapped;
+    /// infinite or NaN for numbers that are).
+    fn needed(&self, integrator: Integrator) -> f64 {
+        let substeps = f64::from(self.substeps.max(1));
+        let spring = self.numbers.body_spring * substeps;
+        let damping = self.numbers.damping * substeps;
+        let need_spring = spring / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
+        let need_damping = damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_limit());
+        need_spring.max(need_damping).ceil().max(1.0)
+    }
+
+    /// What to change, for numbers beyond the limits (`ratio`: the larger of the two numbers
+    /// over its limit; `damping_bound`: the damping number is the larger): every count it
+    /// names is within 1 to [`MAX_SUBSTEPS`] and holds the body within the limits.
+    fn fix_beyond(
+        &self,
+        f: &mut std::fmt::Formatter<'_>,
+        ratio: f64,
+        damping_bound: bool,
+    ) -> std::fmt::Result {
+        let p = &self.physics;
+        let integrator = p.integrator;
+        let most = f64::from(MAX_SUBSTEPS);
+        // The dt at which `substeps` substeps hold `integrator` within the margin.
+        let dt_for =
+            |integrator: Integrator, substeps: f64| p.dt * substeps / self.needed(integrator);
+        let auto = if p.auto_substeps {
+            ""
+        } else {
+            " (or `auto_substeps: true`)"
+        };
+        if integrator == Integrator::ModifiedEuler {
+            let split = self.needed(Integrator::SplitExactDamping);
+            let semi = self.needed(Integrator::SemiImplicitEuler);
+            if split <= most {
+                write!(f, " Fix: `integrator: SplitExactDamping`")?;
+                if split > 1.0 {
+                    write!(f, " with `substeps: {split}`{auto}")?;
+                }
+                if semi <= most {
+                    write!(
+                        f,
+                        " (or SemiImplicitEuler or VelocityVerlet with `substeps: {semi}`)"
+                    )?;
+                }
+                write!(f, " in the scenario's physics;")?;
+            } else {
+                write!(
+                    f,
+                    " Fix: a smaller dt, dt ≤ {:.3e} (or dt ≤ {:.3e} with `integrator: \
+                     SplitExactDamping` and `substeps: {MAX_SUBSTEPS}`): even {MAX_SUBSTEPS} \
+                     substeps, the most, are too few at dt = {};",
+                    dt_for(integrator, f64::from(self.substeps.max(1))),
+                    dt_for(Integrator::SplitExactDamping, most),
+                    short(p.dt),
+                )?;
+            }
+            return write!(
+                f,
+                " modified Euler gains a factor √(1 + (h·ω)²/2) of amplitude per substep on any \
+                 vibration that damping does not outweigh, so substeps alone rarely save it."
+            );
+        }
+        let need = self.needed(integrator);
+        if need <= most {
+            write!(
+                f,
+                " Fix: set `substeps: {need}`{auto} in the scenario's physics, or dt ≤ {:.3e}",
+                p.dt * AUTO_SUBSTEP_MARGIN / ratio,
+            )?;
+            if self.substeps > 1 {
+                write!(f, " with the {} substeps used now", self.substeps)?;
+            }
+        } else if p.auto_substeps {
+            write!(
+                f,
+                " Fix: a smaller dt, dt ≤ {:.3e}, for which automatic substeps (at most \
+                 {MAX_SUBSTEPS}) suffice: even {MAX_SUBSTEPS} substeps, the most, are too few at \
+                 dt = {}",
+                dt_for(integrator, most),
+                short(p.dt),
+            )?;
+        } else {
+            write!(
+                f,
+                " Fix: a smaller dt, dt ≤ {:.3e} with `substeps: {MAX_SUBSTEPS}` (dt ≤ {:.3e} \
+                 with {} as now): even {MAX_SUBSTEPS} substeps, the most, are too few at dt = {}",
+                dt_for(integrator, most),
+                dt_for(integrator, f64::from(self.substeps.max(1))),
+                if self.substeps > 1 {
+                    format!("{} substeps", self.substeps)
+                } else {
+                    "no substeps".to_string()
+                },
+                short(p.dt),
+            )?;
+        }
+        if damping_bound && integrator != Integrator::SplitExactDamping {
+            let split = self.needed(Integrator::SplitExactDamping);
+            if split <= 1.0 {
+                write!(
+                    f,
+                    ", or `integrator: SplitExactDamping`, which is stable for any damping"
+                )?;
+            } else if split <= most {
+                write!(
+                    f,
+                    ", or `integrator: SplitExactDamping` (stable for any damping) with \
+                     `substeps: {split}`"
+                )?;
+            }
+        }
+        write!(f, ".")
     }
 }
 
@@ -226,18 +519,70 @@ impl std::fmt::Display for Unstable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let p = &self.physics;
         let integrator = p.integrator;
-        let what = match self.fault.kind {
-            FaultKind::NonFinite => "its position or velocity is not a finite number",
-            FaultKind::Runaway => "it moved more than a quarter of the world in one step",
-        };
-        write!(
-            f,
-            "the simulation became unstable at step {}: creature {}, point {}: {what}.",
-            self.step, self.creature, self.fault.point
-        )?;
-        if let (Some((k, number)), Some((a, b, ks, kd, ma, mb))) =
-            (self.numbers.worst_segment, self.segment)
+        let point = self.fault.point;
+        match self.fault.kind {
+            FaultKind::BeyondLimits => write!(
+                f,
+                "the simulation would be unstable from step {}: creature {}'s stability numbers \
+                 exceed the limits of {} (found before the first step; nothing was run or \
+                 written).",
+                self.step,
+                self.creature,
+                integrator.name()
+            )?,
+            kind => {
+                write!(
+                    f,
+                    "the simulation became unstable at step {}: creature {}, point {point}: ",
+                    self.step, self.creature
+                )?;
+                match kind {
+                    FaultKind::NonFinite => {
+                        write!(f, "its position or velocity is not a finite number.")?
+                    }
+                    FaultKind::Runaway => {
+                        write!(f, "it moved more than a quarter of the world in one step.")?
+                    }
+                    FaultKind::Stretched {
+                        segment,
+                        length,
+                        limit,
+                        world,
+                    } => {
+                        write!(
+                            f,
+                            "its segment {segment} is {} long, beyond the guard's stretch limit \
+                             of {} (",
+                            fixed(length, 3),
+                            fixed(limit, 3)
+                        )?;
+                        if world {
+                            write!(f, "a quarter of the world's shorter side).")?
+                        } else {
+                            write!(
+                                f,
+                                "{} times the body's longest rest length).",
+                                short(STRETCH_LIMIT)
+                            )?
+                        }
+                    }
+                    FaultKind::Energy { energy, limit } => write!(
+                        f,
+                        "the body's energy is {}, more than the {} its springs would hold each \
+                         stretched by {} times its longest rest length, in a scene with no \
+                         damping at all.",
+                        fixed(energy, 3),
+                        fixed(limit, 3),
+                        short(ENERGY_REACH),
+                    )?,
+                    FaultKind::BeyondLimits => {}
+                }
+            }
+        }
+        if let Some((a, b, ks, kd, ma, mb)) = self.segment
+            && let Some((k, _)) = self.numbers.worst_segment
         {
+            let at_dt = p.dt * (ks * (1.0 / ma + 1.0 / mb)).sqrt();
             write!(
                 f,
                 " Its stiffest segment is segment {k} (points {a}–{b}, k_s = {}, k_d = {}, \
@@ -246,14 +591,15 @@ impl std::fmt::Display for Unstable {
                 short(kd),
                 short(ma),
                 short(mb),
-                fixed(number, 3),
+                fixed(at_dt, 3),
             )?;
         }
         let h = self.numbers.h;
         write!(
             f,
-            " h·ω_max = {} for the whole body and h·λ = {} for its strongest damping, with \
-             h = dt/substeps = {}/{} = {}; {} is stable below h·ω = {} and h·λ = {}.",
+            " h·ω_max = {} for the whole body (by its bound) and h·λ = {} for its strongest \
+             damping, with h = dt/substeps = {}/{} = {}; {} is stable below h·ω = {} and h·λ = \
+             {}.",
             fixed(self.numbers.body_spring, 3),
             fixed(self.numbers.damping, 3),
             short(p.dt),
@@ -267,56 +613,41 @@ impl std::fmt::Display for Unstable {
         let damping_ratio = self.numbers.damping / integrator.damping_limit();
         let ratio = spring_ratio.max(damping_ratio);
         if ratio.is_finite() && ratio >= 1.0 {
-            let factor = (ratio / AUTO_SUBSTEP_MARGIN).ceil().max(2.0);
-            let substeps = (f64::from(self.substeps) * factor) as u64;
-            if substeps > u64::from(MAX_SUBSTEPS) {
-                write!(
-                    f,
-                    " Fix: a smaller dt, dt ≤ {:.3e}: even {MAX_SUBSTEPS} substeps, the most, \
-                     are too few.",
-                    p.dt / factor,
-                )
-            } else if integrator == Integrator::ModifiedEuler {
-                write!(
-                    f,
-                    " Fix: `integrator: SplitExactDamping` (or SemiImplicitEuler, VelocityVerlet) \
-                     with `substeps: {substeps}` or `auto_substeps: true` in the scenario's \
-                     physics; modified Euler gains a factor √(1 + (h·ω)²/2) of amplitude per \
-                     substep on any vibration that damping does not outweigh, so substeps alone \
-                     rarely save it."
-                )
-            } else {
-                write!(
-                    f,
-                    " Fix: set `substeps: {substeps}` (or `auto_substeps: true`) in the \
-                     scenario's physics, or dt ≤ {:.3e}",
-                    p.dt / factor,
-                )?;
-                if damping_ratio >= spring_ratio && integrator != Integrator::SplitExactDamping {
-                    write!(
-                        f,
-                        ", or `integrator: SplitExactDamping`, which is stable for any damping"
-                    )?;
-                }
-                write!(f, ".")
-            }
+            self.fix_beyond(f, ratio, damping_ratio >= spring_ratio)
         } else if integrator == Integrator::ModifiedEuler && p.base_damping == 0.0 {
+            // Modified Euler on a vibration of frequency ω damped at rate λ is stable while
+            // h·ω²/2 < λ; twice that base damping on the heaviest point, by the body's bound.
+            let base = self.heaviest * self.numbers.body_spring * self.numbers.body_spring / h;
             write!(
                 f,
                 " The numbers are within the limits, but modified Euler gains energy at any dt \
                  when nothing damps a motion (here base_damping = 0): use `integrator: \
-                 SemiImplicitEuler`, `VelocityVerlet` or `SplitExactDamping`, or give \
-                 base_damping > 0."
-            )
+                 SemiImplicitEuler`, `VelocityVerlet` or `SplitExactDamping`"
+            )?;
+            if base.is_finite() && base > 0.0 {
+                write!(f, ", or give base_damping ≥ {}", short_up(base))?;
+            }
+            write!(f, ".")
         } else {
             write!(
                 f,
                 " The numbers are within the limits, so the cause is elsewhere: a non-finite \
                  value in the creature or the scenario, or a body far from its rest shape. Try \
-                 `auto_substeps: true` or a smaller dt to confirm."
+                 {}a smaller dt to confirm.",
+                if p.auto_substeps {
+                    ""
+                } else {
+                    "`auto_substeps: true` or "
+                }
             )
         }
     }
+}
+
+/// `x` rounded up to two significant digits, in short form (a bound stays a bound).
+fn short_up(x: f64) -> String {
+    let scale = 10f64.powf(x.log10().floor() - 1.0);
+    short((x / scale).ceil() * scale)
 }
 
 impl std::error::Error for Unstable {}
@@ -324,3 +655,56 @@ impl std::error::Error for Unstable {}
 /// The first instability of the run, if any. While it is set the step runner does not step.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct Instability(pub Option<Box<Unstable>>);
+
+/// The check before the first step: the stability numbers of every creature in `world`, at the
+/// substeps it would be stepped with (`substeps`, or what `auto_substeps` would choose), against
+/// the integrator's limits. The creature of lowest id whose numbers exceed them, if any, as the
+/// guard would report it ([`FaultKind::BeyondLimits`]). A body none of whose points can stick
+/// (no segment with friction, no sensor) is judged without point friction.
+pub fn preflight(world: &mut World) -> Option<Unstable> {
+    use crate::base::clock::SimClock;
+    use crate::body::{Creature, Points, SegmentDrive, Segments, Sensors};
+    let physics = *world.get_resource::<Physics>()?;
+    let step = world.get_resource::<SimClock>().map_or(0, |c| c.step);
+    let integrator = physics.integrator;
+    let mut query = world.query::<(Entity, &Creature, &Points, &Segments, Option<&Sensors>)>();
+    let mut found: Option<Unstable> = None;
+    let (mut springs, mut load) = (Vec::new(), Vec::new());
+    for (entity, creature, points, segments, sensors) in query.iter(world) {
+        if found.as_ref().is_some_and(|f| f.creature < creature.id) {
+            continue;
+        }
+        springs.clear();
+        springs.extend(
+            segments
+                .0
+                .iter()
+                .map(|s| Spring::of(s, SegmentDrive::default())),
+        );
+        let mut substeps = physics.substeps.max(1);
+        if physics.auto_substeps {
+            substeps = substeps.max(substeps_needed(&physics, &points.0, &springs, &mut load));
+        }
+        let sticks = segments.0.iter().any(|s| s.friction != 0.0)
+            || sensors.is_some_and(|s| s.0.iter().any(Option::is_some));
+        let friction = if sticks { physics.friction } else { 0.0 };
+        let numbers = Numbers::with_friction(&physics, &points.0, &springs, substeps, friction);
+        if !numbers.within(integrator) {
+            found = Some(Unstable::with_numbers(
+                step,
+                creature.id,
+                entity,
+                Fault {
+                    point: 0,
+                    kind: FaultKind::BeyondLimits,
+                },
+                &physics,
+                substeps,
+                &points.0,
+                &springs,
+                numbers,
+            ));
+        }
+    }
+    found
+}

@@ -48,6 +48,9 @@
 //! - New points copy the mass field of the point they grow from (`None` stays `None`).
 //!   Stiffness, damping and sensors are copied from a template segment, never invented.
 //! - Mouth and heart stay on different existing points, and the body stays connected.
+//! - No kind joins two points at the same place by a segment of length > 0 (connect or fuse
+//!   onto coincident points, or a new length for a zero-length segment between them): such a
+//!   spring has no direction, and creature files refuse it; a kind that would is re-picked.
 //! - The name is kept; the caller names the new type.
 //!
 //! Every draw comes from the [`Xoshiro256PlusPlus`] passed in, in a fixed order, and the
@@ -339,7 +342,10 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs one kind; keeps its result only if it applied and changed the body, else restores `desc`.
+/// Runs one kind; keeps its result only if it applied and changed the body, and joined no two
+/// coincident points with a segment of length > 0 that were not so joined before (connecting
+/// or fusing onto coincident points, or lengthening a zero-length segment between them: a
+/// spring without direction); else restores `desc`.
 fn attempt(
     desc: &mut CreatureDesc,
     rng: &mut Xoshiro256PlusPlus,
@@ -347,7 +353,11 @@ fn attempt(
 ) -> Option<Mutation> {
     let before = desc.clone();
     match kind(desc, rng) {
-        Some(m) if *desc != before => {
+        Some(m)
+            if *desc != before
+                && (desc.coincident_segment().is_none()
+                    || before.coincident_segment().is_some()) =>
+        {
             debug_assert!(
                 before.validate().is_err() || desc.validate().is_ok(),
                 "{m} made an invalid body: {:?}",

@@ -227,6 +227,23 @@ impl LoadedScenario {
                 placement: entry.placement,
             });
         }
+        let physics = &scenario.physics;
+        if physics.integrator == crate::base::physics::Integrator::ModifiedEuler
+            && physics.auto_substeps
+            && physics.base_damping == 0.0
+            && groups.iter().all(|g| {
+                g.desc
+                    .segments
+                    .iter()
+                    .all(|s| s.damping.unwrap_or(physics.damping) == 0.0)
+            })
+        {
+            return Err(Error::input(
+                path,
+                None,
+                "physics: `auto_substeps: true` cannot make `integrator: ModifiedEuler` stable here: nothing in this scene damps a vibration (base_damping and every segment's damping are 0), and modified Euler gains a factor √(1 + (h·ω)²/2) of amplitude per substep on an undamped vibration at any h; use `auto_substeps: true` with SemiImplicitEuler, VelocityVerlet, SplitExactDamping or RungeKutta4",
+            ));
+        }
         Ok(LoadedScenario {
             path: path.to_path_buf(),
             scenario,

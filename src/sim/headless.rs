@@ -311,6 +311,13 @@ impl Simulation {
         crate::sim::schedule::run_steps(self.app.world_mut(), n);
     }
 
+    /// The check before the first step ([`crate::dynamics::stability::preflight`]): the
+    /// creature of lowest id whose stability numbers exceed the integrator's limits at the
+    /// substeps it would use, as the guard would report it; `None` if every body is within them.
+    pub fn preflight(&mut self) -> Option<crate::dynamics::stability::Unstable> {
+        crate::dynamics::stability::preflight(self.app.world_mut())
+    }
+
     /// Runs `n` steps; the guard's finding if it stopped the world first.
     pub fn try_step(&mut self, n: u64) -> Result<(), Box<crate::dynamics::stability::Unstable>> {
         self.step(n);

@@ -374,7 +374,14 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
 fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let (scenario, scenario_file, mut sim, resumed_from, resuming_in_place) = match start {
         Start::Fresh(loaded) => {
-            let sim = Simulation::from_scenario(&loaded);
+            let mut sim = Simulation::from_scenario(&loaded);
+            // Refused before any output: a founding body beyond the integrator's limits.
+            if let Some(unstable) = sim.preflight() {
+                return Err(Error::Unstable {
+                    file: loaded.path.clone(),
+                    report: unstable.to_string(),
+                });
+            }
             let file = loaded.path.display().to_string();
             (loaded.scenario, file, sim, 0, false)
         }
