@@ -307,18 +307,40 @@ fn an_unfinished_run_is_not_replaced_without_force() {
 
 #[test]
 fn a_run_the_guard_stops_keeps_its_captures() {
+    // The lone-ancestor world with one more creature: an undamped, frictionless spring
+    // (k_s = 8) started 1 % stretched, which modified Euler's growth (h·ω²/2 = 0.8 against
+    // base damping 0.5) takes past the guard's stretch limit at step 4703, after the
+    // ancestor's first captures (steps 195 and 1880). Within every limit at the start, so the
+    // preflight lets it run. (The world at dt = 0.2 that this test ran before is refused now.)
     let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("wobbly.ron"),
+        "(name: \"wobbly\", points: [(x: 0.0, y: 0.0), (x: 1.01, y: 0.0)],\n segments: [(a: 0, b: 1, length: 1.0, stiffness: 8.0, damping: 0.0)], heart: 0)\n",
+    )
+    .expect("write");
     let text = std::fs::read_to_string(scenario_file("lone_ancestor.ron")).expect("read");
+    let food = "placement: Random(tries: 10)),";
+    assert!(text.contains(food));
     let text = text
-        .replace("dt: 0.1", "dt: 0.2")
+        .replace(
+            food,
+            &format!(
+                "{food}\n        (creature: \"{}\", placement: At(x: 5.0, y: 5.0, angle_degrees: 0.0)),",
+                dir.path().join("wobbly.ron").display()
+            ),
+        )
         .replace("../assets", &repo().join("assets").display().to_string());
-    assert!(text.contains("dt: 0.2"));
-    std::fs::write(dir.path().join("coarse.ron"), text).expect("write");
+    std::fs::write(dir.path().join("wobbly_world.ron"), text).expect("write");
     let o = stickyfeet(
-        &["run", "coarse.ron", "--seed", "1", "--out", "o"],
+        &["run", "wobbly_world.ron", "--seed", "1", "--out", "o"],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("unstable at step 4703: creature 100, point 0: its segment 0 is"),
+        "{}",
+        stderr(&o)
+    );
     let census = std::fs::read_to_string(dir.path().join("o/census.csv")).expect("census");
     let events = std::fs::read_to_string(dir.path().join("o/events.csv")).expect("events");
     // The census's last row counts the captures up to the fault; events.csv lists them all.

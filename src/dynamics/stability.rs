@@ -14,10 +14,17 @@
 //!
 //! **The guard.** The integrators check every point after every step ([`Fault::check`]): a
 //! non-finite position or velocity, or a move of more than a quarter of the world's shorter side
-//! in one step ([`crate::base::torus::Torus::runaway_distance`]). The first fault is kept in
+//! in one step ([`crate::base::torus::Torus::runaway_distance`]). Every [`SHAPE_CHECK_EVERY`]
+//! steps the body pass adds [`shape_fault`]: a segment past the stretch limit, or, in a scene
+//! with no damping at all, an energy past its bound. The first fault is kept in
 //! [`Instability`]; the step runner stops there ([`crate::sim::schedule::run_steps`]), and
 //! `stickyfeet run` exits with [`Unstable`]'s message: the step, the creature and segment, the
-//! parameters, the stability numbers against the limit, and what to change.
+//! parameters, the stability numbers against the limit, and what to change (every count and dt
+//! it names holds the body within the limits).
+//!
+//! **The preflight.** Before a fresh run's first step, [`preflight`] computes the numbers of
+//! every founding body at the substeps it would use and refuses the scene if one exceeds the
+//! integrator's limits, with the same message.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -436,7 +443,10 @@ impl Unstable {
             if split <= most {
                 write!(f, " Fix: `integrator: SplitExactDamping`")?;
                 if split > 1.0 {
-                    write!(f, " with `substeps: {split}`{auto}")?;
+                    write!(f, " with `substeps: {split}`")?;
+                    if !p.auto_substeps {
+                        write!(f, " or `auto_substeps: true`")?;
+                    }
                 }
                 if semi <= most {
                     write!(

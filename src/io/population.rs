@@ -154,6 +154,16 @@ impl LoadedScenario {
                     ));
                 };
                 desc.name = info.name.clone();
+                desc.validate_allowing_mouth_on_heart().map_err(|m| {
+                    Error::input(
+                        path,
+                        where_,
+                        format!(
+                            "population[{k}].creature: type {index} of {}: {m}",
+                            file.display()
+                        ),
+                    )
+                })?;
                 (desc, file)
             } else {
                 let file = base.join(&entry.creature);
