@@ -1150,14 +1150,14 @@ fn the_accuracy_command_writes_its_report_and_refuses_bad_sweeps() {
     assert_eq!(
         lines.next(),
         Some(
-            "problem,integrator,dt,steps,stable,position_error,centre_error,energy_drift,micros_per_time,error_advantage,speedup"
+            "problem,integrator,dt,steps,stable,position_error,centre_error,energy_drift,micros_per_time,error_advantage,speedup,speed_error,evaluations_per_time,micros_slowest,error_advantage_wall_low,error_advantage_wall_high,extrapolated"
         )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // 2 problems × 5 integrators × 3 time steps.
     assert_eq!(rows.len(), 30);
     for r in &rows {
-        assert_eq!(r.len(), 11, "{r:?}");
+        assert_eq!(r.len(), 17, "{r:?}");
         let dt: f64 = r[2].parse().expect("dt");
         assert_eq!(
             r[3].parse::<u64>().expect("steps"),
