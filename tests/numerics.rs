@@ -316,8 +316,8 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
         substeps_needed(&rk4, &points, &segments, &mut scratch),
         expected
     );
-    // Friction k_f = 10⁶ needs 100,000 explicit substeps: capped at 4,096; exact damping needs
-    // none for it.
+    // Friction k_f = 10⁶ needs 100,000 explicit substeps: capped at 4,096. Exact damping needs
+    // none to stay stable, but as many to stay accurate (h·λ within 1): capped too.
     let sticky = Physics {
         friction: 1e6,
         ..physics
@@ -329,6 +329,15 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
     let split = Physics {
         integrator: Integrator::SplitExactDamping,
         ..sticky
+    };
+    assert_eq!(
+        substeps_needed(&split, &points, &segments, &mut scratch),
+        4096
+    );
+    // Without the friction, its springs decide, as for the Euler kick.
+    let split = Physics {
+        integrator: Integrator::SplitExactDamping,
+        ..physics
     };
     assert_eq!(
         substeps_needed(&split, &points, &segments, &mut scratch),
@@ -841,7 +850,7 @@ fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
         "coarse.ron: the simulation would be unstable from step 0: creature 0's stability numbers exceed the limits of ModifiedEuler",
         "h·λ = 2.100 for its strongest damping",
         "h = dt/substeps = 0.2/1 = 0.2",
-        "Fix: `integrator: SplitExactDamping` (or SemiImplicitEuler or VelocityVerlet with `substeps: 3`)",
+        "Fix: `integrator: SplitExactDamping` with `substeps: 3` or `auto_substeps: true` (or SemiImplicitEuler or VelocityVerlet with `substeps: 3`)",
     ] {
         assert!(err.contains(part), "{err} lacks {part}");
     }
@@ -1200,4 +1209,61 @@ fn the_accuracy_command_writes_its_report_and_refuses_bad_sweeps() {
         !dir.path().join("bad").exists(),
         "nothing written for bad input"
     );
+}
+
+#[test]
+fn the_splitting_takes_substeps_for_stiff_damping_and_says_when_it_has_none() {
+    use sticky_feet::sim::measure::solo_motion;
+    let ancestor = creature("ancestor");
+    for mass in [0.01, 0.001] {
+        let at = |integrator, substeps, auto_substeps| Physics {
+            mass,
+            integrator,
+            substeps,
+            auto_substeps,
+            ..Physics::default()
+        };
+        // Converged: RK4 with h·λ about 0.25 (λ = 10.5/m), or the cap.
+        let fine = ((0.1 * 10.5 / mass / 0.25) as u32).min(4096);
+        let reference =
+            solo_motion(&ancestor, at(Integrator::RungeKutta4, fine, false), 2000).speed;
+        let split = solo_motion(&ancestor, at(Integrator::SplitExactDamping, 1, true), 2000).speed;
+        // Before, auto_substeps counted only the springs: at mass 0.01 it crawled at 0.6 of 5.6.
+        assert!(
+            (split / reference - 1.0).abs() < 0.02,
+            "mass {mass}: {split} against {reference}"
+        );
+        assert!(reference > 5.0, "{reference}");
+    }
+    // With substeps for its springs only (h·ω = 0.79) such a world runs, and `run` says it is
+    // in that regime (h·λ = 0.025 · 10.5/0.01).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let ancestor_file = repo().join("assets/creatures/ancestor.ron");
+    std::fs::write(
+        dir.path().join("s.ron"),
+        format!(
+            "(steps: 20, physics: (mass: 0.01, integrator: SplitExactDamping, substeps: 4), population: [(creature: {ancestor_file:?})])"
+        ),
+    )
+    .expect("write");
+    let out = stickyfeet(&["run", "s.ron", "--out", "r", "--quiet"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("warning: ")
+            && err.contains("h·λ = 26.25")
+            && err.contains("auto_substeps: true"),
+        "{err}"
+    );
+    // With auto_substeps it says nothing.
+    std::fs::write(
+        dir.path().join("t.ron"),
+        format!(
+            "(steps: 20, physics: (mass: 0.01, integrator: SplitExactDamping, auto_substeps: true), population: [(creature: {ancestor_file:?})])"
+        ),
+    )
+    .expect("write");
+    let out = stickyfeet(&["run", "t.ron", "--out", "t", "--quiet"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
 }

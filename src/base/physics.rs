@@ -81,6 +81,19 @@ impl Integrator {
         }
     }
 
+    /// The largest h·λ at which this method's damping stays accurate: its stability limit, but
+    /// 2 for [`Integrator::SplitExactDamping`]. Solving damping exactly is stable at any h·λ, but
+    /// far past 1 it wipes the velocity every step, so that the step's move shrinks to F·h²/2m
+    /// and the sticky/slippery difference fades: the ancestor at mass 0.01 crawls 4 % too slowly
+    /// at h·λ = 2 and 1 % at h·λ = 1 (`auto_substeps` keeps h·λ within half this, as for the
+    /// stability limits).
+    pub fn damping_accuracy_limit(self) -> f64 {
+        match self {
+            Integrator::SplitExactDamping => 2.0,
+            _ => self.damping_limit(),
+        }
+    }
+
     /// The largest stable h·λ for a linear damping of rate λ = c/m, or infinity when the method
     /// solves damping exactly.
     pub fn damping_limit(self) -> f64 {

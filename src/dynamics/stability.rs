@@ -325,7 +325,7 @@ pub fn substeps_needed(
     let integrator = physics.integrator;
     let dt = physics.dt;
     let need_spring = dt * spring.sqrt() / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
-    let need_damping = dt * damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_limit());
+    let need_damping = dt * damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_accuracy_limit());
     let need = need_spring.max(need_damping).ceil();
     if need.is_nan() || need >= f64::from(MAX_SUBSTEPS) {
         MAX_SUBSTEPS
@@ -413,7 +413,7 @@ impl Unstable {
         let spring = self.numbers.body_spring * substeps;
         let damping = self.numbers.damping * substeps;
         let need_spring = spring / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
-        let need_damping = damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_limit());
+        let need_damping = damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_accuracy_limit());
         need_spring.max(need_damping).ceil().max(1.0)
     }
 
@@ -665,6 +665,51 @@ impl std::error::Error for Unstable {}
 /// The first instability of the run, if any. While it is set the step runner does not step.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct Instability(pub Option<Box<Unstable>>);
+
+/// A note for a world whose founding bodies the splitting runs stable but inaccurate: under
+/// [`Integrator::SplitExactDamping`], the largest h·λ of any body beyond the method's
+/// [`Integrator::damping_accuracy_limit`], with the creature and the substeps that would hold
+/// it; `None` otherwise.
+pub fn stiff_damping_note(world: &mut World) -> Option<String> {
+    use crate::body::{Creature, Points, SegmentDrive, Segments};
+    let physics = *world.get_resource::<Physics>()?;
+    let integrator = physics.integrator;
+    if integrator != Integrator::SplitExactDamping {
+        return None;
+    }
+    let limit = integrator.damping_accuracy_limit();
+    let mut query = world.query::<(&Creature, &Points, &Segments)>();
+    let (mut springs, mut load) = (Vec::new(), Vec::new());
+    let mut worst: Option<(f64, u64, u32)> = None;
+    for (creature, points, segments) in query.iter(world) {
+        springs.clear();
+        springs.extend(
+            segments
+                .0
+                .iter()
+                .map(|s| Spring::of(s, SegmentDrive::default())),
+        );
+        let mut substeps = physics.substeps.max(1);
+        if physics.auto_substeps {
+            substeps = substeps.max(substeps_needed(&physics, &points.0, &springs, &mut load));
+        }
+        let numbers = Numbers::of(&physics, &points.0, &springs, substeps);
+        if numbers.damping > limit && worst.is_none_or(|w| numbers.damping > w.0) {
+            let accurate = Physics {
+                auto_substeps: true,
+                ..physics
+            };
+            let need = substeps_needed(&accurate, &points.0, &springs, &mut load);
+            worst = Some((numbers.damping, creature.id, need));
+        }
+    }
+    let (h_lambda, creature, need) = worst?;
+    Some(format!(
+        "SplitExactDamping at h·λ = {} (creature {creature}) is stable but inaccurate: damping this stiff wipes the velocity every step, so bodies crawl too slowly (keep h·λ within {}: `auto_substeps: true`, which would use {need} substeps, or `substeps: {need}`)",
+        short(h_lambda),
+        short(limit / 2.0)
+    ))
+}
 
 /// The check before the first step: the stability numbers of every creature in `world`, at the
 /// substeps it would be stepped with (`substeps`, or what `auto_substeps` would choose), against

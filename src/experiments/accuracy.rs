@@ -594,6 +594,7 @@ pub fn study(options: &AccuracyOptions, mut progress: impl FnMut(&str)) -> Resul
 }
 
 /// The (run time, error) curve of one method on one problem: stable runs, by run time.
+#[cfg(feature = "pictures")]
 fn curve(rows: &[Row], problem: &str, integrator: &str) -> Vec<(f64, f64)> {
     curve_by(rows, problem, integrator, |r| r.micros_per_time)
 }

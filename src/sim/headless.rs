@@ -316,6 +316,12 @@ impl Simulation {
         crate::dynamics::stability::preflight(self.app.world_mut())
     }
 
+    /// A note when the splitting would run this world stable but inaccurate (damping too stiff
+    /// for its step: see [`crate::dynamics::stability::stiff_damping_note`]).
+    pub fn stiff_damping_note(&mut self) -> Option<String> {
+        crate::dynamics::stability::stiff_damping_note(self.app.world_mut())
+    }
+
     /// Runs `n` steps; the guard's finding if it stopped the world first.
     pub fn try_step(&mut self, n: u64) -> Result<(), Box<crate::dynamics::stability::Unstable>> {
         self.step(n);

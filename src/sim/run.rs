@@ -382,6 +382,10 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                     report: unstable.to_string(),
                 });
             }
+            // Stable but inaccurate: said, not refused.
+            if let Some(note) = sim.stiff_damping_note() {
+                eprintln!("warning: {}: {note}", loaded.path.display());
+            }
             let file = loaded.path.display().to_string();
             (loaded.scenario, file, sim, 0, false)
         }
