@@ -128,7 +128,7 @@ pub struct SensorDesc {
 impl SensorDesc {
     /// Whether a reading changes anything: some target's strength is not 0.
     pub fn acts(&self) -> bool {
-        self.strength != 0.0 || self.also.as_slice().iter().any(|m| m.strength != 0.0)
+        self.drives().any(|m| m.strength != 0.0)
     }
 
     /// Whether it can ever fire: a radius above 0 and a strength that is not 0.
@@ -138,11 +138,7 @@ impl SensorDesc {
 
     /// Every target it drives with its strength, the first first.
     pub fn drives(&self) -> impl Iterator<Item = Modulation> + '_ {
-        std::iter::once(Modulation {
-            target: self.target,
-            strength: self.strength,
-        })
-        .chain(self.also.as_slice().iter().copied())
+        crate::body::drives(self.target, self.strength, &self.also)
     }
 }
 

@@ -460,7 +460,7 @@ impl Sensor {
     /// Whether a reading changes anything: some target's strength is not 0.
     #[inline]
     pub fn acts(&self) -> bool {
-        self.strength != 0.0 || self.also.as_slice().iter().any(|m| m.strength != 0.0)
+        self.drives().any(|m| m.strength != 0.0)
     }
 
     /// Whether it can ever fire: a radius above 0 and a strength that is not 0.
@@ -471,12 +471,18 @@ impl Sensor {
 
     /// Every target it drives with its strength, the first first.
     pub fn drives(&self) -> impl Iterator<Item = Modulation> + '_ {
-        std::iter::once(Modulation {
-            target: self.target,
-            strength: self.strength,
-        })
-        .chain(self.also.as_slice().iter().copied())
+        drives(self.target, self.strength, &self.also)
     }
+}
+
+/// A sensor's first target and strength, then its further ones: what [`Sensor::drives`] and
+/// [`creature::SensorDesc::drives`] list.
+pub(crate) fn drives(
+    target: SensorTarget,
+    strength: f64,
+    also: &MoreTargets,
+) -> impl Iterator<Item = Modulation> + '_ {
+    std::iter::once(Modulation { target, strength }).chain(also.as_slice().iter().copied())
 }
 
 /// The sensor of every segment (by segment index; `None` for a segment without one).

@@ -666,12 +666,36 @@ impl std::error::Error for Unstable {}
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct Instability(pub Option<Box<Unstable>>);
 
+/// The substeps a founding body is stepped with (`substeps`, or what `auto_substeps` would
+/// choose), with its springs (at rest drive) put into `springs` for the caller's numbers.
+fn founding_substeps(
+    physics: &Physics,
+    points: &[PointState],
+    segments: &crate::body::Segments,
+    springs: &mut Vec<Spring>,
+    load: &mut Vec<[f64; 2]>,
+) -> u32 {
+    springs.clear();
+    springs.extend(
+        segments
+            .0
+            .iter()
+            .map(|s| Spring::of(s, crate::body::SegmentDrive::default())),
+    );
+    let substeps = physics.substeps.max(1);
+    if physics.auto_substeps {
+        substeps.max(substeps_needed(physics, points, springs, load))
+    } else {
+        substeps
+    }
+}
+
 /// A note for a world whose founding bodies the splitting runs stable but inaccurate: under
 /// [`Integrator::SplitExactDamping`], the largest h·λ of any body beyond the method's
 /// [`Integrator::damping_accuracy_limit`], with the creature and the substeps that would hold
 /// it; `None` otherwise.
 pub fn stiff_damping_note(world: &mut World) -> Option<String> {
-    use crate::body::{Creature, Points, SegmentDrive, Segments};
+    use crate::body::{Creature, Points, Segments};
     let physics = *world.get_resource::<Physics>()?;
     let integrator = physics.integrator;
     if integrator != Integrator::SplitExactDamping {
@@ -682,17 +706,7 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
     let (mut springs, mut load) = (Vec::new(), Vec::new());
     let mut worst: Option<(f64, u64, u32)> = None;
     for (creature, points, segments) in query.iter(world) {
-        springs.clear();
-        springs.extend(
-            segments
-                .0
-                .iter()
-                .map(|s| Spring::of(s, SegmentDrive::default())),
-        );
-        let mut substeps = physics.substeps.max(1);
-        if physics.auto_substeps {
-            substeps = substeps.max(substeps_needed(&physics, &points.0, &springs, &mut load));
-        }
+        let substeps = founding_substeps(&physics, &points.0, segments, &mut springs, &mut load);
         let numbers = Numbers::of(&physics, &points.0, &springs, substeps);
         if numbers.damping > limit && worst.is_none_or(|w| numbers.damping > w.0) {
             let accurate = Physics {
@@ -718,7 +732,7 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
 /// (no segment with friction, no sensor) is judged without point friction.
 pub fn preflight(world: &mut World) -> Option<Unstable> {
     use crate::base::clock::SimClock;
-    use crate::body::{Creature, Points, SegmentDrive, Segments, Sensors};
+    use crate::body::{Creature, Points, Segments, Sensors};
     let physics = *world.get_resource::<Physics>()?;
     let step = world.get_resource::<SimClock>().map_or(0, |c| c.step);
     let integrator = physics.integrator;
@@ -729,17 +743,7 @@ pub fn preflight(world: &mut World) -> Option<Unstable> {
         if found.as_ref().is_some_and(|f| f.creature < creature.id) {
             continue;
         }
-        springs.clear();
-        springs.extend(
-            segments
-                .0
-                .iter()
-                .map(|s| Spring::of(s, SegmentDrive::default())),
-        );
-        let mut substeps = physics.substeps.max(1);
-        if physics.auto_substeps {
-            substeps = substeps.max(substeps_needed(&physics, &points.0, &springs, &mut load));
-        }
+        let substeps = founding_substeps(&physics, &points.0, segments, &mut springs, &mut load);
         let sticks = segments.0.iter().any(|s| s.friction != 0.0)
             || sensors.is_some_and(|s| s.0.iter().any(Option::is_some));
         let friction = if sticks { physics.friction } else { 0.0 };

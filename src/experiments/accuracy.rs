@@ -467,17 +467,12 @@ fn time_it(body: &Body, physics: &Physics, horizon: f64, min_seconds: f64) -> (f
 }
 
 /// Least-squares slope of log y against log x.
+/// `None` for fewer than three points.
 pub fn fitted_slope(points: &[(f64, f64)]) -> Option<f64> {
     if points.len() < 3 {
         return None;
     }
-    let logs: Vec<(f64, f64)> = points.iter().map(|(x, y)| (x.ln(), y.ln())).collect();
-    let n = logs.len() as f64;
-    let mx = logs.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = logs.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
+    LogLine::fit(points).map(|line| line.slope)
 }
 
 /// Runs the study.
