@@ -1,6 +1,6 @@
 //! One simulation step at 100 to 100,000 creatures of evolved size (the 10-point, 13-segment
 //! ladder with 4 live sensors), against the flat-array reference kernel, on 1 and 2 threads.
-//! See BENCHMARKS.md for how to run them and the results on the project's machine.
+//! See docs/benchmarks.md for how to run them and the results on the project's machine.
 //!
 //! - `physics/ecs/N`: the ECS step with only the physics stages, in calls of [`BATCH`] steps
 //!   (as `stickyfeet run` and a host with `steps_per_run > 1` step: the components are read at

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints BENCHMARKS.md's results table from criterion's estimates (target/criterion).
+"""Prints docs/benchmarks.md's results table from criterion's estimates (target/criterion).
 
 Usage: cargo bench --bench step && python3 benches/table.py
 """

@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --checkpoint-every 50000 --out runs/seed7\n  stickyfeet run --resume runs/seed7/checkpoints/step_0000100000.json --steps 400000"
     )]
     Run {
         /// Scenario file (RON).
@@ -70,7 +70,7 @@ enum Command {
     },
     /// Run one scenario over many seeds in parallel, each in DIR/seed_NNNN; resumable, shardable.
     #[command(
-        after_help = "Seeds are FIRST .. FIRST+RUNS-1. A run whose summary.json exists is skipped, so running the\nsame command again resumes an interrupted batch. --shard I/N runs every N-th seed from the I-th\n(for a cluster job array or GNU parallel on several machines, all writing to one DIR or to DIRs\nmerged later by copying their seed_NNNN folders together); --merge only rewrites DIR/batch.csv,\none row per finished run: seed,steps,population,captures,births,placement_failures,types_ever,\nlive_types,top_type,top_name,top_count,top_points,top_segments,state_hash,wall_seconds.\n\nExamples:\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 10 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --shard 3/8 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --out runs/batch --merge"
+        after_help = "Seeds are FIRST .. FIRST+RUNS-1. A run whose summary.json exists is skipped, so running the\nsame command again resumes an interrupted batch. --shard I/N runs every N-th seed from the I-th\n(for a cluster job array or GNU parallel on several machines, all writing to one DIR or to DIRs\nmerged later by copying their seed_NNNN folders together); --merge only rewrites DIR/batch.csv,\none row per finished run: seed,steps,population,captures,births,placement_failures,types_ever,\nlive_types,top_type,top_name,top_count,top_points,top_segments,state_hash,wall_seconds.\n\nExamples:\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 10 --steps 100000 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --steps 100000 --shard 3/8 --out runs/batch\n  stickyfeet batch scenarios/lone_ancestor.ron --runs 100 --steps 100000 --out runs/batch --merge"
     )]
     Batch {
         scenario: PathBuf,
@@ -129,8 +129,8 @@ runs in DIR/tier1_KK/ or DIR/final/ from a scenario file written there (rerun on
 Finished encounters are skipped, so an interrupted tournament resumes.
 
 Examples:
-  stickyfeet tournament runs/batch --out runs/batch-tournament
-  stickyfeet tournament runs/batch --group 5 --copies 10 --steps 200000 --out runs/t5"
+  stickyfeet tournament runs/batch --steps 100000 --out runs/batch-tournament
+  stickyfeet tournament runs/batch --group 5 --copies 10 --steps 50000 --out runs/t5"
     )]
     Tournament {
         source: PathBuf,
@@ -168,7 +168,7 @@ bodies, the champion first). Everything finished is kept, so running it again re
 
 Examples:
   stickyfeet replicate scenarios/replication.ron --out runs/replication
-  stickyfeet replicate scenarios/replication.ron --runs 10 --steps 400000 --out runs/small"
+  stickyfeet replicate scenarios/replication.ron --runs 4 --steps 100000 --contest-steps 20000 --tournament-steps 20000 --out runs/small"
     )]
     Replicate {
         file: PathBuf,
@@ -205,7 +205,7 @@ placed at its first live sensor after 300 steps; blank: no live sensor).
 
 Examples:
   stickyfeet speed assets/creatures/ancestor.ron
-  stickyfeet speed runs/lone_ancestor --top 5
+  stickyfeet speed runs/demo --top 5
   stickyfeet speed tests/data/turk-files/run24-creatures_2000000.txt --per-creature"
     )]
     Speed {
@@ -249,7 +249,7 @@ Examples:
     },
     /// Draw a world as the paper does: segments, sticky points larger, mouth open, heart red.
     #[command(
-        after_help = "PATH is a run folder (its positions.csv frame at --step, default the last; else its checkpoint\nat that step) or a checkpoint file. One colour per type (food grey); --sensors draws where each\nsensor looks; trails are the hearts' paths over the last --trail recorded frames (0: none).\nThe file's extension picks the format: .svg or .png.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --record-every 1000 --out runs/demo\n  stickyfeet render runs/demo --out world.png\n  stickyfeet render runs/demo --step 100000 --sensors --trail 0 --out world.svg\n  stickyfeet render runs/demo/checkpoints/step_0000200000.json --out world.png"
+        after_help = "PATH is a run folder (its positions.csv frame at --step, default the last; else its checkpoint\nat that step) or a checkpoint file. One colour per type (food grey); --sensors draws where each\nsensor looks; trails are the hearts' paths over the last --trail recorded frames (0: none).\nThe file's extension picks the format: .svg or .png.\n\nExamples:\n  stickyfeet render runs/demo --out last.png\n  stickyfeet render runs/demo --step 100000 --sensors --trail 0 --out step100000.svg\n  stickyfeet render runs/demo/checkpoints/step_0000200000.json --out step200000.png"
     )]
     Render {
         path: PathBuf,
@@ -301,7 +301,7 @@ Examples:
     },
     /// Write one self-contained HTML file that plays a recorded run in a browser.
     #[command(
-        after_help = "The run must have recorded positions (run --record-every K). The page has play/pause,\nspeed, a scrubber, trails and sensors on or off, and shows a clicked creature's type, parent and\nparameters; it needs no network. Open it with any browser; FILE#frame=K opens it paused at frame K.\n\nExample:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 100000 --record-every 500 --out runs/short\n  stickyfeet replay runs/short --out replay.html"
+        after_help = "The run must have recorded positions (run --record-every K). The page has play/pause,\nspeed, a scrubber, trails and sensors on or off, and shows a clicked creature's type, parent and\nparameters; it needs no network. Open it with any browser; FILE#frame=K opens it paused at frame K.\n\nExample:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 100000 --record-every 500 --out runs/short\n  stickyfeet replay runs/short --out short.html"
     )]
     Replay {
         run: PathBuf,

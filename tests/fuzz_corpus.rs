@@ -1,4 +1,4 @@
-//! The smoke pass of the fuzz targets (`fuzz/`, see the README's "Fuzzing"): every committed
+//! The smoke pass of the fuzz targets (`fuzz/`, see docs/errors.md, "Fuzzing"): every committed
 //! seed of every target (`fuzz/corpus/<target>/`) goes through that target's entry point in
 //! `sticky_feet::experiments::fuzzing` and must be accepted (each seed is a valid file of its kind); every
 //! reproducer the fuzzer found (`fuzz/artifacts-found/<target>/`) and every file of both corpora

@@ -1,6 +1,6 @@
 //! Golden state hashes: the reference runs every change to the core is checked against, bit for
 //! bit. A change that moves one of these hashes changes the results; it must say why (in its
-//! commit and in BENCHMARKS.md) and update the hash here.
+//! commit and in docs/benchmarks.md) and update the hash here.
 //!
 //! The short runs are ordinary tests. The main job and its resumes take a few minutes in a
 //! release build:

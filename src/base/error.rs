@@ -99,7 +99,7 @@ fn ron_message(code: &ron::Error) -> String {
     let text = code.to_string();
     match code {
         ron::Error::NoSuchStructField { .. } | ron::Error::NoSuchEnumVariant { .. } => {
-            format!("{text}; check the spelling against the README's file reference")
+            format!("{text}; check the spelling against docs/formats.md")
         }
         ron::Error::MissingStructField { .. } => format!("{text}; add it"),
         _ => text,

@@ -12,7 +12,7 @@ use bevy_ecs::prelude::*;
 
 /// Runs of items per thread in a parallel stage: enough that the runs' uneven costs even out
 /// (the thread that finishes first takes the next), few enough that handing them out costs
-/// little (measured in BENCHMARKS.md).
+/// little (measured in docs/benchmarks.md).
 const RUNS_PER_THREAD: usize = 16;
 
 /// How many threads the stages may use, and from what size of world. Results are the same
@@ -88,7 +88,7 @@ impl Parallelism {
     /// between the parallel stages.
     ///
     /// A pool thread that finds no work soon goes to sleep, and waking it costs more than a
-    /// small parallel stage (BENCHMARKS.md): a step has several parallel stages with
+    /// small parallel stage (docs/benchmarks.md): a step has several parallel stages with
     /// sequential ones between, so each would pay for a wake-up. Polling costs the
     /// other cores their idle time during `f`, nothing else; it is not done when the pool has
     /// more threads than the machine has cores (polling threads would take the cores from the

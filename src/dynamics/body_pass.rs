@@ -7,7 +7,7 @@
 //! [`StickyFeetSystems::StepBodies`], visits each creature once and runs, while its components
 //! are in cache, the stages whose plugins are in the app ([`BodyStages`]: each physics plugin
 //! switches its stage on), in stage order: one pass through memory instead of three (what that
-//! saves is measured in BENCHMARKS.md). It writes [`Points`], [`Frictions`], [`Springs`], the
+//! saves is measured in docs/benchmarks.md). It writes [`Points`], [`Frictions`], [`Springs`], the
 //! oscillation stage's [`Oscillation`], [`OrganPaths`] and [`Travel`], and reads [`Organs`].
 //! Its writes leave no change mark, so that a mark means someone else wrote.
 //!

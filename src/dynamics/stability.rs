@@ -103,7 +103,7 @@ impl Fault {
 
 /// The guard's stretch limit: a segment longer than this many times its body's longest rest
 /// length (L·(1 + |a|) of its longest segment, the sensor's addition to a included) stops the
-/// run. Measured (README, "The guard"): in the main job (2,000,000 steps of the lone-ancestor
+/// run. Measured (docs/numerics.md, "The guard"): in the main job (2,000,000 steps of the lone-ancestor
 /// world) no segment passes 2.44 times it (seeds 1 to 3: 2.44, 1.77, 2.04; a newborn's new
 /// segment may start stretched, a connection's rest length being clamped to 1.5), and on the
 /// bundled bodies alone under every integrator none passes 1.22 times it.

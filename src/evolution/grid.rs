@@ -24,7 +24,7 @@ const PLACEHOLDER: GridEntry = GridEntry {
 
 /// One organ (heart or mouth) in a grid: where it is and its creature (whose [`OrganPaths`]
 /// have the rest). Kept small, 24 bytes: a grid is rebuilt every step, and sensing scans its
-/// cells (BENCHMARKS.md measured what larger entries cost).
+/// cells (docs/benchmarks.md measured what larger entries cost).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridEntry {
     pub position: DVec2,

@@ -1,6 +1,6 @@
 //! A reference implementation of the physics — oscillation, friction accumulation, integration —
 //! on plain flat arrays, with no ECS: what the step would cost written as one would write it in
-//! C. The benchmarks (`cargo bench`, see BENCHMARKS.md) report the ECS step as a ratio to it, and
+//! C. The benchmarks (`cargo bench`, see docs/benchmarks.md) report the ECS step as a ratio to it, and
 //! a test checks that both give the same bits.
 //!
 //! It takes a world's state once ([`FlatWorld::from_world`]) and steps on its own; it knows no

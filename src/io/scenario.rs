@@ -132,7 +132,7 @@ impl Evolution {
 }
 
 /// Whose choices fill what a scenario leaves open where the paper and the original program
-/// differ (see the README's table). Physics constants and the integrator are the original's in
+/// differ (see docs/contract.md's table). Physics constants and the integrator are the original's in
 /// both.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Preset {
