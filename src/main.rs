@@ -314,7 +314,7 @@ Examples:
     },
     /// Work-precision report: every integrator at a sweep of dt on four one-body problems, error against run time.
     #[command(
-        after_help = "Problems: ancestor and evolved (crawling, the original's physics), smooth (the evolved body\nwithout friction: no switches) and undamped (unactuated, kicked, energy conserved). Each integrator\nruns at dt = 1.6, 0.8, ..., 0.1/64 (or --dts) against RK4 with switch times at 1/16 of the finest\ndt. Writes DIR/accuracy.md (fitted orders, comparison with the original at dt = 0.1, every run,\nthe recommendation), DIR/accuracy.csv (problem,integrator,dt,steps,stable,position_error,\ncentre_error,energy_drift,micros_per_time,error_advantage,speedup), DIR/accuracy.json, and DIR/accuracy-PROBLEM.svg/.png\n(log-log error against run time). Run times are wall-clock: run it on an idle machine.\n\nExample:\n  stickyfeet accuracy --out docs/accuracy"
+        after_help = "Problems: ancestor and evolved (crawling, the original's physics), smooth (the evolved body\nwithout friction: no switches) and undamped (unactuated, kicked, energy conserved). Each integrator\nruns at dt = 1.6, 0.8, ..., 0.1/64 (or --dts) against RK4 with switch times at 1/16 of the finest\ndt. Writes DIR/accuracy.md (fitted orders, comparison with the original at dt = 0.1, every run,\nthe recommendation), DIR/accuracy.csv (one row per run: errors, energy\ndrift, crawl-speed error, cost in force evaluations and in µs; docs/cli.md lists its columns), DIR/accuracy.json, and DIR/accuracy-PROBLEM.svg/.png\n(log-log error against run time). Run times are wall-clock: run it on an idle machine.\n\nExample:\n  stickyfeet accuracy --out docs/accuracy"
     )]
     Accuracy {
         /// Output folder.

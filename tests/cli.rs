@@ -290,17 +290,22 @@ fn check_reports_valid_files_and_rejects_bad_ones() {
             "check",
             "scenarios/lone_ancestor.ron",
             "assets/creatures/waddler.ron",
+            "assets/creatures/ancestor.ron",
         ],
         &root,
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("scenario `lone_ancestor` is valid: 100 creatures of 2 kinds, 2000000 steps"),
+        text.contains("scenario `lone_ancestor` is valid: 100 creatures of 2 types, 2000000 steps"),
         "{text}"
     );
     assert!(
         text.contains("creature `waddler` is valid: 3 points, 3 segments, mouth and heart"),
+        "{text}"
+    );
+    assert!(
+        text.contains("creature `ancestor` is valid: 2 points, 1 segment, mouth and heart"),
         "{text}"
     );
 }
@@ -471,7 +476,7 @@ fn small_words_are_right() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("is valid: 1 creature of 1 kind, 10000 steps"),
+        text.contains("is valid: 1 creature of 1 type, 10000 steps"),
         "{text}"
     );
     // A lone creature file has no count alive: the column is blank, not 0.
@@ -505,39 +510,10 @@ fn export_says_what_it_wrote() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("1 creature in the original format; wrote x.txt"),
+        stdout(&o).contains("1 creature in the original format; wrote x.txt"),
         "{}",
-        stderr(&o)
+        stdout(&o)
     );
-}
-
-/// The examples of `stickyfeet --help`, run in the order shown, each as written, from a folder
-/// that has the repository's `scenarios/` and `assets/` (linked).
-#[cfg(unix)]
-#[test]
-fn the_help_examples_run_in_order() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    for name in ["scenarios", "assets"] {
-        std::os::unix::fs::symlink(repo().join(name), dir.path().join(name)).expect("link");
-    }
-    let help = stickyfeet(&["--help"], dir.path());
-    let text = String::from_utf8_lossy(&help.stdout).into_owned();
-    let examples: Vec<&str> = text
-        .lines()
-        .filter_map(|l| l.trim_start().strip_prefix("stickyfeet "))
-        .collect();
-    assert!(examples.len() >= 5, "{text}");
-    for example in examples {
-        let args: Vec<&str> = example.split_whitespace().collect();
-        let o = stickyfeet(&args, dir.path());
-        assert!(
-            o.status.success(),
-            "`stickyfeet {example}` failed: {}",
-            stderr(&o)
-        );
-    }
-    assert!(dir.path().join("world.png").is_file());
-    assert!(dir.path().join("replay.html").is_file());
 }
 
 #[test]

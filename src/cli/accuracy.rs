@@ -44,18 +44,18 @@ pub fn accuracy(
     let written = write_report(&report, out)?;
     for o in &report.orders {
         if let Some(f) = o.fitted {
-            eprintln!(
+            println!(
                 "{:<9} {:<18} order {f:.2} (nominal {})",
                 o.problem, o.integrator, o.nominal
             );
         }
     }
-    eprintln!(
+    println!(
         "recommended: {} at dt = {} ({})",
         report.choice.integrator, report.choice.dt, report.choice.reason
     );
     for w in written {
-        eprintln!("wrote {}", w.display());
+        println!("wrote {}", w.display());
     }
     Ok(())
 }

@@ -56,7 +56,7 @@ pub fn batch(
         let (ran, skipped) = run_batch(&loaded, &seeds, shard, &out, jobs, &|_| bar.inc(1))?;
         bar.finish_and_clear();
         if !quiet {
-            eprintln!(
+            println!(
                 "{ran} runs in {:.1} s ({skipped} already finished, skipped) with {jobs} workers",
                 started.elapsed().as_secs_f64()
             );
@@ -64,7 +64,7 @@ pub fn batch(
     }
     let rows = merge(&out, &loaded)?;
     if !quiet {
-        eprintln!(
+        println!(
             "{rows} finished runs in {}",
             out.join("batch.csv").display()
         );

@@ -53,7 +53,7 @@ pub fn check_one(file: &std::path::Path) -> Result<()> {
                 file.display(),
                 loaded.scenario.name,
                 count(loaded.requested_population(), "creature", "creatures"),
-                count(loaded.founding_types() as u64, "kind", "kinds"),
+                count(loaded.founding_types() as u64, "type", "types"),
                 loaded.scenario.steps,
                 if loaded.scenario.evolution.is_some() {
                     ", evolving"
@@ -64,11 +64,11 @@ pub fn check_one(file: &std::path::Path) -> Result<()> {
         } else {
             let desc = CreatureDesc::from_ron(&text, file)?;
             println!(
-                "{}: creature `{}` is valid: {} points, {} segments, {}",
+                "{}: creature `{}` is valid: {}, {}, {}",
                 file.display(),
                 desc.name,
-                desc.points.len(),
-                desc.segments.len(),
+                count(desc.points.len() as u64, "point", "points"),
+                count(desc.segments.len() as u64, "segment", "segments"),
                 if desc.mouth.is_some() {
                     "mouth and heart"
                 } else {

@@ -89,7 +89,7 @@ pub fn tournament(
     let bracket = run_tournament(&entrants, &spec, &out, cores(jobs), &|| bar.inc(1))?;
     bar.finish_and_clear();
     if !quiet {
-        eprintln!(
+        println!(
             "{} entrants, {} first-tier encounters; champion: {}; wrote {}",
             entrants.len(),
             bracket.tier1.len(),

@@ -50,7 +50,7 @@ pub fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
         Some(out) => {
             sticky_feet::io::output::check_not_input(&out, &[path])?;
             sticky_feet::io::output::write_atomic(&out, text.as_bytes())?;
-            eprintln!(
+            println!(
                 "{} in the original format; wrote {}",
                 count(file.creatures.len() as u64, "creature", "creatures"),
                 out.display()

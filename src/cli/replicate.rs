@@ -71,7 +71,7 @@ pub fn replicate(
     }
     if !quiet {
         let (lo, hi) = report.later_share_95;
-        eprintln!(
+        println!(
             "{} runs: later won {}, earlier {}, ties {} (share of later wins {:.2}, 95% {:.2}–{:.2}); champion {}; {:.0} s; wrote {}",
             report.runs,
             report.later_wins,

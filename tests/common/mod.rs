@@ -104,6 +104,11 @@ pub fn stickyfeet(args: &[&str], cwd: &Path) -> std::process::Output {
         .expect("run stickyfeet")
 }
 
+/// What a command wrote to standard output.
+pub fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 /// What a command wrote to standard error.
 pub fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
