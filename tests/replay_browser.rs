@@ -4,7 +4,7 @@
 //!
 //! The browser test needs Chromium, so it is ignored by a plain `cargo test` (the summary counts
 //! it as ignored, and names the command that runs it); `.ci/run` runs it, having installed
-//! Chromium: `cargo test --locked --test replay_browser -- --ignored`. Asked for without
+//! Chromium: `cargo test --release --locked --test replay_browser -- --ignored`. Asked for without
 //! Chromium, it fails, saying how to install it.
 
 mod common;
@@ -128,7 +128,7 @@ fn recorded_run(dir: &Path) -> RunFolder {
 }
 
 #[test]
-#[ignore = "needs Chromium: cargo test --locked --test replay_browser -- --ignored"]
+#[ignore = "needs Chromium: cargo test --release --locked --test replay_browser -- --ignored"]
 fn the_replay_page_draws_the_recorded_creatures_in_chromium() {
     let chromium = require_chromium();
     let dir = tempfile::tempdir().expect("temp dir");
