@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps.\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps. At the end it draws world.png, lineage.png, captures.png, speed.png and gallery.png (those the run has) and report.html, which shows them with the summary's figures (not with --no-pictures).\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --out runs/demo --checkpoint-every 50000\n  stickyfeet run --resume runs/demo/checkpoints/step_0000100000.json"
     )]
     Run {
         /// Scenario file (RON).
@@ -60,6 +60,9 @@ enum Command {
         /// Replace a run already in the output folder.
         #[arg(long)]
         force: bool,
+        /// Draw no pictures or report.html at the end.
+        #[arg(long)]
+        no_pictures: bool,
         /// No progress bar or closing line, even on a terminal.
         #[arg(long)]
         quiet: bool,
@@ -102,7 +105,7 @@ enum Command {
     },
     /// Run a contest (or tournament) scenario and print its captures by type and its winner.
     #[command(
-        after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.csv#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs.\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
+        after_help = "The scenario's evolution must have `rule: Contest` (a captured creature is moved to a free\nplace; captures of other types are counted) or `rule: Tournament` (the winner is copied, the\nloser removed, until one type is left or the steps run out). Entries default to 50 copies under\nthe contest rule; `creature: \"runs/x/types.csv#N\"` takes type N of a run. Writes DIR/summary.json\nwith a `contest` section, and the rest of `run`'s outputs, its pictures included (not with\n--no-pictures).\n\nExample:\n  stickyfeet contest scenarios/contest.ron --seed 2 --out runs/contest"
     )]
     Contest {
         scenario: PathBuf,
@@ -114,6 +117,9 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long)]
         force: bool,
+        /// Draw no pictures or report.html at the end.
+        #[arg(long)]
+        no_pictures: bool,
         #[arg(long)]
         quiet: bool,
         /// Threads for the stages (0, the default: one per core); the results do not depend on it.
@@ -289,7 +295,7 @@ Examples:
     },
     /// Plot a run: lineage (Muller) plot, captures and births over time, speed of the top type.
     #[command(
-        after_help = "Writes DIR/lineage, DIR/captures and DIR/speed, each as .svg and .png (or --format). The\nlineage plot nests each type's band inside its parent's; populations are rebuilt from types.csv\nand events.csv. The speed plot measures the most numerous type with a mouth, alone.\n\nExample:\n  stickyfeet plot runs/demo --out runs/demo/plots"
+        after_help = "Writes DIR/lineage, DIR/captures and DIR/speed, each as .svg and .png (or --format). The\nlineage plot nests each type's band inside its parent's; populations are rebuilt from types.csv\nand events.csv. The speed plot measures the most numerous type with a mouth, alone. A contest or\ntournament has only the captures plot (of other types, per census interval, from census.csv).\n\nExample:\n  stickyfeet plot runs/demo --out runs/demo/plots"
     )]
     Plot {
         run: PathBuf,
@@ -358,6 +364,7 @@ fn main() -> ExitCode {
             checkpoint_every,
             all_bodies,
             force,
+            no_pictures,
             quiet,
             threads,
         } => {
@@ -369,7 +376,13 @@ fn main() -> ExitCode {
                 checkpoint_every,
                 all_bodies,
             };
-            cli::run::run(scenario, resume, outputs, out, force, quiet, threads)
+            let how = cli::run::How {
+                force,
+                pictures: !no_pictures,
+                quiet,
+                threads,
+            };
+            cli::run::run(scenario, resume, outputs, out, how)
         }
         Command::Check { files } => cli::check::check(&files),
         Command::Batch {
@@ -400,9 +413,18 @@ fn main() -> ExitCode {
             seed,
             out,
             force,
+            no_pictures,
             quiet,
             threads,
-        } => cli::contest::contest(scenario, steps, seed, out, force, quiet, threads),
+        } => {
+            let how = cli::run::How {
+                force,
+                pictures: !no_pictures,
+                quiet,
+                threads,
+            };
+            cli::contest::contest(scenario, steps, seed, out, how)
+        }
         Command::Speed {
             path,
             steps,

@@ -222,12 +222,18 @@ fn a_run_writes_its_summary_and_sampled_positions() {
         [
             ".stickyfeet.json",
             "bodies.jsonl.gz",
+            "captures.png",
             "census.csv",
             "checkpoints",
             "events.csv",
+            "gallery.png",
+            "lineage.png",
             "positions.csv",
+            "report.html",
+            "speed.png",
             "summary.json",
-            "types.csv"
+            "types.csv",
+            "world.png"
         ]
     );
 }
@@ -545,10 +551,15 @@ fn every_run_ends_with_a_checkpoint_so_that_it_can_be_drawn_and_resumed() {
     let dir = tempfile::tempdir().expect("temp dir");
     let scenario = repo().join("scenarios/waddler.ron");
     let s = scenario.to_str().expect("utf-8");
-    let out = stickyfeet(&["run", s, "--steps", "300", "--out", "o"], dir.path());
+    let out = stickyfeet(
+        &["run", s, "--steps", "300", "--out", "o", "--no-pictures"],
+        dir.path(),
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("draw its last step: stickyfeet render o --out o/world.png"),
+        stderr(&out)
+            .trim_end()
+            .ends_with("draw its last step: stickyfeet render o --out o/world.png"),
         "{}",
         stderr(&out)
     );

@@ -238,7 +238,10 @@ fn plots_rebuild_the_populations_and_write_every_file() {
     assert_eq!(end, alive);
     assert!(run.types.keys().copied().eq(0..run.types.len() as u32));
     let captures = std::fs::read_to_string(dir.path().join("plots/captures.svg")).expect("svg");
-    assert!(captures.contains(&format!("{} captures", events.len())));
+    assert!(captures.contains(&format!(
+        "{} captures",
+        sticky_feet::pictures::run_plots::thousands(events.len() as u64)
+    )));
 }
 
 #[test]
@@ -262,4 +265,268 @@ fn a_run_without_events_has_no_plots() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("no events.csv"), "{err}");
     assert!(!dir.path().join("run/plots").exists());
+}
+
+/// Every text of `svg` inside its `width` × `height` canvas, and no two covering each other
+/// (boxes laid out by the built-in font, as the PNG draws them).
+fn assert_texts_apart(name: &str, svg: &str, width: f64, height: f64) {
+    let boxes = sticky_feet::pictures::canvas::text_boxes(svg).expect("an SVG");
+    assert!(boxes.len() >= 5, "{name}: only {} texts", boxes.len());
+    for b in &boxes {
+        assert!(
+            b.left >= 0.0 && b.top >= 0.0 && b.right <= width && b.bottom <= height,
+            "{name}: `{}` is outside the {width} × {height} picture: {b:?}",
+            b.text
+        );
+    }
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            assert!(
+                !a.overlaps(b, 0.5),
+                "{name}: `{}` and `{}` overlap: {a:?} {b:?}",
+                a.text,
+                b.text
+            );
+        }
+    }
+}
+
+/// The pictures a run draws at its end.
+const PICTURES: [&str; 6] = sticky_feet::io::output::RUN_PICTURES;
+
+fn pictures_in(dir: &Path) -> Vec<&'static str> {
+    PICTURES
+        .iter()
+        .copied()
+        .filter(|n| dir.join(n).exists())
+        .collect()
+}
+
+#[test]
+fn a_run_ends_with_its_pictures_and_a_report_of_them() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
+    let out = stickyfeet(
+        &[
+            "run",
+            scenario.to_str().expect("utf-8 path"),
+            "--steps",
+            "20000",
+            "--out",
+            "run",
+        ],
+        dir.path(),
+    );
+    ok(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        err.trim_end().lines().last(),
+        Some(
+            "pictures: run/report.html (shows world.png, lineage.png, captures.png, speed.png, gallery.png)"
+        ),
+        "{err}"
+    );
+    let run = dir.path().join("run");
+    assert_eq!(pictures_in(&run), PICTURES);
+    // The world at its last step: 840 × 630 and a caption line; every heart a red disc.
+    let (w, h, px) = pixels(&run.join("world.png"));
+    assert_eq!((w, h), (840, 654));
+    let red = px
+        .chunks(4)
+        .filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60)
+        .count();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).expect("summary"))
+            .expect("json");
+    let population = summary["population"].as_u64().expect("population");
+    assert!(
+        red as u64 > 20 * population,
+        "{red} red pixels for {population} hearts"
+    );
+    for name in ["lineage", "captures", "speed"] {
+        let (w, h, px) = pixels(&run.join(format!("{name}.png")));
+        assert_eq!((w, h), (720, 480), "{name}");
+        // Drawn on: not all white.
+        let ink = px.chunks(4).filter(|p| p[0] < 200 || p[1] < 200).count();
+        assert!(ink > 5000, "{name}: {ink} pixels drawn");
+    }
+    // The gallery: the most numerous hunter in its type's colour.
+    let top = summary["creatures"]
+        .as_array()
+        .expect("creatures")
+        .iter()
+        .filter(|c| c["type_name"] != "food")
+        .fold(std::collections::BTreeMap::<u64, u64>::new(), |mut m, c| {
+            *m.entry(c["type"].as_u64().expect("type")).or_default() += 1;
+            m
+        });
+    let (&hunter, _) = top
+        .iter()
+        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+        .expect("a hunter alive");
+    let sticky_feet::pictures::canvas::Colour(r, g, b) =
+        sticky_feet::pictures::palette::type_colour(hunter as u32, false);
+    let (gw, _, px) = pixels(&run.join("gallery.png"));
+    assert!(gw >= 180);
+    let coloured = px
+        .chunks(4)
+        .filter(|p| p[0] == r && p[1] == g && p[2] == b)
+        .count();
+    assert!(
+        coloured > 100,
+        "{coloured} pixels of type {hunter}'s colour"
+    );
+    let html = std::fs::read_to_string(run.join("report.html")).expect("report");
+    for name in ["world", "lineage", "captures", "speed", "gallery"] {
+        assert!(html.contains(&format!("<img src=\"{name}.png\"")), "{name}");
+    }
+    assert!(html.contains(summary["state_hash"].as_str().expect("hash")));
+    // The plots of this run: no text over another, every one (the title too) inside.
+    let folder = RunFolder::open(&run).expect("run");
+    for (name, chart) in sticky_feet::pictures::run_plots::run_charts(&folder).expect("charts") {
+        assert_texts_apart(name, &chart.to_svg(), 720.0, 480.0);
+    }
+}
+
+#[test]
+fn no_pictures_draws_none_and_force_leaves_none_of_the_old_run() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let lone = repo().join("scenarios/lone_ancestor.ron");
+    let contest = repo().join("scenarios/contest.ron");
+    let (lone, contest) = (
+        lone.to_str().expect("utf-8"),
+        contest.to_str().expect("utf-8"),
+    );
+    ok(&stickyfeet(
+        &[
+            "run",
+            lone,
+            "--steps",
+            "3000",
+            "--out",
+            "a",
+            "--no-pictures",
+        ],
+        dir.path(),
+    ));
+    assert!(pictures_in(&dir.path().join("a")).is_empty());
+    // A lone-ancestor run has every picture; a contest replacing it has no lineage or speed
+    // plot (it logs no capture events), and what it does not draw of the old run's is gone.
+    ok(&stickyfeet(
+        &["run", lone, "--steps", "3000", "--out", "b", "--quiet"],
+        dir.path(),
+    ));
+    assert_eq!(pictures_in(&dir.path().join("b")), PICTURES);
+    let old_world = std::fs::read(dir.path().join("b/world.png")).expect("world");
+    let out = stickyfeet(
+        &[
+            "contest", contest, "--steps", "2000", "--out", "b", "--force",
+        ],
+        dir.path(),
+    );
+    ok(&out);
+    assert_eq!(
+        pictures_in(&dir.path().join("b")),
+        ["world.png", "captures.png", "gallery.png", "report.html"]
+    );
+    assert_ne!(
+        std::fs::read(dir.path().join("b/world.png")).expect("world"),
+        old_world
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .trim_end()
+            .ends_with("pictures: b/report.html (shows world.png, captures.png, gallery.png)"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(dir.path().join("b/report.html")).expect("report");
+    assert!(html.contains("captures of another type") && html.contains("winner"));
+    // The contest's captures plot counts the captures (from census.csv), named by type.
+    let run = RunFolder::open(&dir.path().join("b")).expect("run");
+    let charts = sticky_feet::pictures::run_plots::run_charts(&run).expect("charts");
+    assert_eq!(charts.len(), 1);
+    let svg = charts[0].1.to_svg();
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("b/summary.json")).expect("summary"),
+    )
+    .expect("json");
+    let captures = summary["captures"].as_u64().expect("captures");
+    assert!(captures > 0);
+    assert!(
+        svg.contains(&format!(
+            ": {}</text>",
+            sticky_feet::pictures::run_plots::thousands(captures)
+        )),
+        "{svg}"
+    );
+    assert_texts_apart("contest captures", &svg, 720.0, 480.0);
+    // Replaced without pictures: none left.
+    ok(&stickyfeet(
+        &[
+            "run",
+            lone,
+            "--steps",
+            "1000",
+            "--out",
+            "b",
+            "--force",
+            "--no-pictures",
+            "--quiet",
+        ],
+        dir.path(),
+    ));
+    assert!(pictures_in(&dir.path().join("b")).is_empty());
+}
+
+#[test]
+fn a_resumed_run_draws_its_pictures_again_as_the_uninterrupted_run_does() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let lone = repo().join("scenarios/lone_ancestor.ron");
+    let lone = lone.to_str().expect("utf-8");
+    let run = |args: &[&str]| {
+        let mut all = vec!["run"];
+        all.extend_from_slice(args);
+        all.push("--quiet");
+        ok(&stickyfeet(&all, dir.path()));
+    };
+    run(&[lone, "--steps", "6000", "--out", "straight"]);
+    run(&[
+        lone,
+        "--steps",
+        "3000",
+        "--checkpoint-every",
+        "3000",
+        "--out",
+        "r",
+    ]);
+    let before = std::fs::read(dir.path().join("r/world.png")).expect("world");
+    run(&[
+        "--resume",
+        "r/checkpoints/step_0000003000.json",
+        "--steps",
+        "6000",
+    ]);
+    for name in PICTURES {
+        assert_eq!(
+            std::fs::read(dir.path().join("r").join(name)).expect("picture"),
+            std::fs::read(dir.path().join("straight").join(name)).expect("picture"),
+            "{name} differs from the uninterrupted run's"
+        );
+    }
+    assert_ne!(
+        std::fs::read(dir.path().join("r/world.png")).expect("world"),
+        before
+    );
+    let html = std::fs::read_to_string(dir.path().join("r/report.html")).expect("report");
+    assert!(html.contains("step 6,000"), "{html}");
+    // Resumed without pictures: the earlier state's do not stay.
+    run(&[
+        "--resume",
+        "r/checkpoints/step_0000006000.json",
+        "--steps",
+        "7000",
+        "--no-pictures",
+    ]);
+    assert!(pictures_in(&dir.path().join("r")).is_empty());
 }

@@ -4,19 +4,17 @@ use std::path::PathBuf;
 
 use sticky_feet::base::error::{Error, Result};
 use sticky_feet::io::population::LoadedScenario;
-use sticky_feet::sim::run::{RunOptions, Start, execute};
+use sticky_feet::sim::run::{Start, execute};
 
 use crate::cli::cores;
-use crate::cli::run::Overrides;
+use crate::cli::run::{How, Overrides, pictures_line};
 
 pub fn contest(
     path: PathBuf,
     steps: Option<u64>,
     seed: Option<u64>,
     out: Option<PathBuf>,
-    force: bool,
-    quiet: bool,
-    threads: usize,
+    how: How,
 ) -> Result<()> {
     use sticky_feet::io::scenario::Rule;
     let mut loaded = LoadedScenario::load(&path)?;
@@ -43,13 +41,7 @@ pub fn contest(
     let out = out
         .or_else(|| s.output.dir.as_ref().map(PathBuf::from))
         .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
-    let options = RunOptions {
-        out: out.clone(),
-        overwrite: force,
-        quiet,
-        threads,
-    };
-    let summary = execute(Start::Fresh(loaded), &options)?;
+    let summary = execute(Start::Fresh(loaded), &how.options(&out))?;
     if let Some(c) = &summary.contest {
         let captures: Vec<String> = c.captures.iter().map(|(k, v)| format!("{k} {v}")).collect();
         println!(
@@ -59,6 +51,9 @@ pub fn contest(
             c.decided_by,
             out.join("summary.json").display()
         );
+    }
+    if !how.quiet {
+        eprintln!("{}", pictures_line(&out));
     }
     Ok(())
 }

@@ -54,14 +54,7 @@ pub fn gallery(
     use sticky_feet::pictures::gallery::{GalleryOptions, draw_gallery, entries};
     sticky_feet::pictures::canvas::ImageFormat::of(out)?;
     let entries = entries(path, top.max(1))?;
-    let title = format!(
-        "{}: {} bodies",
-        path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned()
-        ),
-        entries.len()
-    );
+    let title = sticky_feet::pictures::gallery::gallery_title(path, entries.len());
     let options = GalleryOptions {
         columns,
         sensors,

@@ -1,9 +1,10 @@
 //! `stickyfeet run`: one scenario, from the start or resumed from a checkpoint.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use sticky_feet::base::error::{Error, Result};
 use sticky_feet::io::checkpoint::Checkpoint;
+use sticky_feet::io::output::RUN_PICTURES;
 use sticky_feet::io::population::LoadedScenario;
 use sticky_feet::sim::run::{RunOptions, Start, execute};
 
@@ -35,14 +36,59 @@ impl Overrides {
     }
 }
 
+/// How `run` and `contest` write: replace a run (`--force`), draw the pictures (not
+/// `--no-pictures`), quietly, on how many threads.
+pub struct How {
+    pub force: bool,
+    pub pictures: bool,
+    pub quiet: bool,
+    pub threads: usize,
+}
+
+impl How {
+    pub fn options(&self, out: &Path) -> RunOptions {
+        RunOptions {
+            out: out.to_path_buf(),
+            overwrite: self.force,
+            quiet: self.quiet,
+            threads: self.threads,
+            pictures: self.pictures,
+        }
+    }
+}
+
+/// The closing line: where the run's pictures are (those there: a resume's are its own), or how
+/// to draw its last step.
+pub fn pictures_line(out: &Path) -> String {
+    let there: Vec<&str> = RUN_PICTURES
+        .iter()
+        .copied()
+        .filter(|n| out.join(n).is_file())
+        .collect();
+    match there.iter().position(|&n| n == "report.html") {
+        Some(k) => {
+            let mut rest = there.clone();
+            rest.remove(k);
+            format!(
+                "pictures: {} (shows {})",
+                out.join("report.html").display(),
+                rest.join(", ")
+            )
+        }
+        None => format!(
+            "draw its last step: stickyfeet render {} --out {}",
+            out.display(),
+            out.join("world.png").display()
+        ),
+    }
+}
+
 pub fn run(
     scenario: Option<PathBuf>,
     resume: Option<PathBuf>,
     overrides: Overrides,
     out: Option<PathBuf>,
-    force: bool,
-    quiet: bool,
-    threads: usize,
+    how: How,
 ) -> Result<()> {
     let (start, out) = match (scenario, resume) {
         (_, Some(path)) => {
@@ -69,14 +115,8 @@ pub fn run(
             ));
         }
     };
-    let options = RunOptions {
-        out: out.clone(),
-        overwrite: force,
-        quiet,
-        threads,
-    };
-    let summary = execute(start, &options)?;
-    if !quiet {
+    let summary = execute(start, &how.options(&out))?;
+    if !how.quiet {
         eprintln!(
             "{} steps, {} creatures alive, {} captures, {} types ever; {:.2} s ({:.0} steps/s); wrote {}",
             summary.steps,
@@ -87,11 +127,7 @@ pub fn run(
             summary.steps_per_second,
             out.join("summary.json").display()
         );
-        eprintln!(
-            "draw its last step: stickyfeet render {} --out {}",
-            out.display(),
-            out.join("world.png").display()
-        );
+        eprintln!("{}", pictures_line(&out));
     }
     Ok(())
 }

@@ -204,6 +204,7 @@ fn encounter(
             overwrite: true,
             quiet: true,
             threads: 1,
+            pictures: false,
         };
         execute(Start::Fresh(loaded), &options)?;
     }
@@ -863,14 +864,17 @@ fn write_report(
 #[cfg(feature = "pictures")]
 fn figure5(report: &Report, dir: &Path) -> Result<()> {
     use crate::pictures::plots::{Axes, Chart, ScatterPlot};
-    let mut plot = ScatterPlot::new(Axes::new(
-        "Between-generation contests (paper's Figure 5)",
-        &format!(
-            "captures by the earlier creature (step {})",
-            report.early_step
-        ),
-        &format!("captures by the later creature (step {})", report.steps),
-    ));
+    let mut plot = ScatterPlot::new(Axes {
+        height: 560.0,
+        ..Axes::new(
+            "Between-generation contests (paper's Figure 5)",
+            &format!(
+                "captures by the earlier creature (step {})",
+                report.early_step
+            ),
+            &format!("captures by the later creature (step {})", report.steps),
+        )
+    });
     plot.points = report
         .contests
         .iter()

@@ -240,9 +240,21 @@ impl Drop for Staging {
     }
 }
 
+/// The pictures a run draws of itself at its end ([`crate::sim::run::RunOptions::pictures`]):
+/// part of the run's files, so replaced with it, and regenerated (or, when not drawn, removed)
+/// when it is resumed. A folder that holds only these does not hold a run.
+pub const RUN_PICTURES: [&str; 6] = [
+    "world.png",
+    "lineage.png",
+    "captures.png",
+    "speed.png",
+    "gallery.png",
+    "report.html",
+];
+
 /// The files and folders a run writes into its folder (and their `.partial` forms): what
 /// replacing a run replaces. Anything else in the folder (a scenario file, notes, plots) is
-/// left alone.
+/// left alone. [`RUN_PICTURES`] are replaced with them.
 /// The summary comes last: it is moved aside first and put in place last, so that a folder
 /// with a `summary.json` always holds that run's files.
 pub const RUN_FILES: [&str; 9] = [
@@ -258,16 +270,34 @@ pub const RUN_FILES: [&str; 9] = [
     SUMMARY,
 ];
 
-/// The entries of `dir` that belong to a run: [`RUN_FILES`] and their temporary forms.
-fn run_entries(dir: &Path) -> Vec<PathBuf> {
-    RUN_FILES
-        .iter()
+/// The entries of `dir` that belong to a run: [`RUN_FILES`] (and with `pictures`
+/// [`RUN_PICTURES`], before the summary) and their temporary forms.
+fn run_entries(dir: &Path, pictures: bool) -> Vec<PathBuf> {
+    let (data, summary) = RUN_FILES.split_at(RUN_FILES.len() - 1);
+    let pictures: &[&str] = if pictures { &RUN_PICTURES } else { &[] };
+    data.iter()
+        .chain(pictures)
+        .chain(summary)
         .flat_map(|name| {
             let path = dir.join(name);
             [partial_name(&path), path]
         })
         .filter(|p| p.symlink_metadata().is_ok())
         .collect()
+}
+
+/// Removes the [`RUN_PICTURES`] in `dir` that are not in `keep` (and every temporary form):
+/// pictures of an earlier state of the run, which a resume did not draw again.
+pub fn remove_stale_pictures(dir: &Path, keep: &[PathBuf]) -> Result<()> {
+    for name in RUN_PICTURES {
+        let path = dir.join(name);
+        for p in [partial_name(&path), path] {
+            if !keep.contains(&p) && p.symlink_metadata().is_ok() {
+                std::fs::remove_file(&p).map_err(|e| Error::io(&p, "remove the old picture", e))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where a run writes: its folder, or (when it replaces a run there) a staging folder inside it
@@ -292,7 +322,7 @@ impl RunFolder {
                 dir.display()
             )));
         }
-        let existing = run_entries(dir);
+        let existing = run_entries(dir, false);
         let staging = if existing.is_empty() {
             std::fs::create_dir_all(dir)
                 .map_err(|e| Error::io(dir, "create the output folder", e))?;
@@ -358,13 +388,13 @@ impl RunFolder {
         let old = self.dir.join(".run.old");
         let result = (|| {
             empty_folder(&old)?;
-            for entry in run_entries(&self.dir).iter().rev() {
+            for entry in run_entries(&self.dir, true).iter().rev() {
                 if let Some(name) = entry.file_name() {
                     std::fs::rename(entry, old.join(name))
                         .map_err(|e| Error::io(entry, "move aside to replace", e))?;
                 }
             }
-            for entry in run_entries(&staging) {
+            for entry in run_entries(&staging, true) {
                 if let Some(name) = entry.file_name() {
                     let to = self.dir.join(name);
                     std::fs::rename(&entry, &to).map_err(|e| Error::io(&to, "put in place", e))?;

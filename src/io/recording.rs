@@ -26,6 +26,12 @@ pub struct RunFolder {
     pub physics: Physics,
     /// Every type that lived in it, by index; a type whose body the run did not keep has none.
     pub types: TypeTable,
+    /// A contest or tournament (its summary has a `contest` section): captures are counted, not
+    /// logged in `events.csv`.
+    pub contest: bool,
+    /// Captures and births in all, as the summary says.
+    pub captures: u64,
+    pub births: u64,
 }
 
 #[derive(Deserialize)]
@@ -38,6 +44,12 @@ struct SummaryHead {
     physics: Physics,
     #[serde(default)]
     world: Option<Torus>,
+    #[serde(default)]
+    contest: Option<serde::de::IgnoredAny>,
+    #[serde(default)]
+    captures: u64,
+    #[serde(default)]
+    births: u64,
 }
 
 impl RunFolder {
@@ -61,6 +73,38 @@ impl RunFolder {
         })?;
         let head: SummaryHead = serde_json::from_str(&text)
             .map_err(|e| Error::input(&summary, Some((e.line(), e.column())), e.to_string()))?;
+        RunFolder::with_head(dir, head)
+    }
+
+    /// A run folder whose summary is not written yet, from what it will say (the run that
+    /// writes it draws its pictures before its summary): its types are read as [`RunFolder::open`]
+    /// reads them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn of_run(
+        dir: &Path,
+        (scenario, scenario_file): (&str, &str),
+        seed: u64,
+        steps: u64,
+        torus: Torus,
+        physics: Physics,
+        contest: bool,
+        (captures, births): (u64, u64),
+    ) -> Result<RunFolder> {
+        let head = SummaryHead {
+            scenario: scenario.into(),
+            scenario_file: scenario_file.into(),
+            seed,
+            steps,
+            physics,
+            world: Some(torus),
+            contest: contest.then_some(serde::de::IgnoredAny),
+            captures,
+            births,
+        };
+        RunFolder::with_head(dir, head)
+    }
+
+    fn with_head(dir: &Path, head: SummaryHead) -> Result<RunFolder> {
         let checkpoints = list_checkpoints(dir);
         let last_checkpoint = || {
             checkpoints
@@ -93,6 +137,9 @@ impl RunFolder {
             torus,
             physics: head.physics,
             types,
+            contest: head.contest.is_some(),
+            captures: head.captures,
+            births: head.births,
         })
     }
 

@@ -457,6 +457,102 @@ fn options() -> &'static resvg::usvg::Options<'static> {
     })
 }
 
+/// A text of a picture and the box it covers, in canvas pixels, as the PNG sets it (the SVG text
+/// box: the advance of its glyphs, the font's ascent to its descent).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextBox {
+    pub text: String,
+    pub left: f64,
+    pub top: f64,
+    pub right: f64,
+    pub bottom: f64,
+}
+
+impl TextBox {
+    /// Whether the two boxes share more than `slack` pixels each way.
+    pub fn overlaps(&self, other: &TextBox, slack: f64) -> bool {
+        self.left + slack < other.right
+            && other.left + slack < self.right
+            && self.top + slack < other.bottom
+            && other.top + slack < self.bottom
+    }
+}
+
+/// Every text of an SVG document with the box it covers, laid out with the built-in font
+/// exactly as [`svg_to_png`] draws it (rotations included).
+pub fn text_boxes(svg: &str) -> std::result::Result<Vec<TextBox>, String> {
+    fn walk(group: &resvg::usvg::Group, out: &mut Vec<TextBox>) {
+        for node in group.children() {
+            match node {
+                resvg::usvg::Node::Group(g) => walk(g, out),
+                resvg::usvg::Node::Text(t) => {
+                    let b = t.abs_bounding_box();
+                    out.push(TextBox {
+                        text: t.chunks().iter().map(|c| c.text()).collect(),
+                        left: f64::from(b.left()),
+                        top: f64::from(b.top()),
+                        right: f64::from(b.right()),
+                        bottom: f64::from(b.bottom()),
+                    });
+                }
+                _ => {}
+            }
+        }
+    }
+    let tree = resvg::usvg::Tree::from_str(svg, options()).map_err(|e| e.to_string())?;
+    let mut out = Vec::new();
+    walk(tree.root(), &mut out);
+    Ok(out)
+}
+
+/// The width in pixels of `text` set in `style` with the built-in font, as [`svg_to_png`]
+/// draws it: what a layout measures to keep labels apart and inside the picture.
+pub fn text_width(text: &str, style: &TextStyle) -> f64 {
+    if text.trim().is_empty() {
+        return 0.0;
+    }
+    let mut c = Canvas::new(1.0, 1.0);
+    c.text(
+        0.0,
+        0.0,
+        text,
+        &TextStyle {
+            rotate: 0.0,
+            ..style.clone()
+        },
+    );
+    text_boxes(&c.to_svg())
+        .ok()
+        .and_then(|b| b.first().map(|b| b.right - b.left))
+        // The font cannot be read (it is built in, so this does not happen): a wide guess.
+        .unwrap_or(0.62 * style.size * text.chars().count() as f64)
+}
+
+/// The longest start of `text` (whole words where it can) that fits in `width` pixels set in
+/// `style`, with "…" if it had to be cut.
+pub fn fit_text(text: &str, style: &TextStyle, width: f64) -> String {
+    if text_width(text, style) <= width {
+        return text.to_string();
+    }
+    let chars: Vec<char> = text.chars().collect();
+    let (mut lo, mut hi) = (0, chars.len());
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        let head: String = chars[..mid].iter().collect::<String>() + "…";
+        if text_width(&head, style) <= width {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    let head: String = chars[..lo].iter().collect();
+    let head = match head.rfind(' ') {
+        Some(k) if k > head.len() / 2 => head[..k].trim_end().to_string(),
+        _ => head,
+    };
+    format!("{}…", head.trim_end_matches([',', ':', ';', '·', ' ']))
+}
+
 /// Rasterises an SVG document at `scale`, on its own background (transparent where it draws
 /// nothing), to PNG bytes.
 pub fn svg_to_png(svg: &str, scale: f64) -> std::result::Result<Vec<u8>, String> {

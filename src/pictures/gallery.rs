@@ -12,7 +12,7 @@ use crate::base::error::{Error, Result};
 use crate::base::torus::Torus;
 use crate::body::creature::CreatureDesc;
 use crate::io::recording::RunFolder;
-use crate::pictures::canvas::{Anchor, Canvas, Colour, Style, TextStyle};
+use crate::pictures::canvas::{Anchor, Canvas, Colour, Style, TextStyle, fit_text, text_width};
 use crate::pictures::palette::type_colour;
 use crate::pictures::render::{View, draw_body};
 use crate::pictures::scene::{SceneCreature, SceneSensor};
@@ -124,6 +124,23 @@ fn posed(e: &GalleryEntry) -> Vec<DVec2> {
     turned.into_iter().map(|p| p - mid).collect()
 }
 
+/// The title of a gallery of `count` bodies from `path`: `NAME: N bodies`.
+pub fn gallery_title(path: &Path, count: usize) -> String {
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    format!(
+        "{name}: {count} {}",
+        if count == 1 { "body" } else { "bodies" }
+    )
+}
+
+/// `n` and the word for one or for many.
+fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// Layout of a gallery.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GalleryOptions {
@@ -156,11 +173,12 @@ pub fn draw_gallery(title: &str, entries: &[GalleryEntry], options: &GalleryOpti
     let height = HEADER + rows as f64 * (cell + LABEL) + FOOTER;
     let mut c = Canvas::new(width, height);
     c.rect(0.0, 0.0, width, height, &Style::fill(Colour::WHITE));
+    let heading = TextStyle::new(15.0).anchor(Anchor::Middle).bold();
     c.text(
         width / 2.0,
         22.0,
-        title,
-        &TextStyle::new(15.0).anchor(Anchor::Middle).bold(),
+        &fit_text(title, &heading, width - 12.0),
+        &heading,
     );
     let bodies: Vec<Vec<DVec2>> = entries.iter().map(posed).collect();
     let extent = bodies
@@ -229,45 +247,73 @@ pub fn draw_gallery(title: &str, entries: &[GalleryEntry], options: &GalleryOpti
         );
         c.end_group();
         let cx = x0 + cell / 2.0;
-        c.text(
-            cx,
-            y0 + cell + 6.0,
-            &e.title,
-            &TextStyle::new(12.0).anchor(Anchor::Middle).bold(),
-        );
-        c.text(
-            cx,
-            y0 + cell + 21.0,
-            &format!("speed {:.2} · {} captures", e.speed, e.captures),
-            &TextStyle::new(11.0).anchor(Anchor::Middle),
-        );
-        c.text(
-            cx,
-            y0 + cell + 35.0,
-            &format!(
-                "{} alive · {} points, {} segments",
-                e.alive,
-                e.desc.points.len(),
-                e.desc.segments.len()
+        let room = cell - 14.0;
+        let lines = [
+            (
+                e.title.clone(),
+                TextStyle::new(12.0).anchor(Anchor::Middle).bold(),
             ),
-            &TextStyle::new(11.0)
-                .anchor(Anchor::Middle)
-                .colour(Colour(90, 90, 90)),
-        );
+            (
+                format!(
+                    "speed {:.2} · {}",
+                    e.speed,
+                    counted(e.captures as usize, "capture", "captures")
+                ),
+                TextStyle::new(11.0).anchor(Anchor::Middle),
+            ),
+            (
+                format!(
+                    "{} alive · {}, {}",
+                    e.alive,
+                    counted(e.desc.points.len(), "point", "points"),
+                    counted(e.desc.segments.len(), "segment", "segments")
+                ),
+                TextStyle::new(11.0)
+                    .anchor(Anchor::Middle)
+                    .colour(Colour(90, 90, 90)),
+            ),
+        ];
+        for ((text, style), dy) in lines.iter().zip([6.0, 21.0, 35.0]) {
+            // Set a size smaller if that makes it fit, else cut.
+            let smaller = TextStyle {
+                size: style.size - 1.0,
+                ..style.clone()
+            };
+            let style = if text_width(text, style) > room && text_width(text, &smaller) <= room {
+                &smaller
+            } else {
+                style
+            };
+            c.text(cx, y0 + cell + dy, &fit_text(text, style, room), style);
+        }
     }
-    // A scale bar: 5 world units.
-    let bar = 5.0 * scale;
+    // A scale bar: 5 world units, or fewer in a narrow gallery, and the note beside it.
+    let units = [5.0, 2.0, 1.0]
+        .into_iter()
+        .find(|u| u * scale <= width / 3.0)
+        .unwrap_or(1.0);
+    let bar = units * scale;
     let y = height - 12.0;
     c.line(
         (10.0, y),
         (10.0 + bar, y),
         &Style::stroke(Colour::BLACK, 2.0),
     );
-    c.text(
-        16.0 + bar,
-        y + 4.0,
-        "5 world units (every body at this scale, crawling up; speed per 1,000 steps alone)",
-        &TextStyle::new(11.0),
+    let note = TextStyle::new(11.0);
+    let room = width - 22.0 - bar;
+    let unit = if units == 1.0 { "unit" } else { "units" };
+    let long = format!(
+        "{units} world {unit} (every body at this scale, crawling up; speed per 1,000 steps alone)"
     );
+    let text = if text_width(&long, &note) <= room {
+        long
+    } else {
+        fit_text(
+            &format!("{units} world {unit} (one scale, crawling up)"),
+            &note,
+            room,
+        )
+    };
+    c.text(16.0 + bar, y + 4.0, &text, &note);
     c
 }

@@ -8,4 +8,5 @@ pub mod plots;
 pub mod render;
 pub mod replay;
 pub mod run_plots;
+pub mod run_report;
 pub mod scene;

@@ -36,7 +36,7 @@
 use std::path::Path;
 
 use crate::base::error::Result;
-use crate::pictures::canvas::{Anchor, Canvas, Colour, Style, TextStyle};
+use crate::pictures::canvas::{Anchor, Canvas, Colour, Style, TextStyle, fit_text, text_width};
 
 /// Title, labels, ranges and size of a chart.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,8 +157,11 @@ impl Series {
 pub struct LinePlot {
     pub axes: Axes,
     pub series: Vec<Series>,
-    /// Texts at data points: (x, y, text), drawn just above and right of the point.
+    /// Texts at data points: (x, y, text), drawn just above and right of the point; one that
+    /// would cover another text is left out (its point is still marked).
     pub notes: Vec<(f64, f64, String)>,
+    /// A line of text under the title.
+    pub note: Option<String>,
 }
 
 impl LinePlot {
@@ -167,6 +170,7 @@ impl LinePlot {
             axes,
             series: Vec::new(),
             notes: Vec::new(),
+            note: None,
         }
     }
 }
@@ -174,7 +178,11 @@ impl LinePlot {
 /// A filled region between two curves over the same x values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Band {
+    /// In the legend, unless empty.
     pub name: String,
+    /// Written inside the band where it is thickest (across it, or along it if it is tall and
+    /// narrow), if it fits there and covers no other text.
+    pub label: Option<String>,
     pub colour: Colour,
     pub x: Vec<f64>,
     pub lower: Vec<f64>,
@@ -186,6 +194,8 @@ pub struct Band {
 pub struct BandPlot {
     pub axes: Axes,
     pub bands: Vec<Band>,
+    /// A line of text under the title.
+    pub note: Option<String>,
 }
 
 impl BandPlot {
@@ -193,6 +203,7 @@ impl BandPlot {
         BandPlot {
             axes,
             bands: Vec::new(),
+            note: None,
         }
     }
 }
@@ -296,6 +307,7 @@ fn axes_frame(
         axes.height,
         &Style::fill(Colour::WHITE),
     );
+    let (title, title_style, note) = title_lines(axes, note);
     let top = if note.is_some() { 58.0 } else { 42.0 };
     let f = Frame {
         left: 72.0,
@@ -305,21 +317,9 @@ fn axes_frame(
         x,
         y,
     };
-    c.text(
-        axes.width / 2.0,
-        24.0,
-        &axes.title,
-        &TextStyle::new(16.0).anchor(Anchor::Middle).bold(),
-    );
-    if let Some(n) = note {
-        c.text(
-            axes.width / 2.0,
-            44.0,
-            n,
-            &TextStyle::new(12.0)
-                .anchor(Anchor::Middle)
-                .colour(Colour(70, 70, 70)),
-        );
+    c.text(axes.width / 2.0, 24.0, &title, &title_style);
+    if let Some(n) = &note {
+        c.text(axes.width / 2.0, 44.0, n, &note_style());
     }
     let grid = Style::stroke(Colour::LIGHT_GREY, 1.0);
     let label = TextStyle::new(11.0).colour(Colour(60, 60, 60));
@@ -368,13 +368,79 @@ fn axes_frame(
     (c, f)
 }
 
+fn note_style() -> TextStyle {
+    TextStyle::new(12.0)
+        .anchor(Anchor::Middle)
+        .colour(Colour(70, 70, 70))
+}
+
+/// The title (and its style) and the note line under it, made to fit the picture's width: a
+/// title too long for one line is split at its first `": "`, its second part going to the head
+/// of the note line; what still does not fit is set smaller (down to 12 px), then cut with "…".
+fn title_lines(axes: &Axes, note: Option<&str>) -> (String, TextStyle, Option<String>) {
+    let room = axes.width - 40.0;
+    let bold = |size: f64| TextStyle::new(size).anchor(Anchor::Middle).bold();
+    let mut title = axes.title.clone();
+    let mut note = note.map(str::to_string);
+    if text_width(&title, &bold(16.0)) > room
+        && let Some((head, tail)) = axes.title.split_once(": ")
+    {
+        note = Some(match note {
+            Some(n) => format!("{tail} · {n}"),
+            None => tail.to_string(),
+        });
+        title = head.to_string();
+    }
+    let mut size = 16.0;
+    while size > 12.0 && text_width(&title, &bold(size)) > room {
+        size -= 1.0;
+    }
+    let style = bold(size);
+    let title = fit_text(&title, &style, room);
+    let note = note.map(|n| fit_text(&n, &note_style(), room));
+    (title, style, note)
+}
+
 fn legend(c: &mut Canvas, x: f64, y: f64, entries: &[(&str, Colour)]) {
     let room = ((c.height() - y - 60.0) / 18.0).max(0.0) as usize;
+    let style = TextStyle::new(11.0);
+    let width = c.width() - x - 24.0;
     for (k, (name, colour)) in entries.iter().take(room).enumerate() {
         let yy = y + k as f64 * 18.0;
         c.rect(x, yy - 9.0, 14.0, 10.0, &Style::fill(*colour));
-        c.text(x + 20.0, yy, name, &TextStyle::new(11.0));
+        c.text(x + 20.0, yy, &fit_text(name, &style, width), &style);
     }
+}
+
+/// A text's box in pixels (left, top, right, bottom) set at (x, y) in `style` (upright, or
+/// turned by −90°), with `margin` pixels round it: what the layouts keep apart.
+fn text_box(x: f64, y: f64, text: &str, style: &TextStyle, margin: f64) -> [f64; 4] {
+    text_box_of_width(x, y, text_width(text, style), style, margin)
+}
+
+/// [`text_box`] of a text `w` pixels wide.
+fn text_box_of_width(x: f64, y: f64, w: f64, style: &TextStyle, margin: f64) -> [f64; 4] {
+    // The built-in font's ascent and descent, a little over.
+    let (up, down) = (0.95 * style.size, 0.25 * style.size);
+    let start = match style.anchor {
+        Anchor::Start => 0.0,
+        Anchor::Middle => -w / 2.0,
+        Anchor::End => -w,
+    };
+    let b = if style.rotate == -90.0 {
+        [x - up, y - start - w, x + down, y - start]
+    } else {
+        [x + start, y - up, x + start + w, y + down]
+    };
+    [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
+}
+
+fn boxes_overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+fn inside(a: &[f64; 4], f: &Frame) -> bool {
+    a[0] >= f.left && a[2] <= f.right && a[1] >= f.top && a[3] <= f.bottom
 }
 
 impl Chart for ScatterPlot {
@@ -388,15 +454,17 @@ impl Chart for ScatterPlot {
             x = r;
             y = r;
         }
-        let top = if self.note.is_some() { 58.0 } else { 42.0 };
-        let right = if self.diagonal {
-            // A square plotting area, so that the diagonal is at 45°.
-            let side = self.axes.height - 56.0 - top;
-            (self.axes.width - 72.0 - side).max(20.0)
-        } else {
-            20.0
-        };
-        let (mut c, f) = axes_frame(&self.axes, x, y, right, self.note.as_deref());
+        let mut axes = self.axes.clone();
+        let right = 24.0;
+        if self.diagonal {
+            // A square plotting area, so that the diagonal is at 45°, and a picture as wide as
+            // it: the title takes a second line if it needs one.
+            let width = |top: f64| 72.0 + (self.axes.height - 56.0 - top) + right;
+            axes.width = width(58.0);
+            let (_, _, note) = title_lines(&axes, self.note.as_deref());
+            axes.width = width(if note.is_some() { 58.0 } else { 42.0 });
+        }
+        let (mut c, f) = axes_frame(&axes, x, y, right, self.note.as_deref());
         c.begin_group(Some("data"), Some("plot"));
         if self.diagonal {
             let lo = x.0.max(y.0);
@@ -440,7 +508,7 @@ impl Chart for LinePlot {
             .map(|s| (s.name.as_str(), s.colour))
             .collect();
         let right = if named.is_empty() { 20.0 } else { 150.0 };
-        let (mut c, f) = axes_frame(&self.axes, x, y, right, None);
+        let (mut c, f) = axes_frame(&self.axes, x, y, right, self.note.as_deref());
         c.begin_group(Some("data"), Some("plot"));
         for s in &self.series {
             let mut pts: Vec<(f64, f64)> = Vec::with_capacity(s.points.len() * 2);
@@ -467,15 +535,28 @@ impl Chart for LinePlot {
                 },
             );
         }
+        // Each note beside its point, on the first side where it stays in the frame and covers
+        // no note already placed; none if there is no such side.
+        let mut placed: Vec<[f64; 4]> = Vec::new();
+        let style = TextStyle::new(10.0).colour(Colour(60, 60, 60));
         for (x, y, text) in &self.notes {
             let (px, py) = f.px((*x, *y));
             c.circle(px, py, 2.5, &Style::fill(Colour(60, 60, 60)), Some("note"));
-            c.text(
-                px + 3.0,
-                py - 5.0,
-                text,
-                &TextStyle::new(10.0).colour(Colour(60, 60, 60)),
-            );
+            let sides = [
+                (px + 3.0, py - 5.0, Anchor::Start),
+                (px + 3.0, py + 13.0, Anchor::Start),
+                (px - 3.0, py - 5.0, Anchor::End),
+                (px - 3.0, py + 13.0, Anchor::End),
+            ];
+            for (tx, ty, anchor) in sides {
+                let style = style.clone().anchor(anchor);
+                let b = text_box(tx, ty, text, &style, 1.5);
+                if inside(&b, &f) && !placed.iter().any(|p| boxes_overlap(p, &b)) {
+                    placed.push(b);
+                    c.text(tx, ty, text, &style);
+                    break;
+                }
+            }
         }
         c.end_group();
         legend(&mut c, f.right + 14.0, f.top + 10.0, &named);
@@ -502,7 +583,7 @@ impl Chart for BandPlot {
             .map(|b| (b.name.as_str(), b.colour))
             .collect();
         let right = if named.is_empty() { 20.0 } else { 150.0 };
-        let (mut c, f) = axes_frame(&self.axes, x, y, right, None);
+        let (mut c, f) = axes_frame(&self.axes, x, y, right, self.note.as_deref());
         c.begin_group(Some("data"), Some("plot"));
         for b in &self.bands {
             let n = b.x.len().min(b.lower.len()).min(b.upper.len());
@@ -510,10 +591,112 @@ impl Chart for BandPlot {
             poly.extend((0..n).rev().map(|k| f.px((b.x[k], b.lower[k]))));
             c.polygon(&poly, &Style::fill(b.colour));
         }
+        let columns: Vec<Vec<(f64, f64, f64)>> =
+            self.bands.iter().map(|b| band_columns(b, &f)).collect();
+        let mut placed: Vec<[f64; 4]> = Vec::new();
+        for (k, b) in self.bands.iter().enumerate() {
+            if let Some(label) = &b.label
+                && let Some((x, y, style)) = band_label(k, b, label, &columns, &f, &placed)
+            {
+                placed.push(text_box(x, y, label, &style, 1.0));
+                c.text(x, y, label, &style);
+            }
+        }
         c.end_group();
         legend(&mut c, f.right + 14.0, f.top + 10.0, &named);
         c
     }
+}
+
+/// A band's pixel columns: x, top and bottom at each of its x values.
+fn band_columns(b: &Band, f: &Frame) -> Vec<(f64, f64, f64)> {
+    let n = b.x.len().min(b.lower.len()).min(b.upper.len());
+    (0..n)
+        .map(|k| {
+            let (x, top) = f.px((b.x[k], b.upper[k]));
+            let (_, bottom) = f.px((b.x[k], b.lower[k]));
+            (x, top, bottom)
+        })
+        .collect()
+}
+
+/// Where `label` goes inside band `k` (`columns` every band's [`band_columns`]): where most of
+/// it shows (the bands drawn after it cover it), centred there, across the band if it fits so,
+/// else along it (turned by −90°); `None` if it fits neither way or would cover a placed text.
+fn band_label(
+    k: usize,
+    b: &Band,
+    label: &str,
+    columns: &[Vec<(f64, f64, f64)>],
+    f: &Frame,
+    placed: &[[f64; 4]],
+) -> Option<(f64, f64, TextStyle)> {
+    let own = &columns[k];
+    let later = &columns[k + 1..];
+    // Whether (top, bottom) at column `j` shows band k: inside it, under no later band.
+    let shows = |j: usize, top: f64, bottom: f64| {
+        let (_, t, b) = own[j];
+        t <= top
+            && b >= bottom
+            && later.iter().all(|c| {
+                c.get(j)
+                    .is_none_or(|&(_, t, b)| b - t < 0.01 || b <= top || t >= bottom)
+            })
+    };
+    // The largest part of column `j` that shows band k: (length, middle).
+    let gap = |j: usize| -> (f64, f64) {
+        let (_, top, bottom) = own[j];
+        let mut cuts: Vec<(f64, f64)> = later
+            .iter()
+            .filter_map(|c| c.get(j).copied())
+            .filter(|&(_, t, b)| b - t >= 0.01 && b > top && t < bottom)
+            .map(|(_, t, b)| (t.max(top), b.min(bottom)))
+            .collect();
+        cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best = (0.0, (top + bottom) / 2.0);
+        let mut from = top;
+        for (t, b) in cuts.into_iter().chain([(bottom, bottom)]) {
+            if t - from > best.0 {
+                best = (t - from, (from + t) / 2.0);
+            }
+            from = from.max(b);
+        }
+        best
+    };
+    let gaps: Vec<(f64, f64)> = (0..own.len()).map(gap).collect();
+    // Dark text on light bands, white on dark ones.
+    let Colour(r, g, bl) = b.colour;
+    let light = 0.299 * f64::from(r) + 0.587 * f64::from(g) + 0.114 * f64::from(bl) > 150.0;
+    let ink = if light {
+        Colour(20, 20, 20)
+    } else {
+        Colour::WHITE
+    };
+    let style = TextStyle::new(10.0).anchor(Anchor::Middle).colour(ink);
+    let w = text_width(label, &style);
+    let fits = |bx: &[f64; 4]| {
+        inside(bx, f)
+            && !placed.iter().any(|p| boxes_overlap(p, bx))
+            && (0..own.len())
+                .filter(|&j| own[j].0 >= bx[0] - 1.0 && own[j].0 <= bx[2] + 1.0)
+                .all(|j| shows(j, bx[1], bx[3]))
+    };
+    // The columns where most of the band shows first; across the band (the baseline a little
+    // under the middle, so that the text is centred), else along it.
+    let mut order: Vec<usize> = (0..own.len()).filter(|&j| gaps[j].0 >= 12.0).collect();
+    order.sort_by(|&i, &j| gaps[j].0.total_cmp(&gaps[i].0).then(i.cmp(&j)));
+    for j in order {
+        let (cx, cy) = (own[j].0, gaps[j].1);
+        let across = (cx, cy + 3.5, style.clone());
+        if fits(&text_box_of_width(across.0, across.1, w, &across.2, 1.0)) {
+            return Some(across);
+        }
+        let along = (cx + 3.5, cy, style.clone().rotate(-90.0));
+        if gaps[j].0 >= w + 4.0 && fits(&text_box_of_width(along.0, along.1, w, &along.2, 1.0)) {
+            return Some(along);
+        }
+    }
+    None
 }
 
 #[cfg(test)]
@@ -548,6 +731,99 @@ mod tests {
         assert!(svg.contains(">births</text>") && svg.contains(">captures</text>"));
     }
 
+    /// Every text of `c` inside it, and no two covering each other, as the PNG sets them.
+    fn assert_texts_apart(c: &Canvas) -> Vec<crate::pictures::canvas::TextBox> {
+        let boxes = crate::pictures::canvas::text_boxes(&c.to_svg()).expect("svg");
+        for b in &boxes {
+            assert!(
+                b.left >= 0.0 && b.top >= 0.0 && b.right <= c.width() && b.bottom <= c.height(),
+                "`{}` is outside the {} × {} picture: {b:?}",
+                b.text,
+                c.width(),
+                c.height()
+            );
+        }
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                assert!(!a.overlaps(b, 0.5), "`{}` covers `{}`", a.text, b.text);
+            }
+        }
+        boxes
+    }
+
+    #[test]
+    fn labels_stay_apart_and_inside_however_many_and_long() {
+        // The speed plot of a long run: a long title, a takeover every few pixels.
+        let mut p = LinePlot::new(Axes::new(
+            "Speed of the most numerous hunter in a_scenario_with_a_long_name (seed 123456): t18283 at the end, 9.14",
+            "step (45 changes of the most numerous type)",
+            "solo speed per 1,000 steps",
+        ));
+        let pts: Vec<(f64, f64)> = (0..80)
+            .map(|k| (k as f64 * 25_000.0, 3.0 + f64::from(k % 7) * 0.1))
+            .collect();
+        p.series.push(Series::new("", Colour::BLACK, pts.clone()));
+        p.notes = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| (x, y, format!("t{}", 10_000 + k)))
+            .collect();
+        let boxes = assert_texts_apart(&p.draw());
+        // The title is whole: its head on the first line, the rest on the second.
+        assert!(boxes.iter().any(|b| b.text
+            == "Speed of the most numerous hunter in a_scenario_with_a_long_name (seed 123456)"));
+        assert!(boxes.iter().any(|b| b.text == "t18283 at the end, 9.14"));
+        let named = boxes.iter().filter(|b| b.text.starts_with("t1")).count();
+        assert!((5..80).contains(&named), "{named} notes drawn");
+
+        // A lineage-like band plot: many bands stacked, each a bump in time, each labelled, a
+        // long legend.
+        let mut bands = BandPlot::new(Axes::new("Lineage", "step", "creatures"));
+        let x: Vec<f64> = (0..=300).map(|k| f64::from(k) * 1000.0).collect();
+        let mut base = vec![0.0; x.len()];
+        for t in 0..40 {
+            let centre = f64::from(t) * 7.5;
+            let upper: Vec<f64> = x
+                .iter()
+                .zip(&base)
+                .map(|(&xk, &b)| b + (30.0 - (xk / 1000.0 - centre).abs() * 0.8).max(0.0))
+                .collect();
+            bands.bands.push(Band {
+                name: if t < 12 {
+                    format!("a_type_with_a_long_name_{t} (peak 99)")
+                } else {
+                    String::new()
+                },
+                label: Some(format!("t{}", 1000 + t)),
+                colour: Colour::hsl(f64::from(t) * 40.0, 0.7, 0.5),
+                x: x.clone(),
+                lower: base.clone(),
+                upper: upper.clone(),
+            });
+            base = upper;
+        }
+        let boxes = assert_texts_apart(&bands.draw());
+        assert!(boxes.iter().filter(|b| b.text.starts_with("t10")).count() >= 5);
+
+        // Figure 5: the square frame fills the picture, no empty third on the right.
+        let mut fig5 = ScatterPlot::new(Axes::new(
+            "Between-generation contests (paper's Figure 5)",
+            "captures by the earlier creature (step 500000)",
+            "captures by the later creature (step 2000000)",
+        ));
+        fig5.points = vec![(12.0, 40.0), (30.0, 8.0), (3.0, 3.0)];
+        fig5.diagonal = true;
+        fig5.note = Some("later 1 · earlier 1 · ties 1 of 3".into());
+        let c = fig5.draw();
+        let boxes = assert_texts_apart(&c);
+        let right = boxes.iter().map(|b| b.right).fold(0.0, f64::max);
+        assert!(
+            c.width() - right < 40.0,
+            "{} wide, texts end at {right}",
+            c.width()
+        );
+    }
+
     #[test]
     fn the_diagonal_runs_corner_to_corner_of_a_square_frame() {
         let mut p = ScatterPlot::new(Axes::new("t", "x", "y"));
@@ -558,6 +834,8 @@ mod tests {
         assert_eq!(p.about_diagonal(), (0, 1, 1));
         let png = p.to_png().expect("png");
         let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).expect("decode");
-        assert_eq!((pixmap.width(), pixmap.height()), (720, 480));
+        assert_eq!(pixmap.height(), 480);
+        // As wide as the square frame and its margins: no empty space on the right.
+        assert!(pixmap.width() < 480, "{}", pixmap.width());
     }
 }

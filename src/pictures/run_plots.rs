@@ -3,14 +3,15 @@
 //! | file | what |
 //! |---|---|
 //! | `lineage.svg`/`.png` | population of every type over time as a lineage (Muller) plot: each type a band as tall as its creatures and its descendants', nested inside its parent's band, one colour per type ([`crate::pictures::palette`]); small types are counted in their nearest drawn ancestor |
-//! | `captures.svg`/`.png` | captures and births (children placed) per bin of steps, from `events.csv` |
+//! | `captures.svg`/`.png` | captures and births (children placed) per bin of steps, from `events.csv`; for a contest or tournament, captures of another type per census interval, from `census.csv` |
 //! | `speed.svg`/`.png` | solo speed ([`crate::sim::measure::solo_motion`], per 1,000 steps) of the most numerous type that has a mouth, over time |
 //!
 //! Populations over time are rebuilt from `types.ron` and `events.csv`: a type starts with the
 //! creatures placed at step 0 (its `born` minus the children of its type in the events), gains
 //! one per child placed and loses one per creature captured. The rebuilt final counts must equal
-//! `types.ron`'s `alive`, or the run is refused (contest and tournament runs write no capture
-//! events, so they have no lineage plot).
+//! `types.ron`'s `alive`, or the run is refused. Contest and tournament runs log no capture
+//! events, so they have no lineage plot, nor a speed plot (a contest's counts do not change):
+//! only the captures plot, from their census.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -207,19 +208,38 @@ pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPl
     ));
     // Named bands first, for the legend, then the rest, keeping the pre-order for nesting.
     for &t in &order {
-        let name = match run.types.get(&(t as u32)) {
-            Some(info) if named.contains(&t) => format!("{} (peak {})", info.name, info.peak),
-            _ => String::new(),
-        };
+        let info = run.types.get(&(t as u32)).filter(|_| named.contains(&t));
+        let colour = type_colour(t as u32, run.is_food(t as u32));
         plot.bands.push(Band {
-            name,
-            colour: type_colour(t as u32, run.is_food(t as u32)),
+            name: info.map_or(String::new(), |i| format!("{} (peak {})", i.name, i.peak)),
+            label: info.map(|i| i.name.clone()),
+            // The named types in their colours, the others paler, so that they stand out.
+            colour: if info.is_some() { colour } else { pale(colour) },
             x: x.clone(),
             lower: lower[t].clone(),
             upper: (0..samples).map(|k| lower[t][k] + clade[t][k]).collect(),
         });
     }
     plot
+}
+
+/// `c` halfway to white.
+fn pale(Colour(r, g, b): Colour) -> Colour {
+    let half = |v: u8| ((u16::from(v) + 255) / 2) as u8;
+    Colour(half(r), half(g), half(b))
+}
+
+/// `n` with thousands separated by commas.
+pub fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// Captures and births per bin of steps (about 100 bins).
@@ -253,14 +273,11 @@ pub fn captures_plot(run: &RunFolder, events: &[CaptureEvent]) -> LinePlot {
             "Captures and births in {} (seed {}): {} captures, {} births",
             run.scenario,
             run.seed,
-            events.len(),
-            events.iter().filter(|e| e.child.is_some()).count()
+            thousands(events.len() as u64),
+            thousands(events.iter().filter(|e| e.child.is_some()).count() as u64)
         ),
         "step",
-        &format!(
-            "per {} steps",
-            crate::pictures::plots::tick_label(width as f64, 1.0)
-        ),
+        &format!("per {} steps", thousands(width)),
     ));
     let mut c = Series::new("captures", Colour(200, 40, 40), series(&captures));
     c.steps = true;
@@ -324,19 +341,152 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
     let mut s = Series::new("", Colour(20, 140, 60), pts);
     s.steps = true;
     plot.series = vec![s];
-    // Name the type where it takes over.
+    // Name the type where it takes over; the plot leaves out a name that would cover another,
+    // so the names of the types that held on longest go first.
+    let mut takeovers: Vec<(usize, u64, f64, u32)> = Vec::new();
     let mut previous = None;
     for &(step, v) in dominant {
-        if let Some((t, speed)) = v
-            && previous != Some(t)
-        {
-            plot.notes.push((
+        match v {
+            Some((t, speed)) if previous != Some(t) => takeovers.push((1, step, speed, t)),
+            Some(_) => {
+                if let Some(last) = takeovers.last_mut() {
+                    last.0 += 1;
+                }
+            }
+            None => {}
+        }
+        previous = v.map(|v| v.0);
+    }
+    takeovers.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    plot.notes = takeovers
+        .into_iter()
+        .map(|(_, step, speed, t)| {
+            (
                 step as f64,
                 speed,
                 run.types.get(&t).map_or("?".into(), |x| x.name.clone()),
-            ));
+            )
+        })
+        .collect();
+    plot
+}
+
+/// The plots of `run` by name: `lineage`, `captures`, `speed`. A contest or tournament logs no
+/// capture events, so it has no lineage, and no most numerous type to follow (a contest's counts
+/// do not change): only its captures, from `census.csv`.
+pub fn run_charts(run: &RunFolder) -> Result<Vec<(&'static str, Box<dyn Chart>)>> {
+    if run.contest {
+        let mut census = census_captures(&run.dir)?;
+        // The census is taken every so many steps; the summary has the totals at the end.
+        if census.last().is_none_or(|r| r.0 < run.steps) {
+            census.push((run.steps, run.captures, run.births));
         }
-        previous = v.map(|v| v.0);
+        return Ok(vec![(
+            "captures",
+            Box::new(contest_captures_plot(run, &census)),
+        )]);
+    }
+    let events = run.events()?;
+    let pops = populations(run, &events, 300)?;
+    let dominant = dominant_speeds(run, &populations(run, &events, 100)?);
+    Ok(vec![
+        ("lineage", Box::new(lineage_plot(run, &pops, 40))),
+        ("captures", Box::new(captures_plot(run, &events))),
+        ("speed", Box::new(speed_plot(run, &dominant))),
+    ])
+}
+
+/// `census.csv`'s running totals: (step, captures, births).
+fn census_captures(dir: &Path) -> Result<Vec<(u64, u64, u64)>> {
+    let path = dir.join("census.csv");
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| Error::io(&path, "read the census", e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| Error::input(&path, Some((1, 1)), format!("no `{name}` column")))
+    };
+    let (step, captures, births) = (col("step")?, col("captures")?, col("births")?);
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |c: usize| f.get(c).and_then(|v| v.trim().parse::<u64>().ok());
+        match (num(step), num(captures), num(births)) {
+            (Some(s), Some(c), Some(b)) => rows.push((s, c, b)),
+            _ => {
+                return Err(Error::input(
+                    &path,
+                    Some((k + 2, 1)),
+                    "not a census row (step,population,live_types,births,captures,…)",
+                ));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// A contest's (or tournament's) captures of other types (and, in a tournament, the winners'
+/// copies) per census interval, from `census.csv`'s running totals; the title gives each
+/// type's captures (`types.csv`).
+pub fn contest_captures_plot(run: &RunFolder, census: &[(u64, u64, u64)]) -> LinePlot {
+    let interval = census
+        .windows(2)
+        .map(|w| w[1].0.saturating_sub(w[0].0))
+        .max()
+        .unwrap_or(run.steps.max(1));
+    let per = |pick: fn(&(u64, u64, u64)) -> u64| -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = census
+            .windows(2)
+            .map(|w| {
+                (
+                    w[0].0 as f64,
+                    pick(&w[1]).saturating_sub(pick(&w[0])) as f64,
+                )
+            })
+            .collect();
+        if let (Some(&(_, y)), Some(last)) = (pts.last(), census.last()) {
+            pts.push((last.0 as f64, y));
+        }
+        pts
+    };
+    let total = census.last().map_or(0, |r| r.1);
+    let births = census.last().map_or(0, |r| r.2);
+    let by_type: Vec<String> = run
+        .types
+        .values()
+        .filter(|t| t.captures > 0)
+        .map(|t| format!("{} {}", t.name, t.captures))
+        .collect();
+    let mut plot = LinePlot::new(Axes::new(
+        &format!(
+            "Captures of another type in {} (seed {}): {}",
+            run.scenario,
+            run.seed,
+            thousands(total)
+        ),
+        "step",
+        &format!("per {} steps (from census.csv)", thousands(interval)),
+    ));
+    plot.note = Some(if by_type.is_empty() {
+        "no captures of another type".to_string()
+    } else {
+        format!("by {}", by_type.join(", "))
+    });
+    let mut c = Series::new("captures", Colour(200, 40, 40), per(|r| r.1));
+    c.steps = true;
+    c.fill = true;
+    plot.series = vec![c];
+    if births > 0 {
+        let mut b = Series::new("copies", Colour(30, 90, 200), per(|r| r.2));
+        b.steps = true;
+        b.dashed = true;
+        plot.series.push(b);
     }
     plot
 }
@@ -344,20 +494,13 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
 /// Writes the plots of the run in `dir` into `out` in each of `formats`; returns the files.
 pub fn write_run_plots(dir: &Path, out: &Path, formats: &[ImageFormat]) -> Result<Vec<PathBuf>> {
     let run = RunFolder::open(dir)?;
-    let events = run.events()?;
     if !dir.join("events.csv").exists() {
         return Err(Error::Usage(format!(
             "{}: this run has no events.csv (its world does not evolve): nothing to plot",
             dir.display()
         )));
     }
-    let pops = populations(&run, &events, 300)?;
-    let dominant = dominant_speeds(&run, &populations(&run, &events, 100)?);
-    let charts: Vec<(&str, Box<dyn Chart>)> = vec![
-        ("lineage", Box::new(lineage_plot(&run, &pops, 40))),
-        ("captures", Box::new(captures_plot(&run, &events))),
-        ("speed", Box::new(speed_plot(&run, &dominant))),
-    ];
+    let charts = run_charts(&run)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create the output folder", e))?;
     let mut written = Vec::new();
     for (name, chart) in &charts {
@@ -437,6 +580,9 @@ mod tests {
             steps: 100,
             torus: crate::base::torus::Torus::default(),
             physics: crate::base::physics::Physics::default(),
+            contest: false,
+            captures: 4,
+            births: 4,
             types: (0..)
                 .zip([
                     info("food", None, 4, 1, false),

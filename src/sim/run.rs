@@ -12,6 +12,7 @@
 //! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
 //! | `checkpoints/step_NNNNNNNNNN.json` | at the end, and every `checkpoint_every` | the whole state |
+//! | `world.png`, `lineage.png`, `captures.png`, `speed.png`, `gallery.png`, `report.html` | at the end, with [`RunOptions::pictures`] | [`crate::pictures::run_report`] |
 //!
 //! A resumed run writing into the folder of the run it resumes keeps the rows of its tables up
 //! to the checkpoint and continues them, so the folder ends as an uninterrupted run's would.
@@ -55,6 +56,11 @@ pub struct RunOptions {
     /// Threads the stages of this world may use (0: one per core). The results do not depend
     /// on it.
     pub threads: usize,
+    /// Draw the run's pictures into its folder at the end ([`crate::io::output::RUN_PICTURES`];
+    /// with the `pictures` feature): `stickyfeet run` and `contest` do, unless `--no-pictures`;
+    /// the runs of a batch, a tournament and a replication do not. Either way, pictures of an
+    /// earlier state of the run (a resume) do not stay.
+    pub pictures: bool,
 }
 
 /// `summary.json`.
@@ -616,9 +622,30 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         t.finish()?;
     }
     // The last state, always: a finished run can be drawn, resumed, extended and exported.
-    save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
+    let last = save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
 
     let summary = summarise(&mut sim, &scenario, &scenario_file, resumed_from, wall);
+    // Drawn from the files and the last checkpoint, after the world's last step (and before the
+    // summary, so that a folder with a summary holds its pictures).
+    #[cfg(feature = "pictures")]
+    let pictures = if options.pictures {
+        let drawn = crate::pictures::run_report::draw_run_pictures(out, &summary, &last);
+        for (name, why) in &drawn.skipped {
+            eprintln!(
+                "warning: {}: not drawn: {why}",
+                options.out.join(name).display()
+            );
+        }
+        drawn.written
+    } else {
+        Vec::new()
+    };
+    #[cfg(not(feature = "pictures"))]
+    let pictures: Vec<PathBuf> = {
+        let _ = last;
+        Vec::new()
+    };
+    crate::io::output::remove_stale_pictures(out, &pictures)?;
     let json = serde_json::to_vec_pretty(&summary)
         .map_err(|e| Error::Usage(format!("cannot encode the summary: {e}")))?;
     write_atomic(&out.join("summary.json"), &json)?;
@@ -626,16 +653,19 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     Ok(summary)
 }
 
+/// Writes the state as `checkpoints/step_NNNNNNNNNN.json`; returns it.
 fn save_checkpoint(
     sim: &mut Simulation,
     scenario: &Scenario,
     scenario_file: &str,
     out: &Path,
-) -> Result<()> {
+) -> Result<Checkpoint> {
     let dir = out.join("checkpoints");
     std::fs::create_dir_all(&dir)
         .map_err(|e| Error::io(&dir, "create the checkpoint folder", e))?;
-    Checkpoint::capture(sim, scenario, scenario_file).save(&checkpoint_path(out, sim.steps_done()))
+    let checkpoint = Checkpoint::capture(sim, scenario, scenario_file);
+    checkpoint.save(&checkpoint_path(out, sim.steps_done()))?;
+    Ok(checkpoint)
 }
 
 fn same_dir(a: &Path, b: &Path) -> bool {
