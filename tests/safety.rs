@@ -253,13 +253,17 @@ fn a_forced_run_replaces_the_old_one_whole_and_only_when_it_succeeds() {
         dir.path(),
     ));
     assert_eq!(summary(&dir.path().join("o"))["scenario"], "waddler");
+    // Its pictures too: the old run's plots (a world that does not evolve has none) are gone.
     assert_eq!(
         names(&dir.path().join("o")),
         [
             ".stickyfeet.json",
             "checkpoints",
+            "gallery.png",
             "my-notes.md",
-            "summary.json"
+            "report.html",
+            "summary.json",
+            "world.png"
         ]
     );
     assert_eq!(

@@ -776,17 +776,22 @@ mod tests {
         let named = boxes.iter().filter(|b| b.text.starts_with("t1")).count();
         assert!((5..80).contains(&named), "{named} notes drawn");
 
-        // A lineage-like band plot: many bands stacked, each a bump in time, each labelled, a
-        // long legend.
+        // A lineage plot of a long run: stripes, one type after another taking the whole
+        // population, each labelled; a long legend.
         let mut bands = BandPlot::new(Axes::new("Lineage", "step", "creatures"));
         let x: Vec<f64> = (0..=300).map(|k| f64::from(k) * 1000.0).collect();
-        let mut base = vec![0.0; x.len()];
-        for t in 0..40 {
-            let centre = f64::from(t) * 7.5;
+        for t in 0..20 {
+            let from = f64::from(t) * 15.0;
             let upper: Vec<f64> = x
                 .iter()
-                .zip(&base)
-                .map(|(&xk, &b)| b + (30.0 - (xk / 1000.0 - centre).abs() * 0.8).max(0.0))
+                .map(|&xk| {
+                    let k = xk / 1000.0;
+                    if k >= from && k < from + 15.0 {
+                        100.0
+                    } else {
+                        0.0
+                    }
+                })
                 .collect();
             bands.bands.push(Band {
                 name: if t < 12 {
@@ -797,10 +802,9 @@ mod tests {
                 label: Some(format!("t{}", 1000 + t)),
                 colour: Colour::hsl(f64::from(t) * 40.0, 0.7, 0.5),
                 x: x.clone(),
-                lower: base.clone(),
-                upper: upper.clone(),
+                lower: vec![0.0; x.len()],
+                upper,
             });
-            base = upper;
         }
         let boxes = assert_texts_apart(&bands.draw());
         assert!(boxes.iter().filter(|b| b.text.starts_with("t10")).count() >= 5);

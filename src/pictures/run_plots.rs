@@ -206,6 +206,7 @@ pub fn lineage_plot(run: &RunFolder, pops: &Populations, drawn: usize) -> BandPl
         "step",
         "creatures (each type nested in its parent's band)",
     ));
+    plot.axes.x_range = Some((0.0, run.steps.max(1) as f64));
     // Named bands first, for the legend, then the rest, keeping the pre-order for nesting.
     for &t in &order {
         let info = run.types.get(&(t as u32)).filter(|_| named.contains(&t));
@@ -279,6 +280,7 @@ pub fn captures_plot(run: &RunFolder, events: &[CaptureEvent]) -> LinePlot {
         "step",
         &format!("per {} steps", thousands(width)),
     ));
+    plot.axes.x_range = Some((0.0, last as f64));
     let mut c = Series::new("captures", Colour(200, 40, 40), series(&captures));
     c.steps = true;
     c.fill = true;
@@ -338,6 +340,7 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
         &format!("step ({changes} changes of the most numerous type)"),
         "solo speed per 1,000 steps",
     ));
+    plot.axes.x_range = dominant.last().map(|&(s, _)| (0.0, (s as f64).max(1.0)));
     let mut s = Series::new("", Colour(20, 140, 60), pts);
     s.steps = true;
     plot.series = vec![s];
@@ -473,6 +476,7 @@ pub fn contest_captures_plot(run: &RunFolder, census: &[(u64, u64, u64)]) -> Lin
         "step",
         &format!("per {} steps (from census.csv)", thousands(interval)),
     ));
+    plot.axes.x_range = Some((0.0, run.steps.max(1) as f64));
     plot.note = Some(if by_type.is_empty() {
         "no captures of another type".to_string()
     } else {
