@@ -533,11 +533,11 @@ fn every_run_ends_with_a_checkpoint_so_that_it_can_be_drawn_and_resumed() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
-        stderr(&out)
+        stdout(&out)
             .trim_end()
             .ends_with("draw its last step: stickyfeet render o --out o/world.png"),
         "{}",
-        stderr(&out)
+        stdout(&out)
     );
     let last = dir.path().join("o/checkpoints/step_0000000300.json");
     assert!(last.is_file(), "no final checkpoint");

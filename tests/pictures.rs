@@ -318,7 +318,7 @@ fn a_run_ends_with_its_pictures_and_a_report_of_them() {
         dir.path(),
     );
     ok(&out);
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
         err.trim_end().lines().last(),
         Some(
@@ -434,11 +434,11 @@ fn no_pictures_draws_none_and_force_leaves_none_of_the_old_run() {
         old_world
     );
     assert!(
-        String::from_utf8_lossy(&out.stderr)
+        String::from_utf8_lossy(&out.stdout)
             .trim_end()
             .ends_with("pictures: b/report.html (shows world.png, captures.png, gallery.png)"),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        String::from_utf8_lossy(&out.stdout)
     );
     let html = std::fs::read_to_string(dir.path().join("b/report.html")).expect("report");
     assert!(html.contains("captures of another type") && html.contains("winner"));

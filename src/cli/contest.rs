@@ -53,7 +53,7 @@ pub fn contest(
         );
     }
     if !how.quiet {
-        eprintln!("{}", pictures_line(&out));
+        println!("{}", pictures_line(&out));
     }
     Ok(())
 }

@@ -35,7 +35,7 @@ pub fn render(
         caption: true,
     };
     draw_scene(&scene, &options).save(out)?;
-    eprintln!(
+    println!(
         "step {}: {} creatures; wrote {}",
         scene.step,
         scene.creatures.len(),
@@ -61,7 +61,7 @@ pub fn gallery(
         ..GalleryOptions::default()
     };
     draw_gallery(&title, &entries, &options).save(out)?;
-    eprintln!("{} bodies; wrote {}", entries.len(), out.display());
+    println!("{} bodies; wrote {}", entries.len(), out.display());
     Ok(())
 }
 
@@ -84,6 +84,6 @@ pub fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -
     sticky_feet::io::output::check_not_input(out, &[run])?;
     let html = sticky_feet::pictures::replay::replay_html(run, max_frames.max(1))?;
     sticky_feet::io::output::write_atomic(out, html.as_bytes())?;
-    eprintln!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
+    println!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
     Ok(())
 }

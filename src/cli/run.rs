@@ -117,7 +117,7 @@ pub fn run(
     };
     let summary = execute(start, &how.options(&out))?;
     if !how.quiet {
-        eprintln!(
+        println!(
             "{} steps, {} creatures alive, {} captures, {} types ever; {:.2} s ({:.0} steps/s); wrote {}",
             summary.steps,
             summary.population,
@@ -127,7 +127,7 @@ pub fn run(
             summary.steps_per_second,
             out.join("summary.json").display()
         );
-        eprintln!("{}", pictures_line(&out));
+        println!("{}", pictures_line(&out));
     }
     Ok(())
 }
