@@ -57,6 +57,10 @@ enum Command {
         /// Keep every type's body in bodies.jsonl.gz, not only those of types that mattered.
         #[arg(long)]
         all_bodies: bool,
+        /// Every K steps, estimate one body's error per step by step doubling (one step of h
+        /// against two of h/2, on copies: no result changes) into census.csv and summary.json.
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+        error_estimate_every: Option<u64>,
         /// Replace a run already in the output folder.
         #[arg(long)]
         force: bool,
@@ -357,6 +361,7 @@ fn main() -> ExitCode {
             census_every,
             checkpoint_every,
             all_bodies,
+            error_estimate_every,
             force,
             quiet,
             threads,
@@ -368,6 +373,7 @@ fn main() -> ExitCode {
                 census_every,
                 checkpoint_every,
                 all_bodies,
+                error_estimate_every,
             };
             cli::run::run(scenario, resume, outputs, out, force, quiet, threads)
         }

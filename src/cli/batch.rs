@@ -29,6 +29,7 @@ pub fn batch(
         census_every: None,
         checkpoint_every,
         all_bodies: false,
+        error_estimate_every: None,
     };
     overrides.apply(&mut loaded.scenario);
     let out = out

@@ -37,6 +37,7 @@ pub fn contest(
         census_every: None,
         checkpoint_every: None,
         all_bodies: false,
+        error_estimate_every: None,
     };
     overrides.apply(&mut loaded.scenario);
     let s = &loaded.scenario;

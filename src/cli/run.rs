@@ -15,6 +15,7 @@ pub struct Overrides {
     pub checkpoint_every: Option<u64>,
     /// Keep every type's body in bodies.jsonl.gz (`bodies_from_peak: Some(0)`).
     pub all_bodies: bool,
+    pub error_estimate_every: Option<u64>,
 }
 
 impl Overrides {
@@ -29,6 +30,7 @@ impl Overrides {
         o.record_every = self.record_every.or(o.record_every);
         o.census_every = self.census_every.or(o.census_every);
         o.checkpoint_every = self.checkpoint_every.or(o.checkpoint_every);
+        o.error_estimate_every = self.error_estimate_every.or(o.error_estimate_every);
         if self.all_bodies {
             o.bodies_from_peak = Some(0);
         }
@@ -76,6 +78,10 @@ pub fn run(
         threads,
     };
     let summary = execute(start, &options)?;
+    // Said even with --quiet, as the stiff-damping note is.
+    if let Some(warning) = summary.numerics.warning() {
+        eprintln!("warning: {}: {warning}", summary.scenario_file);
+    }
     if !quiet {
         eprintln!(
             "{} steps, {} creatures alive, {} captures, {} types ever; {:.2} s ({:.0} steps/s); wrote {}",

@@ -34,9 +34,10 @@ use crate::body::{
 };
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, step_body};
+use crate::dynamics::numerics::{Met, NumericsRecord};
 use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
 use crate::dynamics::stability::{
-    Fault, Instability, SHAPE_CHECK_EVERY, Unstable, shape_fault, undamped,
+    Fault, Instability, SHAPE_CHECK_EVERY, Unstable, body_numbers, shape_check, undamped,
 };
 
 /// Fills [`StickyFeetSystems::StepBodies`] with [`refresh_bodies`] and then [`step_bodies`]. Part
@@ -48,6 +49,7 @@ impl Plugin for BodyPassPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<BodyStages>()
             .init_resource::<Instability>()
+            .init_resource::<NumericsRecord>()
             .init_resource::<PartsMoved>()
             .register_required_components::<Creature, Oscillation>()
             .add_systems(
@@ -86,12 +88,15 @@ pub struct BodyScratch {
     sums: Vec<f64>,
     /// The bodies of this run that faulted in this step: id, entity, fault, substeps used.
     faults: Vec<(u64, Entity, Fault, u32)>,
+    /// What this run of bodies met at this step's shape test.
+    met: Met,
 }
 
 /// Steps every creature by one time step: for each body, the oscillation, the friction
 /// accumulation and the integration whose plugins are in the app ([`BodyStages`]), then its
 /// organs' paths and its travel. Keeps the first [`Unstable`] fault in [`Instability`] (of the
-/// lowest creature id, when several creatures fault at one step).
+/// lowest creature id, when several creatures fault at one step), and what the guard met in
+/// [`NumericsRecord`].
 #[allow(clippy::too_many_arguments)]
 pub fn step_bodies(
     stages: Res<BodyStages>,
@@ -101,6 +106,7 @@ pub fn step_bodies(
     parallelism: Res<Parallelism>,
     count: Res<BodyCount>,
     mut instability: ResMut<Instability>,
+    mut record: ResMut<NumericsRecord>,
     mut bodies: Query<Body>,
     mut scratch: Local<Vec<BodyScratch>>,
 ) {
@@ -109,6 +115,7 @@ pub fn step_bodies(
     let stages = *stages;
     let (physics_ref, torus_ref) = (&*physics, &*torus);
     let faulty = AtomicBool::new(false);
+    let check = (step + 1) % SHAPE_CHECK_EVERY == 0;
     // In a world too large for the caches, each body's components are asked for while the one
     // before is computed on; in a small one they are in cache already.
     let far = count.points >= PREFETCH_POINTS;
@@ -134,6 +141,7 @@ pub fn step_bodies(
              integrator,
              sums,
              faults,
+             met,
          }: &mut BodyScratch| {
             // The pass's own writes leave no change mark, so that a mark means someone else
             // wrote (and so that a step does not store a tick per component per creature).
@@ -166,19 +174,32 @@ pub fn step_bodies(
                     travel.displacement += moved;
                 }
                 // The guard's shape test, every few steps: a stretch past the limit, or (with
-                // no damping at all) an energy past it.
+                // no damping at all) an energy past it; and the numbers the body met.
                 let fault = stepped.fault.or_else(|| {
-                    ((step + 1) % SHAPE_CHECK_EVERY == 0)
-                        .then(|| {
-                            shape_fault(
-                                torus_ref,
-                                points,
-                                springs,
-                                swings,
-                                undamped(physics_ref, springs),
-                            )
-                        })
-                        .flatten()
+                    if !check {
+                        return None;
+                    }
+                    let shape = shape_check(
+                        torus_ref,
+                        points,
+                        springs,
+                        swings,
+                        undamped(physics_ref, springs),
+                    );
+                    // Point friction counts where a segment can make a point stick (as in the
+                    // preflight).
+                    let sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
+                    let friction = if sticks { physics_ref.friction } else { 0.0 };
+                    let (h_omega, h_lambda) = body_numbers(
+                        physics_ref,
+                        points,
+                        springs,
+                        stepped.substeps,
+                        friction,
+                        &mut integrator.load,
+                    );
+                    met.body(stepped.substeps, h_omega, h_lambda, &shape);
+                    shape.fault
                 });
                 if let Some(fault) = fault {
                     faults.push((body.creature.id, body.entity, fault, stepped.substeps));
@@ -189,6 +210,16 @@ pub fn step_bodies(
             *body.paths.bypass_change_detection() = OrganPaths::of(body.organs, points);
         },
     );
+    if stages.integration {
+        record.guard_steps += 1;
+        if check {
+            record.shape_checks += 1;
+            for s in scratch.iter_mut() {
+                let met = std::mem::take(&mut s.met);
+                record.check(&met);
+            }
+        }
+    }
     if faulty.into_inner() {
         // The faulty creature of lowest id (not the first met: the order of the tables is no
         // part of the result).

@@ -5,5 +5,6 @@ pub mod body_pass;
 pub mod friction;
 pub mod integration;
 pub mod integrators;
+pub mod numerics;
 pub mod oscillation;
 pub mod stability;

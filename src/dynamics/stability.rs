@@ -127,12 +127,43 @@ pub fn undamped(physics: &Physics, springs: &[Spring]) -> bool {
         && springs.iter().all(|s| s.damping == 0.0)
 }
 
-/// The guard's shape test of one body after a step: a segment longer than the stretch limit
-/// (the smaller of [`STRETCH_LIMIT`] × the body's longest rest length and a quarter of the
-/// world's shorter side, past which minimum-image distances stop meaning anything), or, when
-/// `energy_test` (a scene with no damping, [`undamped`]), more internal energy than its springs
-/// would hold each stretched by [`ENERGY_REACH`] × that rest length. `swings` gives the
-/// rest lengths' bases and amplitudes (may be empty: then the springs' current rest lengths).
+/// What the guard's shape test found of one body ([`shape_check`]): its fault, if any, and
+/// its longest segment against the body's longest rest length and the stretch limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shape {
+    pub fault: Option<Fault>,
+    /// The longest segment's length (up to the first stretched one, when one is).
+    pub longest: f64,
+    /// The body's longest rest length: L·(1 + |a|) of its longest segment (0 for a body whose
+    /// segments all have length 0).
+    pub rest: f64,
+    /// The stretch limit: [`STRETCH_LIMIT`] × `rest`, or a quarter of the world's shorter side
+    /// when that is less.
+    pub limit: f64,
+}
+
+impl Shape {
+    /// The longest segment in the body's longest rest lengths (the measure the guard stops at
+    /// [`STRETCH_LIMIT`]); 0 for a body with no rest length.
+    pub fn stretch(&self) -> f64 {
+        if self.rest > 0.0 {
+            self.longest / self.rest
+        } else {
+            0.0
+        }
+    }
+
+    /// The longest segment over the stretch limit (1 is where the guard stops the run).
+    pub fn of_limit(&self) -> f64 {
+        if self.limit > 0.0 {
+            self.longest / self.limit
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The guard's shape test of one body after a step ([`shape_check`]): its fault, if any.
 pub fn shape_fault(
     torus: &Torus,
     points: &[PointState],
@@ -140,6 +171,23 @@ pub fn shape_fault(
     swings: &[Swing],
     energy_test: bool,
 ) -> Option<Fault> {
+    shape_check(torus, points, springs, swings, energy_test).fault
+}
+
+/// The guard's shape test of one body after a step: a segment longer than the stretch limit
+/// (the smaller of [`STRETCH_LIMIT`] × the body's longest rest length and a quarter of the
+/// world's shorter side, past which minimum-image distances stop meaning anything), or, when
+/// `energy_test` (a scene with no damping, [`undamped`]), more internal energy than its springs
+/// would hold each stretched by [`ENERGY_REACH`] × that rest length. `swings` gives the
+/// rest lengths' bases and amplitudes (may be empty: then the springs' current rest lengths).
+/// With the fault, the longest segment met ([`Shape`]).
+pub fn shape_check(
+    torus: &Torus,
+    points: &[PointState],
+    springs: &[Spring],
+    swings: &[Swing],
+    energy_test: bool,
+) -> Shape {
     let n = points.len();
     let mut rest: f64 = 0.0;
     for (k, s) in springs.iter().enumerate() {
@@ -156,6 +204,13 @@ pub fn shape_fault(
         (quarter, true)
     };
     let limit_squared = limit * limit;
+    let mut longest_squared: f64 = 0.0;
+    let shape = |fault: Option<Fault>, longest_squared: f64| Shape {
+        fault,
+        longest: longest_squared.sqrt(),
+        rest,
+        limit,
+    };
     for (k, s) in springs.iter().enumerate() {
         let (a, b) = (s.a as usize, s.b as usize);
         if a >= n || b >= n {
@@ -165,19 +220,23 @@ pub fn shape_fault(
         let squared = d.length_squared();
         // Written so that NaN fails too (the per-step check names a NaN first).
         if squared > limit_squared || squared.is_nan() {
-            return Some(Fault {
-                point: s.a,
-                kind: FaultKind::Stretched {
-                    segment: k as u16,
-                    length: squared.sqrt(),
-                    limit,
-                    world,
-                },
-            });
+            return shape(
+                Some(Fault {
+                    point: s.a,
+                    kind: FaultKind::Stretched {
+                        segment: k as u16,
+                        length: squared.sqrt(),
+                        limit,
+                        world,
+                    },
+                }),
+                longest_squared.max(squared),
+            );
         }
+        longest_squared = longest_squared.max(squared);
     }
     if !energy_test || rest == 0.0 {
-        return None;
+        return shape(None, longest_squared);
     }
     let (mut mass, mut momentum, mut kinetic) = (0.0, DVec2::ZERO, 0.0);
     for p in points {
@@ -201,13 +260,14 @@ pub fn shape_fault(
         bound += 0.5 * s.stiffness * reach * reach;
     }
     let energy = kinetic + potential;
-    (energy > bound && bound > 0.0).then_some(Fault {
+    let fault = (energy > bound && bound > 0.0).then_some(Fault {
         point: 0,
         kind: FaultKind::Energy {
             energy,
             limit: bound,
         },
-    })
+    });
+    shape(fault, longest_squared)
 }
 
 /// The stability numbers of one body under some physics.
@@ -257,16 +317,18 @@ impl Numbers {
                 worst = Some((k, number));
             }
         }
-        let (spring, damping) = body_rates(
-            physics.base_damping + friction,
+        let (body_spring, damping) = body_numbers(
+            physics,
             points,
             segments,
+            substeps,
+            friction,
             &mut Vec::new(),
         );
         Numbers {
             worst_segment: worst,
-            body_spring: h * spring.sqrt(),
-            damping: h * damping,
+            body_spring,
+            damping,
             h,
         }
     }
@@ -275,6 +337,24 @@ impl Numbers {
     pub fn within(&self, integrator: Integrator) -> bool {
         self.body_spring <= integrator.spring_limit() && self.damping <= integrator.damping_limit()
     }
+}
+
+/// A body's h·ω_max by its bound and the h·λ of its strongest damping, with h = dt/`substeps`
+/// and point friction `friction` (`physics.friction`, or 0 for a body none of whose points can
+/// stick; `load` is scratch): [`Numbers`]'s `body_spring` and `damping`, without the pass for its
+/// worst segment. What the run's record of the numbers met keeps
+/// ([`crate::dynamics::numerics::NumericsRecord`]).
+pub fn body_numbers(
+    physics: &Physics,
+    points: &[PointState],
+    segments: &[Spring],
+    substeps: u32,
+    friction: f64,
+    load: &mut Vec<[f64; 2]>,
+) -> (f64, f64) {
+    let h = physics.dt / f64::from(substeps.max(1));
+    let (spring, damping) = body_rates(physics.base_damping + friction, points, segments, load);
+    (h * spring.sqrt(), h * damping)
 }
 
 /// A body's bound ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin) and its strongest damping

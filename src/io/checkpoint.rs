@@ -19,8 +19,11 @@ use crate::io::scenario::Scenario;
 
 /// Format version of checkpoint files. Format 1 held every type that ever lived, as a list;
 /// format 2 holds the types the world keeps ([`crate::evolution::species`]), by index, and how
-/// many there ever were. Both are read; a file of another version is refused.
-pub const FORMAT: u32 = 2;
+/// many there ever were; format 3 adds the record of the numbers the run met
+/// ([`crate::dynamics::numerics::NumericsRecord`]). All three are read (a run resumed from
+/// format 1 or 2 keeps its record from the checkpoint's step on); a file of another version
+/// is refused.
+pub const FORMAT: u32 = 3;
 
 /// One saved world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +47,9 @@ pub struct Checkpoint {
     #[serde(default)]
     pub type_count: Option<u32>,
     pub creatures: Vec<SavedCreature>,
+    /// What the run's numerics met up to here (format 3; none before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub numerics: Option<crate::dynamics::numerics::NumericsRecord>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).
@@ -146,7 +152,7 @@ impl Checkpoint {
                 format!("not a checkpoint: {e}"),
             )
         })?;
-        if !matches!(header.format, Some(1 | FORMAT)) {
+        if !matches!(header.format, Some(1..=FORMAT)) {
             return Err(Error::input(
                 path,
                 None,

@@ -194,6 +194,15 @@ pub struct OutputOptions {
     /// once, besides founders and the types alive at the end and their ancestors; 0 keeps
     /// every type's body. Default [`crate::io::history::BODIES_FROM_PEAK`].
     pub bodies_from_peak: Option<u64>,
+    /// Every this many steps, a step-doubling estimate of the error of one step
+    /// ([`crate::dynamics::numerics::step_doubling`]: the live creature with a mouth of lowest
+    /// id, one step of h against two of h/2, on copies; it changes no result) into `census.csv`
+    /// and `summary.json`; none if absent.
+    #[serde(
+        deserialize_with = "crate::base::bounds::positive_count_opt",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub error_estimate_every: Option<u64>,
 }
 
 impl Scenario {

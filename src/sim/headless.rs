@@ -316,6 +316,28 @@ impl Simulation {
         crate::dynamics::stability::preflight(self.app.world_mut())
     }
 
+    /// What the numerics met so far ([`crate::dynamics::numerics::NumericsRecord`]).
+    pub fn numerics(&self) -> crate::dynamics::numerics::NumericsRecord {
+        self.world()
+            .get_resource::<crate::dynamics::numerics::NumericsRecord>()
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// A step-doubling estimate of the next step of the live creature with a mouth of lowest
+    /// id ([`crate::dynamics::numerics::step_doubling`]), added to the world's
+    /// [`crate::dynamics::numerics::NumericsRecord`]; the world's state is not changed.
+    pub fn estimate_step_error(&mut self) -> Option<crate::dynamics::numerics::StepDoubling> {
+        let estimate = crate::dynamics::numerics::step_doubling(self.world_mut())?;
+        if let Some(mut record) = self
+            .world_mut()
+            .get_resource_mut::<crate::dynamics::numerics::NumericsRecord>()
+        {
+            record.estimate(&estimate);
+        }
+        Some(estimate)
+    }
+
     /// A note when the splitting would run this world stable but inaccurate (damping too stiff
     /// for its step: see [`crate::dynamics::stability::stiff_damping_note`]).
     pub fn stiff_damping_note(&mut self) -> Option<String> {

@@ -108,6 +108,9 @@ impl Checkpoint {
             types: world.resource::<TypeRegistry>().types.clone(),
             type_count: Some(world.resource::<TypeRegistry>().count()),
             creatures,
+            numerics: world
+                .get_resource::<crate::dynamics::numerics::NumericsRecord>()
+                .copied(),
         }
     }
 
@@ -139,6 +142,14 @@ impl Checkpoint {
         for c in &self.creatures {
             spawn_saved(world, c);
         }
+        // A checkpoint from before the record (format 1 or 2): kept from here on.
+        world.insert_resource(
+            self.numerics
+                .unwrap_or(crate::dynamics::numerics::NumericsRecord {
+                    since: self.step,
+                    ..Default::default()
+                }),
+        );
         sim
     }
 }

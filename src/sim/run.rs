@@ -6,7 +6,7 @@
 //! | file | when | what |
 //! |---|---|---|
 //! | `summary.json` | always | see [`Summary`] |
-//! | `census.csv` | the world evolves | every `census_every` steps (and step 0) |
+//! | `census.csv` | the world evolves | every `census_every` steps (and step 0); its last three columns are the numerics of the interval since the row before ([`CENSUS_HEADER`]) |
 //! | `events.csv` | the world evolves | one row per capture |
 //! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
 //! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
@@ -25,6 +25,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::base::error::{Error, Result};
+use crate::dynamics::numerics::{NumericsRecord, NumericsSummary};
 use crate::evolution::reproduction::{EventLog, EvolutionCounters};
 use crate::evolution::species::TypeRegistry;
 use crate::io::checkpoint::Checkpoint;
@@ -98,6 +99,9 @@ pub struct Summary {
     /// Under the contest or tournament rule: captures by type, the winner and how it was decided.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contest: Option<crate::evolution::contest::ContestResult>,
+    /// What the numerics met: the largest stability numbers, substeps and stretch, against
+    /// their limits ([`crate::dynamics::numerics`]).
+    pub numerics: NumericsSummary,
     pub creatures: Vec<CreatureReport>,
 }
 
@@ -111,7 +115,15 @@ pub struct TopType {
     pub segments: usize,
 }
 
-const CENSUS_HEADER: &str =
+/// `census.csv`'s columns. The last three are of the interval since the row before: the
+/// longest segment met at the guard's shape tests, in its body's longest rest lengths (0 when
+/// no test ran), and the largest step-doubling difference and its ratio to the body's mean
+/// segment length (empty when no estimate was made: `error_estimate_every`).
+pub const CENSUS_HEADER: &str = "step,population,live_types,births,captures,placement_failures,top_type,top_count,max_stretch,step_error,step_error_ratio";
+
+/// The columns of `census.csv` before the numerics: a run of an earlier version resumed in
+/// its folder keeps its rows as they were.
+const CENSUS_HEADER_BEFORE: &str =
     "step,population,live_types,births,captures,placement_failures,top_type,top_count";
 const EVENTS_HEADER: &str =
     "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
@@ -124,14 +136,28 @@ fn census_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     let types = world.resource::<TypeRegistry>();
     let counters = EvolutionCounters::of(world);
     let (top, count) = types.most_numerous().unwrap_or((0, 0));
-    table.row(format_args!(
+    let row = format!(
         "{step},{population},{},{},{},{},{},{count}",
         types.live_types(),
         counters.births,
         counters.captures,
         counters.placement_failures + sim.placement_failures,
         top
-    ))
+    );
+    let (met, estimates) = sim
+        .world_mut()
+        .get_resource_mut::<NumericsRecord>()
+        .map(|mut r| r.take_interval())
+        .unwrap_or_default();
+    let (error, ratio) = if estimates.count > 0 {
+        (
+            estimates.difference.to_string(),
+            estimates.ratio.to_string(),
+        )
+    } else {
+        (String::new(), String::new())
+    };
+    table.row(format_args!("{row},{},{error},{ratio}", met.stretch))
 }
 
 fn positions_rows(table: &mut Table, sim: &mut Simulation) -> Result<()> {
@@ -444,11 +470,12 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             .then(|| Table::create(out.join(name), header, step_of, resumed.then_some(keep)))
             .transpose()
     };
+    let (now, before_numerics) = (csv_step(CENSUS_HEADER), csv_step(CENSUS_HEADER_BEFORE));
     let mut census = table(
         evolves,
         "census.csv",
         CENSUS_HEADER,
-        &csv_step(CENSUS_HEADER),
+        &|line: &str| now(line).or_else(|| before_numerics(line)),
         &upto,
     )?;
     let mut events = table(
@@ -511,10 +538,12 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let tournament = scenario
         .evolution
         .is_some_and(|e| e.rule == crate::io::scenario::Rule::Tournament);
+    let estimate_every = output.error_estimate_every;
     let cadences = [
         Some(census_every).filter(|_| evolves),
         output.record_every,
         output.checkpoint_every,
+        estimate_every,
     ];
     let bar = crate::io::progress::bar(total - resumed_from, options.quiet);
     let started = Instant::now();
@@ -561,6 +590,11 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         }
         if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
             drain_departed(t, b, &mut sim, keep_bodies)?;
+        }
+        if let Some(k) = estimate_every
+            && done % k == 0
+        {
+            sim.estimate_step_error();
         }
         if let Some(t) = census.as_mut()
             && done % census_every == 0
@@ -700,6 +734,13 @@ fn summarise(
                 rule == crate::io::scenario::Rule::Tournament,
             ),
         }),
+        numerics: NumericsSummary::of(
+            &sim.world()
+                .get_resource::<NumericsRecord>()
+                .copied()
+                .unwrap_or_default(),
+            scenario.physics.integrator,
+        ),
         creatures,
     }
 }
