@@ -366,6 +366,7 @@ fn a_resumed_run_ends_exactly_as_an_uninterrupted_one() {
         "population",
         "creatures",
         "most_numerous",
+        "numerics",
     ] {
         assert_eq!(a[key], b[key], "{key}");
     }

@@ -397,6 +397,17 @@ fn velocities_decay_monotonically_under_huge_friction() {
     let kicks = [DVec2::new(0.7, -0.4), DVec2::new(0.1, 0.3)];
     let (mut sim, e) = kicked(&desc, physics, &kicks);
     let mut last = f64::INFINITY;
+    let torus = Torus::default();
+    // The free point's angular momentum about the sticky one, (x₁ − x₀) × v₁: the spring's
+    // force (stiffness and damping) is along the segment, so it changes only as the sticky
+    // point moves; 1 × 0.3 − 0 × 0.1 = 0.3 at the start.
+    let spin = |sim: &Simulation| {
+        let p = sim.points_of(e);
+        torus
+            .minimum_image(p[1].position - p[0].position)
+            .perp_dot(p[1].velocity)
+    };
+    let mut spins = Vec::new();
     for step in 0..500 {
         sim.step(1);
         let points = sim.points_of(e);
@@ -408,8 +419,36 @@ fn velocities_decay_monotonically_under_huge_friction() {
         );
         last = speed;
         assert!(points[1].velocity.is_finite());
+        spins.push(spin(&sim));
     }
     assert!(sim.instability().is_none());
+    // Without substeps it moves 0.05 (h·λ = 10⁵: the exact damping wipes the sticky point's
+    // velocity every step, but the spring's kick still moves it by h²F/2m, where the model's
+    // point creeps at F/k_f). That slide, and the drift, fall as 1/substeps.
+    let drift = spins.iter().map(|s| (s - 0.3).abs()).fold(0.0, f64::max);
+    assert!(drift < 0.1, "{drift}");
+    let drift_with = |substeps| {
+        let (mut sim, _) = kicked(
+            &desc,
+            Physics {
+                substeps,
+                ..physics
+            },
+            &kicks,
+        );
+        let mut most: f64 = 0.0;
+        for _ in 0..500 {
+            sim.step(1);
+            most = most.max((spin(&sim) - 0.3).abs());
+        }
+        most
+    };
+    let (coarse, fine) = (drift_with(512), drift_with(4096));
+    assert!(
+        (coarse / fine / 8.0 - 1.0).abs() < 0.2,
+        "8 times the substeps: {coarse} / {fine}"
+    );
+    assert!(fine < 1e-4, "the angular momentum moved by {fine} of 0.3");
     // The whole body's kinetic energy decays too (every motion is damped).
     let both = Physics {
         base_damping: 1e6,
@@ -445,21 +484,47 @@ fn zero_length_segments_and_coincident_points_stay_finite() {
         sim.step(2000);
         assert!(sim.instability().is_none(), "{integrator:?}");
         assert!(all_finite(&sim, e), "{integrator:?}");
+        // The points start on a line, unkicked, so they stay on it, and every force is
+        // viscous but the springs': the body comes to rest where the springs balance. With
+        // point 2 at 0, point 1 at x₁ and point 0 at x₀ (the zero-length spring stretched by
+        // s = x₀ − x₁), equal stiffness: at point 1, s = x₁ − 1; at point 0, s = 1.2 − x₀; so
+        // s = 0.2/3, x₁ = 16/15, x₀ = 17/15. A zero-length spring that never pulled its
+        // coincident ends apart again (no force at zero length) would leave s = 0.2, the whole
+        // misfit taken by the 1.2 segment.
+        let p = sim.points_of(e);
+        let gap = |i: usize, j: usize| {
+            Torus::default()
+                .minimum_image(p[i].position - p[j].position)
+                .length()
+        };
+        for (i, j, want) in [(0, 1, 1.0 / 15.0), (1, 2, 16.0 / 15.0), (0, 2, 17.0 / 15.0)] {
+            assert!(
+                (gap(i, j) - want).abs() < 1e-6,
+                "{integrator:?}: points {i}–{j} are {} apart, not {want}",
+                gap(i, j)
+            );
+        }
     }
 }
 
 #[test]
-fn amplitudes_at_and_past_one_keep_every_number_finite() {
+fn amplitudes_at_and_past_one_swing_as_the_converged_reference_does() {
     // At a ≥ 1 the rest length reaches zero and below: the spring pulls its ends through each
-    // other.
+    // other. Every method stays stable and finite, and the segment swings as in the continuous
+    // model: the longest it gets over two cycles after 5,000 steps is within 3 % of RK4 with 16
+    // substeps (converged: with 32 it is within 0.1 % of that), the size of the first-order
+    // methods' position error at dt = 0.1 (a few hundredths of a segment length, README). The
+    // crawl itself is not resolved at dt = 0.1 at a ≥ 1 by any method (RK4 is 10–140 % off
+    // the reference's distance), so it is not compared.
     for amplitude in [0.99, 1.0, 1.5] {
         let mut desc = creature("ancestor");
         for s in &mut desc.segments {
             s.amplitude = amplitude;
         }
-        for integrator in Integrator::ALL {
+        let longest_swing = |integrator, substeps| {
             let physics = Physics {
                 integrator,
+                substeps,
                 ..Physics::default()
             };
             let (mut sim, e) = alone(&desc, original_ancestor_pose(&desc), physics);
@@ -475,6 +540,33 @@ fn amplitudes_at_and_past_one_keep_every_number_finite() {
                 .minimum_image(p[0].position - p[1].position)
                 .length();
             assert!(spread < 5.0, "a = {amplitude}, {integrator:?}: {spread}");
+            // The longest the segment gets over the next two cycles (f = 1: 2π/dt steps each).
+            let mut longest: f64 = 0.0;
+            for _ in 0..126 {
+                sim.step(1);
+                let p = sim.points_of(e);
+                let l = Torus::default()
+                    .minimum_image(p[0].position - p[1].position)
+                    .length();
+                longest = longest.max(l);
+            }
+            longest
+        };
+        let reference = longest_swing(Integrator::RungeKutta4, 16);
+        let finer = longest_swing(Integrator::RungeKutta4, 32);
+        assert!(
+            (reference - finer).abs() < 1e-3 * reference,
+            "a = {amplitude}: the reference is not converged: {reference} vs {finer}"
+        );
+        // Past its rest length's peak L(1 + a) by the swing's overshoot.
+        assert!(reference > 1.0 + amplitude, "a = {amplitude}: {reference}");
+        for integrator in Integrator::ALL {
+            let longest = longest_swing(integrator, 1);
+            assert!(
+                (longest - reference).abs() < 0.03 * reference,
+                "a = {amplitude}, {integrator:?}: the segment reaches {longest}, the reference \
+                 {reference}"
+            );
         }
     }
 }
@@ -523,11 +615,141 @@ fn oscillations_at_f_dt_pi_and_two_pi() {
     );
     let apart = (a[0].position - b[0].position).length();
     assert!(apart > 1e-3, "RK4 should see the oscillation: {apart}");
-    // f·dt = π: every method stays finite (checked in `run`).
+    // f·dt = π: every method stays finite and stable on the crawling ancestor (in `run`).
     let nyquist = with_frequency(std::f64::consts::PI / dt);
     for integrator in Integrator::ALL {
         run(&nyquist, integrator);
     }
+}
+
+/// A lone spring (two unit masses 1 apart, rest length L = 1, amplitude 0.2, phase 1/4 so that
+/// the drive starts at its peak), without friction or point damping, driven at frequency f, on
+/// the x axis: it stays on it, and its length x obeys μx'' = −k_s(x − L(1 + a sin θ)) − k_d x'
+/// (μ = 1/2). Returns its length at the ends of the last `keep` of `steps` steps.
+fn driven_spring(
+    f: f64,
+    integrator: Integrator,
+    substeps: u32,
+    steps: u64,
+    keep: usize,
+) -> Vec<f64> {
+    let mut s = segment(0, 1, 1.0);
+    s.amplitude = 0.2;
+    s.frequency = f;
+    s.phase = 0.25;
+    let desc = body(&[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)], vec![s]);
+    let physics = Physics {
+        friction: 0.0,
+        base_damping: 0.0,
+        integrator,
+        substeps,
+        ..Physics::default()
+    };
+    let (mut sim, e) = kicked(&desc, physics, &[]);
+    sim.step(steps - keep as u64);
+    let mut lengths = Vec::with_capacity(keep);
+    for _ in 0..keep {
+        sim.step(1);
+        let p = sim.points_of(e);
+        lengths.push(
+            Torus::default()
+                .minimum_image(p[0].position - p[1].position)
+                .length(),
+        );
+    }
+    assert!(sim.instability().is_none(), "{integrator:?}");
+    lengths
+}
+
+/// The driven spring of [`driven_spring`] in the continuous model, in its steady state: its
+/// length at time t, L + aLω² Im[e^{iθ(t)} / (ω² − f² + iγf)] with θ(t) = f·t + π/2, ω² = k_s/μ
+/// and γ = k_d/μ (an amplitude of ω²aL/√((ω² − f²)² + (γf)²) about L).
+fn driven_length(f: f64, t: f64) -> f64 {
+    let p = Physics::default();
+    let (omega2, gamma) = (p.stiffness / 0.5, p.damping / 0.5);
+    let (re, im) = (omega2 - f * f, gamma * f);
+    let theta = f * t + std::f64::consts::FRAC_PI_2;
+    1.0 + 0.2 * omega2 * (theta.sin() * re - theta.cos() * im) / (re * re + im * im)
+}
+
+/// The largest difference between `lengths` (the ends of the last of `steps` steps) and the
+/// continuous steady state, over the continuous amplitude.
+fn off_continuous(f: f64, steps: u64, lengths: &[f64]) -> f64 {
+    let p = Physics::default();
+    let (omega2, gamma) = (p.stiffness / 0.5, p.damping / 0.5);
+    let amplitude = omega2 * 0.2 / ((omega2 - f * f).powi(2) + (gamma * f).powi(2)).sqrt();
+    let first = steps - lengths.len() as u64 + 1;
+    lengths
+        .iter()
+        .enumerate()
+        .map(|(j, x)| (x - driven_length(f, (first + j as u64) as f64 * p.dt)).abs() / amplitude)
+        .fold(0.0, f64::max)
+}
+
+fn mean_and_amplitude(lengths: &[f64]) -> (f64, f64) {
+    let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
+    let amplitude = lengths.iter().map(|x| (x - mean).abs()).fold(0.0, f64::max);
+    (mean, amplitude)
+}
+
+#[test]
+fn a_spring_driven_at_f_dt_pi_aliases_as_each_method_predicts() {
+    // At f·dt = π and phase 1/4 the step-start drive alternates L(1 ± a). Semi-implicit Euler
+    // (v' = v + h(−ω²(x − r) − γv), x' = x + hv') then settles into x = L + X(−1)ⁿ with
+    // |X| = h²ω²aL / (4 − 2hγ − h²ω²); modified Euler (x' = x + h(v + v')/2) into a velocity
+    // that alternates while the length stays at L exactly (X = 0). The continuous answer
+    // (`driven_length`) is an oscillation of amplitude ω²aL/√((ω² − f²)² + (γf)²) about L,
+    // which RK4 with 8 substeps (h·f = π/8) follows within 1 % of that amplitude.
+    let p = Physics::default();
+    let (h, omega2, gamma) = (p.dt, p.stiffness / 0.5, p.damping / 0.5);
+    let f = std::f64::consts::PI / h;
+    let (mean, amplitude) =
+        mean_and_amplitude(&driven_spring(f, Integrator::SemiImplicitEuler, 1, 3000, 2));
+    let want = h * h * omega2 * 0.2 / (4.0 - 2.0 * h * gamma - h * h * omega2);
+    assert!(
+        (amplitude - want).abs() < 1e-9 * want.max(1.0) && (mean - 1.0).abs() < 1e-9,
+        "semi-implicit Euler: mean {mean}, amplitude {amplitude}, want 1 and {want}"
+    );
+    let (mean, amplitude) =
+        mean_and_amplitude(&driven_spring(f, Integrator::ModifiedEuler, 1, 3000, 2));
+    assert!(
+        amplitude < 1e-9 && (mean - 1.0).abs() < 1e-9,
+        "modified Euler: mean {mean}, amplitude {amplitude}, want 1 and 0"
+    );
+    let off = off_continuous(
+        f,
+        3000,
+        &driven_spring(f, Integrator::RungeKutta4, 8, 3000, 40),
+    );
+    assert!(
+        off < 0.01,
+        "RK4 is {off} of the amplitude off the continuous spring"
+    );
+}
+
+#[test]
+fn a_spring_driven_at_f_dt_two_pi_is_held_at_its_peak_by_the_euler_methods() {
+    // At f·dt = 2π the Euler methods see the drive at its peak every step: the spring settles
+    // at L(1 + a) = 1.2 and stays there. The continuous spring oscillates about L
+    // (`driven_length`): RK4 with 16 substeps (h·f = π/8) follows it within 1 % of its
+    // amplitude.
+    let f = std::f64::consts::TAU / Physics::default().dt;
+    for integrator in [Integrator::ModifiedEuler, Integrator::SemiImplicitEuler] {
+        let (mean, amplitude) = mean_and_amplitude(&driven_spring(f, integrator, 1, 3000, 10));
+        assert!(
+            (mean - 1.2).abs() < 1e-9 && amplitude < 1e-9,
+            "{integrator:?}: mean {mean}, amplitude {amplitude}, want 1.2 and 0"
+        );
+    }
+    let off = off_continuous(
+        f,
+        3000,
+        &driven_spring(f, Integrator::RungeKutta4, 16, 3000, 20),
+    );
+    assert!(
+        off < 0.01,
+        "RK4 is {off} of the amplitude off the continuous spring"
+    );
 }
 
 #[test]
@@ -1266,4 +1488,341 @@ fn the_splitting_takes_substeps_for_stiff_damping_and_says_when_it_has_none() {
     let out = stickyfeet(&["run", "t.ron", "--out", "t", "--quiet"], dir.path());
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+}
+
+// The record of the numerics met (`summary.json`'s `numerics`, census.csv's last columns), the
+// warning near a limit, and the step-doubling estimate.
+
+#[test]
+fn the_record_holds_the_numbers_met_at_the_substeps_used() {
+    // A triangle of masses m = 0.1, k_s = 100, k_d = 1: each point has two segments, so the
+    // body's bound is ω_max² = 2·2k_s/m = 4,000, and its damping 2·2k_d/m = 40. At dt = 0.1,
+    // dt·ω_max = 6.32 and dt·λ = 4: automatic substeps keep both within half of semi-implicit
+    // Euler's limit of 2, so ⌈6.32⌉ = 7 substeps, and h = dt/7.
+    let (m, k, kd) = (0.1, 100.0, 1.0);
+    let physics = Physics {
+        auto_substeps: true,
+        damping: kd,
+        ..quiet(Integrator::SemiImplicitEuler)
+    };
+    let (mut sim, _) = kicked(&triangle(m, k, kd), physics, &KICKS);
+    sim.step(100);
+    let record = sim.numerics();
+    let dt = physics.dt;
+    let substeps = (dt * (4.0 * k / m).sqrt()).ceil() as u32;
+    assert_eq!(substeps, 7);
+    assert_eq!((record.met.substeps_min, record.met.substeps_max), (7, 7));
+    let h = dt / f64::from(substeps);
+    let (h_omega, h_lambda) = (h * (4.0 * k / m).sqrt(), h * 4.0 * kd / m);
+    assert!((record.met.h_omega - h_omega).abs() < 1e-12, "{record:?}");
+    assert!((record.met.h_lambda - h_lambda).abs() < 1e-12, "{record:?}");
+    // Every step checked, the shape tested every 8th (steps 8, 16, …, 96).
+    assert_eq!((record.guard_steps, record.shape_checks), (100, 12));
+    assert_eq!(record.since, 0);
+}
+
+/// The longest segment of every creature of `sim` in its body's longest rest length (L·(1 + |a|)
+/// of its longest segment, a sensor's addition to a included, or a longer current rest length),
+/// found afresh.
+fn longest_stretch(sim: &mut Simulation) -> f64 {
+    use sticky_feet::body::Springs;
+    use sticky_feet::dynamics::oscillation::Oscillation;
+    let torus = *sim.world().resource::<Torus>();
+    let world = sim.world_mut();
+    let mut q = world.query::<(&Points, &Springs, &Oscillation)>();
+    let mut most: f64 = 0.0;
+    for (points, springs, oscillation) in q.iter(world) {
+        let rest = springs
+            .0
+            .iter()
+            .zip(oscillation.swings.iter())
+            .map(|(s, w)| {
+                s.drive
+                    .rest_length
+                    .max(w.length * (1.0 + w.amplitude.abs()))
+            })
+            .fold(0.0, f64::max);
+        for s in springs.0.iter() {
+            let d = torus
+                .minimum_image(points.0[s.a as usize].position - points.0[s.b as usize].position);
+            if rest > 0.0 {
+                most = most.max(d.length() / rest);
+            }
+        }
+    }
+    most
+}
+
+#[test]
+fn the_record_of_a_world_is_what_its_shape_tests_saw() {
+    // The lone-ancestor world, seed 3: its stretch recomputed by brute force after every 8th
+    // step (when the guard's shape test runs) is the record's, and its numbers are the
+    // ancestor's: mass 1, k_s = 5 on its one segment (h·ω_max = 0.1·√(2·5)) and sticky points
+    // damped at c + k_f = 10.5 (h·λ = 1.05), until a mutation adds segments.
+    let mut loaded = scenario("lone_ancestor");
+    loaded.scenario.seed = 3;
+    let mut sim = Simulation::from_scenario(&loaded);
+    let mut most: f64 = 0.0;
+    for _ in 0..250 {
+        sim.step(8);
+        most = most.max(longest_stretch(&mut sim));
+    }
+    let record = sim.numerics();
+    assert!(
+        (record.met.stretch - most).abs() < 1e-12 * most,
+        "{} vs {most}",
+        record.met.stretch
+    );
+    // Its segment swings between L(1 − a) and L(1 + a) = 1.2 and lags its rest length: it
+    // stays within its longest rest length but not much below it.
+    assert!((0.8..1.25).contains(&most), "{most}");
+    assert!(
+        (record.met.stretch_of_limit - most / 6.0).abs() < 1e-12,
+        "{record:?}"
+    );
+    assert!(
+        (record.met.h_lambda - 1.05).abs() < 1e-12,
+        "{}",
+        record.met.h_lambda
+    );
+    assert!(record.met.h_omega >= 0.1 * 10f64.sqrt() - 1e-15);
+    assert_eq!((record.guard_steps, record.shape_checks), (2000, 250));
+}
+
+#[test]
+fn a_run_that_comes_near_a_limit_says_so_at_its_end() {
+    // The lone-ancestor world at dt = 0.16: its sticky points damp at h·λ = 0.16 × 10.5 =
+    // 1.68, 84 % of modified Euler's limit of 2 (the preflight accepts it): a warning. At
+    // dt = 0.15, 0.15 × 10.5 = 1.575 (79 %): none.
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (dt, warns) in [("0.16", true), ("0.15", false)] {
+        let file = format!("near_{dt}.ron");
+        std::fs::write(
+            dir.path().join(&file),
+            lone_ancestor_with(&format!("(dt: {dt})")),
+        )
+        .expect("write");
+        let out = format!("out_{dt}");
+        let o = stickyfeet(
+            &["run", &file, "--steps", "400", "--out", &out, "--quiet"],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = stderr(&o);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(&out).join("summary.json")).expect("read"),
+        )
+        .expect("json");
+        let n = &summary["numerics"];
+        let dt: f64 = dt.parse().expect("dt");
+        let h_lambda = n["h_lambda_max"].as_f64().expect("h_lambda_max");
+        assert!((h_lambda - dt * 10.5).abs() < 1e-12, "{n}");
+        assert!((n["h_lambda_of_limit"].as_f64().expect("ratio") - dt * 10.5 / 2.0).abs() < 1e-12);
+        assert_eq!(n["h_lambda_limit"], 2.0);
+        assert_eq!(n["steps_checked"], 400);
+        assert_eq!(n["shape_checks"], 50);
+        assert_eq!(n["warn_from"], 0.8);
+        if warns {
+            assert!(
+                text.contains(&format!(
+                    "warning: {file}: the run came within 80 % of a limit: h·λ reached 1.68 (84 % of the stability limit 2)"
+                )),
+                "{text}"
+            );
+            assert_eq!(
+                text.lines().filter(|l| l.starts_with("warning:")).count(),
+                1
+            );
+        } else {
+            assert!(!text.contains("warning:"), "{text}");
+        }
+    }
+}
+
+#[test]
+fn a_resumed_run_keeps_the_record_and_census_of_an_uninterrupted_one() {
+    // Checkpoints at step 1,300, between census rows (every 500) and between shape tests
+    // (every 8): the running maxima of the interval and of the run come from the checkpoint.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let s = scenario_file("lone_ancestor.ron");
+    let common = [
+        "--census-every",
+        "500",
+        "--error-estimate-every",
+        "250",
+        "--quiet",
+    ];
+    let run = |args: &[&str]| {
+        let mut all: Vec<&str> = args.to_vec();
+        all.extend_from_slice(&common);
+        // A resumed run has the checkpoint's seed.
+        if !args.contains(&"--resume") {
+            all.extend_from_slice(&["--seed", "3"]);
+        }
+        let o = stickyfeet(&all, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run(&["run", &s, "--steps", "3000", "--out", "straight"]);
+    run(&[
+        "run",
+        &s,
+        "--steps",
+        "1300",
+        "--checkpoint-every",
+        "1300",
+        "--out",
+        "resumed",
+    ]);
+    let ckpt = dir.path().join("resumed/checkpoints/step_0000001300.json");
+    let ckpt = ckpt.to_str().expect("utf-8");
+    run(&["run", "--resume", ckpt, "--steps", "3000"]);
+    // The same run on 3 threads, and without the estimates.
+    run(&[
+        "run",
+        &s,
+        "--steps",
+        "3000",
+        "--threads",
+        "3",
+        "--out",
+        "threads",
+    ]);
+    let plain = stickyfeet(
+        &[
+            "run",
+            &s,
+            "--seed",
+            "3",
+            "--steps",
+            "3000",
+            "--census-every",
+            "500",
+            "--quiet",
+            "--out",
+            "plain",
+        ],
+        dir.path(),
+    );
+    assert!(plain.status.success(), "{}", stderr(&plain));
+    let read = |run: &str, file: &str| {
+        std::fs::read_to_string(dir.path().join(run).join(file)).expect("output file")
+    };
+    let summary = |run: &str| -> serde_json::Value {
+        serde_json::from_str(&read(run, "summary.json")).expect("json")
+    };
+    let straight = summary("straight");
+    for other in ["resumed", "threads"] {
+        assert_eq!(straight["numerics"], summary(other)["numerics"], "{other}");
+        assert!(
+            read("straight", "census.csv") == read(other, "census.csv"),
+            "{other}"
+        );
+    }
+    // The estimates change nothing of the run.
+    assert_eq!(straight["state_hash"], summary("plain")["state_hash"]);
+    let n = &straight["numerics"];
+    assert_eq!(n["step_error_estimates"], 12);
+    assert_eq!(summary("plain")["numerics"]["step_error_estimates"], 0);
+    assert!(summary("plain")["numerics"]["step_error_max"].is_null());
+    // Every census row after the first has a stretch, and an estimate (every 250 steps: two
+    // per row); the first row has neither.
+    let census = read("straight", "census.csv");
+    let header = census.lines().next().expect("header");
+    assert!(
+        header.ends_with(",top_count,max_stretch,step_error,step_error_ratio"),
+        "{header}"
+    );
+    let rows: Vec<Vec<&str>> = census
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 7);
+    assert_eq!(&rows[0][8..], ["0", "", ""]);
+    let mut most: f64 = 0.0;
+    for row in &rows[1..] {
+        let stretch: f64 = row[8].parse().expect("stretch");
+        let error: f64 = row[9].parse().expect("step error");
+        assert!(stretch > 0.8 && error > 0.0, "{row:?}");
+        most = most.max(stretch);
+    }
+    assert_eq!(most, n["stretch_max"].as_f64().expect("stretch_max"));
+    // A checkpoint of format 2 (before the record) still resumes: its record starts there.
+    let mut old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(ckpt).expect("read")).expect("json");
+    assert_eq!(old["format"], 3);
+    old["format"] = 2.into();
+    old.as_object_mut().expect("object").remove("numerics");
+    std::fs::write(dir.path().join("old.json"), old.to_string()).expect("write");
+    run(&[
+        "run", "--resume", "old.json", "--steps", "3000", "--out", "from_old",
+    ]);
+    let from_old = summary("from_old");
+    assert_eq!(from_old["state_hash"], straight["state_hash"]);
+    assert_eq!(from_old["numerics"]["since_step"], 1300);
+    assert_eq!(from_old["numerics"]["steps_checked"], 1700);
+}
+
+#[test]
+fn the_step_doubling_estimate_takes_the_runs_own_step_on_copies() {
+    let mut loaded = scenario("lone_ancestor");
+    loaded.scenario.seed = 3;
+    let mut sim = Simulation::from_scenario(&loaded);
+    sim.step(777);
+    let before = sim.state_hash();
+    let estimate = sim.estimate_step_error().expect("an estimate");
+    assert_eq!(sim.state_hash(), before, "the estimate changed the world");
+    assert_eq!(estimate.step, 777);
+    // The ancestor (id 0, the only creature with a mouth so far).
+    assert_eq!(estimate.creature, 0);
+    assert_eq!(estimate.substeps, 1);
+    sim.step(1);
+    let (e, _) = sim
+        .creatures()
+        .into_iter()
+        .find(|(_, c)| c.id == 0)
+        .expect("the ancestor");
+    let now: Vec<DVec2> = sim.points_of(e).iter().map(|p| p.position).collect();
+    assert_eq!(
+        now, estimate.once,
+        "the estimate's step at h is the run's own, bit for bit"
+    );
+    assert_eq!(estimate.size, 1.0);
+    assert!(
+        estimate.difference > 0.0 && estimate.difference < 1e-3,
+        "{estimate:?}"
+    );
+    assert_eq!(sim.numerics().estimates.count, 1);
+}
+
+#[test]
+fn the_step_doubling_difference_shrinks_with_the_methods_local_order() {
+    // One step of a method of order p has a local error C·h^(p+1); step doubling measures
+    // (1 − 2^−p)·C·h^(p+1), so halving dt divides it by 2^(p+1): by 4 for semi-implicit Euler
+    // (p = 1), by 8 for velocity Verlet (p = 2) and by 32 for RK4 (p = 4), on the smooth
+    // problem (the kicked triangle, no friction switches).
+    for (integrator, order) in [
+        (Integrator::SemiImplicitEuler, 1),
+        (Integrator::VelocityVerlet, 2),
+        (Integrator::RungeKutta4, 4),
+    ] {
+        let difference = |dt: f64| {
+            let physics = Physics {
+                dt,
+                damping: 0.5,
+                ..quiet(integrator)
+            };
+            let (mut sim, _) = kicked(&triangle(1.0, 5.0, 0.5), physics, &KICKS);
+            // From the state at t = 0.5, away from the rest shape.
+            sim.step((0.5 / dt).round() as u64);
+            sim.estimate_step_error().expect("an estimate").difference
+        };
+        let (coarse, fine) = (difference(0.1), difference(0.05));
+        let ratio = coarse / fine;
+        let want = 2f64.powi(order + 1);
+        assert!(
+            (ratio / want - 1.0).abs() < 0.2,
+            "{integrator:?}: {coarse} / {fine} = {ratio}, want {want}"
+        );
+    }
 }

@@ -29,11 +29,14 @@ fn busy_world() -> Simulation {
 fn any_number_of_threads_gives_the_same_bits() {
     let mut hashes = Vec::new();
     let mut captures = Vec::new();
+    let mut records = Vec::new();
     for threads in [1, 2, 3, 5] {
         let mut sim = busy_world();
         on_threads(&mut sim, threads);
         sim.step(3000);
         hashes.push(sim.state_hash());
+        // The numerics met, maxima over bodies split among the threads: the same bits.
+        records.push(sim.numerics());
         captures.push(
             sim.world()
                 .resource::<sticky_feet::evolution::reproduction::EvolutionCounters>()
@@ -46,6 +49,8 @@ fn any_number_of_threads_gives_the_same_bits() {
     );
     assert!(hashes.iter().all(|&h| h == hashes[0]), "{hashes:x?}");
     assert!(captures.iter().all(|&c| c == captures[0]), "{captures:?}");
+    assert!(records[0].met.stretch > 0.0, "{:?}", records[0]);
+    assert!(records.iter().all(|r| *r == records[0]), "{records:?}");
 }
 
 /// The grid and capture stages read each heart and mouth from the paths the body pass leaves
@@ -102,6 +107,7 @@ fn a_resumed_world_on_other_threads_ends_in_the_same_state() {
     let mut straight = busy_world();
     straight.step(2000);
     let want = straight.state_hash();
+    let record = straight.numerics();
 
     let mut first = busy_world();
     on_threads(&mut first, 2);
@@ -113,6 +119,9 @@ fn a_resumed_world_on_other_threads_ends_in_the_same_state() {
     resumed.step(900);
     assert_eq!(resumed.steps_done(), 2000);
     assert_eq!(resumed.state_hash(), want);
+    // The running maxima, checked at step 1,104 before the checkpoint and 1,112 after it,
+    // continue from the checkpoint's.
+    assert_eq!(resumed.numerics(), record);
 }
 
 #[test]
