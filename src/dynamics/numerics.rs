@@ -5,10 +5,12 @@
 //! estimate of one body's error per step ([`step_doubling`]).
 //!
 //! The numbers are those of [`crate::dynamics::stability`], met at the guard's shape tests
-//! (every [`crate::dynamics::stability::SHAPE_CHECK_EVERY`] steps) for every body alive then: h·ω_max by the body's bound and
-//! h·λ of its strongest damping ([`crate::dynamics::stability::body_numbers`], with h = dt/substeps the step actually used,
-//! full point friction for a body whose segments can make a point stick, none otherwise, as the
-//! preflight counts them), and the longest segment against its body's longest rest length and
+//! (every [`crate::dynamics::stability::SHAPE_CHECK_EVERY`] steps) for every body alive then:
+//! h·ω_max by the body's bound and h·λ of its strongest damping
+//! ([`crate::dynamics::stability::body_numbers`], with h = dt/substeps the step actually used,
+//! and full point friction k_f for a body one of whose segments (with its sensor's addition)
+//! can make a point stick, none otherwise, as the preflight counts a body that cannot stick),
+//! and the longest segment against its body's longest rest length and
 //! against the guard's stretch limit ([`Shape`]). Each is a maximum over bodies and checks, so
 //! it depends neither on the order of the ECS tables nor on the threads; a checkpoint holds the
 //! record, so a resumed run reports what an uninterrupted one does.
