@@ -47,9 +47,10 @@ pub struct Checkpoint {
     #[serde(default)]
     pub type_count: Option<u32>,
     pub creatures: Vec<SavedCreature>,
-    /// What the run's numerics met up to here (format 3; none before).
+    /// What the run's numerics met up to here (format 3; none before). Boxed: it is most of a
+    /// checkpoint's size outside its lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub numerics: Option<crate::dynamics::numerics::NumericsRecord>,
+    pub numerics: Option<Box<crate::dynamics::numerics::NumericsRecord>>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).

@@ -110,7 +110,7 @@ impl Checkpoint {
             creatures,
             numerics: world
                 .get_resource::<crate::dynamics::numerics::NumericsRecord>()
-                .copied(),
+                .map(|r| Box::new(*r)),
         }
     }
 
@@ -143,13 +143,12 @@ impl Checkpoint {
             spawn_saved(world, c);
         }
         // A checkpoint from before the record (format 1 or 2): kept from here on.
-        world.insert_resource(
-            self.numerics
-                .unwrap_or(crate::dynamics::numerics::NumericsRecord {
-                    since: self.step,
-                    ..Default::default()
-                }),
-        );
+        world.insert_resource(self.numerics.as_deref().copied().unwrap_or(
+            crate::dynamics::numerics::NumericsRecord {
+                since: self.step,
+                ..Default::default()
+            },
+        ));
         sim
     }
 }
