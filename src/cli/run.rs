@@ -6,7 +6,7 @@ use sticky_feet::base::error::{Error, Result};
 use sticky_feet::io::checkpoint::Checkpoint;
 use sticky_feet::io::output::RUN_PICTURES;
 use sticky_feet::io::population::LoadedScenario;
-use sticky_feet::sim::run::{RunOptions, Start, execute};
+use sticky_feet::sim::run::{DrawPictures, RunOptions, Start, execute};
 
 pub struct Overrides {
     pub steps: Option<u64>,
@@ -54,7 +54,9 @@ impl How {
             overwrite: self.force,
             quiet: self.quiet,
             threads: self.threads,
-            pictures: self.pictures,
+            pictures: self
+                .pictures
+                .then_some(sticky_feet::pictures::run_report::draw_run_pictures as DrawPictures),
         }
     }
 }

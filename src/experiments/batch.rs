@@ -156,7 +156,7 @@ pub fn run_batch(
                         quiet: true,
                         // One world per worker, one thread per world.
                         threads: 1,
-                        pictures: false,
+                        pictures: None,
                     };
                     if let Err(e) = execute(Start::Fresh(one), &options) {
                         if let Ok(mut f) = failure.lock() {

@@ -204,7 +204,7 @@ fn encounter(
             overwrite: true,
             quiet: true,
             threads: 1,
-            pictures: false,
+            pictures: None,
         };
         execute(Start::Fresh(loaded), &options)?;
     }

@@ -25,23 +25,16 @@ use crate::pictures::gallery::{GalleryOptions, draw_gallery, entries_of_run, gal
 use crate::pictures::render::{RenderOptions, draw_scene};
 use crate::pictures::run_plots::{run_charts, thousands};
 use crate::pictures::scene::Scene;
-use crate::sim::run::Summary;
+use crate::sim::run::{DrawnPictures, Summary};
 
 /// Types a run's gallery shows.
 pub const GALLERY_TOP: usize = 10;
 
-/// What [`draw_run_pictures`] wrote, and what it could not draw (picture, why).
-#[derive(Debug, Default)]
-pub struct RunPictures {
-    pub written: Vec<PathBuf>,
-    pub skipped: Vec<(String, String)>,
-}
-
 /// Draws the pictures of the run being finished in `dir` (its tables complete, `last` its last
 /// checkpoint, `summary` what its `summary.json` will say) into `dir`.
-pub fn draw_run_pictures(dir: &Path, summary: &Summary, last: &Checkpoint) -> RunPictures {
-    let mut out = RunPictures::default();
-    let keep = |out: &mut RunPictures, name: &str, result: Result<()>| match result {
+pub fn draw_run_pictures(dir: &Path, summary: &Summary, last: &Checkpoint) -> DrawnPictures {
+    let mut out = DrawnPictures::default();
+    let keep = |out: &mut DrawnPictures, name: &str, result: Result<()>| match result {
         Ok(()) => out.written.push(dir.join(name)),
         Err(e) => out.skipped.push((name.to_string(), e.to_string())),
     };

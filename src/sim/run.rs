@@ -12,7 +12,7 @@
 //! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
 //! | `checkpoints/step_NNNNNNNNNN.json` | at the end, and every `checkpoint_every` | the whole state |
-//! | `world.png`, `lineage.png`, `captures.png`, `speed.png`, `gallery.png`, `report.html` | at the end, with [`RunOptions::pictures`] | [`crate::pictures::run_report`] |
+//! | `world.png`, `lineage.png`, `captures.png`, `speed.png`, `gallery.png`, `report.html` | at the end, with [`RunOptions::pictures`] | `pictures::run_report` |
 //!
 //! A resumed run writing into the folder of the run it resumes keeps the rows of its tables up
 //! to the checkpoint and continues them, so the folder ends as an uninterrupted run's would.
@@ -57,11 +57,23 @@ pub struct RunOptions {
     /// Threads the stages of this world may use (0: one per core). The results do not depend
     /// on it.
     pub threads: usize,
-    /// Draw the run's pictures into its folder at the end ([`crate::io::output::RUN_PICTURES`];
-    /// with the `pictures` feature): `stickyfeet run` and `contest` do, unless `--no-pictures`;
-    /// the runs of a batch, a tournament and a replication do not. Either way, pictures of an
-    /// earlier state of the run (a resume) do not stay.
-    pub pictures: bool,
+    /// Draws the run's pictures into its folder at the end ([`crate::io::output::RUN_PICTURES`]):
+    /// `stickyfeet run` and `contest` pass `pictures::run_report::draw_run_pictures`, unless
+    /// `--no-pictures`; the runs of a batch, a tournament and a replication pass none. (A
+    /// function passed in, so that this layer does not import the pictures above it.) Either
+    /// way, pictures of an earlier state of the run (a resume) do not stay.
+    pub pictures: Option<DrawPictures>,
+}
+
+/// Draws a finished run's pictures into its folder (`dir`; its tables complete, the last
+/// checkpoint, what its `summary.json` will say).
+pub type DrawPictures = fn(&Path, &Summary, &Checkpoint) -> DrawnPictures;
+
+/// What a [`DrawPictures`] wrote, and what it could not draw (picture, why).
+#[derive(Debug, Default)]
+pub struct DrawnPictures {
+    pub written: Vec<PathBuf>,
+    pub skipped: Vec<(String, String)>,
 }
 
 /// `summary.json`.
@@ -661,23 +673,18 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let summary = summarise(&mut sim, &scenario, &scenario_file, resumed_from, wall);
     // Drawn from the files and the last checkpoint, after the world's last step (and before the
     // summary, so that a folder with a summary holds its pictures).
-    #[cfg(feature = "pictures")]
-    let pictures = if options.pictures {
-        let drawn = crate::pictures::run_report::draw_run_pictures(out, &summary, &last);
-        for (name, why) in &drawn.skipped {
-            eprintln!(
-                "warning: {}: not drawn: {why}",
-                options.out.join(name).display()
-            );
+    let pictures = match options.pictures {
+        Some(draw) => {
+            let drawn = draw(out, &summary, &last);
+            for (name, why) in &drawn.skipped {
+                eprintln!(
+                    "warning: {}: not drawn: {why}",
+                    options.out.join(name).display()
+                );
+            }
+            drawn.written
         }
-        drawn.written
-    } else {
-        Vec::new()
-    };
-    #[cfg(not(feature = "pictures"))]
-    let pictures: Vec<PathBuf> = {
-        let _ = last;
-        Vec::new()
+        None => Vec::new(),
     };
     crate::io::output::remove_stale_pictures(out, &pictures)?;
     let json = serde_json::to_vec_pretty(&summary)
