@@ -151,14 +151,17 @@ impl PointGrid {
 
     /// Whether `f` returns true for one of the runs of entries `a..b` (consecutive cells of one
     /// row) that cover the cells within `radius` of `p`, in row order, stopping at the first.
-    #[inline]
+    /// Always inlined: so that `f`'s loop over the entries keeps what it gathers in registers
+    /// (out of line, a sensor's full reading cost a fifth more instructions).
+    #[inline(always)]
     fn any_run_near(&self, p: DVec2, radius: f64, mut f: impl FnMut(usize, usize) -> bool) -> bool {
         if self.entries.is_empty() {
             return false;
         }
         let (cx, cy) = self.cell_coords(p);
         // Rings of cells each side: ⌈r / cell⌉, at least 1 (without a call to `ceil`).
-        let rings = |r: f64, cell: f64, n: usize| -> (usize, usize) {
+        #[inline(always)]
+        fn rings(r: f64, cell: f64, n: usize) -> (usize, usize) {
             if r <= cell {
                 // The common case (cells are at least the largest sensor's radius): one ring,
                 // as below for q ≤ 1, without the division.
@@ -174,7 +177,7 @@ impl PointGrid {
             } else {
                 (2 * k + 1, k)
             }
-        };
+        }
         let (wx, kx) = rings(radius, self.cell.x, self.nx);
         let (wy, ky) = rings(radius, self.cell.y, self.ny);
         // The window's first column and row, wrapped (no integer division: kx < nx, ky < ny).

@@ -424,34 +424,25 @@ pub fn sense(
         bodies.iter_mut(),
         &mut scratch,
         |(own, points, segments, sensors, mut probes, mut readings), out: &mut SensingScratch| {
-            let rebuilt = sensors.is_changed() || segments.is_changed();
-            if rebuilt {
-                *probes = SensorProbes::of(&sensors, &segments, &readings, points.0.len());
-            }
-            if probes.0.is_empty() {
-                return;
-            }
-            if afresh || rebuilt {
+            if sensors.is_changed() || segments.is_changed() {
+                rebuild_probes(&mut probes, &sensors, &segments, &readings, points, out);
+            } else if afresh {
                 out.reach = probes.widest(out.reach);
             }
-            let points = &points.0[..];
-            for probe in probes.bypass_change_detection().0.iter_mut() {
-                let before = probe.memo.value;
-                // The common case, a kept reading that still holds with no part come or gone
-                // near it, on a short path inlined into the loop; everything else out of line.
-                if !moved && probe.memo.holds() && !changes_near(near, probe) {
-                    if !reader.still_holds(probe, points) {
-                        reader.read(probe, points, own);
-                    }
-                } else {
-                    reader.update(probe, points, own, moved, near, arrivals, departures);
-                }
-                if probe.memo.value != before
-                    && let Some(r) = readings.0.get_mut(probe.segment as usize)
-                {
-                    *r = probe.memo.value;
-                }
+            let probes = &mut probes.bypass_change_detection().0[..];
+            if probes.is_empty() {
+                return;
             }
+            reader.sense_creature(
+                probes,
+                &points.0,
+                own,
+                &mut readings,
+                moved,
+                near,
+                arrivals,
+                departures,
+            );
         },
     );
     let mut widest = if afresh {
@@ -467,6 +458,23 @@ pub fn sense(
         s.reach = SensorReach::default();
     }
     *reach = widest;
+}
+
+/// Rebuilds the probes of a creature whose sensors or segments changed (its last readings kept,
+/// none of them held), and widens `out`'s reach with them. Out of line: rare, and the loop over
+/// the creatures should not carry its frame.
+#[cold]
+#[inline(never)]
+fn rebuild_probes(
+    probes: &mut Mut<SensorProbes>,
+    sensors: &Sensors,
+    segments: &Segments,
+    readings: &SensorReadings,
+    points: &Points,
+    out: &mut SensingScratch,
+) {
+    **probes = SensorProbes::of(sensors, segments, readings, points.0.len());
+    out.reach = probes.widest(out.reach);
 }
 
 /// Whether a heart or mouth of the kind `probe` senses came or went near its kept reading's
@@ -486,6 +494,42 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// Reads the sensors of creature `own` (its `probes`, on its `points`) for this step, and
+    /// writes each reading that changed into `readings`. The common case (a kept reading that
+    /// still holds, no part come or gone near it) inlined into the loop over the probes,
+    /// everything else out of line; the loop itself out of line, so that the one over the
+    /// creatures is small enough to be the ECS's own (no record of each creature's components
+    /// built in memory for a call).
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn sense_creature(
+        &self,
+        probes: &mut [SensorProbe],
+        points: &[PointState],
+        own: Entity,
+        readings: &mut Mut<SensorReadings>,
+        moved: bool,
+        near: &[ChangeMarks; 2],
+        arrivals: &[(SensedPart, DVec2)],
+        departures: &[(SensedPart, DVec2)],
+    ) {
+        for probe in probes.iter_mut() {
+            let before = probe.memo.value;
+            if !moved && probe.memo.holds() && !changes_near(near, probe) {
+                if !self.still_holds(probe, points) {
+                    self.read(probe, points, own);
+                }
+            } else {
+                self.update(probe, points, own, moved, near, arrivals, departures);
+            }
+            if probe.memo.value != before
+                && let Some(r) = readings.0.get_mut(probe.segment as usize)
+            {
+                *r = probe.memo.value;
+            }
+        }
+    }
+
     /// What the loop over the probes does for one that did not take the short path: forgets
     /// its reading if parts moved, checks it against the parts that came and went near it,
     /// keeps it if it still holds, or reads it in full. Out of line, so that the short path's
@@ -515,7 +559,7 @@ impl Reader<'_> {
 
     /// Whether the kept reading of `probe` (one that [`SensorMemo::holds`]) still holds at
     /// this step's positions of its creature's `points`.
-    #[inline]
+    #[inline(always)]
     fn still_holds(&self, probe: &SensorProbe, points: &[PointState]) -> bool {
         let Some((_, travel)) = self.sensed(probe) else {
             return false;
