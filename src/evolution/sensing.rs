@@ -497,9 +497,10 @@ impl Reader<'_> {
     /// Reads the sensors of creature `own` (its `probes`, on its `points`) for this step, and
     /// writes each reading that changed into `readings`. The common case (a kept reading that
     /// still holds, no part come or gone near it) inlined into the loop over the probes,
-    /// everything else out of line; the loop itself out of line, so that the one over the
-    /// creatures is small enough to be the ECS's own (no record of each creature's components
-    /// built in memory for a call).
+    /// everything else out of line; the loop itself out of line, so that the closure over the
+    /// creatures is small enough to be inlined into the ECS's own loop (callgrind, seed 3 from
+    /// step 1,000,000: the sensing stage 8 % fewer instructions than with the loop inlined and
+    /// `still_holds` out of line).
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
     fn sense_creature(
