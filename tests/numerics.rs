@@ -918,7 +918,7 @@ fn an_undamped_body_is_stopped_as_it_stretches_not_when_it_is_garbage() {
 
 #[test]
 fn the_stretch_test_stops_a_segment_past_six_times_the_longest_rest_length() {
-    use sticky_feet::dynamics::stability::{STRETCH_LIMIT, shape_fault};
+    use sticky_feet::dynamics::stability::{STRETCH_LIMIT, shape_check};
     assert_eq!(STRETCH_LIMIT, 6.0);
     let desc = body(
         &[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0), (2.0, 0.0, 1.0)],
@@ -942,7 +942,7 @@ fn the_stretch_test_stops_a_segment_past_six_times_the_longest_rest_length() {
             .get::<sticky_feet::body::Springs>(e)
             .map(|s| s.0.to_vec())
             .unwrap_or_default();
-        shape_fault(&torus, &points, &springs, &[], false)
+        shape_check(&torus, &points, &springs, &[], false).fault
     };
     assert_eq!(stretched(5.9), None);
     match stretched(6.1).map(|f| f.kind) {
@@ -987,7 +987,10 @@ fn the_stretch_test_stops_a_segment_past_six_times_the_longest_rest_length() {
             ..Default::default()
         },
     };
-    match shape_fault(&small, &points, &[spring], &[], false).map(|f| f.kind) {
+    match shape_check(&small, &points, &[spring], &[], false)
+        .fault
+        .map(|f| f.kind)
+    {
         Some(FaultKind::Stretched { limit, world, .. }) => {
             assert!(world && (limit - 2.0).abs() < 1e-12, "{limit}");
         }

@@ -69,21 +69,19 @@ pub fn pictures_line(out: &Path) -> String {
         .copied()
         .filter(|n| out.join(n).is_file())
         .collect();
-    match there.iter().position(|&n| n == "report.html") {
-        Some(k) => {
-            let mut rest = there.clone();
-            rest.remove(k);
-            format!(
-                "pictures: {} (shows {})",
-                out.join("report.html").display(),
-                rest.join(", ")
-            )
-        }
-        None => format!(
+    if there.contains(&"report.html") {
+        let shown: Vec<&str> = there.into_iter().filter(|&n| n != "report.html").collect();
+        format!(
+            "pictures: {} (shows {})",
+            out.join("report.html").display(),
+            shown.join(", ")
+        )
+    } else {
+        format!(
             "draw its last step: stickyfeet render {} --out {}",
             out.display(),
             out.join("world.png").display()
-        ),
+        )
     }
 }
 

@@ -30,7 +30,7 @@ use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::{
     BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, Points, SegmentDrive, Segments,
-    SensorReadings, Sensors, Springs, Travel, modulation_of,
+    SensorReadings, Sensors, Springs, Travel,
 };
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, step_body};
@@ -186,8 +186,9 @@ pub fn step_bodies(
                         swings,
                         undamped(physics_ref, springs),
                     );
-                    // Point friction counts where a segment can make a point stick (as in the
-                    // preflight).
+                    // Point friction counts where a segment's swing (its sensor's addition
+                    // included) can make a point stick now; the preflight, before any reading,
+                    // counts every segment with friction or a sensor.
                     let sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
                     let friction = if sticks { physics_ref.friction } else { 0.0 };
                     let (h_omega, h_lambda) = body_numbers(
@@ -313,13 +314,9 @@ pub fn refresh_bodies(
             || readings.is_changed()
         {
             oscillation.swings.clear();
-            oscillation.swings.extend(
-                segments
-                    .0
-                    .iter()
-                    .enumerate()
-                    .map(|(k, s)| Swing::of(s, modulation_of(&sensors, &readings, k))),
-            );
+            oscillation
+                .swings
+                .extend(Swing::all_of(&segments, &sensors, &readings));
         }
     }
     moved.0 = others_moved;

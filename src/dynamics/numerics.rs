@@ -306,25 +306,14 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &Frictions,
         &Segments,
         &Springs,
-        Option<&Sensors>,
-        Option<&SensorReadings>,
+        &Sensors,
+        &SensorReadings,
         &Organs,
     )>();
     let (creature, points, frictions, segments, springs, sensors, readings, _) = query
         .iter(world)
         .min_by_key(|b| (b.7.mouth.is_none(), b.0.id))?;
-    let swings: Vec<Swing> = segments
-        .0
-        .iter()
-        .enumerate()
-        .map(|(k, s)| {
-            let modulation = match (sensors, readings) {
-                (Some(sensors), Some(readings)) => crate::body::modulation_of(sensors, readings, k),
-                _ => [0.0; 3],
-            };
-            Swing::of(s, modulation)
-        })
-        .collect();
+    let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
     // The rolling sin/cos are a function of (segment, step, dt) alone: starting them afresh
     // gives the stage's bits.
     let mut oscillators = vec![Oscillator::UNSET; swings.len()];

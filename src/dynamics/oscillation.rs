@@ -12,7 +12,9 @@ use bevy_ecs::prelude::*;
 
 use crate::base::clock::{cycles_per_step, phase_cycles};
 use crate::base::labels::BodyStages;
-use crate::body::{Segment, SegmentDrive, Spring};
+use crate::body::{
+    Segment, SegmentDrive, Segments, SensorReadings, Sensors, Spring, modulation_of,
+};
 
 /// Switches the oscillation stage on in the body pass
 /// ([`crate::base::labels::StickyFeetSystems::StepBodies`], which runs [`oscillate_body`]).
@@ -152,6 +154,20 @@ impl Swing {
             frequency: segment.frequency,
             phase: segment.phase,
         }
+    }
+
+    /// Each of a body's segments with what its sensor adds at its last reading: the swings the
+    /// body pass keeps in [`Oscillation`] (and step doubling works out afresh).
+    pub fn all_of<'a>(
+        segments: &'a Segments,
+        sensors: &'a Sensors,
+        readings: &'a SensorReadings,
+    ) -> impl Iterator<Item = Swing> + 'a {
+        segments
+            .0
+            .iter()
+            .enumerate()
+            .map(|(k, s)| Swing::of(s, modulation_of(sensors, readings, k)))
     }
 
     /// The rest length and friction term when the phase has sine `sin` and cosine `cos`.

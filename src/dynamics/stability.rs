@@ -15,7 +15,7 @@
 //! **The guard.** The integrators check every point after every step ([`Fault::check`]): a
 //! non-finite position or velocity, or a move of more than a quarter of the world's shorter side
 //! in one step ([`crate::base::torus::Torus::runaway_distance`]). Every [`SHAPE_CHECK_EVERY`]
-//! steps the body pass adds [`shape_fault`]: a segment past the stretch limit, or, in a scene
+//! steps the body pass adds [`shape_check`]: a segment past the stretch limit, or, in a scene
 //! with no damping at all, an energy past its bound. The first fault is kept in
 //! [`Instability`]; the step runner stops there ([`crate::sim::schedule::run_steps`]), and
 //! `stickyfeet run` exits with [`Unstable`]'s message: the step, the creature and segment, the
@@ -47,7 +47,7 @@ pub enum FaultKind {
     NonFinite,
     /// It moved more than a quarter of the world in one step.
     Runaway,
-    /// One of its segments is longer than the stretch limit ([`shape_fault`]): `length`
+    /// One of its segments is longer than the stretch limit ([`shape_check`]): `length`
     /// against `limit`, which is [`STRETCH_LIMIT`] × the body's longest rest length, or a
     /// quarter of the world's shorter side when that is less (`world`).
     Stretched {
@@ -58,7 +58,7 @@ pub enum FaultKind {
     },
     /// In a scene with no damping at all, the body's internal energy (kinetic about its centre
     /// of mass, plus its springs') passed `limit`, the energy its springs would hold each
-    /// stretched by [`ENERGY_REACH`] × the body's longest rest length ([`shape_fault`]).
+    /// stretched by [`ENERGY_REACH`] × the body's longest rest length ([`shape_check`]).
     Energy { energy: f64, limit: f64 },
     /// Found before the first step ([`preflight`]): the body's stability numbers exceed the
     /// integrator's limits at the substeps it would use.
@@ -109,17 +109,17 @@ impl Fault {
 /// bundled bodies alone under every integrator none passes 1.22 times it.
 pub const STRETCH_LIMIT: f64 = 6.0;
 
-/// The energy test's reach ([`shape_fault`]): in a scene with no damping, a body with more
+/// The energy test's reach ([`shape_check`]): in a scene with no damping, a body with more
 /// internal energy than its springs would hold each stretched by this many times its longest
 /// rest length is stopped.
 pub const ENERGY_REACH: f64 = 2.0;
 
-/// The guard's shape test ([`shape_fault`]) runs after every step whose count is a multiple of
+/// The guard's shape test ([`shape_check`]) runs after every step whose count is a multiple of
 /// this (it costs a pass over the segments).
 pub const SHAPE_CHECK_EVERY: u64 = 8;
 
 /// Whether a scene has no damping at all for a body with `springs`: no base damping, no
-/// friction, no spring damping. Only there is the energy test of [`shape_fault`] run.
+/// friction, no spring damping. Only there is the energy test of [`shape_check`] run.
 #[inline]
 pub fn undamped(physics: &Physics, springs: &[Spring]) -> bool {
     physics.base_damping == 0.0
@@ -161,17 +161,6 @@ impl Shape {
             0.0
         }
     }
-}
-
-/// The guard's shape test of one body after a step ([`shape_check`]): its fault, if any.
-pub fn shape_fault(
-    torus: &Torus,
-    points: &[PointState],
-    springs: &[Spring],
-    swings: &[Swing],
-    energy_test: bool,
-) -> Option<Fault> {
-    shape_check(torus, points, springs, swings, energy_test).fault
 }
 
 /// The guard's shape test of one body after a step: a segment longer than the stretch limit
