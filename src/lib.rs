@@ -23,13 +23,15 @@
 //! | | errors; numbers in messages; the ranges scenario fields must keep | [`error`](base::error), [`text`](base::text), [`bounds`](base::bounds) |
 //! | [`body`] | a creature's body as components on its entity | [`body`] |
 //! | | creature files | [`creature`](body::creature) |
-//! | [`dynamics`] | the body pass: stages 1–3 body by body | [`body_pass`](dynamics::body_pass) |
+//! | [`dynamics`] | what the physics adds to an app: the body pass and the stage plugins | [`plugin`](dynamics::plugin) |
+//! | | the body pass: stages 1–3 body by body | [`body_pass`](dynamics::body_pass) |
 //! | | stage 1: rest length and friction term | [`oscillation`](dynamics::oscillation) |
 //! | | stage 2: friction accumulation | [`friction`](dynamics::friction) |
 //! | | stage 3: springs, friction, integrator, wrap | [`integration`](dynamics::integration) |
 //! | | the integrators and the continuous model they solve | [`integrators`](dynamics::integrators) |
 //! | | stability limits, the instability guard, automatic substeps | [`stability`](dynamics::stability) |
-//! | [`evolution`] | stage 4: grids of hearts and mouths | [`grid`](evolution::grid) |
+//! | [`evolution`] | what evolution adds to an app: one plugin per stage 4–7, the contest rules | [`plugin`](evolution::plugin) |
+//! | | stage 4: grids of hearts and mouths | [`grid`](evolution::grid) |
 //! | | stage 5: sensors | [`sensing`](evolution::sensing) |
 //! | | stage 6: swept mouth–heart capture, capture messages | [`capture`](evolution::capture) |
 //! | | stage 7: reproduction (lone-ancestor rules) | [`reproduction`](evolution::reproduction) |
@@ -44,7 +46,8 @@
 //! | | checkpoints (the file) | [`checkpoint`](io::checkpoint) |
 //! | | reading a run folder back | [`recording`](io::recording) |
 //! | | writing files safely; progress bars | [`output`](io::output), [`progress`](io::progress) |
-//! | [`sim`] | the plugin group and the step runner | [`schedule`](sim::schedule) |
+//! | [`sim`] | the plugin group a host adds, and the core plugin that makes the schedule | [`plugin`](sim::plugin) |
+//! | | the step schedule's sets, who fills each, and the step runner | [`schedule`](sim::schedule) |
 //! | | the headless runner and state hash | [`headless`](sim::headless) |
 //! | | checkpoints taken of a world and restored | [`resume`](sim::resume) |
 //! | | a body's solo speed, heading and sensor response | [`measure`](sim::measure) |
@@ -67,7 +70,7 @@
 //! One step is one run of [`SimulationStep`](base::labels::SimulationStep), single-threaded,
 //! its sets [`StickyFeetSystems`](base::labels::StickyFeetSystems) chained: `StepBodies
 //! (oscillation, friction, integration, body by body) → GridRebuild → Sensing → Capture →
-//! Reproduction → Clock`. A host app adds [`StickyFeetPlugins`](sim::schedule::StickyFeetPlugins),
+//! Reproduction → Clock`. A host app adds [`StickyFeetPlugins`](sim::plugin::StickyFeetPlugins),
 //! which steps the schedule from `FixedUpdate` (or a schedule the host names); the headless
 //! [`Simulation`](sim::headless::Simulation) steps it directly.
 
@@ -99,23 +102,20 @@ pub mod prelude {
         PointState, Points, Segment, SegmentDrive, Segments, SensedPart, Sensor, SensorReading,
         SensorReadings, SensorTarget, Sensors, Spring, Springs, Travel,
     };
-    pub use crate::dynamics::friction::FrictionPlugin;
-    pub use crate::dynamics::integration::IntegrationPlugin;
-    pub use crate::dynamics::oscillation::OscillationPlugin;
-    pub use crate::evolution::capture::{Capture, CapturePlugin};
-    pub use crate::evolution::grid::{GridPlugin, HeartRadius};
+    pub use crate::dynamics::plugin::{FrictionPlugin, IntegrationPlugin, OscillationPlugin};
+    pub use crate::evolution::capture::Capture;
+    pub use crate::evolution::grid::HeartRadius;
     pub use crate::evolution::placement::Placement;
-    pub use crate::evolution::reproduction::{
-        EvolutionCounters, ReproductionPlugin, ReproductionSettings,
+    pub use crate::evolution::plugin::{
+        CapturePlugin, GridPlugin, ReproductionPlugin, SensingPlugin,
     };
-    pub use crate::evolution::sensing::{SensingPlugin, SensorResponse};
+    pub use crate::evolution::reproduction::{EvolutionCounters, ReproductionSettings};
+    pub use crate::evolution::sensing::SensorResponse;
     pub use crate::evolution::spawn::{Pose, describe_creature, spawn_creature};
     pub use crate::evolution::species::TypeRegistry;
     pub use crate::io::population::LoadedScenario;
     pub use crate::io::scenario::Scenario;
     pub use crate::sim::headless::{Simulation, Stages};
-    pub use crate::sim::schedule::{
-        SimulationCorePlugin, SimulationDriver, SimulationStep, StickyFeetPlugins,
-        StickyFeetSystems,
-    };
+    pub use crate::sim::plugin::{SimulationCorePlugin, StickyFeetPlugins};
+    pub use crate::sim::schedule::{SimulationDriver, SimulationStep, StickyFeetSystems};
 }

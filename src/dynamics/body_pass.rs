@@ -4,7 +4,7 @@
 //! Each stage works on one body at a time ([`crate::dynamics::oscillation::oscillate_body`],
 //! [`crate::dynamics::friction::accumulate_body`], [`crate::dynamics::integrators::step_body`]),
 //! and no body's stage reads another body. So [`step_bodies`], in
-//! [`StickyFeetSystems::StepBodies`], visits each creature once and runs, while its components
+//! [`crate::base::labels::StickyFeetSystems::StepBodies`], visits each creature once and runs, while its components
 //! are in cache, the stages whose plugins are in the app ([`BodyStages`]: each physics plugin
 //! switches its stage on), in stage order: one pass through memory instead of three (what that
 //! saves is measured in docs/benchmarks.md). It writes [`Points`], [`Frictions`], [`Springs`], the
@@ -19,12 +19,11 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use bevy_ecs::query::QueryData;
 
 use crate::base::clock::SimClock;
-use crate::base::labels::{BodyStages, SimulationStep, StickyFeetSystems};
+use crate::base::labels::BodyStages;
 use crate::base::parallel::{Parallelism, prefetch, prefetch_bytes};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
@@ -39,27 +38,6 @@ use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_bod
 use crate::dynamics::stability::{
     Fault, Instability, SHAPE_CHECK_EVERY, Unstable, body_numbers, shape_check, undamped,
 };
-
-/// Fills [`StickyFeetSystems::StepBodies`] with [`refresh_bodies`] and then [`step_bodies`]. Part
-/// of [`crate::sim::schedule::SimulationCorePlugin`]; the stages it runs are those whose plugins
-/// switched them on in [`BodyStages`].
-pub struct BodyPassPlugin;
-
-impl Plugin for BodyPassPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<BodyStages>()
-            .init_resource::<Instability>()
-            .init_resource::<NumericsRecord>()
-            .init_resource::<PartsMoved>()
-            .register_required_components::<Creature, Oscillation>()
-            .add_systems(
-                SimulationStep,
-                (refresh_bodies, step_bodies)
-                    .chain()
-                    .in_set(StickyFeetSystems::StepBodies),
-            );
-    }
-}
 
 /// What the body pass touches of one creature.
 #[derive(QueryData)]

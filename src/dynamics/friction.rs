@@ -4,20 +4,7 @@
 //! its second's; each accumulator is then clamped to [0, 1]. A point at 1 is fully sticky, a point
 //! at 0 slides freely (the integration stage turns f_i into the force −k_f f_i V_i).
 
-use bevy_app::{App, Plugin};
-
-use crate::base::labels::BodyStages;
 use crate::body::Spring;
-
-/// Switches the friction stage on in the body pass
-/// ([`crate::base::labels::StickyFeetSystems::StepBodies`], which runs [`accumulate_body`]).
-pub struct FrictionPlugin;
-
-impl Plugin for FrictionPlugin {
-    fn build(&self, app: &mut App) {
-        BodyStages::switch_on(app, |s| s.friction = true);
-    }
-}
 
 /// The friction stage for one body: each point's clamped sum of its segments' terms, into
 /// `frictions` (one per point; `sums` is scratch).

@@ -9,22 +9,9 @@
 //! Creatures never collide, so each creature is integrated on its own, in the body pass
 //! ([`crate::dynamics::body_pass`]), on as many threads as [`crate::base::parallel::Parallelism`] allows.
 
-use bevy_app::{App, Plugin};
 use glam::DVec2;
 
-use crate::base::labels::BodyStages;
 use crate::base::physics::Integrator;
-
-/// Switches the integration stage on in the body pass
-/// ([`crate::base::labels::StickyFeetSystems::StepBodies`], which runs
-/// [`crate::dynamics::integrators::step_body`]).
-pub struct IntegrationPlugin;
-
-impl Plugin for IntegrationPlugin {
-    fn build(&self, app: &mut App) {
-        BodyStages::switch_on(app, |s| s.integration = true);
-    }
-}
 
 /// Force on the first point of a damped spring; the second point feels its negative.
 ///

@@ -7,4 +7,5 @@ pub mod integration;
 pub mod integrators;
 pub mod numerics;
 pub mod oscillation;
+pub mod plugin;
 pub mod stability;

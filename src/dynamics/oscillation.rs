@@ -7,24 +7,12 @@
 //! paper says; its reading comes from the end of the previous step, i.e. from the positions this
 //! step starts from (the original program's order: sense, then move).
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 
 use crate::base::clock::{cycles_per_step, phase_cycles};
-use crate::base::labels::BodyStages;
 use crate::body::{
     Segment, SegmentDrive, Segments, SensorReadings, Sensors, Spring, modulation_of,
 };
-
-/// Switches the oscillation stage on in the body pass
-/// ([`crate::base::labels::StickyFeetSystems::StepBodies`], which runs [`oscillate_body`]).
-pub struct OscillationPlugin;
-
-impl Plugin for OscillationPlugin {
-    fn build(&self, app: &mut App) {
-        BodyStages::switch_on(app, |s| s.oscillation = true);
-    }
-}
 
 /// The oscillation stage's state of a body, segment by segment in file order: one component,
 /// so that the body pass streams through one list of them, not two.

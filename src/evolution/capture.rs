@@ -12,18 +12,14 @@
 //! A mouth far from every heart is not tested again until a heart could have come within the
 //! radius ([`MouthMemo`]): the same captures, bit for bit, with fewer grid queries.
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::torus::Torus;
 use crate::body::{BodyCount, Creature, OrganPaths, Organs, PartsMoved, SensedPart};
-use crate::evolution::grid::{
-    ChangeMarks, GridNeeds, GridPlugin, HeartRadius, OrganGrids, rounding_allowance,
-};
+use crate::evolution::grid::{ChangeMarks, HeartRadius, OrganGrids, rounding_allowance};
 
 /// One capture: `predator`'s mouth reached `prey`'s heart at `time` ∈ [0, 1] within the step.
 #[derive(Message, Debug, Clone, Copy, PartialEq)]
@@ -38,28 +34,6 @@ pub struct Capture {
     pub step: u64,
     /// Fraction of the step at which the mouth reached the heart radius.
     pub time: f64,
-}
-
-/// Fills [`StickyFeetSystems::Capture`] with [`detect_captures`] (and adds the [`GridPlugin`] it
-/// needs). `Capture` messages live for two steps: they are updated once per step, in the
-/// [`StickyFeetSystems::Clock`] set.
-pub struct CapturePlugin;
-
-impl Plugin for CapturePlugin {
-    fn build(&self, app: &mut App) {
-        if !app.is_plugin_added::<GridPlugin>() {
-            app.add_plugins(GridPlugin);
-        }
-        app.world_mut().resource_mut::<GridNeeds>().capture = true;
-        app.register_required_components::<Creature, MouthMemo>();
-        app.init_resource::<Messages<Capture>>().add_systems(
-            SimulationStep,
-            (
-                detect_captures.in_set(StickyFeetSystems::Capture),
-                update_capture_messages.in_set(StickyFeetSystems::Clock),
-            ),
-        );
-    }
 }
 
 /// The first time t ∈ [0, 1] at which a point starting at offset `o` from another and moving by

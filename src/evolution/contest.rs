@@ -1,22 +1,20 @@
 //! The paper's two experiments as reproduction rules, each a plugin that fills
-//! [`StickyFeetSystems::Reproduction`] in place of [`crate::evolution::reproduction::ReproductionPlugin`]:
+//! [`crate::base::labels::StickyFeetSystems::Reproduction`] in place of [`crate::evolution::plugin::ReproductionPlugin`]:
 //!
-//! - [`ContestPlugin`], the between-generation contest: a captured creature is moved to a random
+//! - [`crate::evolution::plugin::ContestPlugin`], the between-generation contest: a captured creature is moved to a random
 //!   free place (same body, at rest) instead of dying; nothing is copied or mutated; captures are
 //!   counted per predator type, and captures between creatures of one type are ignored.
-//! - [`TournamentPlugin`]: the winner of each encounter between two types is copied, unmutated,
+//! - [`crate::evolution::plugin::TournamentPlugin`]: the winner of each encounter between two types is copied, unmutated,
 //!   and the loser removed; encounters within one type are ignored. A tournament is over when one
 //!   type is left.
 
 use std::collections::BTreeMap;
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::message::MessageCursor;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use crate::base::clock::SimClock;
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::base::torus::Torus;
 use crate::body::Points;
 use crate::evolution::capture::{Capture, read_captures};
@@ -38,36 +36,6 @@ pub struct ContestScores {
     pub placement_failures: u64,
     /// Step at which only one type was left (tournament).
     pub decided_at: Option<u64>,
-}
-
-/// The contest rule.
-pub struct ContestPlugin;
-
-impl Plugin for ContestPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<ContestScores>()
-            .init_resource::<ReproductionSettings>()
-            .init_resource::<EvolutionCounters>()
-            .add_systems(
-                SimulationStep,
-                move_the_captured.in_set(StickyFeetSystems::Reproduction),
-            );
-    }
-}
-
-/// The tournament rule.
-pub struct TournamentPlugin;
-
-impl Plugin for TournamentPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<ContestScores>()
-            .init_resource::<ReproductionSettings>()
-            .init_resource::<EvolutionCounters>()
-            .add_systems(
-                SimulationStep,
-                copy_the_winner.in_set(StickyFeetSystems::Reproduction),
-            );
-    }
 }
 
 fn count_capture(world: &mut World, capture: &Capture) {

@@ -8,11 +8,9 @@
 //!
 //! See [`PointGrid`] for how cells are sized in sparse worlds.
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::torus::Torus;
 use crate::body::{BodyCount, Creature, OrganPaths, Organs, SensedPart};
@@ -341,7 +339,7 @@ fn organs_at(organs: &Organs, paths: &OrganPaths) -> impl Iterator<Item = (Sense
 }
 
 /// Notes the heart and mouth of a creature that arrives.
-fn note_arrival(
+pub(crate) fn note_arrival(
     added: On<Add<Creature>>,
     bodies: Query<(&Organs, &OrganPaths)>,
     mut changes: ResMut<OrganChanges>,
@@ -352,7 +350,7 @@ fn note_arrival(
 }
 
 /// Notes the heart and mouth of a creature that goes, where it was last.
-fn note_departure(
+pub(crate) fn note_departure(
     removed: On<Remove<Creature>>,
     bodies: Query<(&Organs, &OrganPaths)>,
     mut changes: ResMut<OrganChanges>,
@@ -502,25 +500,6 @@ impl ChangeMarks {
 pub struct GridNeeds {
     pub capture: bool,
     pub sensing: bool,
-}
-
-/// Fills [`StickyFeetSystems::GridRebuild`] with [`rebuild_grids`].
-pub struct GridPlugin;
-
-impl Plugin for GridPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<HeartRadius>()
-            .init_resource::<OrganGrids>()
-            .init_resource::<GridNeeds>()
-            .init_resource::<OrganChanges>()
-            .init_resource::<SensorReach>()
-            .add_observer(note_arrival)
-            .add_observer(note_departure)
-            .add_systems(
-                SimulationStep,
-                rebuild_grids.in_set(StickyFeetSystems::GridRebuild),
-            );
-    }
 }
 
 /// Rebuilds the grids the world needs from the organs' paths after integration (the two side

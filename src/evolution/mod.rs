@@ -6,6 +6,7 @@ pub mod contest;
 pub mod grid;
 pub mod mutation;
 pub mod placement;
+pub mod plugin;
 pub mod reproduction;
 pub mod sensing;
 pub mod spawn;

@@ -9,10 +9,9 @@
 //! creature's (on the torus); if none is clear the child is lost and the failure counted, and the
 //! population shrinks.
 //!
-//! The rule is one plugin, [`ReproductionPlugin`]; a different rule (a contest that moves the
+//! The rule is one plugin, [`crate::evolution::plugin::ReproductionPlugin`]; a different rule (a contest that moves the
 //! loser instead) is another plugin filling the same set, used in its place.
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::message::MessageCursor;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -20,7 +19,6 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::base::clock::SimClock;
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::rng::SimRng;
 use crate::base::torus::Torus;
@@ -98,21 +96,6 @@ pub struct LifeEvent {
 pub struct EventLog {
     pub enabled: bool,
     pub events: Vec<LifeEvent>,
-}
-
-/// Fills [`StickyFeetSystems::Reproduction`] with [`reproduce`] (lone-ancestor rules).
-pub struct ReproductionPlugin;
-
-impl Plugin for ReproductionPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<ReproductionSettings>()
-            .init_resource::<EvolutionCounters>()
-            .init_resource::<EventLog>()
-            .add_systems(
-                SimulationStep,
-                reproduce.in_set(StickyFeetSystems::Reproduction),
-            );
-    }
 }
 
 /// The axis-aligned box of every creature alive, from its current points (unwrapped around its

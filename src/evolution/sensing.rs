@@ -12,21 +12,17 @@
 //! of the sensor's circle ([`SensorMemo`]): the same bits as reading it afresh, at a fraction
 //! of the cost (in an evolved world about four readings in five are kept).
 
-use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::torus::Torus;
 use crate::body::{
     BodyCount, Creature, PartsMoved, PointState, Points, Segments, SensedPart, Sensor,
     SensorReadings, Sensors,
 };
-use crate::evolution::grid::{
-    ChangeMarks, GridNeeds, GridPlugin, OrganGrids, PointGrid, SensorReach, rounding_allowance,
-};
+use crate::evolution::grid::{ChangeMarks, OrganGrids, PointGrid, SensorReach, rounding_allowance};
 
 /// How a sensor's reading depends on what is inside it.
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -46,23 +42,6 @@ pub struct SensingWraps(pub bool);
 impl Default for SensingWraps {
     fn default() -> Self {
         SensingWraps(true)
-    }
-}
-
-/// Fills [`StickyFeetSystems::Sensing`] with [`sense`] (and adds the [`GridPlugin`] it needs).
-pub struct SensingPlugin;
-
-impl Plugin for SensingPlugin {
-    fn build(&self, app: &mut App) {
-        if !app.is_plugin_added::<GridPlugin>() {
-            app.add_plugins(GridPlugin);
-        }
-        app.init_resource::<SensorResponse>()
-            .init_resource::<SensingWraps>();
-        app.world_mut().resource_mut::<GridNeeds>().sensing = true;
-        app.register_required_components::<Creature, SensorProbes>()
-            .add_observer(widen_reach)
-            .add_systems(SimulationStep, sense.in_set(StickyFeetSystems::Sensing));
     }
 }
 
@@ -348,7 +327,11 @@ fn reach_of(sensor: &Sensor) -> f64 {
 
 /// Widens [`SensorReach`] for a creature that arrives with wider sensors, so that the grids are
 /// sized for them from its first step.
-fn widen_reach(added: On<Add<Creature>>, bodies: Query<&Sensors>, mut reach: ResMut<SensorReach>) {
+pub(crate) fn widen_reach(
+    added: On<Add<Creature>>,
+    bodies: Query<&Sensors>,
+    mut reach: ResMut<SensorReach>,
+) {
     if let Ok(sensors) = bodies.get(added.entity) {
         *reach = sensors
             .0

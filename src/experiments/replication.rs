@@ -36,7 +36,7 @@ use crate::sim::run::{RunOptions, Start, execute};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Replication {
-    /// A plain name (the default output folder is runs/<name>).
+    /// A plain name (the default output folder is `runs/<name>`).
     #[serde(deserialize_with = "crate::base::bounds::plain_name")]
     pub name: String,
     /// The lone-ancestor scenario each run starts from (relative to this file).

@@ -12,19 +12,19 @@ use crate::base::rng::SimRng;
 use crate::base::torus::Torus;
 use crate::body::creature::CreatureDesc;
 use crate::body::{Creature, Frictions, PointMass, Points, Segments, Travel};
-use crate::dynamics::friction::FrictionPlugin;
-use crate::dynamics::oscillation::OscillationPlugin;
-use crate::evolution::capture::CapturePlugin;
-use crate::evolution::contest::{ContestPlugin, TournamentPlugin};
+use crate::dynamics::plugin::FrictionPlugin;
+use crate::dynamics::plugin::OscillationPlugin;
 use crate::evolution::grid::HeartRadius;
 use crate::evolution::placement::{Occupancy, Placement, TorusBox};
-use crate::evolution::reproduction::ReproductionPlugin;
-use crate::evolution::sensing::SensingPlugin;
+use crate::evolution::plugin::CapturePlugin;
+use crate::evolution::plugin::ReproductionPlugin;
+use crate::evolution::plugin::SensingPlugin;
+use crate::evolution::plugin::{ContestPlugin, TournamentPlugin};
 use crate::evolution::spawn::{Pose, spawn_creature};
 use crate::evolution::species::TypeRegistry;
 use crate::io::population::LoadedScenario;
 use crate::io::scenario::{Evolution, Rule};
-use crate::sim::schedule::StickyFeetPlugins;
+use crate::sim::plugin::StickyFeetPlugins;
 
 /// Which optional stages a world runs. Integration always runs; the grid is rebuilt when
 /// sensing or capture runs.

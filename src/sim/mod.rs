@@ -3,6 +3,7 @@
 
 pub mod headless;
 pub mod measure;
+pub mod plugin;
 pub mod resume;
 pub mod run;
 pub mod schedule;

@@ -1,4 +1,5 @@
-//! The step schedule, its ordered stages, and the plugins that fill them.
+//! The step schedule: its ordered sets, who fills each, what each reads and writes, and the
+//! runner that steps it.
 //!
 //! One simulation step is one run of the [`SimulationStep`] schedule. It runs on the
 //! single-threaded executor (the multi-threaded one costs more per step than a whole step of a
@@ -7,41 +8,27 @@
 //!
 //! | set | filled by | reads | writes |
 //! |---|---|---|---|
-//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::body_pass::BodyPassPlugin`] (part of [`SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::oscillation::OscillationPlugin`], [`crate::dynamics::friction::FrictionPlugin`] and [`crate::dynamics::integration::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Oscillation`, `OrganPaths`, `Travel`; `PartsMoved`, `Instability` |
-//! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::grid::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
-//! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::sensing::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
-//! | [`StickyFeetSystems::Capture`] | [`crate::evolution::capture::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
-//! | [`StickyFeetSystems::Reproduction`] | [`crate::evolution::reproduction::ReproductionPlugin`] | capture messages, every creature's `Points` | despawns the prey, spawns the (mutated) copy |
-//! | [`StickyFeetSystems::Clock`] | [`SimulationCorePlugin`], [`crate::evolution::capture::CapturePlugin`] | | advance [`SimClock`] by one step; age capture messages |
+//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::plugin::BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::plugin::OscillationPlugin`], [`crate::dynamics::plugin::FrictionPlugin`] and [`crate::dynamics::plugin::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Oscillation`, `OrganPaths`, `Travel`; `PartsMoved`, `Instability` |
+//! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::plugin::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
+//! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::plugin::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
+//! | [`StickyFeetSystems::Capture`] | [`crate::evolution::plugin::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
+//! | [`StickyFeetSystems::Reproduction`] | [`crate::evolution::plugin::ReproductionPlugin`] | capture messages, every creature's `Points` | despawns the prey, spawns the (mutated) copy |
+//! | [`StickyFeetSystems::Clock`] | [`crate::sim::plugin::SimulationCorePlugin`], [`crate::evolution::plugin::CapturePlugin`] | | advance [`SimClock`] by one step; age capture messages |
 //!
 //! Creatures coming and going reach the stages through component hooks and observers: the
 //! [`crate::body::BodyCount`] kept by [`crate::body::Creature`]'s hooks, the hearts and mouths
 //! that came and went noted by the grid's observers ([`crate::evolution::grid::OrganChanges`]).
 //!
 //! A host app steps the schedule from one exclusive system, [`drive_simulation`], placed in
-//! `FixedUpdate` by default or in any schedule it names with [`StickyFeetPlugins::in_schedule`].
+//! `FixedUpdate` by default or in any schedule it names with [`crate::sim::plugin::StickyFeetPlugins::in_schedule`].
 //! The headless runner ([`crate::sim::headless::Simulation`]) has no driver: it runs the schedule N
 //! times back to back.
 
-use bevy_app::{App, FixedUpdate, Plugin, PluginGroup, PluginGroupBuilder};
-use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
 use crate::base::clock::SimClock;
 use crate::base::parallel::Parallelism;
-use crate::base::physics::Physics;
-use crate::base::rng::SimRng;
-use crate::base::torus::Torus;
 use crate::body::BodyCount;
-use crate::dynamics::body_pass::BodyPassPlugin;
-use crate::dynamics::friction::FrictionPlugin;
-use crate::dynamics::integration::IntegrationPlugin;
-use crate::dynamics::oscillation::OscillationPlugin;
-use crate::evolution::capture::CapturePlugin;
-use crate::evolution::reproduction::ReproductionPlugin;
-use crate::evolution::sensing::SensingPlugin;
-use crate::evolution::species::TypeRegistry;
 
 pub use crate::base::labels::{SimulationStep, StickyFeetSystems};
 
@@ -60,45 +47,6 @@ impl Default for SimulationDriver {
         Self {
             paused: false,
             steps_per_run: 1,
-        }
-    }
-}
-
-/// Creates the [`SimulationStep`] schedule and its sets, inserts the world resources that are
-/// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), and, unless
-/// headless, adds [`drive_simulation`] to the host schedule.
-pub struct SimulationCorePlugin {
-    host_schedule: Option<Interned<dyn ScheduleLabel>>,
-}
-
-impl Plugin for SimulationCorePlugin {
-    fn build(&self, app: &mut App) {
-        app.init_resource::<Torus>()
-            .init_resource::<Physics>()
-            .init_resource::<SimClock>()
-            .init_resource::<SimRng>()
-            .init_resource::<TypeRegistry>()
-            .init_resource::<SimulationDriver>()
-            .init_resource::<BodyCount>()
-            .init_resource::<Parallelism>();
-
-        let mut schedule = Schedule::new(SimulationStep);
-        schedule
-            .set_executor(SingleThreadedExecutor::new())
-            .set_build_settings(ScheduleBuildSettings {
-                ambiguity_detection: LogLevel::Error,
-                ..Default::default()
-            })
-            .add_systems(advance_clock.in_set(StickyFeetSystems::Clock));
-        // Chain the sets in step order.
-        for pair in StickyFeetSystems::ALL.windows(2) {
-            schedule.configure_sets(pair[0].before(pair[1]));
-        }
-        app.add_schedule(schedule);
-        app.add_plugins(BodyPassPlugin);
-
-        if let Some(host) = self.host_schedule {
-            app.add_systems(host, drive_simulation);
         }
     }
 }
@@ -166,63 +114,3 @@ pub fn run_steps(world: &mut World, n: u64) {
 /// Steps between the headless runner's calls to `World::check_change_ticks` (which only works
 /// once about 500 million ticks have passed, so the call is nearly free).
 pub const TICK_CHECK_STEPS: u64 = 1 << 16;
-
-/// The plugins of the simulation, one per stage, in the style of Bevy physics plugin groups.
-///
-/// ```
-/// use bevy_app::{App, FixedUpdate, PluginGroup};
-/// use sticky_feet::prelude::*;
-///
-/// // Step in FixedUpdate (the default) with every stage:
-/// App::new().add_plugins(StickyFeetPlugins::default());
-/// // Step in another schedule, without friction:
-/// App::new().add_plugins(
-///     StickyFeetPlugins::default()
-///         .in_schedule(bevy_app::Update)
-///         .build()
-///         .disable::<FrictionPlugin>(),
-/// );
-/// ```
-#[derive(Debug, Clone, Copy)]
-pub struct StickyFeetPlugins {
-    host_schedule: Option<Interned<dyn ScheduleLabel>>,
-}
-
-impl Default for StickyFeetPlugins {
-    /// Stepped once per run of the host's `FixedUpdate`.
-    fn default() -> Self {
-        Self {
-            host_schedule: Some(FixedUpdate.intern()),
-        }
-    }
-}
-
-impl StickyFeetPlugins {
-    /// Stepped once per run of the host schedule `label`.
-    pub fn in_schedule(mut self, label: impl ScheduleLabel) -> Self {
-        self.host_schedule = Some(label.intern());
-        self
-    }
-
-    /// No driver system: the owner runs [`SimulationStep`] itself (as the headless runner does).
-    pub fn headless() -> Self {
-        Self {
-            host_schedule: None,
-        }
-    }
-}
-
-impl PluginGroup for StickyFeetPlugins {
-    fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>()
-            .add(SimulationCorePlugin {
-                host_schedule: self.host_schedule,
-            })
-            .add(OscillationPlugin)
-            .add(FrictionPlugin)
-            .add(IntegrationPlugin)
-            .add(SensingPlugin)
-            .add(CapturePlugin)
-            .add(ReproductionPlugin)
-    }
-}

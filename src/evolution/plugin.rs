@@ -1,0 +1,131 @@
+//! What evolution adds to an app: one plugin per stage (4–7) and the two contest rules that
+//! stand in for reproduction.
+//!
+//! | plugin | set | adds |
+//! |---|---|---|
+//! | [`GridPlugin`] (added by sensing or capture, whichever comes first) | [`StickyFeetSystems::GridRebuild`] | [`rebuild_grids`]; the observers that note hearts and mouths coming and going ([`OrganChanges`]); [`OrganGrids`], [`GridNeeds`], [`HeartRadius`], [`SensorReach`] |
+//! | [`SensingPlugin`] | [`StickyFeetSystems::Sensing`] | [`sense`]; [`SensorProbes`] on every creature; [`SensorResponse`], [`SensingWraps`] |
+//! | [`CapturePlugin`] | [`StickyFeetSystems::Capture`], [`StickyFeetSystems::Clock`] | [`detect_captures`]; [`MouthMemo`] on every creature; the [`Capture`] messages, aged in the clock set |
+//! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`] |
+//! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
+//! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
+
+use bevy_app::{App, Plugin};
+use bevy_ecs::message::Messages;
+use bevy_ecs::prelude::*;
+
+use crate::base::labels::{SimulationStep, StickyFeetSystems};
+use crate::body::Creature;
+use crate::evolution::capture::{Capture, MouthMemo, detect_captures, update_capture_messages};
+use crate::evolution::contest::{ContestScores, copy_the_winner, move_the_captured};
+use crate::evolution::grid::{
+    GridNeeds, HeartRadius, OrganChanges, OrganGrids, SensorReach, note_arrival, note_departure,
+    rebuild_grids,
+};
+use crate::evolution::reproduction::{
+    EventLog, EvolutionCounters, ReproductionSettings, reproduce,
+};
+use crate::evolution::sensing::{SensingWraps, SensorProbes, SensorResponse, sense, widen_reach};
+
+/// Fills [`StickyFeetSystems::GridRebuild`] with [`rebuild_grids`].
+pub struct GridPlugin;
+
+impl Plugin for GridPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<HeartRadius>()
+            .init_resource::<OrganGrids>()
+            .init_resource::<GridNeeds>()
+            .init_resource::<OrganChanges>()
+            .init_resource::<SensorReach>()
+            .add_observer(note_arrival)
+            .add_observer(note_departure)
+            .add_systems(
+                SimulationStep,
+                rebuild_grids.in_set(StickyFeetSystems::GridRebuild),
+            );
+    }
+}
+
+/// Fills [`StickyFeetSystems::Sensing`] with [`sense`] (and adds the [`GridPlugin`] it needs).
+pub struct SensingPlugin;
+
+impl Plugin for SensingPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<GridPlugin>() {
+            app.add_plugins(GridPlugin);
+        }
+        app.init_resource::<SensorResponse>()
+            .init_resource::<SensingWraps>();
+        app.world_mut().resource_mut::<GridNeeds>().sensing = true;
+        app.register_required_components::<Creature, SensorProbes>()
+            .add_observer(widen_reach)
+            .add_systems(SimulationStep, sense.in_set(StickyFeetSystems::Sensing));
+    }
+}
+
+/// Fills [`StickyFeetSystems::Capture`] with [`detect_captures`] (and adds the [`GridPlugin`] it
+/// needs). `Capture` messages live for two steps: they are updated once per step, in the
+/// [`StickyFeetSystems::Clock`] set.
+pub struct CapturePlugin;
+
+impl Plugin for CapturePlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<GridPlugin>() {
+            app.add_plugins(GridPlugin);
+        }
+        app.world_mut().resource_mut::<GridNeeds>().capture = true;
+        app.register_required_components::<Creature, MouthMemo>();
+        app.init_resource::<Messages<Capture>>().add_systems(
+            SimulationStep,
+            (
+                detect_captures.in_set(StickyFeetSystems::Capture),
+                update_capture_messages.in_set(StickyFeetSystems::Clock),
+            ),
+        );
+    }
+}
+
+/// Fills [`StickyFeetSystems::Reproduction`] with [`reproduce`] (lone-ancestor rules).
+pub struct ReproductionPlugin;
+
+impl Plugin for ReproductionPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ReproductionSettings>()
+            .init_resource::<EvolutionCounters>()
+            .init_resource::<EventLog>()
+            .add_systems(
+                SimulationStep,
+                reproduce.in_set(StickyFeetSystems::Reproduction),
+            );
+    }
+}
+
+/// The contest rule.
+pub struct ContestPlugin;
+
+impl Plugin for ContestPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ContestScores>()
+            .init_resource::<ReproductionSettings>()
+            .init_resource::<EvolutionCounters>()
+            .add_systems(
+                SimulationStep,
+                move_the_captured.in_set(StickyFeetSystems::Reproduction),
+            );
+    }
+}
+
+/// The tournament rule.
+pub struct TournamentPlugin;
+
+impl Plugin for TournamentPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<ContestScores>()
+            .init_resource::<ReproductionSettings>()
+            .init_resource::<EvolutionCounters>()
+            .add_systems(
+                SimulationStep,
+                copy_the_winner.in_set(StickyFeetSystems::Reproduction),
+            );
+    }
+}
