@@ -61,7 +61,9 @@
 //! | | the two-tier tournament and the paper's whole replication | [`replication`](experiments::replication) |
 //! | | the physics on plain arrays, for benchmarks and tests | [`reference`](experiments::reference) |
 //!
-//! The `pictures` folder needs the `pictures` feature; the command line (and
+//! | `viewer` | the live window: the world, keys, camera, drawing, the window | `session`, `keys`, `camera`, `draw`, `app` |
+//!
+//! The `viewer` folder needs the `viewer` feature (off by default); the `pictures` folder needs the `pictures` feature; the command line (and
 //! [`progress`](io::progress)'s bars) the `cli` feature. Both are on by default; a host app
 //! embedding the simulation can leave them out (`default-features = false`).
 //!
@@ -83,6 +85,8 @@ pub mod io;
 #[cfg(feature = "pictures")]
 pub mod pictures;
 pub mod sim;
+#[cfg(feature = "viewer")]
+pub mod viewer;
 
 pub use bevy_app;
 pub use bevy_ecs;

@@ -322,6 +322,48 @@ Examples:
         #[arg(long, default_value_t = 2000)]
         max_frames: usize,
     },
+    /// Watch a world live in a window: run, pause, step, inspect (the `viewer` feature).
+    #[cfg(feature = "viewer")]
+    #[command(
+        after_help = "PATH is a scenario (.ron), a checkpoint (.json, going on as run --resume would) or a run\nfolder (its last checkpoint). Frames, worlds and creatures are written to --out, under new names.\nIt needs a display; on a machine without one, run it under Xvfb (xvfb-run).\n\nKeys:\n  space  run / pause          s  single step         f  fast (no drawing between steps)\n      x  sensors              t  trails              d  info overlay\n      p  save a PNG frame     w  write the world (checkpoint and original-format file)\n      r  read creatures       i  back to the initial world\n      e  export the selected creature   c  follow it   0  fit the whole world\n    h ?  help                 q  quit\nClick a creature to select it; drag to pan, wheel to zoom.\n\nExamples:\n  stickyfeet view scenarios/lone_ancestor.ron\n  stickyfeet view runs/lone_ancestor --steps-per-frame 100\n  stickyfeet view scenarios/lone_ancestor.ron --until 5000 --screenshot frame.png"
+    )]
+    View {
+        path: PathBuf,
+        /// Seed instead of the scenario's (not with a checkpoint, which carries its generator).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Threads for the simulation (0: every core).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Steps per frame; default: as many as fit about 12 ms of each frame.
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+        steps_per_frame: Option<u32>,
+        /// Start paused.
+        #[arg(long)]
+        paused: bool,
+        /// Run to step N, then pause.
+        #[arg(long, value_name = "N")]
+        until: Option<u64>,
+        /// Once paused (at --until, if given), save the window as this PNG (and a .json beside it
+        /// saying what it shows), then quit.
+        #[arg(long, value_name = "FILE")]
+        screenshot: Option<PathBuf>,
+        /// Folder for frames (p), worlds (w) and creatures (e).
+        #[arg(long, default_value = "view")]
+        out: PathBuf,
+        /// Window size in points, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+        size: (f32, f32),
+        /// Start with the sensors drawn (x).
+        #[arg(long)]
+        sensors: bool,
+        /// Start with the trails drawn (t).
+        #[arg(long)]
+        trails: bool,
+        /// Start with creature ID selected and followed.
+        #[arg(long, value_name = "ID")]
+        select: Option<u64>,
+    },
     /// Work-precision report: every integrator at a sweep of dt on four one-body problems, error against run time.
     #[command(
         after_help = "Problems: ancestor and evolved (crawling, the original's physics), smooth (the evolved body\nwithout friction: no switches) and undamped (unactuated, kicked, energy conserved). Each integrator\nruns at dt = 1.6, 0.8, ..., 0.1/64 (or --dts) against RK4 with switch times at 1/16 of the finest\ndt. Writes DIR/accuracy.md (fitted orders, comparison with the original at dt = 0.1, every run,\nthe recommendation), DIR/accuracy.csv (one row per run: errors, energy\ndrift, crawl-speed error, cost in force evaluations and in µs; docs/cli.md lists its columns), DIR/accuracy.json, and DIR/accuracy-PROBLEM.svg/.png\n(log-log error against run time). Run times are wall-clock: run it on an idle machine.\n\nExample:\n  stickyfeet accuracy --out docs/accuracy"
@@ -352,6 +394,24 @@ Examples:
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+}
+
+/// `WIDTHxHEIGHT`, both positive.
+#[cfg(feature = "viewer")]
+fn parse_size(text: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("`{text}` is not a size: give WIDTHxHEIGHT in points, e.g. 1280x800");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (f32, f32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if w >= 200.0 && h >= 150.0 && w.is_finite() && h.is_finite() {
+        Ok((w, h))
+    } else {
+        Err(format!(
+            "`{text}` is too small: a window needs at least 200x150 points"
+        ))
+    }
 }
 
 fn main() -> ExitCode {
@@ -481,6 +541,36 @@ fn main() -> ExitCode {
             force,
         } => cli::import::import(&file, out, drop_mouth_on_heart, force),
         Command::Export { path, out } => cli::import::export(&path, out),
+        #[cfg(feature = "viewer")]
+        Command::View {
+            path,
+            seed,
+            threads,
+            steps_per_frame,
+            paused,
+            until,
+            screenshot,
+            out,
+            size,
+            sensors,
+            trails,
+            select,
+        } => cli::view::view(
+            &path,
+            seed,
+            threads,
+            &sticky_feet::viewer::app::ViewOptions {
+                steps_per_frame,
+                paused,
+                until,
+                screenshot,
+                out_dir: out,
+                size,
+                sensors,
+                trails,
+                select,
+            },
+        ),
         Command::Render {
             path,
             step,

@@ -145,6 +145,8 @@ fn the_readmes_examples_run_as_pasted_in_order() {
         } else if let Some(args) = line.strip_prefix("cargo run --release --example host_app -- ") {
             let out = run(dir.path(), &host_app_binary(), args, &mut used);
             assert!(out.starts_with("host: "), "the host app reports: {out}");
+        } else if line.starts_with("cargo run --release --features viewer -- view ") {
+            continue; // a window: tests/viewer.rs runs these under Xvfb
         } else if line.starts_with("cargo test ") || line.starts_with("cargo fmt ") {
             continue; // development commands: CI runs them
         } else {
@@ -202,7 +204,8 @@ fn help_examples(bin: &Path) -> Vec<String> {
         .skip(1)
         .take_while(|l| l.starts_with("  "))
         .filter_map(|l| l.split_whitespace().next())
-        .filter(|c| *c != "help")
+        // `view` opens a window: tests/viewer.rs runs its examples under Xvfb.
+        .filter(|c| *c != "help" && *c != "view")
         .map(str::to_owned)
         .collect();
     assert!(commands.len() >= 10, "{commands:?}");

@@ -25,6 +25,8 @@ const FLOORS: &[(&str, u32)] = &[
     ("pictures", 7),
     // experiments: accuracy, batches, the replication, the reference kernel
     ("experiments", 8),
+    // the live window (the `viewer` feature)
+    ("viewer", 9),
 ];
 
 fn floor(module: &str) -> u32 {

@@ -9,6 +9,8 @@ pub mod pictures;
 pub mod replicate;
 pub mod run;
 pub mod speed;
+#[cfg(feature = "viewer")]
+pub mod view;
 
 /// `n` and the word for one or for many.
 pub fn count(n: u64, one: &str, many: &str) -> String {

@@ -44,12 +44,12 @@ impl Default for RenderOptions {
     }
 }
 
-/// Sizes in world units.
-const SEGMENT_WIDTH: f64 = 0.16;
-const POINT_SLIPPERY: f64 = 0.16;
-const POINT_STICKY: f64 = 0.42;
-const HEART_RADIUS: f64 = 0.3;
-const MOUTH_RADIUS: f64 = 0.34;
+/// Sizes in world units (the live viewer draws with them too).
+pub const SEGMENT_WIDTH: f64 = 0.16;
+pub const POINT_SLIPPERY: f64 = 0.16;
+pub const POINT_STICKY: f64 = 0.42;
+pub const HEART_RADIUS: f64 = 0.3;
+pub const MOUTH_RADIUS: f64 = 0.34;
 const CAPTION: f64 = 24.0;
 
 /// The offsets at which a shape spanning `lo..hi` must be drawn again to show what lies past
