@@ -29,11 +29,11 @@ use crate::base::parallel::{Parallelism, prefetch, prefetch_bytes};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::{
-    BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, Points, SegmentDrive, Segments,
-    SensorReadings, Sensors, Springs, Travel,
+    BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, PointState, Points,
+    SegmentDrive, Segments, SensorReadings, Sensors, Spring, Springs, Travel,
 };
 use crate::dynamics::friction::accumulate_body;
-use crate::dynamics::integrators::{Scratch, step_body};
+use crate::dynamics::integrators::{Scratch, Stepped, step_body};
 use crate::dynamics::numerics::{Met, NumericsRecord};
 use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
 use crate::dynamics::stability::{
@@ -110,12 +110,18 @@ pub fn step_bodies(
     mut bodies: Query<Body>,
     mut scratch: Local<Vec<BodyScratch>>,
 ) {
-    let (step, dt) = (clock.step, physics.dt);
-    let restart = physics.is_changed();
+    let step = clock.step;
     let stages = *stages;
-    let (physics_ref, torus_ref) = (&*physics, &*torus);
-    let faulty = AtomicBool::new(false);
     let check = (step + 1) % SHAPE_CHECK_EVERY == 0;
+    let pass = Pass {
+        stages,
+        physics: &physics,
+        torus: &torus,
+        step,
+        restart: physics.is_changed(),
+        check,
+        faulty: AtomicBool::new(false),
+    };
     // In a world too large for the caches, each body's components are asked for while the one
     // before is computed on; in a small one they are in cache already.
     let far = count.points >= PREFETCH_POINTS;
@@ -136,79 +142,24 @@ pub fn step_bodies(
             prefetch(std::slice::from_ref(&*next.travel));
             prefetch(std::slice::from_ref(&*next.paths));
         }),
-        |mut body,
-         BodyScratch {
-             integrator,
-             sums,
-             faults,
-             met,
-         }: &mut BodyScratch| {
-            // The pass's own writes leave no change mark, so that a mark means someone else
-            // wrote (and so that a step does not store a tick per component per creature).
-            let points = &mut body.points.bypass_change_detection().0;
-            let frictions = &mut body.frictions.bypass_change_detection().0;
-            let springs = &mut body.springs.bypass_change_detection().0;
-            let Oscillation {
-                swings,
-                oscillators,
-            } = body.oscillation.bypass_change_detection();
-            if stages.oscillation {
-                oscillate_body(step, dt, restart, swings, oscillators, springs);
-            }
-            if stages.friction {
-                accumulate_body(frictions, springs, sums);
-            }
-            let travel = body.travel.bypass_change_detection();
-            if stages.integration {
-                let stepped = step_body(
-                    physics_ref,
-                    torus_ref,
-                    step,
-                    points,
-                    frictions,
-                    springs,
-                    (swings, oscillators),
-                    integrator,
-                );
-                if let Some(moved) = stepped.moved {
-                    travel.displacement += moved;
-                }
-                // The guard's shape test, every few steps: a stretch past the limit, or (with
-                // no damping at all) an energy past it; and the numbers the body met.
-                let fault = stepped.fault.or_else(|| {
-                    if !check {
-                        return None;
-                    }
-                    let shape = shape_check(
-                        torus_ref,
-                        points,
-                        springs,
-                        swings,
-                        undamped(physics_ref, springs),
-                    );
-                    // Point friction counts where a segment's swing (its sensor's addition
-                    // included) can make a point stick now; the preflight, before any reading,
-                    // counts every segment with friction or a sensor.
-                    let sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
-                    let friction = if sticks { physics_ref.friction } else { 0.0 };
-                    let (h_omega, h_lambda) = body_numbers(
-                        physics_ref,
-                        points,
-                        springs,
-                        stepped.substeps,
-                        friction,
-                        &mut integrator.load,
-                    );
-                    met.body(stepped.substeps, h_omega, h_lambda, &shape);
-                    shape.fault
-                });
-                if let Some(fault) = fault {
-                    faults.push((body.creature.id, body.entity, fault, stepped.substeps));
-                    faulty.store(true, Ordering::Relaxed);
-                }
-            }
-            travel.steps += 1;
-            *body.paths.bypass_change_detection() = OrganPaths::of(body.organs, points);
+        // Inlined into the loops over the items, so that only the references `step_one` reads
+        // are worked out. The pass's own writes leave no change mark, so that a mark means
+        // someone else wrote (and so that a step does not store a tick per component per
+        // creature).
+        #[inline(always)]
+        |mut body, scratch: &mut BodyScratch| {
+            let body = BodyRefs {
+                id: body.creature.id,
+                entity: body.entity,
+                points: body.points.bypass_change_detection(),
+                frictions: body.frictions.bypass_change_detection(),
+                springs: body.springs.bypass_change_detection(),
+                oscillation: body.oscillation.bypass_change_detection(),
+                paths: body.paths.bypass_change_detection(),
+                travel: body.travel.bypass_change_detection(),
+                organs: body.organs,
+            };
+            step_one(&pass, body, scratch)
         },
     );
     if stages.integration {
@@ -221,7 +172,7 @@ pub fn step_bodies(
             }
         }
     }
-    if faulty.into_inner() {
+    if pass.faulty.into_inner() {
         // The faulty creature of lowest id (not the first met: the order of the tables is no
         // part of the result).
         let first = scratch
@@ -248,6 +199,141 @@ pub fn step_bodies(
             )));
         }
     }
+}
+
+/// What [`step_bodies`] hands each body's step ([`step_one`]): the same for every body of a step.
+struct Pass<'a> {
+    stages: BodyStages,
+    physics: &'a Physics,
+    torus: &'a Torus,
+    step: u64,
+    /// Forget the rolling sin/cos (the physics changed).
+    restart: bool,
+    /// This step ends with the guard's shape test.
+    check: bool,
+    /// Set when some body faulted (its fault is in its run's [`BodyScratch`]).
+    faulty: AtomicBool,
+}
+
+/// What [`step_one`] is given of one creature: its components, without their change ticks.
+struct BodyRefs<'a> {
+    id: u64,
+    entity: Entity,
+    points: &'a mut Points,
+    frictions: &'a mut Frictions,
+    springs: &'a mut Springs,
+    oscillation: &'a mut Oscillation,
+    paths: &'a mut OrganPaths,
+    travel: &'a mut Travel,
+    organs: &'a Organs,
+}
+
+/// One body's step: the stages [`BodyStages`] switches on, then its organs' paths and travel.
+///
+/// Called with plain references ([`BodyRefs`]), each list made a slice once, here: given the
+/// query's item, the loop built it in memory for the call (a pointer and four tick pointers
+/// per changeable component), and each use of a list asked again whether it had left its
+/// inline room: together about 150 instructions a body, as much as a small body's whole
+/// integration (docs/benchmarks.md, fourteenth session). Out of line, so that the loop over
+/// the tables stays small (inlined into it, the pass's registers spilled more than the call
+/// costs).
+#[inline(never)]
+fn step_one(
+    pass: &Pass<'_>,
+    body: BodyRefs<'_>,
+    BodyScratch {
+        integrator,
+        sums,
+        faults,
+        met,
+    }: &mut BodyScratch,
+) {
+    let Pass {
+        stages,
+        physics,
+        torus,
+        step,
+        restart,
+        check,
+        ..
+    } = *pass;
+    let points: &mut [PointState] = &mut body.points.0;
+    let frictions: &mut [f64] = &mut body.frictions.0;
+    let springs: &mut [Spring] = &mut body.springs.0;
+    let Oscillation {
+        swings,
+        oscillators,
+    } = body.oscillation;
+    let (swings, oscillators): (&[Swing], &mut [Oscillator]) = (swings, oscillators);
+    if stages.oscillation {
+        oscillate_body(step, physics.dt, restart, swings, oscillators, springs);
+    }
+    if stages.friction {
+        accumulate_body(frictions, springs, sums);
+    }
+    let travel = body.travel;
+    if stages.integration {
+        let stepped = step_body(
+            physics,
+            torus,
+            step,
+            points,
+            frictions,
+            springs,
+            (swings, oscillators),
+            integrator,
+        );
+        if let Some(moved) = stepped.moved {
+            travel.displacement += moved;
+        }
+        // The guard's shape test, every few steps (unless the step itself faulted).
+        let fault = match stepped.fault {
+            None if check => guard_check(
+                physics, torus, points, springs, swings, &stepped, integrator, met,
+            ),
+            fault => fault,
+        };
+        if let Some(fault) = fault {
+            faults.push((body.id, body.entity, fault, stepped.substeps));
+            pass.faulty.store(true, Ordering::Relaxed);
+        }
+    }
+    travel.steps += 1;
+    *body.paths = OrganPaths::of(body.organs, points);
+}
+
+/// The guard's shape test of one stepped body, every [`SHAPE_CHECK_EVERY`] steps: a stretch
+/// past the limit, or (with no damping at all) an energy past it; and the numbers the body met,
+/// into `met`. Out of line: it runs at one step in eight, and kept in the loop it would crowd
+/// the registers of every step's.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn guard_check(
+    physics: &Physics,
+    torus: &Torus,
+    points: &[PointState],
+    springs: &[Spring],
+    swings: &[Swing],
+    stepped: &Stepped,
+    integrator: &mut Scratch,
+    met: &mut Met,
+) -> Option<Fault> {
+    let shape = shape_check(torus, points, springs, swings, undamped(physics, springs));
+    // Point friction counts where a segment's swing (its sensor's addition included) can make a
+    // point stick now; the preflight, before any reading, counts every segment with friction or
+    // a sensor.
+    let sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
+    let friction = if sticks { physics.friction } else { 0.0 };
+    let (h_omega, h_lambda) = body_numbers(
+        physics,
+        points,
+        springs,
+        stepped.substeps,
+        friction,
+        &mut integrator.load,
+    );
+    met.body(stepped.substeps, h_omega, h_lambda, &shape);
+    shape.fault
 }
 
 /// What [`refresh_bodies`] looks at of a creature whose description or points changed.

@@ -75,7 +75,11 @@ impl Oscillator {
     /// (sin θ, cos θ) of `segment` at `step`: one rotation from the previous step's value, or,
     /// at a block start or with no previous value, the exact value at the block start rotated
     /// forward. The result is a function of (segment, step, dt) alone.
-    #[inline]
+    ///
+    /// Always inlined, the exact evaluation kept out of line ([`Oscillator::resync`], at one
+    /// step in [`RESYNC_STEPS`]): left to the compiler, the whole of it was sometimes a call per
+    /// segment and step.
+    #[inline(always)]
     pub fn advance_to(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) -> (f64, f64) {
         if self.at != u64::MAX
             && step == self.at.wrapping_add(1)
@@ -83,23 +87,30 @@ impl Oscillator {
         {
             self.rotate();
         } else if self.at != step {
-            let c = cycles_per_step(frequency, dt);
-            let start = step - step % RESYNC_STEPS;
-            let (sin, cos) = libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, phase));
-            let (step_sin, step_cos) = libm::sincos(std::f64::consts::TAU * c);
-            *self = Oscillator {
-                sin,
-                cos,
-                step_sin,
-                step_cos,
-                at: start,
-            };
-            for _ in start..step {
-                self.rotate();
-            }
+            self.resync(frequency, phase, step, dt);
         }
         self.at = step;
         (self.sin, self.cos)
+    }
+
+    /// The exact value at the start of `step`'s block, rotated forward to `step`.
+    #[cold]
+    #[inline(never)]
+    fn resync(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) {
+        let c = cycles_per_step(frequency, dt);
+        let start = step - step % RESYNC_STEPS;
+        let (sin, cos) = libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, phase));
+        let (step_sin, step_cos) = libm::sincos(std::f64::consts::TAU * c);
+        *self = Oscillator {
+            sin,
+            cos,
+            step_sin,
+            step_cos,
+            at: start,
+        };
+        for _ in start..step {
+            self.rotate();
+        }
     }
 
     /// (sin θ, cos θ) if the oscillator holds the value for `step`.
@@ -114,7 +125,7 @@ impl Oscillator {
         (self.step_sin, self.step_cos)
     }
 
-    #[inline]
+    #[inline(always)]
     fn rotate(&mut self) {
         let (s, c) = (self.sin, self.cos);
         self.sin = s * self.step_cos + c * self.step_sin;
@@ -171,7 +182,7 @@ impl Swing {
     }
 
     /// The rest length and friction term when the phase has sine `sin` and cosine `cos`.
-    #[inline]
+    #[inline(always)]
     pub fn drive(&self, sin: f64, cos: f64) -> SegmentDrive {
         let m = self.magnitude;
         SegmentDrive {
@@ -192,7 +203,10 @@ pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> 
 
 /// The oscillation stage for one body: every segment's drive at `step` (`restart`: forget the
 /// rolling sin/cos, as after a change of dt).
-#[inline]
+///
+/// Always inlined: into the body pass's loop (out of line, as `#[inline]` left it, a call per
+/// body with its frame, and its lists passed through memory; in 1d3de51 it was inlined).
+#[inline(always)]
 pub fn oscillate_body(
     step: u64,
     dt: f64,
