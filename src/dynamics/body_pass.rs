@@ -231,12 +231,11 @@ struct BodyRefs<'a> {
 /// One body's step: the stages [`BodyStages`] switches on, then its organs' paths and travel.
 ///
 /// Called with plain references ([`BodyRefs`]), each list made a slice once, here: given the
-/// query's item, the loop built it in memory for the call (a pointer and four tick pointers
-/// per changeable component), and each use of a list asked again whether it had left its
-/// inline room: together about 150 instructions a body, as much as a small body's whole
-/// integration (docs/benchmarks.md, fourteenth session). Out of line, so that the loop over
-/// the tables stays small (inlined into it, the pass's registers spilled more than the call
-/// costs).
+/// query's item, the loop built it in memory for the call (a pointer and the change ticks of
+/// each changeable component), and each use of a list asked again whether it had left its
+/// inline room; with the oscillation stage a call of its own, that was about 110 of a small
+/// body's 1,550 instructions a step (docs/benchmarks.md, fourteenth session). Out of line, so
+/// that the loop over the tables stays small: inlined into it, it cost more than the call.
 #[inline(never)]
 fn step_one(
     pass: &Pass<'_>,
