@@ -112,7 +112,7 @@ pub fn step_bodies(
 ) {
     let step = clock.step;
     let stages = *stages;
-    let check = (step + 1) % SHAPE_CHECK_EVERY == 0;
+    let check = (step + 1).is_multiple_of(SHAPE_CHECK_EVERY);
     let pass = Pass {
         stages,
         physics: &physics,
