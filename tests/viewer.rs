@@ -403,12 +403,10 @@ fn the_readmes_and_helps_view_examples_open() {
     }
     // Every key is in --help.
     for (key, _, _) in KEYS {
-        for k in key.split(' ') {
-            assert!(
-                help.contains(&format!("{k}  ")),
-                "--help lists the key `{k}`"
-            );
-        }
+        assert!(
+            help.contains(&format!("{key}  ")),
+            "--help lists the key `{key}`"
+        );
     }
 }
 
