@@ -510,6 +510,24 @@ impl Harness {
         self.viewer.session.step()
     }
 
+    /// Answers the screenshot the last frame asked the window for, as the window would, with a
+    /// small white image.
+    fn complete_screenshot(&self, what: &str) {
+        let shot = self
+            .last
+            .as_ref()
+            .and_then(|o| {
+                o.viewport_output.values().find_map(|v| {
+                    v.commands.iter().find_map(|c| match c {
+                        egui::ViewportCommand::Screenshot(cb) => Some(cb.clone()),
+                        _ => None,
+                    })
+                })
+            })
+            .expect(what);
+        shot.complete(Arc::new(ColorImage::filled([40, 30], egui::Color32::WHITE)));
+    }
+
     fn files(&self, ext: &str) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(self.out.path())
             .map(|d| d.flatten().map(|e| e.path()).collect())
@@ -680,19 +698,7 @@ fn write_read_reset_and_save_a_frame() {
 
     // p asks the window for its pixels; when they come, a PNG and its record are written.
     h.key(Key::P);
-    let shot = h
-        .last
-        .as_ref()
-        .and_then(|o| {
-            o.viewport_output.values().find_map(|v| {
-                v.commands.iter().find_map(|c| match c {
-                    egui::ViewportCommand::Screenshot(cb) => Some(cb.clone()),
-                    _ => None,
-                })
-            })
-        })
-        .expect("p asks for a screenshot");
-    shot.complete(Arc::new(ColorImage::filled([40, 30], egui::Color32::WHITE)));
+    h.complete_screenshot("p asks for a screenshot");
     h.frame();
     let pngs = h.files("png");
     assert_eq!(pngs.len(), 1, "{:?}", h.viewer.status);
@@ -702,19 +708,7 @@ fn write_read_reset_and_save_a_frame() {
     assert_eq!(record.step, 0);
     // A second frame at the same step gets a new name: nothing is overwritten.
     h.key(Key::P);
-    let shot = h
-        .last
-        .as_ref()
-        .and_then(|o| {
-            o.viewport_output.values().find_map(|v| {
-                v.commands.iter().find_map(|c| match c {
-                    egui::ViewportCommand::Screenshot(cb) => Some(cb.clone()),
-                    _ => None,
-                })
-            })
-        })
-        .expect("p again");
-    shot.complete(Arc::new(ColorImage::filled([40, 30], egui::Color32::WHITE)));
+    h.complete_screenshot("p asks again");
     h.frame();
     assert_eq!(h.files("png").len(), 2);
 }

@@ -136,7 +136,9 @@ pub struct Viewer {
     frame_ms: VecDeque<f64>,
     last_frame: Option<Instant>,
     last_fast_draw: Option<Instant>,
+    /// The world as last copied for drawing, and whether it has changed since.
     scene: Option<Scene>,
+    scene_stale: bool,
     /// Set once quit was asked for (the window closes).
     pub quitting: bool,
 }
@@ -174,6 +176,7 @@ impl Viewer {
             last_frame: None,
             last_fast_draw: None,
             scene: None,
+            scene_stale: true,
             quitting: false,
         }
     }
@@ -194,7 +197,7 @@ impl Viewer {
             Action::Step => {
                 self.running = false;
                 self.session.advance(1);
-                self.scene = None;
+                self.scene_stale = true;
             }
             Action::Fast => self.fast = !self.fast,
             Action::Sensors => self.layers.sensors = !self.layers.sensors,
@@ -217,7 +220,7 @@ impl Viewer {
             Action::Initial => match self.session.reset() {
                 Ok(()) => {
                     self.selected = None;
-                    self.scene = None;
+                    self.scene_stale = true;
                     self.say(format!("back to step {}", self.session.step()));
                 }
                 Err(e) => self.say(format!("error: {e}")),
@@ -340,7 +343,7 @@ impl Viewer {
             let started = Instant::now();
             let done = self.session.advance(n);
             let took = started.elapsed().as_secs_f64();
-            self.scene = None;
+            self.scene_stale = true;
             if self.steps_per_frame.is_none() && done > 0 {
                 let budget = if self.fast { 0.2 } else { 0.012 };
                 let per_step = took / done as f64;
@@ -467,15 +470,16 @@ impl Viewer {
         self.last_panel = Some((screen, scale));
 
         let painter = ui.painter_at(rect);
-        let draw_now = !self.fast
+        // The world is copied again when it changed; in fast mode at most once a second, the
+        // last copy drawn in between.
+        let due = !self.fast
+            || !self.running
             || self
                 .last_fast_draw
-                .is_none_or(|t| t.elapsed().as_secs_f64() > 1.0)
-            || !self.running;
-        if draw_now || self.scene.is_none() {
-            if self.scene.is_none() || draw_now {
-                self.scene = Some(Scene::from_world(self.session.sim.world_mut()));
-            }
+                .is_none_or(|t| t.elapsed().as_secs_f64() > 1.0);
+        if self.scene.is_none() || (self.scene_stale && due) {
+            self.scene = Some(Scene::from_world(self.session.sim.world_mut()));
+            self.scene_stale = false;
             if self.fast {
                 self.last_fast_draw = Some(Instant::now());
             }
@@ -692,7 +696,7 @@ impl Viewer {
             let path = PathBuf::from(text.trim());
             match self.session.read_creatures(&path) {
                 Ok((placed, failed)) => {
-                    self.scene = None;
+                    self.scene_stale = true;
                     self.say(format!(
                         "read {placed} creatures from {}{}",
                         path.display(),

@@ -99,14 +99,7 @@ impl Painter {
     }
 }
 
-/// Where each heart was drawn (screen points), for the frame's record and its tests.
-#[derive(Debug, Clone, Default)]
-pub struct Drawn {
-    pub creatures: usize,
-    pub triangles: usize,
-}
-
-/// Draws `scene` into `rect` as `camera` sees it; `selected` gets a ring. Returns what it drew.
+/// Draws `scene` into `rect` as `camera` sees it; `selected` gets a ring.
 pub fn draw_world(
     painter: &egui::Painter,
     rect: egui::Rect,
@@ -115,7 +108,7 @@ pub fn draw_world(
     layers: Layers,
     trails: &Trails,
     selected: Option<u64>,
-) -> Drawn {
+) {
     let torus: Torus = scene.torus;
     let screen = Screen {
         min: DVec2::new(f64::from(rect.min.x), f64::from(rect.min.y)),
@@ -248,12 +241,7 @@ pub fn draw_world(
     for &q in &chosen {
         p.ring(q, (1.6 * m).max(10.0), 2.5, Color32::from_rgb(255, 170, 0));
     }
-    let triangles = p.mesh.indices.len() / 3;
     painter.add(Shape::mesh(p.mesh));
-    Drawn {
-        creatures: scene.creatures.len(),
-        triangles,
-    }
 }
 
 fn view_top(screen: &Screen) -> f32 {
