@@ -3,6 +3,7 @@
 
 pub mod capture;
 pub mod contest;
+pub mod energy;
 pub mod grid;
 pub mod mutation;
 pub mod placement;

@@ -6,9 +6,10 @@
 //! | [`GridPlugin`] (added by sensing or capture, whichever comes first) | [`StickyFeetSystems::GridRebuild`] | [`rebuild_grids`]; the observers that note hearts and mouths coming and going ([`OrganChanges`]); [`OrganGrids`], [`GridNeeds`], [`HeartRadius`], [`SensorReach`] |
 //! | [`SensingPlugin`] | [`StickyFeetSystems::Sensing`] | [`sense`]; [`SensorProbes`] on every creature; [`SensorResponse`], [`SensingWraps`] |
 //! | [`CapturePlugin`] | [`StickyFeetSystems::Capture`], [`StickyFeetSystems::Clock`] | [`detect_captures`]; [`MouthMemo`] on every creature; the [`Capture`] messages, aged in the clock set |
-//! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`] |
+//! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged in the clock set |
 //! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
 //! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
+//! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`] |
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::message::Messages;
@@ -18,12 +19,16 @@ use crate::base::labels::{SimulationStep, StickyFeetSystems};
 use crate::body::Creature;
 use crate::evolution::capture::{Capture, MouthMemo, detect_captures, update_capture_messages};
 use crate::evolution::contest::{ContestScores, copy_the_winner, move_the_captured};
+use crate::evolution::energy::{
+    ChildShares, Energy, EnergyCounters, EnergyModel, EnergySystems, eat, endow_births, metabolise,
+    regrow, starve,
+};
 use crate::evolution::grid::{
     GridNeeds, HeartRadius, OrganChanges, OrganGrids, SensorReach, note_arrival, note_departure,
     rebuild_grids,
 };
 use crate::evolution::reproduction::{
-    EventLog, EvolutionCounters, ReproductionSettings, reproduce,
+    Birth, EventLog, EvolutionCounters, ReproductionSettings, reproduce, update_birth_messages,
 };
 use crate::evolution::sensing::{SensingWraps, SensorProbes, SensorResponse, sense, widen_reach};
 
@@ -93,9 +98,13 @@ impl Plugin for ReproductionPlugin {
         app.init_resource::<ReproductionSettings>()
             .init_resource::<EvolutionCounters>()
             .init_resource::<EventLog>()
+            .init_resource::<Messages<Birth>>()
             .add_systems(
                 SimulationStep,
-                reproduce.in_set(StickyFeetSystems::Reproduction),
+                (
+                    reproduce.in_set(StickyFeetSystems::Reproduction),
+                    update_birth_messages.in_set(StickyFeetSystems::Clock),
+                ),
             );
     }
 }
@@ -127,5 +136,30 @@ impl Plugin for TournamentPlugin {
                 SimulationStep,
                 copy_the_winner.in_set(StickyFeetSystems::Reproduction),
             );
+    }
+}
+
+/// The energy model ([`crate::evolution::energy`]), with these constants. Needs the
+/// lone-ancestor rule's [`ReproductionPlugin`], whose [`crate::evolution::reproduction::Birth`]
+/// messages say where each child went.
+pub struct EnergyPlugin(pub EnergyModel);
+
+impl Plugin for EnergyPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(self.0)
+            .init_resource::<EnergyCounters>()
+            .init_resource::<ChildShares>()
+            .register_required_components::<Creature, Energy>();
+        EnergySystems::configure(app);
+        app.add_systems(
+            SimulationStep,
+            (
+                eat.in_set(EnergySystems::Meals),
+                endow_births.in_set(EnergySystems::Births),
+                metabolise.in_set(EnergySystems::Metabolism),
+                starve.in_set(EnergySystems::Starvation),
+                regrow.in_set(EnergySystems::Regrowth),
+            ),
+        );
     }
 }

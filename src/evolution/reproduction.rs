@@ -12,7 +12,7 @@
 //! The rule is one plugin, [`crate::evolution::plugin::ReproductionPlugin`]; a different rule (a contest that moves the
 //! loser instead) is another plugin filling the same set, used in its place.
 
-use bevy_ecs::message::MessageCursor;
+use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
@@ -72,6 +72,24 @@ impl EvolutionCounters {
             .copied()
             .unwrap_or_default()
     }
+}
+
+/// What became of one capture's child: written by [`reproduce`] for each capture it applies, in
+/// the captures' order, for any system after the reproduction set (the energy model's
+/// [`crate::evolution::energy::endow_births`], a host's).
+#[derive(Message, Debug, Clone, Copy, PartialEq)]
+pub struct Birth {
+    /// The predator whose copy the child is.
+    pub parent: Entity,
+    /// The prey it ate.
+    pub prey: Entity,
+    /// The child, or `None` if no free place was found for it.
+    pub child: Option<Entity>,
+}
+
+/// Ages the birth messages once per step.
+pub fn update_birth_messages(mut messages: ResMut<Messages<Birth>>) {
+    messages.update();
 }
 
 /// One thing that happened, for the event log.
@@ -252,11 +270,19 @@ pub fn reproduce(
             )
         };
         let pose = free_pose(world, &mut occupancy, &child, settings.placement_tries);
-        let placed = pose.map(|pose| {
+        let spawned = pose.map(|pose| {
             let entity = spawn_creature(world, &child, pose, species);
             occupancy.boxes.own_last(entity);
-            world.get::<Creature>(entity).map_or(0, |c| c.id)
+            entity
         });
+        if let Some(mut births) = world.get_resource_mut::<Messages<Birth>>() {
+            births.write(Birth {
+                parent: capture.predator,
+                prey: capture.prey,
+                child: spawned,
+            });
+        }
+        let placed = spawned.map(|entity| world.get::<Creature>(entity).map_or(0, |c| c.id));
         {
             let mut counters = world.resource_mut::<EvolutionCounters>();
             if placed.is_some() {

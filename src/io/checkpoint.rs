@@ -51,6 +51,9 @@ pub struct Checkpoint {
     /// checkpoint's size outside its lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub numerics: Option<Box<crate::dynamics::numerics::NumericsRecord>>,
+    /// The energy model's books, in a world that has the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<crate::evolution::energy::EnergyCounters>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).
@@ -109,6 +112,9 @@ pub struct SavedCreature {
     pub travel: Travel,
     pub points: Vec<SavedPoint>,
     pub segments: Vec<SavedSegment>,
+    /// Its energy, in a world under the energy model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -247,6 +253,14 @@ impl Checkpoint {
                     "{}: id {} is also the id of creatures[{j}]: ids are unique",
                     at("id"),
                     c.id
+                ));
+            }
+            if let Some(e) = c.energy
+                && !e.is_finite()
+            {
+                return Err(format!(
+                    "{} is {e}: it must be a finite number",
+                    at("energy")
                 ));
             }
             if c.id >= self.next_id {

@@ -257,9 +257,10 @@ pub const RUN_PICTURES: [&str; 6] = [
 /// left alone. [`RUN_PICTURES`] are replaced with them.
 /// The summary comes last: it is moved aside first and put in place last, so that a folder
 /// with a `summary.json` always holds that run's files.
-pub const RUN_FILES: [&str; 9] = [
+pub const RUN_FILES: [&str; 10] = [
     MARKER,
     "census.csv",
+    "energy.csv",
     "events.csv",
     "positions.csv",
     "types.csv",

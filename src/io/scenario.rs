@@ -30,6 +30,7 @@ use crate::base::error::{Error, Result};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::creature::{CreatureDesc, ron_options};
+use crate::evolution::energy::EnergyModel;
 use crate::evolution::mutation::{MutationRules, TargetMutation};
 use crate::evolution::placement::Placement;
 use crate::evolution::reproduction::ReproductionSettings;
@@ -85,6 +86,10 @@ pub struct Evolution {
     /// predator's type) or `Tournament` (the prey dies, the predator is copied unmutated).
     pub rule: Rule,
     pub reproduction: ReproductionSettings,
+    /// The energy model ([`crate::evolution::energy`]): off if absent (the paper's world).
+    /// Only under the lone-ancestor rule.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyModel>,
 }
 
 /// What a capture does (see [`Evolution::rule`]).
@@ -152,6 +157,7 @@ impl Default for Evolution {
             target_mutation: None,
             rule: Rule::LoneAncestor,
             reproduction: ReproductionSettings::default(),
+            energy: None,
         }
     }
 }
@@ -223,6 +229,27 @@ impl Scenario {
         let preset = scenario.preset;
         if let Some(e) = scenario.evolution.as_mut() {
             e.resolve(preset);
+        }
+        if let Some(e) = &scenario.evolution
+            && let Some(energy) = &e.energy
+        {
+            if e.rule != Rule::LoneAncestor {
+                return Err(Error::input(
+                    path,
+                    None,
+                    "`evolution.energy` works under the lone-ancestor rule only (a contest or tournament keeps its teams' sizes): leave out `energy` or `rule`",
+                ));
+            }
+            if energy.capacity > MAX_CREATURES {
+                return Err(Error::input(
+                    path,
+                    None,
+                    format!(
+                        "`evolution.energy.capacity` is {}, more than the {MAX_CREATURES} creatures a world may hold: lower it",
+                        energy.capacity
+                    ),
+                ));
+            }
         }
         if scenario.population.is_empty() {
             return Err(Error::input(

@@ -202,6 +202,12 @@ impl Simulation {
                 Rule::Tournament => plugins = plugins.add(TournamentPlugin),
             }
         }
+        if stages.reproduction
+            && evolution.rule == Rule::LoneAncestor
+            && let Some(model) = evolution.energy
+        {
+            plugins = plugins.add(crate::evolution::plugin::EnergyPlugin(model));
+        }
         app.add_plugins(plugins);
         app.finish();
         app.cleanup();
@@ -492,6 +498,10 @@ impl Simulation {
                 }
             }
             let world = self.app.world();
+            // Only a world under the energy model has it: every other world's hash is as before.
+            if let Some(energy) = world.get::<crate::evolution::energy::Energy>(e) {
+                h.u64(energy.value.to_bits());
+            }
             for seg in world.get::<Segments>(e).map_or(&[][..], |s| &s.0) {
                 {
                     h.u64(seg.a as u64 | (seg.b as u64) << 16);

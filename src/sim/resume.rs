@@ -9,6 +9,7 @@ use crate::body::{
     BodyBundle, Creature, Frictions, Organs, PointMass, Points, Segments, SensorReading,
     SensorReadings, Sensors, Springs, Travel,
 };
+use crate::evolution::energy::{Energy, EnergyCounters};
 use crate::evolution::reproduction::EvolutionCounters;
 use crate::evolution::spawn::CreatureIds;
 use crate::evolution::species::TypeRegistry;
@@ -91,6 +92,7 @@ impl Checkpoint {
                 travel,
                 points,
                 segments,
+                energy: entity.get::<Energy>().map(|e| e.value),
             });
         }
         let world = sim.world();
@@ -111,6 +113,7 @@ impl Checkpoint {
             numerics: world
                 .get_resource::<crate::dynamics::numerics::NumericsRecord>()
                 .map(|r| Box::new(*r)),
+            energy: EnergyCounters::of(world),
         }
     }
 
@@ -140,7 +143,13 @@ impl Checkpoint {
             world.insert_resource(self.counters);
         }
         for c in &self.creatures {
-            spawn_saved(world, c);
+            let entity = spawn_saved(world, c);
+            if let (Some(value), Some(mut energy)) = (c.energy, world.get_mut::<Energy>(entity)) {
+                energy.value = value;
+            }
+        }
+        if let (Some(counters), true) = (self.energy, world.contains_resource::<EnergyCounters>()) {
+            world.insert_resource(counters);
         }
         // A checkpoint from before the record (format 1 or 2): kept from here on.
         world.insert_resource(self.numerics.as_deref().copied().unwrap_or(

@@ -6,6 +6,7 @@
 //! | file | when | what |
 //! |---|---|---|
 //! | `summary.json` | always | see [`Summary`] |
+//! | `energy.csv` | the world is under the energy model | with each `census.csv` row ([`ENERGY_HEADER`]) |
 //! | `census.csv` | the world evolves | every `census_every` steps (and step 0); its last three columns are the numerics of the interval since the row before ([`CENSUS_HEADER`]) |
 //! | `events.csv` | the world evolves | one row per capture |
 //! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
@@ -120,6 +121,10 @@ pub struct Summary {
     /// What the numerics met: the largest stability numbers, substeps and stretch, against
     /// their limits ([`crate::dynamics::numerics`]).
     pub numerics: NumericsSummary,
+    /// Under the energy model: hunters and food alive at the end, their energy, the model's
+    /// totals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<crate::evolution::energy::EnergyCensus>,
     pub creatures: Vec<CreatureReport>,
 }
 
@@ -143,6 +148,33 @@ pub const CENSUS_HEADER: &str = "step,population,live_types,births,captures,plac
 /// its folder keeps its rows as they were.
 const CENSUS_HEADER_BEFORE: &str =
     "step,population,live_types,births,captures,placement_failures,top_type,top_count";
+/// The energy model's census (a world under `evolution.energy`), at each `census.csv` row:
+/// hunters (creatures with a mouth) and food alive, their energy, and the model's running
+/// totals ([`crate::evolution::energy::EnergyCounters`]).
+pub const ENERGY_CSV: &str = "energy.csv";
+pub const ENERGY_HEADER: &str = "step,hunters,food,energy,mean_hunter_energy,starved,regrown,regrowth_failures,spent,lost,created";
+
+fn energy_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let step = sim.steps_done();
+    let Some(e) = crate::evolution::energy::EnergyCensus::of(sim.world_mut()) else {
+        return Ok(());
+    };
+    let c = e.counters;
+    table.row(format_args!(
+        "{step},{},{},{},{},{},{},{},{},{},{}",
+        e.hunters,
+        e.food,
+        e.total,
+        e.mean_hunter,
+        c.starved,
+        c.regrown,
+        c.regrowth_failures,
+        c.spent,
+        c.lost,
+        c.created
+    ))
+}
+
 const EVENTS_HEADER: &str =
     "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
 const POSITIONS_HEADER: &str = "step,creature,type,point,x,y,friction";
@@ -496,6 +528,16 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         &|line: &str| now(line).or_else(|| before_numerics(line)),
         &upto,
     )?;
+    let under_energy = sim
+        .world()
+        .contains_resource::<crate::evolution::energy::EnergyCounters>();
+    let mut energy = table(
+        evolves && under_energy,
+        ENERGY_CSV,
+        ENERGY_HEADER,
+        &csv_step(ENERGY_HEADER),
+        &upto,
+    )?;
     let mut events = table(
         evolves,
         "events.csv",
@@ -546,6 +588,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         if let Some(t) = census.as_mut() {
             census_row(t, &mut sim)?;
         }
+        if let Some(t) = energy.as_mut() {
+            energy_row(t, &mut sim)?;
+        }
         if let Some(t) = positions.as_mut() {
             positions_rows(t, &mut sim)?;
         }
@@ -591,7 +636,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                 drain_departed(t, b, &mut sim, keep_bodies)?;
                 write_kept_types(t, b, &mut sim)?;
             }
-            for t in [census, events, positions, types, bodies]
+            for t in [census, energy, events, positions, types, bodies]
                 .into_iter()
                 .flatten()
             {
@@ -620,6 +665,12 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             census_row(t, &mut sim)?;
             t.flush()?;
         }
+        if let Some(t) = energy.as_mut()
+            && done % census_every == 0
+        {
+            energy_row(t, &mut sim)?;
+            t.flush()?;
+        }
         if let (Some(t), Some(k)) = (positions.as_mut(), output.record_every)
             && done % k == 0
         {
@@ -632,6 +683,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             // a run killed after it can be resumed with all its rows.
             for t in [
                 census.as_mut(),
+                energy.as_mut(),
                 events.as_mut(),
                 positions.as_mut(),
                 types.as_mut(),
@@ -661,7 +713,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         drain_departed(t, b, &mut sim, keep_bodies)?;
         write_kept_types(t, b, &mut sim)?;
     }
-    for t in [census, events, positions, types, bodies]
+    for t in [census, energy, events, positions, types, bodies]
         .into_iter()
         .flatten()
     {
@@ -778,6 +830,7 @@ fn summarise(
                 .unwrap_or_default(),
             scenario.physics.integrator,
         ),
+        energy: crate::evolution::energy::EnergyCensus::of(sim.world_mut()),
         creatures,
     }
 }
