@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Run a scenario (or resume a checkpoint) and write its outputs to DIR.
     #[command(
-        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps. At the end it draws world.png, lineage.png, captures.png, speed.png and gallery.png (those the run has) and report.html, which shows them with the summary's figures (not with --no-pictures).\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --checkpoint-every 50000 --out runs/seed7\n  stickyfeet run --resume runs/seed7/checkpoints/step_0000100000.json --steps 400000"
+        after_help = "Writes DIR/summary.json; for an evolving world also census.csv, events.csv, types.csv (every type, one row each) and bodies.jsonl.gz (the bodies of founders, of types that reached 5 creatures and of those alive at the end; every body with --all-bodies or --record-every); energy.csv and energy_events.csv under the energy model (evolution.energy); positions.csv with --record-every; checkpoints/step_N.json at the end and every --checkpoint-every steps. At the end it draws world.png, lineage.png, captures.png, speed.png, energy.png and gallery.png (those the run has) and report.html, which shows them with the summary's figures (not with --no-pictures).\n\nExamples:\n  stickyfeet run scenarios/lone_ancestor.ron --steps 200000 --seed 7 --checkpoint-every 50000 --out runs/seed7\n  stickyfeet run --resume runs/seed7/checkpoints/step_0000100000.json --steps 400000"
     )]
     Run {
         /// Scenario file (RON).
@@ -195,6 +195,34 @@ Examples:
         #[arg(long)]
         tournament_steps: Option<u64>,
         /// Output folder; default runs/<name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worlds run at once; default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The same study under several rules (the paper's future work), and a tournament across them.
+    #[command(
+        after_help = "Each FILE is a replication file, one arm of the study: its world scenario switches a rule on\n(scenarios/study_energy.ron: the energy model) or leaves the paper's world (scenarios/study_paper.ron).\nFor each arm, DIR/<arm>/ holds the whole replication (runs, contests under the paper's contest rule,\ntournament, report/), and its runs' final winners are measured alone (points, segments, live\nsensors, speed, sensor turn; the first step at which a kept type turns towards a heart). Then every\narm's final winners meet in DIR/cross/ (the first arm's tournament settings). DIR/report.md and\nDIR/study.json give each figure with its 95% interval and each arm's difference from the first;\nDIR/winners.csv one row per run. Everything finished is kept, so running it again resumes.\n\nExamples:\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --runs 2 --steps 20000 --contest-steps 5000 --tournament-steps 5000 --out runs/study-small\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study"
+    )]
+    Study {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Runs per arm instead of the files' (the paper: 100).
+        #[arg(long)]
+        runs: Option<u64>,
+        /// Steps per run instead of the files' (the paper: 2,000,000).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Steps per contest instead of the files'.
+        #[arg(long)]
+        contest_steps: Option<u64>,
+        /// Step cap of a tournament encounter instead of the files'.
+        #[arg(long)]
+        tournament_steps: Option<u64>,
+        /// Output folder; default runs/study.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worlds run at once; default: the number of cores.
@@ -530,6 +558,27 @@ fn main() -> ExitCode {
         } => cli::replicate::replicate(
             &file,
             (runs, steps, contest_steps, tournament_steps),
+            out,
+            jobs,
+            quiet,
+        ),
+        Command::Study {
+            files,
+            runs,
+            steps,
+            contest_steps,
+            tournament_steps,
+            out,
+            jobs,
+            quiet,
+        } => cli::replicate::study(
+            &files,
+            sticky_feet::experiments::study::Overrides {
+                runs,
+                steps,
+                contest_steps,
+                tournament_steps,
+            },
             out,
             jobs,
             quiet,

@@ -291,8 +291,27 @@ fn assert_texts_apart(name: &str, svg: &str, width: f64, height: f64) {
     }
 }
 
-/// The pictures a run draws at its end.
-const PICTURES: [&str; 6] = sticky_feet::io::output::RUN_PICTURES;
+/// The pictures a run of the paper's world draws at its end: every one of a run's pictures but
+/// the energy model's plot.
+const PICTURES: [&str; 6] = [
+    "world.png",
+    "lineage.png",
+    "captures.png",
+    "speed.png",
+    "gallery.png",
+    "report.html",
+];
+
+#[test]
+fn a_run_s_pictures_are_the_paper_world_s_and_the_energy_plot() {
+    let mut all: Vec<&str> = sticky_feet::io::output::RUN_PICTURES.to_vec();
+    all.retain(|p| *p != "energy.png");
+    assert_eq!(all, PICTURES);
+    assert_eq!(
+        sticky_feet::io::output::RUN_PICTURES.len(),
+        PICTURES.len() + 1
+    );
+}
 
 fn pictures_in(dir: &Path) -> Vec<&'static str> {
     PICTURES

@@ -87,3 +87,39 @@ pub fn replicate(
     }
     Ok(())
 }
+
+/// `stickyfeet study`: the same study under each rule, and a tournament across them.
+pub fn study(
+    files: &[PathBuf],
+    overrides: sticky_feet::experiments::study::Overrides,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join("study"));
+    let bars = Bars {
+        quiet,
+        bar: std::sync::Mutex::new(None),
+    };
+    let report =
+        sticky_feet::experiments::study::study(files, overrides, &out, cores(jobs), &bars)?;
+    if let Ok(mut b) = bars.bar.lock()
+        && let Some(b) = b.take()
+    {
+        b.finish_and_clear();
+    }
+    if !quiet {
+        for arm in &report.arms {
+            let r = &arm.report;
+            println!(
+                "{}: {} runs, later won {}, earlier {}, ties {}",
+                arm.name, r.runs, r.later_wins, r.earlier_wins, r.ties
+            );
+        }
+        if let Some(cross) = &report.cross {
+            println!("cross-rule champion: {}", cross.champion);
+        }
+        println!("wrote {}", out.join("report.md").display());
+    }
+    Ok(())
+}

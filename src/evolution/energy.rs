@@ -39,7 +39,8 @@
 //! ## What is kept
 //! Energy enters the state hash (only for worlds that have the rule), checkpoints carry each
 //! creature's energy and the [`EnergyCounters`], and the run writes `energy.csv` (at each census
-//! row) and the summary's `energy` block. [`EnergyCounters`] keep the books: at any step, the
+//! row), `energy_events.csv` (each starvation and each food creature placed) and the summary's
+//! `energy` block. [`EnergyCounters`] keep the books: at any step, the
 //! energy alive equals what was there at step 0, plus `created` (food placed), minus `spent`
 //! (metabolism) and `lost` (the part of meals not gained); `tests/energy.rs` checks it.
 
@@ -209,6 +210,45 @@ impl EnergyCounters {
     /// The world's counters, if the model is on.
     pub fn of(world: &World) -> Option<EnergyCounters> {
         world.get_resource::<EnergyCounters>().copied()
+    }
+}
+
+/// A hunter that starved, or a food creature placed (in a starved hunter's place or by
+/// regrowth): what a run writes to `energy_events.csv`, so that every type's count can be
+/// rebuilt from the events (with `events.csv`'s captures and births).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EnergyEvent {
+    pub step: u64,
+    /// `true`: the creature starved (it leaves); `false`: it is food, placed (it arrives).
+    pub starved: bool,
+    pub creature: u64,
+    pub species: u32,
+}
+
+/// Energy events since the log was last drained. Off by default (a host that never drains it
+/// would only accumulate); the headless runner turns it on.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct EnergyLog {
+    pub enabled: bool,
+    pub events: Vec<EnergyEvent>,
+}
+
+impl EnergyLog {
+    fn note(world: &mut World, starved: bool, entity: Entity) {
+        let step = world.resource::<SimClock>().step;
+        let Some(&Creature { id, species }) = world.get::<Creature>(entity) else {
+            return;
+        };
+        if let Some(mut log) = world.get_resource_mut::<EnergyLog>()
+            && log.enabled
+        {
+            log.events.push(EnergyEvent {
+                step,
+                starved,
+                creature: id,
+                species,
+            });
+        }
     }
 }
 
@@ -395,13 +435,15 @@ pub fn starve(world: &mut World, mut dead: Local<Vec<(u64, Entity, u32, DVec2)>>
     let food = food_type(world);
     let model = *world.resource::<EnergyModel>();
     for &(_, entity, species, heart) in dead.iter() {
+        EnergyLog::note(world, true, entity);
         world.despawn(entity);
         world.resource_mut::<TypeRegistry>().died(species, step);
         world.resource_mut::<EnergyCounters>().starved += 1;
         if let Some((food_type, body)) = &food {
             let rotation = world.resource_mut::<SimRng>().0.random::<f64>() * std::f64::consts::TAU;
             let pose = heart_at(body, heart, rotation);
-            spawn_creature(world, body, pose, *food_type);
+            let placed = spawn_creature(world, body, pose, *food_type);
+            EnergyLog::note(world, false, placed);
             world.resource_mut::<EnergyCounters>().created += model.food;
         }
     }
@@ -460,6 +502,7 @@ pub fn regrow(world: &mut World, mut occupancy: Local<StepOccupancy>) {
             Some(pose) => {
                 let entity = spawn_creature(world, &body, pose, food_type);
                 occupancy.boxes.own_last(entity);
+                EnergyLog::note(world, false, entity);
                 let mut counters = world.resource_mut::<EnergyCounters>();
                 counters.regrown += 1;
                 counters.created += model.food;

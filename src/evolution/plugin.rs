@@ -9,7 +9,7 @@
 //! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged in the clock set |
 //! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
 //! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
-//! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`] |
+//! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`], [`EnergyLog`] |
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::message::Messages;
@@ -20,8 +20,8 @@ use crate::body::Creature;
 use crate::evolution::capture::{Capture, MouthMemo, detect_captures, update_capture_messages};
 use crate::evolution::contest::{ContestScores, copy_the_winner, move_the_captured};
 use crate::evolution::energy::{
-    ChildShares, Energy, EnergyCounters, EnergyModel, EnergySystems, eat, endow_births, metabolise,
-    regrow, starve,
+    ChildShares, Energy, EnergyCounters, EnergyLog, EnergyModel, EnergySystems, eat, endow_births,
+    metabolise, regrow, starve,
 };
 use crate::evolution::grid::{
     GridNeeds, HeartRadius, OrganChanges, OrganGrids, SensorReach, note_arrival, note_departure,
@@ -149,6 +149,7 @@ impl Plugin for EnergyPlugin {
         app.insert_resource(self.0)
             .init_resource::<EnergyCounters>()
             .init_resource::<ChildShares>()
+            .init_resource::<EnergyLog>()
             .register_required_components::<Creature, Energy>();
         EnergySystems::configure(app);
         app.add_systems(

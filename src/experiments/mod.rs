@@ -1,5 +1,6 @@
 //! Experiments on top of runs: the work-precision study, batches of seeds, the flat reference kernel,
-//! the paper's replication, the fuzzers' entry points.
+//! the paper's replication, the study of a rule against the paper's world, the fuzzers' entry
+//! points.
 
 pub mod accuracy;
 pub mod batch;
@@ -7,3 +8,4 @@ pub mod batch;
 pub mod fuzzing;
 pub mod reference;
 pub mod replication;
+pub mod study;

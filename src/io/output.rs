@@ -243,11 +243,12 @@ impl Drop for Staging {
 /// The pictures a run draws of itself at its end ([`crate::sim::run::RunOptions::pictures`]):
 /// part of the run's files, so replaced with it, and regenerated (or, when not drawn, removed)
 /// when it is resumed. A folder that holds only these does not hold a run.
-pub const RUN_PICTURES: [&str; 6] = [
+pub const RUN_PICTURES: [&str; 7] = [
     "world.png",
     "lineage.png",
     "captures.png",
     "speed.png",
+    "energy.png",
     "gallery.png",
     "report.html",
 ];
@@ -257,10 +258,11 @@ pub const RUN_PICTURES: [&str; 6] = [
 /// left alone. [`RUN_PICTURES`] are replaced with them.
 /// The summary comes last: it is moved aside first and put in place last, so that a folder
 /// with a `summary.json` always holds that run's files.
-pub const RUN_FILES: [&str; 10] = [
+pub const RUN_FILES: [&str; 11] = [
     MARKER,
     "census.csv",
     "energy.csv",
+    "energy_events.csv",
     "events.csv",
     "positions.csv",
     "types.csv",

@@ -166,6 +166,43 @@ impl RunFolder {
         read_events(&path)
     }
 
+    /// `energy_events.csv` (empty for a world not under the energy model).
+    pub fn energy_events(&self) -> Result<Vec<crate::evolution::energy::EnergyEvent>> {
+        let path = self.dir.join("energy_events.csv");
+        if !path.exists() {
+            return Ok(Vec::new());
+        }
+        let mut out = Vec::new();
+        for (n, line) in lines(&path)? {
+            let line = line?;
+            if line.is_empty() {
+                continue;
+            }
+            let cols: Vec<&str> = line.split(',').collect();
+            let starved = match cols.get(1).copied() {
+                Some("starved") => true,
+                Some("food") => false,
+                other => {
+                    return Err(Error::input(
+                        &path,
+                        Some((n, 1)),
+                        format!(
+                            "event {:?}: expected `starved` or `food` (step,event,creature,type)",
+                            other.unwrap_or("")
+                        ),
+                    ));
+                }
+            };
+            out.push(crate::evolution::energy::EnergyEvent {
+                step: field(&path, n, &cols, 0, "step")?,
+                starved,
+                creature: field(&path, n, &cols, 2, "creature")?,
+                species: field(&path, n, &cols, 3, "type")?,
+            });
+        }
+        Ok(out)
+    }
+
     /// `census.csv` (empty for a world that does not evolve).
     pub fn census(&self) -> Result<Vec<CensusRow>> {
         let path = self.dir.join("census.csv");

@@ -4,6 +4,7 @@
 //! |---|---|
 //! | `lineage.svg`/`.png` | population of every type over time as a lineage (Muller) plot: each type a band as tall as its creatures and its descendants', nested inside its parent's band, one colour per type ([`crate::pictures::palette`]); small types are counted in their nearest drawn ancestor |
 //! | `captures.svg`/`.png` | captures and births (children placed) per bin of steps, from `events.csv`; for a contest or tournament, captures of another type per census interval, from `census.csv` |
+//! | `energy.svg`/`.png` | under the energy model: hunters and food alive over time and the hunters' mean energy, from `energy.csv` |
 //! | `speed.svg`/`.png` | solo speed ([`crate::sim::measure::solo_motion`], per 1,000 steps) of the most numerous type that has a mouth, over time |
 //!
 //! Populations over time are rebuilt from `types.ron` and `events.csv`: a type starts with the
@@ -41,11 +42,30 @@ pub fn populations(
     let mut count: Vec<i64> = (0..n as u32)
         .map(|t| run.types.get(&t).map_or(0, |t| t.born as i64))
         .collect();
+    // Every change of a type's count, by step: captures (the prey leaves, the child arrives)
+    // and, under the energy model, starvations and food placed.
+    let mut changes: Vec<(u64, u32, i64)> = Vec::with_capacity(events.len() * 2);
     for e in events {
-        if let Some((_, t)) = e.child
+        changes.push((e.step, e.prey_type, -1));
+        if let Some((_, t)) = e.child {
+            changes.push((e.step, t, 1));
+        }
+    }
+    for e in run.energy_events()? {
+        changes.push((e.step, e.species, if e.starved { -1 } else { 1 }));
+    }
+    changes.sort_by_key(|c| c.0);
+    let apply = |count: &mut [i64], &(_, t, d): &(u64, u32, i64)| {
+        if let Some(c) = count.get_mut(t as usize) {
+            *c += d;
+        }
+    };
+    for &(_, t, d) in &changes {
+        // What the creatures placed at step 0 are: the types' births less their later arrivals.
+        if d > 0
             && let Some(c) = count.get_mut(t as usize)
         {
-            *c -= 1;
+            *c -= d;
         }
     }
     let samples = samples.max(1);
@@ -58,14 +78,14 @@ pub fn populations(
     let snapshot = |count: &[i64]| count.iter().map(|&c| c.max(0) as u32).collect::<Vec<u32>>();
     for &s in &steps {
         // Events of step e happen during step e, so they count from step e + 1 on.
-        while next < events.len() && events[next].step < s {
-            apply(&mut count, &events[next]);
+        while next < changes.len() && changes[next].0 < s {
+            apply(&mut count, &changes[next]);
             next += 1;
         }
         counts.push(snapshot(&count));
     }
-    for e in &events[next..] {
-        apply(&mut count, e);
+    for c in &changes[next..] {
+        apply(&mut count, c);
     }
     for (&t, info) in &run.types {
         let t = t as usize;
@@ -87,17 +107,6 @@ pub fn populations(
 /// One more than the highest type index: the length of tables indexed by type.
 fn type_slots(run: &RunFolder) -> usize {
     run.types.keys().next_back().map_or(0, |&t| t as usize + 1)
-}
-
-fn apply(count: &mut [i64], e: &CaptureEvent) {
-    if let Some(c) = count.get_mut(e.prey_type as usize) {
-        *c -= 1;
-    }
-    if let Some((_, t)) = e.child
-        && let Some(c) = count.get_mut(t as usize)
-    {
-        *c += 1;
-    }
 }
 
 /// The lineage (Muller) plot: the `drawn` most abundant types (summed over time), their
@@ -374,7 +383,8 @@ pub fn speed_plot(run: &RunFolder, dominant: &[(u64, Option<(u32, f64)>)]) -> Li
     plot
 }
 
-/// The plots of `run` by name: `lineage`, `captures`, `speed`. A contest or tournament logs no
+/// The plots of `run` by name: `lineage`, `captures`, `speed` (and `energy` under the energy
+/// model). A contest or tournament logs no
 /// capture events, so it has no lineage, and no most numerous type to follow (a contest's counts
 /// do not change): only its captures, from `census.csv`.
 pub fn run_charts(run: &RunFolder) -> Result<Vec<(&'static str, Box<dyn Chart>)>> {
@@ -392,11 +402,74 @@ pub fn run_charts(run: &RunFolder) -> Result<Vec<(&'static str, Box<dyn Chart>)>
     let events = run.events()?;
     let pops = populations(run, &events, 300)?;
     let dominant = dominant_speeds(run, &populations(run, &events, 100)?);
-    Ok(vec![
+    let mut charts: Vec<(&'static str, Box<dyn Chart>)> = vec![
         ("lineage", Box::new(lineage_plot(run, &pops, 40))),
         ("captures", Box::new(captures_plot(run, &events))),
         ("speed", Box::new(speed_plot(run, &dominant))),
-    ])
+    ];
+    let energy = run.dir.join("energy.csv");
+    if energy.exists() {
+        charts.push(("energy", Box::new(energy_plot(run, &read_energy(&energy)?))));
+    }
+    Ok(charts)
+}
+
+/// `energy.csv`'s rows: (step, hunters, food, mean hunter energy, starved, regrown).
+fn read_energy(path: &Path) -> Result<Vec<(u64, f64, f64, f64, u64, u64)>> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the energy census", e))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |c: usize| f.get(c).and_then(|v| v.trim().parse::<f64>().ok());
+        match (num(0), num(1), num(2), num(4), num(5), num(6)) {
+            (Some(s), Some(h), Some(food), Some(mean), Some(starved), Some(regrown)) => {
+                rows.push((s as u64, h, food, mean, starved as u64, regrown as u64))
+            }
+            _ => {
+                return Err(Error::input(
+                    path,
+                    Some((k + 1, 1)),
+                    "not an energy row (step,hunters,food,energy,mean_hunter_energy,starved,regrown,…)",
+                ));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Under the energy model: hunters and food alive over time, and the hunters' mean energy
+/// (dashed, on the same axis), from `energy.csv`.
+pub fn energy_plot(run: &RunFolder, rows: &[(u64, f64, f64, f64, u64, u64)]) -> LinePlot {
+    let (starved, regrown) = rows.last().map_or((0, 0), |r| (r.4, r.5));
+    let mut plot = LinePlot::new(Axes::new(
+        &format!(
+            "Hunters and food in {} (seed {}) under the energy model",
+            run.scenario, run.seed
+        ),
+        "step",
+        "creatures alive; hunters' mean energy",
+    ));
+    plot.axes.x_range = Some((0.0, run.steps.max(1) as f64));
+    plot.note = Some(format!(
+        "{} starved, {} food regrown (from energy.csv)",
+        thousands(starved),
+        thousands(regrown)
+    ));
+    let series = |pick: fn(&(u64, f64, f64, f64, u64, u64)) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.0 as f64, pick(r))).collect()
+    };
+    let mut mean = Series::new("mean energy", Colour(120, 120, 120), series(|r| r.3));
+    mean.dashed = true;
+    plot.series = vec![
+        Series::new("hunters", Colour(200, 40, 40), series(|r| r.1)),
+        Series::new("food", Colour(40, 150, 60), series(|r| r.2)),
+        mean,
+    ];
+    plot
 }
 
 /// `census.csv`'s running totals: (step, captures, births).

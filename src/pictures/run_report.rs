@@ -4,7 +4,7 @@
 //! | file | what |
 //! |---|---|
 //! | `world.png` | the last step, as `stickyfeet render RUN --trail 0` draws it |
-//! | `lineage.png`, `captures.png`, `speed.png` | the plots of `stickyfeet plot` ([`crate::pictures::run_plots`]), those the run has |
+//! | `lineage.png`, `captures.png`, `speed.png`, `energy.png` | the plots of `stickyfeet plot` ([`crate::pictures::run_plots`]), those the run has |
 //! | `gallery.png` | the ten most numerous types with a mouth alive at the end, as `stickyfeet gallery RUN` draws them |
 //! | `report.html` | the summary's figures and the pictures above, on one page (the pictures are beside it, not in it) |
 //!

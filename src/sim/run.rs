@@ -7,13 +7,14 @@
 //! |---|---|---|
 //! | `summary.json` | always | see [`Summary`] |
 //! | `energy.csv` | the world is under the energy model | with each `census.csv` row ([`ENERGY_HEADER`]) |
+//! | `energy_events.csv` | the world is under the energy model | each starvation and each food creature placed ([`ENERGY_EVENTS_HEADER`]) |
 //! | `census.csv` | the world evolves | every `census_every` steps (and step 0); its last three columns are the numerics of the interval since the row before ([`CENSUS_HEADER`]) |
 //! | `events.csv` | the world evolves | one row per capture |
 //! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
 //! | `bodies.jsonl.gz` | the world evolves | the bodies of the types that mattered ([`crate::io::history`]) |
 //! | `positions.csv` | `record_every` | every point every `record_every` steps |
 //! | `checkpoints/step_NNNNNNNNNN.json` | at the end, and every `checkpoint_every` | the whole state |
-//! | `world.png`, `lineage.png`, `captures.png`, `speed.png`, `gallery.png`, `report.html` | at the end, with [`RunOptions::pictures`] | `pictures::run_report` |
+//! | `world.png`, `lineage.png`, `captures.png`, `speed.png`, `energy.png` (energy model), `gallery.png`, `report.html` | at the end, with [`RunOptions::pictures`] | `pictures::run_report` |
 //!
 //! A resumed run writing into the folder of the run it resumes keeps the rows of its tables up
 //! to the checkpoint and continues them, so the folder ends as an uninterrupted run's would.
@@ -28,6 +29,7 @@ use serde::Serialize;
 
 use crate::base::error::{Error, Result};
 use crate::dynamics::numerics::{NumericsRecord, NumericsSummary};
+use crate::evolution::energy::EnergyLog;
 use crate::evolution::reproduction::{EventLog, EvolutionCounters};
 use crate::evolution::species::TypeRegistry;
 use crate::io::checkpoint::Checkpoint;
@@ -173,6 +175,26 @@ fn energy_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
         c.lost,
         c.created
     ))
+}
+
+/// Each hunter that starved and each food creature placed (`starved` or `food`), by step: with
+/// `events.csv`, what rebuilds every type's count ([`crate::evolution::energy::EnergyEvent`]).
+pub const ENERGY_EVENTS_CSV: &str = "energy_events.csv";
+pub const ENERGY_EVENTS_HEADER: &str = "step,event,creature,type";
+
+fn drain_energy_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let Some(mut log) = sim.world_mut().get_resource_mut::<EnergyLog>() else {
+        return Ok(());
+    };
+    let events = std::mem::take(&mut log.events);
+    for e in &events {
+        let kind = if e.starved { "starved" } else { "food" };
+        table.row(format_args!(
+            "{},{kind},{},{}",
+            e.step, e.creature, e.species
+        ))?;
+    }
+    Ok(())
 }
 
 const EVENTS_HEADER: &str =
@@ -505,6 +527,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     if evolves && let Some(mut log) = sim.world_mut().get_resource_mut::<EventLog>() {
         log.enabled = true;
     }
+    if evolves && let Some(mut log) = sim.world_mut().get_resource_mut::<EnergyLog>() {
+        log.enabled = true;
+    }
 
     // A run resumed in its own folder keeps the rows up to its checkpoint: samples taken at
     // steps ≤ the checkpoint's, events of steps before it.
@@ -537,6 +562,13 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         ENERGY_HEADER,
         &csv_step(ENERGY_HEADER),
         &upto,
+    )?;
+    let mut energy_events = table(
+        evolves && under_energy,
+        ENERGY_EVENTS_CSV,
+        ENERGY_EVENTS_HEADER,
+        &csv_step(ENERGY_EVENTS_HEADER),
+        &before,
     )?;
     let mut events = table(
         evolves,
@@ -632,13 +664,24 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             if let Some(t) = events.as_mut() {
                 drain_events(t, &mut sim)?;
             }
+            if let Some(t) = energy_events.as_mut() {
+                drain_energy_events(t, &mut sim)?;
+            }
             if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
                 drain_departed(t, b, &mut sim, keep_bodies)?;
                 write_kept_types(t, b, &mut sim)?;
             }
-            for t in [census, energy, events, positions, types, bodies]
-                .into_iter()
-                .flatten()
+            for t in [
+                census,
+                energy,
+                energy_events,
+                events,
+                positions,
+                types,
+                bodies,
+            ]
+            .into_iter()
+            .flatten()
             {
                 t.finish()?;
             }
@@ -650,6 +693,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         done = next;
         if let Some(t) = events.as_mut() {
             drain_events(t, &mut sim)?;
+        }
+        if let Some(t) = energy_events.as_mut() {
+            drain_energy_events(t, &mut sim)?;
         }
         if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
             drain_departed(t, b, &mut sim, keep_bodies)?;
@@ -684,6 +730,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             for t in [
                 census.as_mut(),
                 energy.as_mut(),
+                energy_events.as_mut(),
                 events.as_mut(),
                 positions.as_mut(),
                 types.as_mut(),
@@ -713,9 +760,17 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         drain_departed(t, b, &mut sim, keep_bodies)?;
         write_kept_types(t, b, &mut sim)?;
     }
-    for t in [census, energy, events, positions, types, bodies]
-        .into_iter()
-        .flatten()
+    for t in [
+        census,
+        energy,
+        energy_events,
+        events,
+        positions,
+        types,
+        bodies,
+    ]
+    .into_iter()
+    .flatten()
     {
         t.finish()?;
     }

@@ -1,0 +1,544 @@
+//! `stickyfeet study`: one study, the same for every rule it is given, and a tournament across
+//! the rules. Each rule is an *arm*: a replication file (`scenarios/study_paper.ron`,
+//! `scenarios/study_energy.ron`, …) whose world scenario switches the rule on or leaves it off.
+//!
+//! For each arm, in `OUT/<arm name>/`:
+//! - the whole replication ([`crate::experiments::replication::replicate`]): its runs, the
+//!   later-versus-earlier contest of each run (under the paper's contest rule, so that every arm's
+//!   creatures are judged alike), its tournament, its report;
+//! - the final winner of each run (its most numerous type with a mouth at the end), measured
+//!   alone as `stickyfeet speed` measures it: points, segments, live sensors, speed (per 1,000
+//!   steps, over the second half of [`SPEED_STEPS`]), sensor turn (degrees towards a heart
+//!   after [`TURN_STEPS`]);
+//! - the first step at which a creature turns towards prey: the first step of the earliest type
+//!   of the run that reached [`crate::io::history::BODIES_FROM_PEAK`] creatures at once (so its
+//!   body was kept) and whose sensor turn is above 0.
+//!
+//! Then, in `OUT/cross/`, every arm's final winners meet in one two-tier tournament (the first
+//! arm's tournament settings; the paper's rules), taken in turn from each arm so that every
+//! first-tier group mixes them: which arm's creatures win.
+//!
+//! `OUT/report.md` and `OUT/study.json` hold every figure with its 95 % interval;
+//! `OUT/winners.csv` one row per run and arm. Everything finished is kept, so running the study
+//! again resumes it.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::base::error::{Error, Result};
+use crate::body::creature::CreatureDesc;
+use crate::experiments::replication::{
+    Bracket, Entrant, Progress, Replication, Report, TournamentSpec, batch_winners, replicate,
+    run_tournament, wilson_interval,
+};
+use crate::io::checkpoint::Checkpoint;
+use crate::io::output::write_atomic;
+
+/// Steps a final winner is simulated alone for its speed (as `stickyfeet speed`).
+pub const SPEED_STEPS: u64 = 2_000;
+/// Steps a body is simulated alone, with and without a heart at its sensor, for its turn.
+pub const TURN_STEPS: u64 = 300;
+
+/// One run's final winner, measured alone.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Winner {
+    pub arm: String,
+    pub seed: u64,
+    pub r#type: u32,
+    pub name: String,
+    pub alive: u64,
+    pub points: usize,
+    pub segments: usize,
+    /// Sensors that can fire (radius > 0, strength ≠ 0).
+    pub live_sensors: usize,
+    pub speed: f64,
+    /// `None`: no live sensor, or it does not move.
+    pub sensor_turn: Option<f64>,
+    /// The first step of the run's earliest kept type that turns towards a heart.
+    pub first_turn_step: Option<u64>,
+}
+
+/// A mean with its 95 % interval (Student's t on n − 1 degrees of freedom), over `n` values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    pub n: usize,
+    pub mean: f64,
+    pub low: f64,
+    pub high: f64,
+}
+
+/// Student's t quantile for a two-sided 95 % interval on `df` degrees of freedom.
+fn t95(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::INFINITY,
+        1..=30 => T[df - 1],
+        31..=60 => 2.000,
+        61..=120 => 1.980,
+        _ => 1.960,
+    }
+}
+
+impl Estimate {
+    /// The mean of `values` and its interval (`None` for no values).
+    pub fn of(values: &[f64]) -> Option<Estimate> {
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let var = if n > 1 {
+            values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let half = t95(n - 1) * (var / n as f64).sqrt();
+        Some(Estimate {
+            n,
+            mean,
+            low: mean - half,
+            high: mean + half,
+        })
+    }
+
+    /// The difference of two means (`self − other`) with Welch's 95 % interval.
+    pub fn minus(&self, other: &Estimate, a: &[f64], b: &[f64]) -> Estimate {
+        let var = |v: &[f64], m: f64| {
+            if v.len() > 1 {
+                v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+            } else {
+                0.0
+            }
+        };
+        let (sa, sb) = (
+            var(a, self.mean) / self.n as f64,
+            var(b, other.mean) / other.n as f64,
+        );
+        let se = (sa + sb).sqrt();
+        let df = if se > 0.0 {
+            let num = (sa + sb).powi(2);
+            let den = sa * sa / (self.n as f64 - 1.0).max(1.0)
+                + sb * sb / (other.n as f64 - 1.0).max(1.0);
+            (num / den).floor().max(1.0) as usize
+        } else {
+            1
+        };
+        let d = self.mean - other.mean;
+        let half = t95(df) * se;
+        Estimate {
+            n: self.n.min(other.n),
+            mean: d,
+            low: d - half,
+            high: d + half,
+        }
+    }
+
+    fn show(&self, digits: usize) -> String {
+        if !(self.low.is_finite() && self.high.is_finite()) {
+            return format!("{:.d$} (one value: no interval)", self.mean, d = digits);
+        }
+        format!(
+            "{:.d$} ({:.d$} to {:.d$})",
+            self.mean,
+            self.low,
+            self.high,
+            d = digits
+        )
+    }
+}
+
+/// One arm's results.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Arm {
+    pub name: String,
+    pub file: String,
+    pub report: Report,
+    pub winners: Vec<Winner>,
+}
+
+/// What `study.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyReport {
+    pub arms: Vec<Arm>,
+    /// The cross-rule tournament (none with one arm).
+    pub cross: Option<Bracket>,
+    /// The arm of the cross-rule champion, and how many first-tier groups each arm's entrants won.
+    pub champion_arm: Option<String>,
+    pub group_wins: Vec<(String, usize)>,
+}
+
+/// What the command line may change in every arm's replication file.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides {
+    pub runs: Option<u64>,
+    pub steps: Option<u64>,
+    pub contest_steps: Option<u64>,
+    pub tournament_steps: Option<u64>,
+}
+
+impl Overrides {
+    fn apply(&self, config: &mut Replication) {
+        if let Some(r) = self.runs {
+            config.runs = r.max(1);
+        }
+        if self.steps.is_some() {
+            config.steps = self.steps;
+        }
+        if let Some(s) = self.contest_steps {
+            config.contest.steps = s.max(1);
+        }
+        if let Some(s) = self.tournament_steps {
+            config.tournament.steps = s.max(1);
+        }
+    }
+}
+
+/// Runs (or resumes) the study of `files` into `out`.
+pub fn study(
+    files: &[PathBuf],
+    overrides: Overrides,
+    out: &Path,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<StudyReport> {
+    let mut configs = Vec::new();
+    for file in files {
+        let mut config = Replication::load(file)?;
+        overrides.apply(&mut config);
+        if configs
+            .iter()
+            .any(|(c, _): &(Replication, &PathBuf)| c.name == config.name)
+        {
+            return Err(Error::input(
+                file,
+                None,
+                format!(
+                    "another arm is also named {:?}: each arm's replication file needs its own name",
+                    config.name
+                ),
+            ));
+        }
+        configs.push((config, file));
+    }
+    let Some(first) = configs.first() else {
+        return Err(Error::Usage("name at least one replication file".into()));
+    };
+    let cross_spec: TournamentSpec = first.0.tournament;
+    let mut arms = Vec::new();
+    let mut by_arm: Vec<Vec<Entrant>> = Vec::new();
+    for (config, file) in &configs {
+        let dir = out.join(&config.name);
+        let report = replicate(config, file, &dir, jobs, progress)?;
+        progress.stage(&format!("{}: measuring the final winners", config.name), 0);
+        let runs = dir.join("runs");
+        let winners = measure_winners(&config.name, &runs)?;
+        let mut mine = batch_winners(&runs)?;
+        for e in &mut mine {
+            e.label = format!("{}: {}", config.name, e.label);
+        }
+        by_arm.push(mine);
+        arms.push(Arm {
+            name: config.name.clone(),
+            file: file.display().to_string(),
+            report,
+            winners,
+        });
+    }
+    // Taken in turn from each arm, so that every first-tier group mixes the arms.
+    let longest = by_arm.iter().map(Vec::len).max().unwrap_or(0);
+    let entrants: Vec<Entrant> = (0..longest)
+        .flat_map(|k| by_arm.iter().filter_map(move |a| a.get(k).cloned()))
+        .collect();
+    let (cross, champion_arm, group_wins) = if arms.len() > 1 && entrants.len() >= 2 {
+        let groups = entrants.len().div_ceil(cross_spec.group) as u64;
+        progress.stage("cross-rule tournament", groups + u64::from(groups > 1));
+        let bracket = run_tournament(&entrants, &cross_spec, &out.join("cross"), jobs, &|| {
+            progress.tick()
+        })?;
+        let arm_of = |label: &str| {
+            arms.iter()
+                .map(|a| a.name.clone())
+                .find(|n| label.starts_with(&format!("{n}: ")))
+        };
+        let champion = arm_of(&bracket.champion);
+        let wins = arms
+            .iter()
+            .map(|a| {
+                let n = bracket
+                    .tier1
+                    .iter()
+                    .filter(|e| arm_of(&e.winner).as_deref() == Some(a.name.as_str()))
+                    .count();
+                (a.name.clone(), n)
+            })
+            .collect();
+        (Some(bracket), champion, wins)
+    } else {
+        (None, None, Vec::new())
+    };
+    let report = StudyReport {
+        arms,
+        cross,
+        champion_arm,
+        group_wins,
+    };
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create the study folder", e))?;
+    write_atomic(&out.join("report.md"), report.markdown().as_bytes())?;
+    let json =
+        serde_json::to_string_pretty(&report).map_err(|e| Error::Usage(format!("study: {e}")))?;
+    write_atomic(&out.join("study.json"), json.as_bytes())?;
+    let mut csv = String::from(
+        "arm,seed,type,name,alive,points,segments,live_sensors,speed,sensor_turn,first_turn_step\n",
+    );
+    for w in report.arms.iter().flat_map(|a| &a.winners) {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            w.arm,
+            w.seed,
+            w.r#type,
+            w.name,
+            w.alive,
+            w.points,
+            w.segments,
+            w.live_sensors,
+            w.speed,
+            w.sensor_turn.map_or(String::new(), |t| t.to_string()),
+            w.first_turn_step.map_or(String::new(), |s| s.to_string())
+        ));
+    }
+    write_atomic(&out.join("winners.csv"), csv.as_bytes())?;
+    Ok(report)
+}
+
+fn live_sensors(desc: &CreatureDesc) -> usize {
+    desc.segments
+        .iter()
+        .filter(|s| s.sensor.as_ref().is_some_and(|x| x.can_fire()))
+        .count()
+}
+
+/// The final winner of each finished run in `runs`, measured alone.
+fn measure_winners(arm: &str, runs: &Path) -> Result<Vec<Winner>> {
+    let mut out = Vec::new();
+    for entrant in batch_winners(runs)? {
+        let Entrant {
+            creature, species, ..
+        } = entrant;
+        let text = creature.display().to_string();
+        let checkpoint_file = PathBuf::from(text.rsplit_once('#').map_or(&text[..], |p| p.0));
+        let cp = Checkpoint::load(&checkpoint_file)?;
+        let Some(info) = cp.types.get(&species) else {
+            continue;
+        };
+        let Some(body) = info.description.as_ref() else {
+            continue;
+        };
+        let physics = cp.scenario.physics;
+        let run = checkpoint_file
+            .parent()
+            .and_then(Path::parent)
+            .unwrap_or(runs)
+            .to_path_buf();
+        out.push(Winner {
+            arm: arm.to_string(),
+            seed: cp.scenario.seed,
+            r#type: species,
+            name: info.name.clone(),
+            alive: info.alive,
+            points: body.points.len(),
+            segments: body.segments.len(),
+            live_sensors: live_sensors(body),
+            speed: crate::sim::measure::solo_motion(body, physics, SPEED_STEPS).speed,
+            sensor_turn: crate::sim::measure::sensor_turn(body, physics, TURN_STEPS),
+            first_turn_step: first_turn(&run, physics)?,
+        });
+    }
+    Ok(out)
+}
+
+/// The first step of the earliest kept type of the run in `run` whose body turns towards a heart.
+fn first_turn(run: &Path, physics: crate::base::physics::Physics) -> Result<Option<u64>> {
+    let types = crate::io::history::load_types(run)?;
+    let mut kept: Vec<(u64, u32, &CreatureDesc)> = types
+        .iter()
+        .filter_map(|(&i, t)| {
+            let d = t.description.as_ref()?;
+            (d.mouth.is_some() && live_sensors(d) > 0).then_some((t.first_step, i, d))
+        })
+        .collect();
+    kept.sort_by_key(|k| (k.0, k.1));
+    for (step, _, body) in kept {
+        if crate::sim::measure::sensor_turn(body, physics, TURN_STEPS).is_some_and(|t| t > 0.0) {
+            return Ok(Some(step));
+        }
+    }
+    Ok(None)
+}
+
+impl StudyReport {
+    /// `report.md`.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from("# Study: the same experiment under each rule\n\n");
+        s.push_str("| | ");
+        s.push_str(
+            &self
+                .arms
+                .iter()
+                .map(|a| a.name.as_str())
+                .collect::<Vec<_>>()
+                .join(" | "),
+        );
+        s.push_str(" |\n|---|");
+        s.push_str(&"---|".repeat(self.arms.len()));
+        s.push('\n');
+        let row = |s: &mut String, label: &str, f: &dyn Fn(&Arm) -> String| {
+            s.push_str(&format!("| {label} |"));
+            for a in &self.arms {
+                s.push_str(&format!(" {} |", f(a)));
+            }
+            s.push('\n');
+        };
+        row(&mut s, "runs × steps", &|a| {
+            format!("{} × {}", a.report.runs, a.report.steps)
+        });
+        row(&mut s, "later / earlier / ties (same type)", &|a| {
+            format!(
+                "{} / {} / {} ({})",
+                a.report.later_wins, a.report.earlier_wins, a.report.ties, a.report.same_type
+            )
+        });
+        row(&mut s, "share of later wins (95 %, Wilson)", &|a| {
+            let (lo, hi) = wilson_interval(a.report.later_wins, a.report.runs);
+            format!("{:.2} ({lo:.2} to {hi:.2})", a.report.later_share)
+        });
+        type Pick = fn(&Winner) -> Option<f64>;
+        let measures: [(&str, Pick, usize); 6] = [
+            ("final winner's points", |w| Some(w.points as f64), 1),
+            ("final winner's segments", |w| Some(w.segments as f64), 1),
+            (
+                "final winner's live sensors",
+                |w| Some(w.live_sensors as f64),
+                2,
+            ),
+            (
+                "final winner's speed (per 1,000 steps)",
+                |w| Some(w.speed),
+                2,
+            ),
+            ("final winner's sensor turn (degrees)", |w| w.sensor_turn, 1),
+            (
+                "first step a kept type turns towards a heart",
+                |w| w.first_turn_step.map(|s| s as f64),
+                0,
+            ),
+        ];
+        let values =
+            |a: &Arm, pick: Pick| -> Vec<f64> { a.winners.iter().filter_map(pick).collect() };
+        for (label, pick, digits) in measures {
+            row(&mut s, &format!("{label}: mean (95 %)"), &|a| {
+                Estimate::of(&values(a, pick))
+                    .map_or("–".into(), |e| format!("{} n={}", e.show(digits), e.n))
+            });
+        }
+        if let Some(base) = self.arms.first() {
+            for other in &self.arms[1..] {
+                s.push_str(&format!(
+                    "\n**{} minus {}** (Welch's 95 % interval; an interval that holds 0 is no difference found at this size):\n\n",
+                    other.name, base.name
+                ));
+                for (label, pick, digits) in measures {
+                    let (a, b) = (values(other, pick), values(base, pick));
+                    let line = match (Estimate::of(&a), Estimate::of(&b)) {
+                        (Some(ea), Some(eb)) if ea.n > 1 && eb.n > 1 => {
+                            let d = ea.minus(&eb, &a, &b);
+                            let verdict = if d.low > 0.0 {
+                                "higher"
+                            } else if d.high < 0.0 {
+                                "lower"
+                            } else {
+                                "no difference found"
+                            };
+                            format!("{} — {verdict}", d.show(digits))
+                        }
+                        _ => "too few values".into(),
+                    };
+                    s.push_str(&format!("- {label}: {line}\n"));
+                }
+                let turned = |a: &Arm| {
+                    a.winners
+                        .iter()
+                        .filter(|w| w.first_turn_step.is_some())
+                        .count()
+                };
+                s.push_str(&format!(
+                    "- runs in which a kept type turned towards a heart: {} of {} against {} of {}\n",
+                    turned(other),
+                    other.winners.len(),
+                    turned(base),
+                    base.winners.len()
+                ));
+            }
+        }
+        if let Some(cross) = &self.cross {
+            s.push_str("\n## Cross-rule tournament\n\n");
+            s.push_str(&format!(
+                "Every arm's final winners in one two-tier tournament under the paper's rules (cross/bracket.md). Champion: **{}**",
+                cross.champion
+            ));
+            if let Some(arm) = &self.champion_arm {
+                s.push_str(&format!(", from the {arm} arm"));
+            }
+            s.push_str(".\n\nFirst-tier groups won: ");
+            s.push_str(
+                &self
+                    .group_wins
+                    .iter()
+                    .map(|(a, n)| format!("{a} {n}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            );
+            s.push_str(&format!(" (of {}).\n", cross.tier1.len()));
+        }
+        s.push_str(
+            "\nEach arm's own report: `<arm>/report/report.md`; one row per run: winners.csv.\n",
+        );
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mean_s_interval_is_student_s() {
+        // 1, 2, 3: mean 2, standard deviation 1, so the half-width is t(2) / sqrt(3).
+        let e = Estimate::of(&[1.0, 2.0, 3.0]).expect("values");
+        assert_eq!(e.mean, 2.0);
+        let half = 4.303 / 3f64.sqrt();
+        assert!((e.high - e.mean - half).abs() < 1e-12 && (e.mean - e.low - half).abs() < 1e-12);
+        assert!(Estimate::of(&[]).is_none());
+        let one = Estimate::of(&[5.0]).expect("a value");
+        assert!(one.show(1).contains("one value"));
+    }
+
+    #[test]
+    fn welch_s_difference_holds_zero_for_the_same_values_and_not_for_shifted_ones() {
+        let a = [1.0, 2.0, 3.0, 4.0];
+        let b = [11.0, 12.0, 13.0, 14.0];
+        let (ea, eb) = (Estimate::of(&a).expect("a"), Estimate::of(&b).expect("b"));
+        let same = ea.minus(&ea, &a, &a);
+        assert!(same.low < 0.0 && same.high > 0.0 && same.mean == 0.0);
+        let d = eb.minus(&ea, &b, &a);
+        // Equal variances 5/3 and n = 4: se = sqrt(2 · 5/12), df = 6.
+        let half = 2.447 * (2.0 * 5.0 / 12.0f64).sqrt();
+        assert_eq!(d.mean, 10.0);
+        assert!((d.high - 10.0 - half).abs() < 1e-12, "{d:?}");
+        assert!(d.low > 0.0);
+    }
+}

@@ -1,0 +1,166 @@
+//! `stickyfeet study` at a small scale: the paper's world and the energy model as two arms, every
+//! output written, the counts adding up, the rule on in one arm only, a cross-rule tournament
+//! whose groups mix the arms, and a second invocation that reruns nothing.
+
+mod common;
+
+use std::path::Path;
+
+fn study(out: &Path) -> std::process::Output {
+    std::process::Command::new(common::bin())
+        .arg("study")
+        .arg(common::repo().join("scenarios/study_paper.ron"))
+        .arg(common::repo().join("scenarios/study_energy.ron"))
+        .args([
+            "--runs",
+            "3",
+            "--steps",
+            "40000",
+            "--contest-steps",
+            "3000",
+            "--tournament-steps",
+            "3000",
+            "--jobs",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .expect("stickyfeet runs")
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn a_small_study_of_two_arms_writes_everything_and_resumes_unchanged() {
+    let dir = std::env::temp_dir().join(format!("sf-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("study");
+    let first = study(&out);
+    assert!(first.status.success(), "{}", common::stderr(&first));
+
+    for arm in ["study_paper", "study_energy"] {
+        assert!(out.join(arm).join("report/report.md").is_file(), "{arm}");
+        for seed in 1..=3 {
+            let run = out.join(arm).join(format!("runs/seed_{seed:04}"));
+            // The rule is on in the energy arm only.
+            assert_eq!(
+                run.join("energy.csv").exists(),
+                arm == "study_energy",
+                "{}",
+                run.display()
+            );
+        }
+    }
+
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&out.join("study.json"))).expect("study.json");
+    let arms = json["arms"].as_array().expect("arms");
+    assert_eq!(arms.len(), 2);
+    for arm in arms {
+        let r = &arm["report"];
+        let n = |k: &str| r[k].as_u64().expect("a count");
+        assert_eq!(n("later_wins") + n("earlier_wins") + n("ties"), 3);
+        assert_eq!(arm["winners"].as_array().expect("winners").len(), 3);
+    }
+
+    // winners.csv: one row per run and arm, each body's size as its checkpoint has it.
+    let csv = read(&out.join("winners.csv"));
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    for row in &rows {
+        let (arm, seed, t) = (row[0], row[1], row[2]);
+        let cp_path = out
+            .join(arm)
+            .join(format!(
+                "runs/seed_{:04}",
+                seed.parse::<u64>().expect("seed")
+            ))
+            .join("checkpoints/step_0000040000.json");
+        let cp: serde_json::Value = serde_json::from_str(&read(&cp_path)).expect("checkpoint");
+        let body = &cp["types"][t]["description"];
+        assert_eq!(
+            body["points"].as_array().expect("points").len().to_string(),
+            row[5],
+            "{row:?}"
+        );
+        assert_eq!(
+            body["segments"]
+                .as_array()
+                .expect("segments")
+                .len()
+                .to_string(),
+            row[6],
+            "{row:?}"
+        );
+        let speed: f64 = row[8].parse().expect("speed");
+        assert!(speed.is_finite() && speed >= 0.0, "{row:?}");
+    }
+
+    // The cross-rule tournament: 6 entrants, taken in turn from each arm.
+    let bracket: serde_json::Value =
+        serde_json::from_str(&read(&out.join("cross/bracket.json"))).expect("bracket");
+    let entrants: Vec<&str> = bracket["tier1"][0]["entrants"]
+        .as_array()
+        .expect("entrants")
+        .iter()
+        .filter_map(|e| e.as_str())
+        .collect();
+    assert_eq!(entrants.len(), 6, "{entrants:?}");
+    assert!(entrants[0].starts_with("study_paper: ") && entrants[1].starts_with("study_energy: "));
+    let champion = json["cross"]["champion"].as_str().expect("champion");
+    let arm = json["champion_arm"].as_str().expect("champion arm");
+    assert!(
+        champion.starts_with(&format!("{arm}: ")),
+        "{champion} from {arm}"
+    );
+    let report = read(&out.join("report.md"));
+    assert!(
+        report.contains("study_energy minus study_paper"),
+        "{report}"
+    );
+    assert!(report.contains(champion), "{report}");
+
+    // Again: everything is found on disk and nothing changes.
+    let summary = out.join("study_energy/runs/seed_0001/summary.json");
+    let before = std::fs::metadata(&summary)
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    let again = study(&out);
+    assert!(again.status.success(), "{}", common::stderr(&again));
+    assert_eq!(read(&out.join("report.md")), report);
+    assert_eq!(read(&out.join("winners.csv")), csv);
+    let after = std::fs::metadata(&summary)
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    assert_eq!(before, after, "a finished run was run again");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_arms_of_one_name_are_refused() {
+    let dir = std::env::temp_dir().join(format!("sf-study-twice-{}", std::process::id()));
+    let paper = common::repo().join("scenarios/study_paper.ron");
+    let out = std::process::Command::new(common::bin())
+        .arg("study")
+        .arg(&paper)
+        .arg(&paper)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .expect("stickyfeet runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = common::stderr(&out);
+    assert!(
+        err.contains("study_paper.ron") && err.contains("its own name"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing written");
+}
