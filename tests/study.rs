@@ -164,3 +164,58 @@ fn two_arms_of_one_name_are_refused() {
     );
     assert!(!dir.exists(), "nothing written");
 }
+
+#[test]
+fn a_replication_whose_hunters_die_out_reports_it_instead_of_failing() {
+    // The ancestor starts with almost nothing and starves long before the early step.
+    let dir = std::env::temp_dir().join(format!("sf-study-died-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("folder");
+    let creatures = common::repo().join("assets/creatures");
+    std::fs::write(
+        dir.join("starving.ron"),
+        format!(
+            "(name: \"starving\", steps: 4000,\n\
+             evolution: (energy: (initial: 0.5)),\n\
+             population: [(creature: {:?}, placement: At(x: 35.0, y: 26.25, angle_degrees: 0.0)),\n\
+             (creature: {:?}, count: 20)])",
+            creatures.join("ancestor.ron"),
+            creatures.join("food.ron")
+        ),
+    )
+    .expect("scenario");
+    std::fs::write(
+        dir.join("replication.ron"),
+        "(name: \"starving\", world: \"starving.ron\", runs: 2,\n\
+         contest: (copies: 5, steps: 100), tournament: (group: 2, copies: 2, steps: 100, seed: 1))",
+    )
+    .expect("replication");
+    let out = std::process::Command::new(common::bin())
+        .arg("replicate")
+        .arg(dir.join("replication.ron"))
+        .args(["--quiet", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .expect("stickyfeet runs");
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("out/report/report.json"))).expect("report");
+    assert_eq!(report["died_out"], 2);
+    assert_eq!(report["later_wins"], 0);
+    assert_eq!(report["champion"], "–");
+    let csv = read(&dir.join("out/report/contests.csv"));
+    assert_eq!(
+        csv.lines().filter(|l| l.ends_with(",died out")).count(),
+        2,
+        "{csv}"
+    );
+    assert!(
+        read(&dir.join("out/report/report.md")).contains("Hunters died out in 2 of the 2 runs")
+    );
+    // Each run's summary says why: its one hunter starved.
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("out/runs/seed_0001/summary.json"))).expect("summary");
+    assert_eq!(summary["energy"]["hunters"], 0, "{summary}");
+    assert_eq!(summary["energy"]["starved"], 1, "{summary}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -505,9 +505,13 @@ pub struct RunContest {
     pub late_name: String,
     pub early_captures: u64,
     pub late_captures: u64,
-    /// `later`, `earlier`, `tie`, or `same type` (the run's most numerous type did not change).
+    /// `later`, `earlier`, `tie`, `same type` (the run's most numerous type did not change), or
+    /// [`DIED_OUT`].
     pub outcome: String,
 }
+
+/// The outcome of a run with no creature with a mouth at the early step or at the end.
+pub const DIED_OUT: &str = "died out";
 
 /// Wilson's 95 % score interval for a proportion of `k` in `n`.
 pub fn wilson_interval(k: u64, n: u64) -> (f64, f64) {
@@ -547,7 +551,11 @@ pub struct Report {
     pub ties: u64,
     /// Of which: runs whose most numerous type was the same at both times.
     pub same_type: u64,
-    /// Share of later wins among all contests, with Wilson's 95 % interval.
+    /// Runs with no creature with a mouth at the early step or at the end (hunters can die out
+    /// under the energy model): no contest, no entrant.
+    pub died_out: u64,
+    /// Share of later wins among the runs with a contest (all runs but those whose hunters died
+    /// out), with Wilson's 95 % interval.
     pub later_share: f64,
     pub later_share_95: (f64, f64),
     pub contests: Vec<RunContest>,
@@ -669,10 +677,22 @@ pub fn replicate(
             let late_file = checkpoint_path(&run, steps);
             let early = most_numerous(&Checkpoint::load(&early_file)?);
             let late = most_numerous(&Checkpoint::load(&late_file)?);
-            let (Some(early), Some(late)) = (early, late) else {
-                return Err(Error::Usage(format!(
-                    "run {seed}: no creature with a mouth at step {early_step} or {steps}"
-                )));
+            let (Some(early), Some(late)) = (early.clone(), late.clone()) else {
+                // Under a rule where hunters can die (the energy model), a run may end without
+                // one: it has no contest and no entrant.
+                let (e, l) = (early.unwrap_or_default(), late.unwrap_or_default());
+                return Ok(RunContest {
+                    seed,
+                    early_step,
+                    early_type: e.0,
+                    early_name: e.1,
+                    late_step: steps,
+                    late_type: l.0,
+                    late_name: l.1,
+                    early_captures: 0,
+                    late_captures: 0,
+                    outcome: DIED_OUT.into(),
+                });
             };
             let mut c = RunContest {
                 seed,
@@ -732,6 +752,7 @@ pub fn replicate(
     // The tournament over the runs' final winners.
     let entrants: Vec<Entrant> = contests
         .iter()
+        .filter(|c| c.outcome != DIED_OUT)
         .map(|c| {
             let run = crate::experiments::batch::run_dir(&runs_dir, c.seed);
             Entrant {
@@ -763,7 +784,9 @@ pub fn replicate(
     let same_type = count("same type");
     let (later, earlier) = (count("later"), count("earlier"));
     let ties = count("tie") + same_type;
+    let died_out = count(DIED_OUT);
     let n = contests.len() as u64;
+    let held = n - died_out;
     let report = Report {
         name: config.name.clone(),
         runs: n,
@@ -774,8 +797,9 @@ pub fn replicate(
         earlier_wins: earlier,
         ties,
         same_type,
-        later_share: later as f64 / n.max(1) as f64,
-        later_share_95: wilson_interval(later, n),
+        died_out,
+        later_share: later as f64 / held.max(1) as f64,
+        later_share_95: wilson_interval(later, held),
         contests,
         champion: bracket
             .as_ref()
@@ -830,7 +854,7 @@ fn write_report(
 
     let (lo, hi) = report.later_share_95;
     let md = format!(
-        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\nShare of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n\nDisk: {} in all: the runs' checkpoints {}, the runs' tables {}, the contests {}, the tournament {}.\n",
+        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\n{}Share of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n\nDisk: {} in all: the runs' checkpoints {}, the runs' tables {}, the contests {}, the tournament {}.\n",
         report.name,
         report.runs,
         report.steps,
@@ -841,6 +865,17 @@ fn write_report(
         report.earlier_wins,
         report.ties,
         report.same_type,
+        if report.died_out > 0 {
+            format!(
+                "Hunters died out in {} of the {} runs (no creature with a mouth at step {} or at the end): they have no contest, and the share below is of the other {}.\n\n",
+                report.died_out,
+                report.runs,
+                report.early_step,
+                report.runs - report.died_out
+            )
+        } else {
+            String::new()
+        },
         report.later_share,
         lo,
         hi,
@@ -878,7 +913,7 @@ fn figure5(report: &Report, dir: &Path) -> Result<()> {
     plot.points = report
         .contests
         .iter()
-        .filter(|c| c.outcome != "same type")
+        .filter(|c| c.outcome != "same type" && c.outcome != DIED_OUT)
         .map(|c| (c.early_captures as f64, c.late_captures as f64))
         .collect();
     plot.diagonal = true;

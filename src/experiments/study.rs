@@ -30,7 +30,7 @@ use crate::base::error::{Error, Result};
 use crate::body::creature::CreatureDesc;
 use crate::experiments::replication::{
     Bracket, Entrant, Progress, Replication, Report, TournamentSpec, batch_winners, replicate,
-    run_tournament, wilson_interval,
+    run_tournament,
 };
 use crate::io::checkpoint::Checkpoint;
 use crate::io::output::write_atomic;
@@ -412,10 +412,17 @@ impl StudyReport {
                 a.report.later_wins, a.report.earlier_wins, a.report.ties, a.report.same_type
             )
         });
-        row(&mut s, "share of later wins (95 %, Wilson)", &|a| {
-            let (lo, hi) = wilson_interval(a.report.later_wins, a.report.runs);
-            format!("{:.2} ({lo:.2} to {hi:.2})", a.report.later_share)
+        row(&mut s, "runs whose hunters died out (no contest)", &|a| {
+            a.report.died_out.to_string()
         });
+        row(
+            &mut s,
+            "share of later wins among contests (95 %, Wilson)",
+            &|a| {
+                let (lo, hi) = a.report.later_share_95;
+                format!("{:.2} ({lo:.2} to {hi:.2})", a.report.later_share)
+            },
+        );
         type Pick = fn(&Winner) -> Option<f64>;
         let measures: [(&str, Pick, usize); 6] = [
             ("final winner's points", |w| Some(w.points as f64), 1),
