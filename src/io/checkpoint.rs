@@ -53,7 +53,7 @@ pub struct Checkpoint {
     pub numerics: Option<Box<crate::dynamics::numerics::NumericsRecord>>,
     /// The energy model's books, in a world that has the model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy: Option<crate::evolution::energy::EnergyCounters>,
+    pub energy: Option<Box<crate::evolution::energy::EnergyCounters>>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).

@@ -414,8 +414,19 @@ pub fn run_charts(run: &RunFolder) -> Result<Vec<(&'static str, Box<dyn Chart>)>
     Ok(charts)
 }
 
-/// `energy.csv`'s rows: (step, hunters, food, mean hunter energy, starved, regrown).
-fn read_energy(path: &Path) -> Result<Vec<(u64, f64, f64, f64, u64, u64)>> {
+/// One row of `energy.csv`, the columns the plot draws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyRow {
+    pub step: u64,
+    pub hunters: f64,
+    pub food: f64,
+    pub mean_hunter_energy: f64,
+    pub starved: u64,
+    pub regrown: u64,
+}
+
+/// `energy.csv`'s rows.
+fn read_energy(path: &Path) -> Result<Vec<EnergyRow>> {
     let text =
         std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the energy census", e))?;
     let mut rows = Vec::new();
@@ -427,7 +438,14 @@ fn read_energy(path: &Path) -> Result<Vec<(u64, f64, f64, f64, u64, u64)>> {
         let num = |c: usize| f.get(c).and_then(|v| v.trim().parse::<f64>().ok());
         match (num(0), num(1), num(2), num(4), num(5), num(6)) {
             (Some(s), Some(h), Some(food), Some(mean), Some(starved), Some(regrown)) => {
-                rows.push((s as u64, h, food, mean, starved as u64, regrown as u64))
+                rows.push(EnergyRow {
+                    step: s as u64,
+                    hunters: h,
+                    food,
+                    mean_hunter_energy: mean,
+                    starved: starved as u64,
+                    regrown: regrown as u64,
+                })
             }
             _ => {
                 return Err(Error::input(
@@ -443,8 +461,8 @@ fn read_energy(path: &Path) -> Result<Vec<(u64, f64, f64, f64, u64, u64)>> {
 
 /// Under the energy model: hunters and food alive over time, and the hunters' mean energy
 /// (dashed, on the same axis), from `energy.csv`.
-pub fn energy_plot(run: &RunFolder, rows: &[(u64, f64, f64, f64, u64, u64)]) -> LinePlot {
-    let (starved, regrown) = rows.last().map_or((0, 0), |r| (r.4, r.5));
+pub fn energy_plot(run: &RunFolder, rows: &[EnergyRow]) -> LinePlot {
+    let (starved, regrown) = rows.last().map_or((0, 0), |r| (r.starved, r.regrown));
     let mut plot = LinePlot::new(Axes::new(
         &format!(
             "Hunters and food in {} (seed {}) under the energy model",
@@ -459,14 +477,18 @@ pub fn energy_plot(run: &RunFolder, rows: &[(u64, f64, f64, f64, u64, u64)]) -> 
         thousands(starved),
         thousands(regrown)
     ));
-    let series = |pick: fn(&(u64, f64, f64, f64, u64, u64)) -> f64| -> Vec<(f64, f64)> {
-        rows.iter().map(|r| (r.0 as f64, pick(r))).collect()
+    let series = |pick: fn(&EnergyRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.step as f64, pick(r))).collect()
     };
-    let mut mean = Series::new("mean energy", Colour(120, 120, 120), series(|r| r.3));
+    let mut mean = Series::new(
+        "mean energy",
+        Colour(120, 120, 120),
+        series(|r| r.mean_hunter_energy),
+    );
     mean.dashed = true;
     plot.series = vec![
-        Series::new("hunters", Colour(200, 40, 40), series(|r| r.1)),
-        Series::new("food", Colour(40, 150, 60), series(|r| r.2)),
+        Series::new("hunters", Colour(200, 40, 40), series(|r| r.hunters)),
+        Series::new("food", Colour(40, 150, 60), series(|r| r.food)),
         mean,
     ];
     plot

@@ -113,7 +113,7 @@ impl Checkpoint {
             numerics: world
                 .get_resource::<crate::dynamics::numerics::NumericsRecord>()
                 .map(|r| Box::new(*r)),
-            energy: EnergyCounters::of(world),
+            energy: EnergyCounters::of(world).map(Box::new),
         }
     }
 
@@ -148,8 +148,11 @@ impl Checkpoint {
                 energy.value = value;
             }
         }
-        if let (Some(counters), true) = (self.energy, world.contains_resource::<EnergyCounters>()) {
-            world.insert_resource(counters);
+        if let (Some(counters), true) = (
+            self.energy.as_deref(),
+            world.contains_resource::<EnergyCounters>(),
+        ) {
+            world.insert_resource(*counters);
         }
         // A checkpoint from before the record (format 1 or 2): kept from here on.
         world.insert_resource(self.numerics.as_deref().copied().unwrap_or(
