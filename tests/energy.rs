@@ -316,3 +316,66 @@ fn a_run_writes_energy_csv_and_the_summary_block() {
     let summary = std::fs::read_to_string(dir.path().join("paper/summary.json")).expect("summary");
     assert!(!summary.contains("\"energy\""));
 }
+
+#[test]
+fn a_run_resumed_in_its_folder_writes_the_same_energy_tables_as_a_straight_one() {
+    let dir = tempdir::Dir::new();
+    let path = write_scenario(dir.path(), "(regrowth: 0.02, capacity: 120)", None);
+    let scenario = path.to_str().expect("utf-8");
+    let run = |args: &[&str]| {
+        let out = stickyfeet(args, dir.path());
+        assert!(out.status.success(), "{}", stderr(&out));
+    };
+    let common = ["--census-every", "2500", "--no-pictures", "--quiet"];
+    let straight = [
+        &["run", scenario, "--steps", "20000", "--out", "straight"][..],
+        &common,
+    ]
+    .concat();
+    run(&straight);
+    let first = [
+        &[
+            "run",
+            scenario,
+            "--steps",
+            "10000",
+            "--checkpoint-every",
+            "10000",
+            "--out",
+            "resumed",
+        ][..],
+        &common,
+    ]
+    .concat();
+    run(&first);
+    let resume = [
+        &[
+            "run",
+            "--resume",
+            "resumed/checkpoints/step_0000010000.json",
+            "--steps",
+            "20000",
+        ][..],
+        &common,
+    ]
+    .concat();
+    run(&resume);
+    for file in [
+        "energy.csv",
+        "energy_events.csv",
+        "events.csv",
+        "census.csv",
+    ] {
+        let a = std::fs::read_to_string(dir.path().join("straight").join(file)).expect(file);
+        let b = std::fs::read_to_string(dir.path().join("resumed").join(file)).expect(file);
+        assert!(a.lines().count() > 5, "{file} should have rows: {a}");
+        assert_eq!(a, b, "{file} differs after the resume");
+    }
+    let hash = |run: &str| {
+        let text =
+            std::fs::read_to_string(dir.path().join(run).join("summary.json")).expect("summary");
+        let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+        (v["state_hash"].clone(), v["energy"].clone())
+    };
+    assert_eq!(hash("straight"), hash("resumed"));
+}
