@@ -121,6 +121,7 @@ fn a_small_study_of_two_arms_writes_everything_and_resumes_unchanged() {
         champion.starts_with(&format!("{arm}: ")),
         "{champion} from {arm}"
     );
+    assert!(out.join("winners.png").is_file() && out.join("winners.svg").is_file());
     let report = read(&out.join("report.md"));
     assert!(
         report.contains("study_energy minus study_paper"),

@@ -19,7 +19,8 @@
 //! first-tier group mixes them: which arm's creatures win.
 //!
 //! `OUT/report.md` and `OUT/study.json` hold every figure with its 95 % interval;
-//! `OUT/winners.csv` one row per run and arm. Everything finished is kept, so running the study
+//! `OUT/winners.csv` one row per run and arm; `OUT/winners.svg`/`.png` (with the `pictures`
+//! feature) each arm's final winners, speed against size. Everything finished is kept, so running the study
 //! again resumes it.
 
 use std::path::{Path, PathBuf};
@@ -312,7 +313,53 @@ pub fn study(
         ));
     }
     write_atomic(&out.join("winners.csv"), csv.as_bytes())?;
+    #[cfg(feature = "pictures")]
+    {
+        let plot = size_and_speed(&report);
+        use crate::pictures::plots::Chart;
+        let canvas = plot.draw();
+        canvas.save(&out.join("winners.svg"))?;
+        canvas.save(&out.join("winners.png"))?;
+    }
     Ok(report)
+}
+
+/// `winners.svg`/`.png`: each arm's final winners, speed alone against points, one colour per
+/// arm (each arm's dots set a little apart so that equal sizes do not hide each other).
+#[cfg(feature = "pictures")]
+fn size_and_speed(report: &StudyReport) -> crate::pictures::plots::ScatterPlot {
+    use crate::pictures::canvas::Colour;
+    use crate::pictures::plots::{Axes, ScatterPlot};
+    const COLOURS: [Colour; 4] = [
+        Colour(30, 90, 200),
+        Colour(200, 40, 40),
+        Colour(40, 150, 60),
+        Colour(150, 80, 170),
+    ];
+    let mut plot = ScatterPlot::new(Axes::new(
+        "The runs' final winners: speed alone against size",
+        "points (each arm's dots set apart by 0.15)",
+        "speed alone (per 1,000 steps)",
+    ));
+    let n = report.arms.len() as f64;
+    plot.groups = report
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let offset = (k as f64 - (n - 1.0) / 2.0) * 0.15;
+            (
+                format!("{} ({})", a.name, a.winners.len()),
+                COLOURS[k % COLOURS.len()],
+                a.winners
+                    .iter()
+                    .map(|w| (w.points as f64 + offset, w.speed))
+                    .collect(),
+            )
+        })
+        .collect();
+    plot.note = Some("each dot one run's most numerous type with a mouth at the end".into());
+    plot
 }
 
 fn live_sensors(desc: &CreatureDesc) -> usize {
@@ -512,7 +559,7 @@ impl StudyReport {
             s.push_str(&format!(" (of {}).\n", cross.tier1.len()));
         }
         s.push_str(
-            "\nEach arm's own report: `<arm>/report/report.md`; one row per run: winners.csv.\n",
+            "\nEach arm's own report: `<arm>/report/report.md`; one row per run: winners.csv; speed against size: winners.png.\n",
         );
         s
     }

@@ -96,6 +96,8 @@ pub struct ScatterPlot {
     pub diagonal: bool,
     /// A line of text under the title (for example the counts about the diagonal).
     pub note: Option<String>,
+    /// More points, each group in its own colour and named in a legend.
+    pub groups: Vec<(String, Colour, Vec<(f64, f64)>)>,
 }
 
 impl ScatterPlot {
@@ -107,7 +109,15 @@ impl ScatterPlot {
             radius: 4.0,
             diagonal: false,
             note: None,
+            groups: Vec::new(),
         }
+    }
+
+    fn all_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.points
+            .iter()
+            .chain(self.groups.iter().flat_map(|g| g.2.iter()))
+            .copied()
     }
 
     /// Points (above y = x, below it, on it).
@@ -446,8 +456,8 @@ fn inside(a: &[f64; 4], f: &Frame) -> bool {
 impl Chart for ScatterPlot {
     fn draw(&self) -> Canvas {
         let (mut x, mut y) = (
-            fit(self.points.iter().map(|p| p.0), self.axes.x_range),
-            fit(self.points.iter().map(|p| p.1), self.axes.y_range),
+            fit(self.all_points().map(|p| p.0), self.axes.x_range),
+            fit(self.all_points().map(|p| p.1), self.axes.y_range),
         );
         if self.diagonal && self.axes.x_range.is_none() && self.axes.y_range.is_none() {
             let r = (x.0.min(y.0), x.1.max(y.1));
@@ -455,7 +465,7 @@ impl Chart for ScatterPlot {
             y = r;
         }
         let mut axes = self.axes.clone();
-        let right = 24.0;
+        let right = if self.groups.is_empty() { 24.0 } else { 150.0 };
         if self.diagonal {
             // A square plotting area, so that the diagonal is at 45°, and a picture as wide as
             // it: the title takes a second line if it needs one.
@@ -475,17 +485,26 @@ impl Chart for ScatterPlot {
                 &Style::stroke(Colour(120, 120, 120), 1.5).dashed(6.0, 4.0),
             );
         }
-        for &p in &self.points {
-            let (px, py) = f.px(p);
-            c.circle(
-                px,
-                py,
-                self.radius,
-                &Style::fill(self.colour).with_opacity(0.75),
-                Some("dot"),
-            );
+        let groups = std::iter::once((self.colour, &self.points))
+            .chain(self.groups.iter().map(|g| (g.1, &g.2)));
+        for (colour, points) in groups {
+            for &p in points {
+                let (px, py) = f.px(p);
+                c.circle(
+                    px,
+                    py,
+                    self.radius,
+                    &Style::fill(colour).with_opacity(0.75),
+                    Some("dot"),
+                );
+            }
         }
         c.end_group();
+        if !self.groups.is_empty() {
+            let named: Vec<(&str, Colour)> =
+                self.groups.iter().map(|g| (g.0.as_str(), g.1)).collect();
+            legend(&mut c, f.right + 14.0, f.top + 10.0, &named);
+        }
         c
     }
 }
