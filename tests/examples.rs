@@ -29,7 +29,7 @@ const SCALED: &[(&str, &str)] = &[
         "replicate scenarios/replication.ron --out runs/replication",
         "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
     ),
-    // the README's and `study --help`'s whole study: 2 arms of 20 runs of 500,000 steps, half an hour
+    // the README's and `study --help`'s whole study: 2 arms of 20 runs of 500,000 steps, about 20 minutes
     (
         "study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study",
         "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",

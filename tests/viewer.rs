@@ -712,3 +712,28 @@ fn write_read_reset_and_save_a_frame() {
     h.frame();
     assert_eq!(h.files("png").len(), 2);
 }
+
+#[test]
+fn under_the_energy_model_the_inspector_and_census_show_energy() {
+    let source = Source::open(&repo().join("scenarios/energy.ron"), None).expect("scenario");
+    let mut session = Session::new(source, 1).expect("session");
+    session.advance(2_000);
+    let census = session.energy().expect("the energy model is on");
+    assert_eq!(
+        census.hunters + census.food,
+        102,
+        "1 hunter, 99 food and 2 regrown"
+    );
+    // The ancestor (id 0) has paid for 2,000 steps, and the inspector says what it has left.
+    let ancestor = session.inspect(0).expect("the ancestor");
+    let energy = ancestor.energy.expect("its energy");
+    assert!(energy > 0.0 && energy < 100.0, "{energy}");
+    if census.hunters == 1 {
+        assert_eq!(census.mean_hunter, energy);
+    }
+    // The paper's world has none.
+    let paper = Source::open(&scenario(), None).expect("scenario");
+    let mut paper = Session::new(paper, 1).expect("session");
+    assert!(paper.energy().is_none());
+    assert!(paper.inspect(0).expect("the ancestor").energy.is_none());
+}

@@ -606,6 +606,11 @@ impl Viewer {
                     ui.label("speed");
                     ui.label(format!("{:.2} per 1,000 steps (over its life)", c.speed));
                     ui.end_row();
+                    if let Some(e) = c.energy {
+                        ui.label("energy");
+                        ui.label(format!("{e:.2}"));
+                        ui.end_row();
+                    }
                     ui.label("body");
                     ui.label(format!(
                         "{} points, {} segments, {} sensors",
@@ -639,6 +644,15 @@ impl Viewer {
         }
         ui.separator();
         ui.heading("Census");
+        if let Some(e) = self.session.energy() {
+            ui.add(
+                egui::Label::new(format!(
+                    "hunters {}, food {}; hunters' mean energy {:.1}; starved {}, food regrown {}",
+                    e.hunters, e.food, e.mean_hunter, e.counters.starved, e.counters.regrown
+                ))
+                .wrap(),
+            );
+        }
         let top = self.session.census.top(8);
         let names: Vec<(u32, String)> = {
             let scene = self.scene.as_ref();

@@ -292,6 +292,8 @@ pub struct Inspection {
     pub sensors: Vec<String>,
     /// Its heart, wrapped.
     pub heart: DVec2,
+    /// Its energy, under the energy model.
+    pub energy: Option<f64>,
 }
 
 /// A world in a window.
@@ -453,6 +455,7 @@ impl Session {
         let organs = e.get::<Organs>().copied().unwrap_or_default();
         let segments = e.get::<Segments>().map_or(0, |s| s.0.len());
         let travel = e.get::<Travel>().copied().unwrap_or_default();
+        let energy = e.get::<crate::evolution::energy::Energy>().map(|e| e.value);
         let sensors = e.get::<Sensors>().map_or_else(Vec::new, |s| {
             s.0.iter()
                 .enumerate()
@@ -510,7 +513,13 @@ impl Session {
             segments,
             sensors,
             heart,
+            energy,
         })
+    }
+
+    /// The energy model's census of the world, if it is under the model.
+    pub fn energy(&mut self) -> Option<crate::evolution::energy::EnergyCensus> {
+        crate::evolution::energy::EnergyCensus::of(self.sim.world_mut())
     }
 
     /// Creature `id`'s body as a creature file (its rest shape), if it is alive.
