@@ -329,7 +329,7 @@ pub fn study(
 #[cfg(feature = "pictures")]
 fn size_and_speed(report: &StudyReport) -> crate::pictures::plots::ScatterPlot {
     use crate::pictures::canvas::Colour;
-    use crate::pictures::plots::{Axes, ScatterPlot};
+    use crate::pictures::plots::{Axes, DotGroup, ScatterPlot};
     const COLOURS: [Colour; 4] = [
         Colour(30, 90, 200),
         Colour(200, 40, 40),
@@ -348,14 +348,15 @@ fn size_and_speed(report: &StudyReport) -> crate::pictures::plots::ScatterPlot {
         .enumerate()
         .map(|(k, a)| {
             let offset = (k as f64 - (n - 1.0) / 2.0) * 0.15;
-            (
-                format!("{} ({})", a.name, a.winners.len()),
-                COLOURS[k % COLOURS.len()],
-                a.winners
+            DotGroup {
+                name: format!("{} ({})", a.name, a.winners.len()),
+                colour: COLOURS[k % COLOURS.len()],
+                points: a
+                    .winners
                     .iter()
                     .map(|w| (w.points as f64 + offset, w.speed))
                     .collect(),
-            )
+            }
         })
         .collect();
     plot.note = Some("each dot one run's most numerous type with a mouth at the end".into());

@@ -97,7 +97,15 @@ pub struct ScatterPlot {
     /// A line of text under the title (for example the counts about the diagonal).
     pub note: Option<String>,
     /// More points, each group in its own colour and named in a legend.
-    pub groups: Vec<(String, Colour, Vec<(f64, f64)>)>,
+    pub groups: Vec<DotGroup>,
+}
+
+/// Points of a [`ScatterPlot`] drawn in one colour and named in its legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DotGroup {
+    pub name: String,
+    pub colour: Colour,
+    pub points: Vec<(f64, f64)>,
 }
 
 impl ScatterPlot {
@@ -116,7 +124,7 @@ impl ScatterPlot {
     fn all_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.points
             .iter()
-            .chain(self.groups.iter().flat_map(|g| g.2.iter()))
+            .chain(self.groups.iter().flat_map(|g| g.points.iter()))
             .copied()
     }
 
@@ -486,7 +494,7 @@ impl Chart for ScatterPlot {
             );
         }
         let groups = std::iter::once((self.colour, &self.points))
-            .chain(self.groups.iter().map(|g| (g.1, &g.2)));
+            .chain(self.groups.iter().map(|g| (g.colour, &g.points)));
         for (colour, points) in groups {
             for &p in points {
                 let (px, py) = f.px(p);
@@ -501,8 +509,11 @@ impl Chart for ScatterPlot {
         }
         c.end_group();
         if !self.groups.is_empty() {
-            let named: Vec<(&str, Colour)> =
-                self.groups.iter().map(|g| (g.0.as_str(), g.1)).collect();
+            let named: Vec<(&str, Colour)> = self
+                .groups
+                .iter()
+                .map(|g| (g.name.as_str(), g.colour))
+                .collect();
             legend(&mut c, f.right + 14.0, f.top + 10.0, &named);
         }
         c
