@@ -175,7 +175,11 @@ fn the_corpus_itself_reads() {
         {
             CreatureDesc::from_ron(&text, &path).unwrap_or_else(|e| panic!("{e}"));
         }
-        if path.ends_with("replication.ron") {
+        // Replication files: `replication.ron` and the study's arms, `study_*.ron`.
+        let study_arm = path
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("study_"));
+        if path.ends_with("replication.ron") || study_arm {
             sticky_feet::experiments::replication::Replication::load(&path)
                 .unwrap_or_else(|e| panic!("{e}"));
             continue;

@@ -34,7 +34,8 @@
 //!    carried over); each due one is placed at a random free place (up to the reproduction
 //!    rule's placement tries) while fewer than `capacity` creatures are alive.
 //!
-//! Founding hunters start with `initial`, founding food with `food`.
+//! Founding hunters start with `initial`, founding food with `food`. A creature a host adds
+//! later (the viewer's `r`) starts the same way; its energy is outside the books below.
 //!
 //! ## What is kept
 //! Energy enters the state hash (only for worlds that have the rule), checkpoints carry each
