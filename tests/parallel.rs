@@ -56,10 +56,12 @@ fn any_number_of_threads_gives_the_same_bits() {
 /// The grid and capture stages read each heart and mouth from the paths the body pass leaves
 /// on its creature ([`OrganPaths`]): after every step, on 1 and 2 threads, each creature's
 /// paths are its points' positions; and the world's [`BodyCount`], kept by the hooks as
-/// creatures come and go, and every creature's sensor probes, kept by the sensing stage, are
-/// what counting and listing afresh give.
+/// creatures come and go, every creature's sensor probes, kept by the sensing stage, and what
+/// the guard keeps of its body (`GuardMemo`), are what counting and listing afresh give.
 #[test]
 fn what_the_stages_keep_follows_the_points_births_and_deaths() {
+    use sticky_feet::dynamics::oscillation::Swing;
+    use sticky_feet::dynamics::stability::GuardMemo;
     use sticky_feet::evolution::sensing::SensorProbes;
     for threads in [1, 2] {
         let mut sim = busy_world();
@@ -91,6 +93,24 @@ fn what_the_stages_keep_follows_the_points_births_and_deaths() {
                 for p in &probes.0 {
                     assert_eq!(p.memo.value, readings.0[p.segment as usize]);
                 }
+            }
+            // What the guard keeps of each body, against working it out afresh.
+            let physics = *world.resource::<sticky_feet::base::physics::Physics>();
+            let mut q = world.query::<(
+                &Creature,
+                &Points,
+                &Segments,
+                &Sensors,
+                &SensorReadings,
+                &Springs,
+                &GuardMemo,
+            )>();
+            for (c, body, segments, sensors, readings, springs, kept) in q.iter(world) {
+                let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
+                let mut fresh = GuardMemo::default();
+                fresh.refresh_swings(springs.0.len(), &swings);
+                fresh.refresh_rates(&physics, &body.0, &springs.0, &mut Vec::new());
+                assert_eq!(*kept, fresh, "creature {}", c.id);
             }
             let count = *world.resource::<BodyCount>();
             assert_eq!((count.creatures, count.points), (creatures, points));

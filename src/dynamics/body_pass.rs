@@ -8,14 +8,15 @@
 //! are in cache, the stages whose plugins are in the app ([`BodyStages`]: each physics plugin
 //! switches its stage on), in stage order: one pass through memory instead of three (what that
 //! saves is measured in docs/benchmarks.md). It writes [`Points`], [`Frictions`], [`Springs`], the
-//! oscillation stage's [`Oscillation`], [`OrganPaths`] and [`Travel`], and reads [`Organs`].
-//! Its writes leave no change mark, so that a mark means someone else wrote.
+//! oscillation stage's [`Oscillation`], [`OrganPaths`] and [`Travel`], and reads [`Organs`] and
+//! the guard's [`GuardMemo`]. Its writes leave no change mark, so that a mark means someone else
+//! wrote.
 //!
 //! Before it, [`refresh_bodies`] visits the creatures whose [`Points`], [`Segments`],
 //! [`Sensors`] or [`SensorReadings`] someone changed since it last ran (the newborn too), brings
-//! what the pass derives from them (springs, swings, list lengths) up to date, and notes in
-//! [`PartsMoved`] whether something other than the pass moved points, which voids what sensing
-//! and capture keep from step to step.
+//! what the pass derives from them (springs, swings, list lengths, the guard's [`GuardMemo`]) up
+//! to date, and notes in [`PartsMoved`] whether something other than the pass moved points, which
+//! voids what sensing and capture keep from step to step.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -35,9 +36,7 @@ use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, Stepped, step_body};
 use crate::dynamics::numerics::{Met, NumericsRecord};
 use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
-use crate::dynamics::stability::{
-    Fault, Instability, SHAPE_CHECK_EVERY, Unstable, body_numbers, shape_check, undamped,
-};
+use crate::dynamics::stability::{Fault, GuardMemo, Instability, SHAPE_CHECK_EVERY, Unstable};
 
 /// What the body pass touches of one creature.
 #[derive(QueryData)]
@@ -52,6 +51,7 @@ pub struct Body {
     pub paths: &'static mut OrganPaths,
     pub travel: &'static mut Travel,
     pub organs: &'static Organs,
+    pub guard: &'static GuardMemo,
 }
 
 /// Points from which the body pass asks for the next body's components ahead
@@ -136,6 +136,7 @@ pub fn step_bodies(
                 paths: body.paths.bypass_change_detection(),
                 travel: body.travel.bypass_change_detection(),
                 organs: body.organs,
+                guard: body.guard,
             };
             step_one(&pass, body, scratch)
         },
@@ -204,6 +205,7 @@ struct BodyRefs<'a> {
     paths: &'a mut OrganPaths,
     travel: &'a mut Travel,
     organs: &'a Organs,
+    guard: &'a GuardMemo,
 }
 
 /// One body's step: the stages [`BodyStages`] switches on, then its organs' paths and travel.
@@ -266,7 +268,7 @@ fn step_one(
         // The guard's shape test, every few steps (unless the step itself faulted).
         let fault = match stepped.fault {
             None if check => guard_check(
-                physics, torus, points, springs, swings, &stepped, integrator, met,
+                physics, torus, points, springs, body.guard, &stepped, integrator, met,
             ),
             fault => fault,
         };
@@ -281,8 +283,9 @@ fn step_one(
 
 /// The guard's shape test of one stepped body, every [`SHAPE_CHECK_EVERY`] steps: a stretch
 /// past the limit, or (with no damping at all) an energy past it; and the numbers the body met,
-/// into `met`. Out of line: it runs at one step in eight, and kept in the loop it would crowd
-/// the registers of every step's.
+/// into `met`. What of it depends on the body alone (its longest swing, its rates) is kept in
+/// its [`GuardMemo`] by [`refresh_bodies`]. Out of line: it runs at one step in eight, and kept
+/// in the loop it would crowd the registers of every step's.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
 fn guard_check(
@@ -290,23 +293,20 @@ fn guard_check(
     torus: &Torus,
     points: &[PointState],
     springs: &[Spring],
-    swings: &[Swing],
+    guard: &GuardMemo,
     stepped: &Stepped,
     integrator: &mut Scratch,
     met: &mut Met,
 ) -> Option<Fault> {
-    let shape = shape_check(torus, points, springs, swings, undamped(physics, springs));
+    let shape = guard.shape_check(physics, torus, points, springs);
     // Point friction counts where a segment's swing (its sensor's addition included) can make a
-    // point stick now; the preflight, before any reading, counts every segment with friction or
-    // a sensor.
-    let sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
-    let friction = if sticks { physics.friction } else { 0.0 };
-    let (h_omega, h_lambda) = body_numbers(
+    // point stick now ([`GuardMemo::sticks`]); the preflight, before any reading, counts every
+    // segment with friction or a sensor.
+    let (h_omega, h_lambda) = guard.numbers(
         physics,
         points,
         springs,
         stepped.substeps,
-        friction,
         &mut integrator.load,
     );
     met.body(stepped.substeps, h_omega, h_lambda, &shape);
@@ -322,17 +322,20 @@ type Described<'a> = (
     Ref<'a, SensorReadings>,
     &'a mut Springs,
     &'a mut Oscillation,
+    &'a mut GuardMemo,
 );
 
 /// Brings what the body pass derives from a body's description up to date, for the bodies
 /// whose description changed since it last ran (the newborn too): its springs' ends and
 /// constants when its [`Segments`] changed, its swings when its segments, sensors or readings
-/// did, its lists to the lengths of its points and segments. And notes in [`PartsMoved`]
-/// whether something other than the body pass moved points (the body pass's writes leave no
-/// change mark).
+/// did, its lists to the lengths of its points and segments, and what the guard keeps of it
+/// ([`GuardMemo`]). And notes in [`PartsMoved`] whether something other than the body pass
+/// moved points (the body pass's writes leave no change mark).
 #[allow(clippy::type_complexity)]
 pub fn refresh_bodies(
+    physics: Res<Physics>,
     mut moved: ResMut<PartsMoved>,
+    mut load: Local<Vec<[f64; 2]>>,
     mut bodies: Query<
         Described<'_>,
         Or<(
@@ -344,8 +347,16 @@ pub fn refresh_bodies(
     >,
 ) {
     let mut others_moved = false;
-    for (points, mut frictions, segments, sensors, readings, mut springs, mut oscillation) in
-        &mut bodies
+    for (
+        points,
+        mut frictions,
+        segments,
+        sensors,
+        readings,
+        mut springs,
+        mut oscillation,
+        mut guard,
+    ) in &mut bodies
     {
         others_moved |= points.is_changed() && !points.is_added();
         let n_points = points.0.len();
@@ -371,6 +382,11 @@ pub fn refresh_bodies(
                 .oscillators
                 .resize(n_segments, Oscillator::UNSET);
         }
+        // The guard's memo: what derives from the swings whenever they are rebuilt; the rates,
+        // which take a pass over the points and springs, when the masses, the springs, the
+        // sticking or the physics they were worked out under changed.
+        let guard = guard.bypass_change_detection();
+        let sticks = guard.sticks;
         if segments.is_changed()
             || oscillation.swings.len() != n_segments
             || sensors.is_changed()
@@ -380,6 +396,14 @@ pub fn refresh_bodies(
             oscillation
                 .swings
                 .extend(Swing::all_of(&segments, &sensors, &readings));
+            guard.refresh_swings(n_segments, &oscillation.swings);
+        }
+        let physics_changed = guard
+            .rates
+            .is_none_or(|(kept, ..)| kept.to_bits() != guard.point_damping(&physics).to_bits());
+        if segments.is_changed() || points.is_changed() || guard.sticks != sticks || physics_changed
+        {
+            guard.refresh_rates(&physics, &points.0, springs, &mut load);
         }
     }
     moved.0 = others_moved;

@@ -3,7 +3,7 @@
 //!
 //! | plugin | adds |
 //! |---|---|
-//! | [`BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]) | [`refresh_bodies`], then [`step_bodies`], in [`StickyFeetSystems::StepBodies`]; the resources [`BodyStages`], [`Instability`], [`NumericsRecord`], [`PartsMoved`]; [`Oscillation`] on every [`Creature`] |
+//! | [`BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]) | [`refresh_bodies`], then [`step_bodies`], in [`StickyFeetSystems::StepBodies`]; the resources [`BodyStages`], [`Instability`], [`NumericsRecord`], [`PartsMoved`]; [`Oscillation`] and [`GuardMemo`] on every [`Creature`] |
 //! | [`OscillationPlugin`] | stage 1 ([`oscillate_body`]) in the body pass |
 //! | [`FrictionPlugin`] | stage 2 ([`accumulate_body`]) in the body pass |
 //! | [`IntegrationPlugin`] | stage 3 ([`crate::dynamics::integrators::step_body`]) in the body pass |
@@ -21,7 +21,7 @@ use crate::body::{Creature, PartsMoved};
 use crate::dynamics::body_pass::{refresh_bodies, step_bodies};
 use crate::dynamics::numerics::NumericsRecord;
 use crate::dynamics::oscillation::Oscillation;
-use crate::dynamics::stability::Instability;
+use crate::dynamics::stability::{GuardMemo, Instability};
 #[cfg(doc)]
 use crate::dynamics::{friction::accumulate_body, oscillation::oscillate_body};
 
@@ -37,6 +37,7 @@ impl Plugin for BodyPassPlugin {
             .init_resource::<NumericsRecord>()
             .init_resource::<PartsMoved>()
             .register_required_components::<Creature, Oscillation>()
+            .register_required_components::<Creature, GuardMemo>()
             .add_systems(
                 SimulationStep,
                 (refresh_bodies, step_bodies)

@@ -177,13 +177,33 @@ pub fn shape_check(
     swings: &[Swing],
     energy_test: bool,
 ) -> Shape {
+    let swing_rest = swing_rest(springs.len(), swings);
+    shape_check_with(torus, points, springs, swing_rest, energy_test)
+}
+
+/// The longest rest length the swings of a body's first `segments` segments can reach:
+/// the largest L·(1 + |a|), 0 for none. What [`shape_check`] takes the body's longest rest length
+/// from, with the springs' current ones; kept per body in [`GuardMemo`].
+pub fn swing_rest(segments: usize, swings: &[Swing]) -> f64 {
+    swings.iter().take(segments).fold(0.0, |rest: f64, w| {
+        rest.max(w.length * (1.0 + w.amplitude.abs()))
+    })
+}
+
+/// [`shape_check`] with the swings' part of the longest rest length given ([`swing_rest`]).
+/// The same result: the longest rest length is a maximum (NaN left out), whatever the order its
+/// terms are taken in.
+pub fn shape_check_with(
+    torus: &Torus,
+    points: &[PointState],
+    springs: &[Spring],
+    swing_rest: f64,
+    energy_test: bool,
+) -> Shape {
     let n = points.len();
-    let mut rest: f64 = 0.0;
-    for (k, s) in springs.iter().enumerate() {
+    let mut rest: f64 = swing_rest;
+    for s in springs {
         rest = rest.max(s.drive.rest_length);
-        if let Some(w) = swings.get(k) {
-            rest = rest.max(w.length * (1.0 + w.amplitude.abs()));
-        }
     }
     let quarter = torus.runaway_distance();
     let stretch = STRETCH_LIMIT * rest;
@@ -341,9 +361,120 @@ pub fn body_numbers(
     friction: f64,
     load: &mut Vec<[f64; 2]>,
 ) -> (f64, f64) {
+    let rates = body_rates(physics.base_damping + friction, points, segments, load);
+    numbers_of_rates(physics, substeps, rates)
+}
+
+/// h·ω_max and h·λ from a body's rates ([`body_rates`]: the bound on ω² and the strongest
+/// damping rate), with h = dt/`substeps`.
+#[inline]
+fn numbers_of_rates(physics: &Physics, substeps: u32, (spring, damping): (f64, f64)) -> (f64, f64) {
     let h = physics.dt / f64::from(substeps.max(1));
-    let (spring, damping) = body_rates(physics.base_damping + friction, points, segments, load);
     (h * spring.sqrt(), h * damping)
+}
+
+/// What the guard's shape test and numbers need of a body that changes only with the body
+/// itself (its springs' ends and constants, its points' masses, its swings) and the physics,
+/// kept per creature so that the test at every [`SHAPE_CHECK_EVERY`]th step does not work it
+/// out again: the body pass's own component, brought up to date by
+/// [`crate::dynamics::body_pass::refresh_bodies`] whenever the body's [`crate::body::Points`],
+/// [`crate::body::Segments`], [`crate::body::Sensors`] or [`crate::body::SensorReadings`]
+/// changed (the newborn too), and read by the test ([`GuardMemo::numbers`],
+/// [`GuardMemo::shape_check`]), which gives the same bits as working everything out afresh
+/// ([`body_numbers`], [`shape_check`]).
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq)]
+pub struct GuardMemo {
+    /// Whether a segment's swing (its sensor's addition included) can make a point stick now:
+    /// then the body's numbers count full point friction, otherwise none.
+    pub sticks: bool,
+    /// The largest rest length the swings can reach ([`swing_rest`]).
+    pub swing_rest: f64,
+    /// No spring of the body is damped (for [`undamped`]).
+    pub springs_undamped: bool,
+    /// The point damping c + k_f, and the body's rates worked out with it (`body_rates`: the
+    /// bound on ω², the strongest damping rate); `None` before the first refresh. Under physics
+    /// that give another c + k_f the numbers are worked out afresh.
+    pub rates: Option<(f64, f64, f64)>,
+}
+
+impl GuardMemo {
+    /// Brings what derives from the body's swings up to date ([`Self::sticks`],
+    /// [`Self::swing_rest`]), for `segments` segments.
+    pub fn refresh_swings(&mut self, segments: usize, swings: &[Swing]) {
+        self.sticks = swings.iter().any(|w| w.magnitude != 0.0 || w.term != 0.0);
+        self.swing_rest = swing_rest(segments, swings);
+    }
+
+    /// Brings what derives from the springs and points up to date ([`Self::springs_undamped`],
+    /// [`Self::rates`]), under `physics` (`load` is scratch); after [`Self::refresh_swings`].
+    pub fn refresh_rates(
+        &mut self,
+        physics: &Physics,
+        points: &[PointState],
+        springs: &[Spring],
+        load: &mut Vec<[f64; 2]>,
+    ) {
+        self.springs_undamped = springs.iter().all(|s| s.damping == 0.0);
+        let point_damping = self.point_damping(physics);
+        let (spring, damping) = body_rates(point_damping, points, springs, load);
+        self.rates = Some((point_damping, spring, damping));
+    }
+
+    /// The point damping c + k_f of the body's numbers: base damping, and full point friction
+    /// when a swing can make a point stick.
+    #[inline]
+    pub fn point_damping(&self, physics: &Physics) -> f64 {
+        physics.base_damping + self.friction(physics)
+    }
+
+    /// The point friction the body's numbers count: full, or none for a body none of whose
+    /// swings can make a point stick.
+    #[inline]
+    pub fn friction(&self, physics: &Physics) -> f64 {
+        if self.sticks { physics.friction } else { 0.0 }
+    }
+
+    /// Whether the scene has no damping at all for this body ([`undamped`]).
+    #[inline]
+    pub fn undamped(&self, physics: &Physics) -> bool {
+        physics.base_damping == 0.0 && physics.friction == 0.0 && self.springs_undamped
+    }
+
+    /// [`shape_check`] of the body (the energy test where it is [`Self::undamped`]).
+    #[inline]
+    pub fn shape_check(
+        &self,
+        physics: &Physics,
+        torus: &Torus,
+        points: &[PointState],
+        springs: &[Spring],
+    ) -> Shape {
+        let energy_test = self.undamped(physics);
+        shape_check_with(torus, points, springs, self.swing_rest, energy_test)
+    }
+
+    /// The body's h·ω_max and h·λ at `substeps` ([`body_numbers`] with [`Self::friction`]), from
+    /// the kept rates, or afresh under physics other than theirs (`load` is scratch).
+    pub fn numbers(
+        &self,
+        physics: &Physics,
+        points: &[PointState],
+        springs: &[Spring],
+        substeps: u32,
+        load: &mut Vec<[f64; 2]>,
+    ) -> (f64, f64) {
+        let point_damping = self.point_damping(physics);
+        match self.rates {
+            Some((kept, spring, damping)) if kept.to_bits() == point_damping.to_bits() => {
+                numbers_of_rates(physics, substeps, (spring, damping))
+            }
+            _ => numbers_of_rates(
+                physics,
+                substeps,
+                body_rates(point_damping, points, springs, load),
+            ),
+        }
+    }
 }
 
 /// A body's bound ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin) and its strongest damping
