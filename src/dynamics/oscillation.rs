@@ -64,7 +64,7 @@ impl Oscillator {
     /// at a block start or with no previous value, the exact value at the block start rotated
     /// forward. The result is a function of (segment, step, dt) alone.
     ///
-    /// Always inlined, the exact evaluation kept out of line ([`Oscillator::resync`], at one
+    /// Always inlined, the exact evaluation kept out of line (`Oscillator::resync`, at one
     /// step in [`RESYNC_STEPS`]): left to the compiler, the whole of it was sometimes a call per
     /// segment and step.
     #[inline(always)]
