@@ -60,8 +60,14 @@ fn display() -> Option<Display> {
         eprintln!("Xvfb is missing: the viewer's window tests did not run (apt-get install xvfb)");
         return None;
     }
+    // The tests run on threads of one process: one at a time picks a number, so that two never
+    // start a server on the same one. A server that another process started first is not ours
+    // either: ours is the one whose pid the lock file holds.
+    static PICKING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _picking = PICKING.lock().unwrap_or_else(|e| e.into_inner());
     for n in 60..99 {
-        if Path::new(&format!("/tmp/.X{n}-lock")).exists() {
+        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+        if lock.exists() {
             continue;
         }
         let child = Command::new("Xvfb")
@@ -77,12 +83,27 @@ fn display() -> Option<Display> {
             .stderr(Stdio::null())
             .spawn()
             .expect("start Xvfb");
+        let mut child = child;
         let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let ours = |child: &Child| {
+            std::fs::read_to_string(&lock)
+                .ok()
+                .and_then(|pid| pid.trim().parse::<u32>().ok())
+                == Some(child.id())
+        };
         let started = Instant::now();
-        while !socket.exists() && started.elapsed() < Duration::from_secs(10) {
+        let mut ready = false;
+        while started.elapsed() < Duration::from_secs(10) {
+            if child.try_wait().ok().flatten().is_some() {
+                break; // it could not take the number
+            }
+            if socket.exists() && ours(&child) {
+                ready = true;
+                break;
+            }
             std::thread::sleep(Duration::from_millis(50));
         }
-        if socket.exists() {
+        if ready {
             return Some(Display {
                 child,
                 name: format!(":{n}"),
