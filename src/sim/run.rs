@@ -197,6 +197,82 @@ fn drain_energy_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     Ok(())
 }
 
+/// The tables a run streams into its folder (each `None` when the run does not write it). Every
+/// flush and finish goes through [`RunTables::all`], so that no table is left out of one.
+struct RunTables {
+    census: Option<Table>,
+    energy: Option<Table>,
+    energy_events: Option<Table>,
+    events: Option<Table>,
+    positions: Option<Table>,
+    types: Option<Table>,
+    bodies: Option<Table>,
+}
+
+impl RunTables {
+    fn all(self) -> [Option<Table>; 7] {
+        [
+            self.census,
+            self.energy,
+            self.energy_events,
+            self.events,
+            self.positions,
+            self.types,
+            self.bodies,
+        ]
+    }
+
+    /// Writes what every table holds so far to disk.
+    fn flush(&mut self) -> Result<()> {
+        for t in [
+            &mut self.census,
+            &mut self.energy,
+            &mut self.energy_events,
+            &mut self.events,
+            &mut self.positions,
+            &mut self.types,
+            &mut self.bodies,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            t.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Puts every table in place.
+    fn finish(self) -> Result<()> {
+        for t in self.all().into_iter().flatten() {
+            t.finish()?;
+        }
+        Ok(())
+    }
+
+    /// The census rows of this step: `census.csv`'s and, under the energy model, `energy.csv`'s.
+    fn census_rows(&mut self, sim: &mut Simulation) -> Result<()> {
+        if let Some(t) = self.census.as_mut() {
+            census_row(t, sim)?;
+        }
+        if let Some(t) = self.energy.as_mut() {
+            energy_row(t, sim)?;
+        }
+        Ok(())
+    }
+
+    /// The events logged since the last call: captures, and under the energy model starvations
+    /// and food placed.
+    fn drain_logs(&mut self, sim: &mut Simulation) -> Result<()> {
+        if let Some(t) = self.events.as_mut() {
+            drain_events(t, sim)?;
+        }
+        if let Some(t) = self.energy_events.as_mut() {
+            drain_energy_events(t, sim)?;
+        }
+        Ok(())
+    }
+}
+
 const EVENTS_HEADER: &str =
     "step,time,predator,predator_type,prey,prey_type,child,child_type,mutations";
 const POSITIONS_HEADER: &str = "step,creature,type,point,x,y,friction";
@@ -546,7 +622,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             .transpose()
     };
     let (now, before_numerics) = (csv_step(CENSUS_HEADER), csv_step(CENSUS_HEADER_BEFORE));
-    let mut census = table(
+    let census = table(
         evolves,
         "census.csv",
         CENSUS_HEADER,
@@ -556,28 +632,28 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let under_energy = sim
         .world()
         .contains_resource::<crate::evolution::energy::EnergyCounters>();
-    let mut energy = table(
+    let energy = table(
         evolves && under_energy,
         ENERGY_CSV,
         ENERGY_HEADER,
         &csv_step(ENERGY_HEADER),
         &upto,
     )?;
-    let mut energy_events = table(
+    let energy_events = table(
         evolves && under_energy,
         ENERGY_EVENTS_CSV,
         ENERGY_EVENTS_HEADER,
         &csv_step(ENERGY_EVENTS_HEADER),
         &before,
     )?;
-    let mut events = table(
+    let events = table(
         evolves,
         "events.csv",
         EVENTS_HEADER,
         &csv_step(EVENTS_HEADER),
         &before,
     )?;
-    let mut positions = table(
+    let positions = table(
         output.record_every.is_some(),
         "positions.csv",
         POSITIONS_HEADER,
@@ -587,20 +663,29 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     // Types leave the registry during a step, so their rows are of the steps before the
     // checkpoint's; those still kept at the end are written at the last step, and are in the
     // checkpoint again.
-    let mut types = table(
+    let types = table(
         evolves,
         history::TYPES_CSV,
         history::TYPES_HEADER,
         &history::type_row_step,
         &before,
     )?;
-    let mut bodies = table(
+    let bodies = table(
         evolves,
         history::BODIES,
         "",
         &history::body_line_step,
         &before,
     )?;
+    let mut tables = RunTables {
+        census,
+        energy,
+        energy_events,
+        events,
+        positions,
+        types,
+        bodies,
+    };
     // A run that records positions keeps every body, so that its replay draws every creature.
     let keep_bodies = KeepBodies {
         from_peak: output
@@ -617,13 +702,8 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             .record_departures = true;
     }
     if resumed_from == 0 || !resuming_in_place {
-        if let Some(t) = census.as_mut() {
-            census_row(t, &mut sim)?;
-        }
-        if let Some(t) = energy.as_mut() {
-            energy_row(t, &mut sim)?;
-        }
-        if let Some(t) = positions.as_mut() {
+        tables.census_rows(&mut sim)?;
+        if let Some(t) = tables.positions.as_mut() {
             positions_rows(t, &mut sim)?;
         }
     }
@@ -661,43 +741,20 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             // Keep every row written so far, the captures of this last stretch included; write
             // no checkpoint of the broken state. (A run replacing another is dropped whole.)
             bar.finish_and_clear();
-            if let Some(t) = events.as_mut() {
-                drain_events(t, &mut sim)?;
-            }
-            if let Some(t) = energy_events.as_mut() {
-                drain_energy_events(t, &mut sim)?;
-            }
-            if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+            tables.drain_logs(&mut sim)?;
+            if let (Some(t), Some(b)) = (tables.types.as_mut(), tables.bodies.as_mut()) {
                 drain_departed(t, b, &mut sim, keep_bodies)?;
                 write_kept_types(t, b, &mut sim)?;
             }
-            for t in [
-                census,
-                energy,
-                energy_events,
-                events,
-                positions,
-                types,
-                bodies,
-            ]
-            .into_iter()
-            .flatten()
-            {
-                t.finish()?;
-            }
+            tables.finish()?;
             return Err(Error::Unstable {
                 file: std::path::PathBuf::from(&scenario_file),
                 report: fault.to_string(),
             });
         }
         done = next;
-        if let Some(t) = events.as_mut() {
-            drain_events(t, &mut sim)?;
-        }
-        if let Some(t) = energy_events.as_mut() {
-            drain_energy_events(t, &mut sim)?;
-        }
-        if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+        tables.drain_logs(&mut sim)?;
+        if let (Some(t), Some(b)) = (tables.types.as_mut(), tables.bodies.as_mut()) {
             drain_departed(t, b, &mut sim, keep_bodies)?;
         }
         if let Some(k) = estimate_every
@@ -705,19 +762,16 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         {
             sim.estimate_step_error();
         }
-        if let Some(t) = census.as_mut()
-            && done % census_every == 0
-        {
-            census_row(t, &mut sim)?;
-            t.flush()?;
+        if done % census_every == 0 {
+            tables.census_rows(&mut sim)?;
+            for t in [tables.census.as_mut(), tables.energy.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                t.flush()?;
+            }
         }
-        if let Some(t) = energy.as_mut()
-            && done % census_every == 0
-        {
-            energy_row(t, &mut sim)?;
-            t.flush()?;
-        }
-        if let (Some(t), Some(k)) = (positions.as_mut(), output.record_every)
+        if let (Some(t), Some(k)) = (tables.positions.as_mut(), output.record_every)
             && done % k == 0
         {
             positions_rows(t, &mut sim)?;
@@ -727,20 +781,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         {
             // What the tables hold up to here reaches the disk before the checkpoint does, so
             // a run killed after it can be resumed with all its rows.
-            for t in [
-                census.as_mut(),
-                energy.as_mut(),
-                energy_events.as_mut(),
-                events.as_mut(),
-                positions.as_mut(),
-                types.as_mut(),
-                bodies.as_mut(),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                t.flush()?;
-            }
+            tables.flush()?;
             save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
         }
         bar.set_position(done - resumed_from);
@@ -756,24 +797,11 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     let wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
-    if let (Some(t), Some(b)) = (types.as_mut(), bodies.as_mut()) {
+    if let (Some(t), Some(b)) = (tables.types.as_mut(), tables.bodies.as_mut()) {
         drain_departed(t, b, &mut sim, keep_bodies)?;
         write_kept_types(t, b, &mut sim)?;
     }
-    for t in [
-        census,
-        energy,
-        energy_events,
-        events,
-        positions,
-        types,
-        bodies,
-    ]
-    .into_iter()
-    .flatten()
-    {
-        t.finish()?;
-    }
+    tables.finish()?;
     // The last state, always: a finished run can be drawn, resumed, extended and exported.
     let last = save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
 
