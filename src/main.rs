@@ -557,7 +557,12 @@ fn main() -> ExitCode {
             quiet,
         } => cli::replicate::replicate(
             &file,
-            (runs, steps, contest_steps, tournament_steps),
+            sticky_feet::experiments::replication::Overrides {
+                runs,
+                steps,
+                contest_steps,
+                tournament_steps,
+            },
             out,
             jobs,
             quiet,
@@ -573,7 +578,7 @@ fn main() -> ExitCode {
             quiet,
         } => cli::replicate::study(
             &files,
-            sticky_feet::experiments::study::Overrides {
+            sticky_feet::experiments::replication::Overrides {
                 runs,
                 steps,
                 contest_steps,

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use sticky_feet::base::error::Result;
+use sticky_feet::experiments::replication::Overrides;
 
 use crate::cli::cores;
 
@@ -34,30 +35,14 @@ impl sticky_feet::experiments::replication::Progress for Bars {
 
 pub fn replicate(
     file: &std::path::Path,
-    (runs, steps, contest_steps, tournament_steps): (
-        Option<u64>,
-        Option<u64>,
-        Option<u64>,
-        Option<u64>,
-    ),
+    overrides: Overrides,
     out: Option<PathBuf>,
     jobs: Option<usize>,
     quiet: bool,
 ) -> Result<()> {
     use sticky_feet::experiments::replication::{Replication, replicate};
     let mut config = Replication::load(file)?;
-    if let Some(r) = runs {
-        config.runs = r.max(1);
-    }
-    if steps.is_some() {
-        config.steps = steps;
-    }
-    if let Some(s) = contest_steps {
-        config.contest.steps = s.max(1);
-    }
-    if let Some(s) = tournament_steps {
-        config.tournament.steps = s.max(1);
-    }
+    overrides.apply_to(&mut config);
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&config.name));
     let bars = Bars {
         quiet,
@@ -91,7 +76,7 @@ pub fn replicate(
 /// `stickyfeet study`: the same study under each rule, and a tournament across them.
 pub fn study(
     files: &[PathBuf],
-    overrides: sticky_feet::experiments::study::Overrides,
+    overrides: Overrides,
     out: Option<PathBuf>,
     jobs: Option<usize>,
     quiet: bool,

@@ -115,6 +115,34 @@ impl Replication {
     }
 }
 
+/// What the command line may change in a replication file (`replicate`, and every arm of a
+/// `study` alike): each `None` leaves the file's value.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides {
+    pub runs: Option<u64>,
+    pub steps: Option<u64>,
+    pub contest_steps: Option<u64>,
+    pub tournament_steps: Option<u64>,
+}
+
+impl Overrides {
+    /// `config` with these values in place of its own (counts of at least 1).
+    pub fn apply_to(&self, config: &mut Replication) {
+        if let Some(r) = self.runs {
+            config.runs = r.max(1);
+        }
+        if self.steps.is_some() {
+            config.steps = self.steps;
+        }
+        if let Some(s) = self.contest_steps {
+            config.contest.steps = s.max(1);
+        }
+        if let Some(s) = self.tournament_steps {
+            config.tournament.steps = s.max(1);
+        }
+    }
+}
+
 /// A creature type taking part in a tournament: a label for people and a creature reference
 /// (`…/types.ron#T` or `…/step_….json#T`, absolute or relative to the current folder).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]

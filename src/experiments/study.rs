@@ -30,8 +30,8 @@ use serde::Serialize;
 use crate::base::error::{Error, Result};
 use crate::body::creature::CreatureDesc;
 use crate::experiments::replication::{
-    Bracket, Entrant, Progress, Replication, Report, TournamentSpec, batch_winners, replicate,
-    run_tournament,
+    Bracket, Entrant, Overrides, Progress, Replication, Report, TournamentSpec, batch_winners,
+    replicate, run_tournament,
 };
 use crate::io::checkpoint::Checkpoint;
 use crate::io::output::write_atomic;
@@ -67,6 +67,9 @@ pub struct Estimate {
     pub mean: f64,
     pub low: f64,
     pub high: f64,
+    /// The squared standard error of `mean` (what a difference of two means needs).
+    #[serde(skip)]
+    squared_error: f64,
 }
 
 /// Student's t quantile for a two-sided 95 % interval on `df` degrees of freedom.
@@ -98,28 +101,20 @@ impl Estimate {
         } else {
             0.0
         };
-        let half = t95(n - 1) * (var / n as f64).sqrt();
+        let squared_error = var / n as f64;
+        let half = t95(n - 1) * squared_error.sqrt();
         Some(Estimate {
             n,
             mean,
             low: mean - half,
             high: mean + half,
+            squared_error,
         })
     }
 
     /// The difference of two means (`self − other`) with Welch's 95 % interval.
-    pub fn minus(&self, other: &Estimate, a: &[f64], b: &[f64]) -> Estimate {
-        let var = |v: &[f64], m: f64| {
-            if v.len() > 1 {
-                v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
-            } else {
-                0.0
-            }
-        };
-        let (sa, sb) = (
-            var(a, self.mean) / self.n as f64,
-            var(b, other.mean) / other.n as f64,
-        );
+    pub fn minus(&self, other: &Estimate) -> Estimate {
+        let (sa, sb) = (self.squared_error, other.squared_error);
         let se = (sa + sb).sqrt();
         let df = if se > 0.0 {
             let num = (sa + sb).powi(2);
@@ -136,6 +131,7 @@ impl Estimate {
             mean: d,
             low: d - half,
             high: d + half,
+            squared_error: sa + sb,
         }
     }
 
@@ -173,32 +169,6 @@ pub struct StudyReport {
     pub group_wins: Vec<(String, usize)>,
 }
 
-/// What the command line may change in every arm's replication file.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Overrides {
-    pub runs: Option<u64>,
-    pub steps: Option<u64>,
-    pub contest_steps: Option<u64>,
-    pub tournament_steps: Option<u64>,
-}
-
-impl Overrides {
-    fn apply(&self, config: &mut Replication) {
-        if let Some(r) = self.runs {
-            config.runs = r.max(1);
-        }
-        if self.steps.is_some() {
-            config.steps = self.steps;
-        }
-        if let Some(s) = self.contest_steps {
-            config.contest.steps = s.max(1);
-        }
-        if let Some(s) = self.tournament_steps {
-            config.tournament.steps = s.max(1);
-        }
-    }
-}
-
 /// Runs (or resumes) the study of `files` into `out`.
 pub fn study(
     files: &[PathBuf],
@@ -210,7 +180,7 @@ pub fn study(
     let mut configs = Vec::new();
     for file in files {
         let mut config = Replication::load(file)?;
-        overrides.apply(&mut config);
+        overrides.apply_to(&mut config);
         if configs
             .iter()
             .any(|(c, _): &(Replication, &PathBuf)| c.name == config.name)
@@ -237,8 +207,8 @@ pub fn study(
         let report = replicate(config, file, &dir, jobs, progress)?;
         progress.stage(&format!("{}: measuring the final winners", config.name), 0);
         let runs = dir.join("runs");
-        let winners = measure_winners(&config.name, &runs)?;
         let mut mine = batch_winners(&runs)?;
+        let winners = measure_winners(&config.name, &runs, &mine)?;
         for e in &mut mine {
             e.label = format!("{}: {}", config.name, e.label);
         }
@@ -370,13 +340,15 @@ fn live_sensors(desc: &CreatureDesc) -> usize {
         .count()
 }
 
-/// The final winner of each finished run in `runs`, measured alone.
-fn measure_winners(arm: &str, runs: &Path) -> Result<Vec<Winner>> {
+/// Each of `entrants` (the final winners of the finished runs in `runs`), measured alone.
+fn measure_winners(arm: &str, runs: &Path, entrants: &[Entrant]) -> Result<Vec<Winner>> {
     let mut out = Vec::new();
-    for entrant in batch_winners(runs)? {
-        let Entrant {
-            creature, species, ..
-        } = entrant;
+    for &Entrant {
+        ref creature,
+        species,
+        ..
+    } in entrants
+    {
         let text = creature.display().to_string();
         let checkpoint_file = PathBuf::from(text.rsplit_once('#').map_or(&text[..], |p| p.0));
         let cp = Checkpoint::load(&checkpoint_file)?;
@@ -510,7 +482,7 @@ impl StudyReport {
                     let (a, b) = (values(other, pick), values(base, pick));
                     let line = match (Estimate::of(&a), Estimate::of(&b)) {
                         (Some(ea), Some(eb)) if ea.n > 1 && eb.n > 1 => {
-                            let d = ea.minus(&eb, &a, &b);
+                            let d = ea.minus(&eb);
                             let verdict = if d.low > 0.0 {
                                 "higher"
                             } else if d.high < 0.0 {
@@ -587,9 +559,9 @@ mod tests {
         let a = [1.0, 2.0, 3.0, 4.0];
         let b = [11.0, 12.0, 13.0, 14.0];
         let (ea, eb) = (Estimate::of(&a).expect("a"), Estimate::of(&b).expect("b"));
-        let same = ea.minus(&ea, &a, &a);
+        let same = ea.minus(&ea);
         assert!(same.low < 0.0 && same.high > 0.0 && same.mean == 0.0);
-        let d = eb.minus(&ea, &b, &a);
+        let d = eb.minus(&ea);
         // Equal variances 5/3 and n = 4: se = sqrt(2 · 5/12), df = 6.
         let half = 2.447 * (2.0 * 5.0 / 12.0f64).sqrt();
         assert_eq!(d.mean, 10.0);
