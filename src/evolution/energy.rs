@@ -157,17 +157,14 @@ impl EnergySystems {
 #[component(on_add = energy_arrives)]
 pub struct Energy {
     pub value: f64,
-    /// Each segment's rest length at the last metabolism (for ΔL): the metabolism stage's own.
+    /// A hunter's segments' rest lengths at the last metabolism (for ΔL): the metabolism
+    /// stage's own. Food pays nothing, so keeps none.
     rest: PerSegment<f64>,
 }
 
-impl Energy {
-    /// The rest lengths the next metabolism measures ΔL from.
-    fn remember(&mut self, springs: &Springs) {
-        self.rest.clear();
-        self.rest
-            .extend(springs.0.iter().map(|s| s.drive.rest_length));
-    }
+/// Each spring's rest length this step.
+fn rest_lengths(springs: &Springs) -> impl Iterator<Item = f64> + '_ {
+    springs.0.iter().map(|s| s.drive.rest_length)
 }
 
 fn energy_arrives(mut world: DeferredWorld, context: HookContext) {
@@ -178,12 +175,13 @@ fn energy_arrives(mut world: DeferredWorld, context: HookContext) {
     let hunter = world
         .get::<Organs>(context.entity)
         .is_some_and(|o| o.mouth.is_some());
-    let springs = world.get::<Springs>(context.entity).cloned();
+    let rest: PerSegment<f64> = match world.get::<Springs>(context.entity) {
+        Some(springs) if hunter => rest_lengths(springs).collect(),
+        _ => PerSegment::new(),
+    };
     if let Some(mut energy) = world.get_mut::<Energy>(context.entity) {
         energy.value = if hunter { model.initial } else { model.food };
-        if let Some(springs) = springs {
-            energy.remember(&springs);
-        }
+        energy.rest = rest;
     }
 }
 
@@ -375,7 +373,6 @@ pub fn metabolise(
     costs.clear();
     for (creature, organs, points, springs, mut energy) in &mut hunters {
         if organs.mouth.is_none() {
-            energy.remember(springs);
             continue;
         }
         let mut work = 0.0;
@@ -396,7 +393,8 @@ pub fn metabolise(
         // A hunter pays what it has, at most: it then starves at zero.
         let paid = cost.min(energy.value.max(0.0));
         energy.value -= paid;
-        energy.remember(springs);
+        energy.rest.clear();
+        energy.rest.extend(rest_lengths(springs));
         costs.push((creature.id, paid));
     }
     // The books are summed in id order: the same bits whatever the ECS's table order.
@@ -434,7 +432,6 @@ pub fn starve(world: &mut World, mut dead: Local<Vec<(u64, Entity, u32, DVec2)>>
     dead.sort_unstable_by_key(|d| d.0);
     let step = world.resource::<SimClock>().step;
     let food = food_type(world);
-    let model = *world.resource::<EnergyModel>();
     for &(_, entity, species, heart) in dead.iter() {
         EnergyLog::note(world, true, entity);
         world.despawn(entity);
@@ -442,12 +439,19 @@ pub fn starve(world: &mut World, mut dead: Local<Vec<(u64, Entity, u32, DVec2)>>
         world.resource_mut::<EnergyCounters>().starved += 1;
         if let Some((food_type, body)) = &food {
             let rotation = world.resource_mut::<SimRng>().0.random::<f64>() * std::f64::consts::TAU;
-            let pose = heart_at(body, heart, rotation);
-            let placed = spawn_creature(world, body, pose, *food_type);
-            EnergyLog::note(world, false, placed);
-            world.resource_mut::<EnergyCounters>().created += model.food;
+            place_food(world, body, heart_at(body, heart, rotation), *food_type);
         }
     }
+}
+
+/// Places a creature of the food type `food` (body `body`) in `pose`, logs it and books its
+/// energy as created; returns it.
+fn place_food(world: &mut World, body: &CreatureDesc, pose: Pose, food: u32) -> Entity {
+    let placed = spawn_creature(world, body, pose, food);
+    EnergyLog::note(world, false, placed);
+    let energy = world.resource::<EnergyModel>().food;
+    world.resource_mut::<EnergyCounters>().created += energy;
+    placed
 }
 
 /// The pose that puts `body`'s heart at `heart`, turned by `rotation`.
@@ -501,12 +505,9 @@ pub fn regrow(world: &mut World, mut occupancy: Local<StepOccupancy>) {
         };
         match pose {
             Some(pose) => {
-                let entity = spawn_creature(world, &body, pose, food_type);
+                let entity = place_food(world, &body, pose, food_type);
                 occupancy.boxes.own_last(entity);
-                EnergyLog::note(world, false, entity);
-                let mut counters = world.resource_mut::<EnergyCounters>();
-                counters.regrown += 1;
-                counters.created += model.food;
+                world.resource_mut::<EnergyCounters>().regrown += 1;
             }
             None => world.resource_mut::<EnergyCounters>().regrowth_failures += 1,
         }
