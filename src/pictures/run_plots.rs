@@ -427,34 +427,65 @@ pub struct EnergyRow {
 
 /// `energy.csv`'s rows.
 fn read_energy(path: &Path) -> Result<Vec<EnergyRow>> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the energy census", e))?;
+    let rows = csv_columns::<f64, 6>(
+        path,
+        "read the energy census",
+        [
+            "step",
+            "hunters",
+            "food",
+            "mean_hunter_energy",
+            "starved",
+            "regrown",
+        ],
+        "not an energy row (step,hunters,food,energy,mean_hunter_energy,starved,regrown,…)",
+    )?;
+    Ok(rows
+        .into_iter()
+        .map(|[step, hunters, food, mean, starved, regrown]| EnergyRow {
+            step: step as u64,
+            hunters,
+            food,
+            mean_hunter_energy: mean,
+            starved: starved as u64,
+            regrown: regrown as u64,
+        })
+        .collect())
+}
+
+/// The columns `names` of every row of the CSV file `path` (found by its header), each parsed
+/// as a `T`; `reading` says what reading it is for in an I/O error, `not_a_row` what a row that
+/// does not parse is not.
+fn csv_columns<T: std::str::FromStr + Copy + Default, const N: usize>(
+    path: &Path,
+    reading: &'static str,
+    names: [&str; N],
+    not_a_row: &str,
+) -> Result<Vec<[T; N]>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, reading, e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let mut columns = [0; N];
+    for (c, name) in columns.iter_mut().zip(names) {
+        *c = header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| Error::input(path, Some((1, 1)), format!("no `{name}` column")))?;
+    }
     let mut rows = Vec::new();
-    for (k, line) in text.lines().enumerate().skip(1) {
+    for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        let num = |c: usize| f.get(c).and_then(|v| v.trim().parse::<f64>().ok());
-        match (num(0), num(1), num(2), num(4), num(5), num(6)) {
-            (Some(s), Some(h), Some(food), Some(mean), Some(starved), Some(regrown)) => {
-                rows.push(EnergyRow {
-                    step: s as u64,
-                    hunters: h,
-                    food,
-                    mean_hunter_energy: mean,
-                    starved: starved as u64,
-                    regrown: regrown as u64,
-                })
-            }
-            _ => {
-                return Err(Error::input(
-                    path,
-                    Some((k + 1, 1)),
-                    "not an energy row (step,hunters,food,energy,mean_hunter_energy,starved,regrown,…)",
-                ));
-            }
+        let mut row = [T::default(); N];
+        for (v, &c) in row.iter_mut().zip(&columns) {
+            *v = f
+                .get(c)
+                .and_then(|v| v.trim().parse::<T>().ok())
+                .ok_or_else(|| Error::input(path, Some((k + 2, 1)), not_a_row.to_string()))?;
         }
+        rows.push(row);
     }
     Ok(rows)
 }
@@ -496,37 +527,13 @@ pub fn energy_plot(run: &RunFolder, rows: &[EnergyRow]) -> LinePlot {
 
 /// `census.csv`'s running totals: (step, captures, births).
 fn census_captures(dir: &Path) -> Result<Vec<(u64, u64, u64)>> {
-    let path = dir.join("census.csv");
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| Error::io(&path, "read the census", e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| Error::input(&path, Some((1, 1)), format!("no `{name}` column")))
-    };
-    let (step, captures, births) = (col("step")?, col("captures")?, col("births")?);
-    let mut rows = Vec::new();
-    for (k, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |c: usize| f.get(c).and_then(|v| v.trim().parse::<u64>().ok());
-        match (num(step), num(captures), num(births)) {
-            (Some(s), Some(c), Some(b)) => rows.push((s, c, b)),
-            _ => {
-                return Err(Error::input(
-                    &path,
-                    Some((k + 2, 1)),
-                    "not a census row (step,population,live_types,births,captures,…)",
-                ));
-            }
-        }
-    }
-    Ok(rows)
+    let rows = csv_columns::<u64, 3>(
+        &dir.join("census.csv"),
+        "read the census",
+        ["step", "captures", "births"],
+        "not a census row (step,population,live_types,births,captures,…)",
+    )?;
+    Ok(rows.into_iter().map(|[s, c, b]| (s, c, b)).collect())
 }
 
 /// A contest's (or tournament's) captures of other types (and, in a tournament, the winners'
