@@ -34,38 +34,25 @@ fn write_scenario(dir: &Path, energy: &str, population: Option<&str>) -> PathBuf
     path
 }
 
-fn world(energy: &str, population: Option<&str>) -> (tempdir::Dir, Simulation) {
-    let dir = tempdir::Dir::new();
+fn world(energy: &str, population: Option<&str>) -> (tempfile::TempDir, Simulation) {
+    let dir = tempfile::tempdir().expect("a temp folder");
     let path = write_scenario(dir.path(), energy, population);
     let loaded = LoadedScenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let sim = Simulation::from_scenario(&loaded);
     (dir, sim)
 }
 
-mod tempdir {
-    /// A folder removed when dropped.
-    pub struct Dir(std::path::PathBuf);
-    impl Dir {
-        pub fn new() -> Dir {
-            use std::sync::atomic::{AtomicU64, Ordering};
-            static N: AtomicU64 = AtomicU64::new(0);
-            let p = std::env::temp_dir().join(format!(
-                "sf-energy-{}-{}",
-                std::process::id(),
-                N.fetch_add(1, Ordering::Relaxed)
-            ));
-            std::fs::create_dir_all(&p).expect("make a temp folder");
-            Dir(p)
-        }
-        pub fn path(&self) -> &std::path::Path {
-            &self.0
-        }
-    }
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+/// The creatures with a mouth, in id order.
+fn hunters(sim: &mut Simulation) -> Vec<sticky_feet::bevy_ecs::entity::Entity> {
+    sim.creatures()
+        .into_iter()
+        .map(|(e, _)| e)
+        .filter(|&e| {
+            sim.world()
+                .get::<Organs>(e)
+                .is_some_and(|o| o.mouth.is_some())
+        })
+        .collect()
 }
 
 fn census(sim: &mut Simulation) -> EnergyCensus {
@@ -122,17 +109,9 @@ fn a_hunter_that_never_eats_starves_on_time_and_becomes_food() {
         "(initial: 2.0, food: 7.0, basal: 0.05, work: 0.0)",
         Some(&population),
     );
-    let hunter = sim
-        .creatures()
-        .into_iter()
-        .find(|(e, _)| {
-            sim.world()
-                .get::<Organs>(*e)
-                .is_some_and(|o| o.mouth.is_some())
-        })
-        .expect("the ancestor");
-    let points = sim.points_of(hunter.0).len();
-    let heart_index = sim.world().get::<Organs>(hunter.0).and_then(|o| o.heart);
+    let hunter = hunters(&mut sim).into_iter().next().expect("the ancestor");
+    let points = sim.points_of(hunter).len();
+    let heart_index = sim.world().get::<Organs>(hunter).and_then(|o| o.heart);
     // The same arithmetic as the rule: pay min(cost, what is left) until nothing is left.
     let cost = 0.05 * points as f64 * 0.1;
     let (mut e, mut steps) = (2.0_f64, 0u64);
@@ -141,9 +120,9 @@ fn a_hunter_that_never_eats_starves_on_time_and_becomes_food() {
         steps += 1;
     }
     let heart_of =
-        |sim: &Simulation| sim.points_of(hunter.0)[heart_index.expect("a heart") as usize].position;
+        |sim: &Simulation| sim.points_of(hunter)[heart_index.expect("a heart") as usize].position;
     sim.step(steps - 1);
-    let left = sim.world().get::<Energy>(hunter.0).expect("alive").value;
+    let left = sim.world().get::<Energy>(hunter).expect("alive").value;
     assert!(
         left > 0.0 && left <= cost,
         "one step's cost left, not {left}"
@@ -152,7 +131,7 @@ fn a_hunter_that_never_eats_starves_on_time_and_becomes_food() {
     // Its last step moves the heart by a fraction of a segment (about 0.5 long).
     let reach = 0.01;
     sim.step(1);
-    assert!(sim.world().get_entity(hunter.0).is_err(), "it starved");
+    assert!(sim.world().get_entity(hunter).is_err(), "it starved");
     let c = census(&mut sim);
     assert_eq!((c.hunters, c.food, c.counters.starved), (0, 2, 1));
     assert_eq!(c.total, 7.0 + 7.0);
@@ -187,15 +166,9 @@ fn a_meal_and_a_birth_share_energy_as_the_rule_says() {
     }
     let counters = EvolutionCounters::of(sim.world());
     assert_eq!((counters.captures, counters.births), (1, 1));
-    let mut hunters: Vec<f64> = sim
-        .creatures()
+    let mut hunters: Vec<f64> = hunters(&mut sim)
         .into_iter()
-        .filter(|(e, _)| {
-            sim.world()
-                .get::<Organs>(*e)
-                .is_some_and(|o| o.mouth.is_some())
-        })
-        .map(|(e, _)| sim.world().get::<Energy>(e).expect("energy").value)
+        .map(|e| sim.world().get::<Energy>(e).expect("energy").value)
         .collect();
     hunters.sort_by(f64::total_cmp);
     assert_eq!(hunters, vec![90.0, 90.0]);
@@ -244,7 +217,7 @@ fn the_paper_world_has_no_energy_and_a_contest_refuses_it() {
     let (e, _) = paper.creatures()[0];
     assert!(paper.world().get::<Energy>(e).is_none());
 
-    let dir = tempdir::Dir::new();
+    let dir = tempfile::tempdir().expect("a temp folder");
     let path = write_scenario(dir.path(), "()", None);
     let text = std::fs::read_to_string(&path).expect("read");
     std::fs::write(
@@ -267,7 +240,7 @@ fn the_paper_world_has_no_energy_and_a_contest_refuses_it() {
 
 #[test]
 fn a_run_writes_energy_csv_and_the_summary_block() {
-    let dir = tempdir::Dir::new();
+    let dir = tempfile::tempdir().expect("a temp folder");
     let path = write_scenario(dir.path(), "(regrowth: 0.01)", None);
     let out = stickyfeet(
         &[
@@ -319,7 +292,7 @@ fn a_run_writes_energy_csv_and_the_summary_block() {
 
 #[test]
 fn a_run_resumed_in_its_folder_writes_the_same_energy_tables_as_a_straight_one() {
-    let dir = tempdir::Dir::new();
+    let dir = tempfile::tempdir().expect("a temp folder");
     let path = write_scenario(dir.path(), "(regrowth: 0.02, capacity: 120)", None);
     let scenario = path.to_str().expect("utf-8");
     let run = |args: &[&str]| {

@@ -36,9 +36,8 @@ fn read(path: &Path) -> String {
 
 #[test]
 fn a_small_study_of_two_arms_writes_everything_and_resumes_unchanged() {
-    let dir = std::env::temp_dir().join(format!("sf-study-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let out = dir.join("study");
+    let dir = tempfile::tempdir().expect("a temp folder");
+    let out = dir.path().join("study");
     let first = study(&out);
     assert!(first.status.success(), "{}", common::stderr(&first));
 
@@ -142,12 +141,12 @@ fn a_small_study_of_two_arms_writes_everything_and_resumes_unchanged() {
         .and_then(|m| m.modified())
         .expect("mtime");
     assert_eq!(before, after, "a finished run was run again");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn two_arms_of_one_name_are_refused() {
-    let dir = std::env::temp_dir().join(format!("sf-study-twice-{}", std::process::id()));
+    let temp = tempfile::tempdir().expect("a temp folder");
+    let dir = temp.path().join("out");
     let paper = common::repo().join("scenarios/study_paper.ron");
     let out = std::process::Command::new(common::bin())
         .arg("study")
@@ -169,9 +168,8 @@ fn two_arms_of_one_name_are_refused() {
 #[test]
 fn a_replication_whose_hunters_die_out_reports_it_instead_of_failing() {
     // The ancestor starts with almost nothing and starves long before the early step.
-    let dir = std::env::temp_dir().join(format!("sf-study-died-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("folder");
+    let temp = tempfile::tempdir().expect("a temp folder");
+    let dir = temp.path();
     let creatures = common::repo().join("assets/creatures");
     std::fs::write(
         dir.join("starving.ron"),
@@ -218,5 +216,4 @@ fn a_replication_whose_hunters_die_out_reports_it_instead_of_failing() {
         serde_json::from_str(&read(&dir.join("out/runs/seed_0001/summary.json"))).expect("summary");
     assert_eq!(summary["energy"]["hunters"], 0, "{summary}");
     assert_eq!(summary["energy"]["starved"], 1, "{summary}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
