@@ -91,17 +91,20 @@ fn stick(mouth: bool) -> CreatureDesc {
         name: if mouth { "stick".into() } else { "prey".into() },
         points: vec![
             PointDesc {
+                mark: None,
                 x: 0.0,
                 y: 0.0,
                 mass: None,
             },
             PointDesc {
+                mark: None,
                 x: 1.0,
                 y: 0.0,
                 mass: None,
             },
         ],
         segments: vec![SegmentDesc {
+            mark: None,
             a: 0,
             b: 1,
             length: 1.0,
@@ -345,11 +348,13 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
         name: "block".into(),
         points: vec![
             PointDesc {
+                mark: None,
                 x: 0.0,
                 y: 0.0,
                 mass: None,
             },
             PointDesc {
+                mark: None,
                 x: 1.2,
                 y: 1.2,
                 mass: None,
@@ -387,16 +392,19 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
         name: "hunter".into(),
         points: vec![
             PointDesc {
+                mark: None,
                 x: 0.0,
                 y: 0.0,
                 mass: None,
             },
             PointDesc {
+                mark: None,
                 x: 0.0,
                 y: side,
                 mass: None,
             },
             PointDesc {
+                mark: None,
                 x: side * 3f64.sqrt() / 2.0,
                 y: side / 2.0,
                 mass: None,
@@ -457,6 +465,7 @@ fn watcher() -> CreatureDesc {
     d.segments[0].frequency = 1.0;
     // Direction b → a is −x (a = 0 at x 0, b = 1 at x 1); angle 180° turns it to +x.
     d.segments[0].sensor = Some(SensorDesc {
+        mark: None,
         angle_degrees: 180.0,
         distance: 3.0,
         radius: 1.0,

@@ -537,6 +537,7 @@ fn a_lone_point_cannot_mutate() {
     let lone = CreatureDesc {
         name: "dot".into(),
         points: vec![PointDesc {
+            mark: None,
             x: 0.0,
             y: 0.0,
             mass: None,

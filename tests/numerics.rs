@@ -20,6 +20,7 @@ use sticky_feet::sim::headless::{Simulation, Stages};
 
 fn segment(a: u16, b: u16, length: f64) -> SegmentDesc {
     SegmentDesc {
+        mark: None,
         a,
         b,
         length,
@@ -39,6 +40,7 @@ fn body(points: &[(f64, f64, f64)], segments: Vec<SegmentDesc>) -> CreatureDesc 
         points: points
             .iter()
             .map(|&(x, y, m)| PointDesc {
+                mark: None,
                 x,
                 y,
                 mass: Some(m),

@@ -579,8 +579,14 @@ fn a_segment_between_coincident_points_is_refused_and_never_made_by_mutation() {
     // Mutation never makes one. Body A: points 0 and 2 coincide, unjoined, both dangling from
     // point 1 (connecting them would join them at length 0.5). Body B: a zero-length joint
     // (a new length would pull it to 0.5–1.5 with no direction to push along).
-    let point = |x: f64, y: f64| sticky_feet::body::creature::PointDesc { x, y, mass: None };
+    let point = |x: f64, y: f64| sticky_feet::body::creature::PointDesc {
+        mark: None,
+        x,
+        y,
+        mass: None,
+    };
     let seg = |a: u16, b: u16, length: f64| sticky_feet::body::creature::SegmentDesc {
+        mark: None,
         a,
         b,
         length,

@@ -58,6 +58,10 @@ pub struct PointDesc {
         skip_serializing_if = "Option::is_none"
     )]
     pub mass: Option<f64>,
+    /// Historical marking: which gene this is, kept through mutations and crossovers (sexual
+    /// reproduction, [`crate::evolution::crossover`]); absent in the paper's world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mark: Option<u64>,
 }
 
 /// One segment (an oscillating damped spring from point `a` to point `b`).
@@ -97,6 +101,10 @@ pub struct SegmentDesc {
     pub damping: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensor: Option<SensorDesc>,
+    /// Historical marking: which gene this is, kept through mutations and crossovers (sexual
+    /// reproduction, [`crate::evolution::crossover`]); absent in the paper's world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mark: Option<u64>,
 }
 
 /// A sensor on a segment.
@@ -123,6 +131,10 @@ pub struct SensorDesc {
     /// -0.5)]`. The original program's sensors can drive all three; the paper's drive one.
     #[serde(default, skip_serializing_if = "MoreTargets::is_empty")]
     pub also: MoreTargets,
+    /// Historical marking: which gene this is, kept through mutations and crossovers (sexual
+    /// reproduction, [`crate::evolution::crossover`]); absent in the paper's world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mark: Option<u64>,
 }
 
 impl SensorDesc {

@@ -3,8 +3,10 @@
 
 pub mod capture;
 pub mod contest;
+pub mod crossover;
 pub mod energy;
 pub mod grid;
+pub mod mating;
 pub mod mutation;
 pub mod placement;
 pub mod plugin;

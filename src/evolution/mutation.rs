@@ -107,6 +107,7 @@ pub const PHASES: [f64; 8] = [0.0, 0.0, 0.5, 0.5, 1.0 / 3.0, 2.0 / 3.0, 0.25, 0.
 /// The ancestor's sensor, inert (strength 0); a segment without a sensor gets it before a
 /// sensor mutation (original).
 pub const ANCESTOR_SENSOR: SensorDesc = SensorDesc {
+    mark: None,
     angle_degrees: 140.0,
     distance: 3.0,
     radius: 1.7,
@@ -697,6 +698,7 @@ fn add_dangling_segment(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -
     let (sin, cos) = libm::sincos(theta);
     let base = &desc.points[from as usize];
     let new = PointDesc {
+        mark: None,
         x: base.x + template.length * cos,
         y: base.y + template.length * sin,
         mass: base.mass,
@@ -865,6 +867,7 @@ fn add_triangle(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option
     let s = desc.segments[k].clone();
     let q = index(desc.points.len());
     desc.points.push(PointDesc {
+        mark: None,
         x: apex.0,
         y: apex.1,
         mass: desc.points[ia as usize].mass,
@@ -878,6 +881,7 @@ fn add_triangle(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option
             sensor.angle_degrees = mirrored_angle(sensor.angle_degrees);
         }
         desc.segments.push(SegmentDesc {
+            mark: None,
             a,
             b,
             length: side,

@@ -9,6 +9,7 @@
 //! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged in the clock set |
 //! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
 //! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
+//! | [`MatingPlugin`] (a scenario's `evolution.mating`) | (none: [`reproduce`] calls its [`Breeder`]) | [`SexualBreeder`] as the [`Breeder`]; [`MatingRule`], [`MatingCounters`] |
 //! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`], [`EnergyLog`] |
 
 use bevy_app::{App, Plugin};
@@ -27,8 +28,10 @@ use crate::evolution::grid::{
     GridNeeds, HeartRadius, OrganChanges, OrganGrids, SensorReach, note_arrival, note_departure,
     rebuild_grids,
 };
+use crate::evolution::mating::{MatingCounters, MatingRule, SexualBreeder};
 use crate::evolution::reproduction::{
-    Birth, EventLog, EvolutionCounters, ReproductionSettings, reproduce, update_birth_messages,
+    Birth, Breeder, EventLog, EvolutionCounters, ReproductionSettings, reproduce,
+    update_birth_messages,
 };
 use crate::evolution::sensing::{SensingWraps, SensorProbes, SensorResponse, sense, widen_reach};
 
@@ -162,5 +165,18 @@ impl Plugin for EnergyPlugin {
                 regrow.in_set(EnergySystems::Regrowth),
             ),
         );
+    }
+}
+
+/// Sexual reproduction ([`crate::evolution::mating`]), with these constants: puts a
+/// [`SexualBreeder`] in the world as its [`Breeder`], so that the lone-ancestor rule's
+/// [`reproduce`] (which it needs) crosses each predator with a mate. It adds no system.
+pub struct MatingPlugin(pub MatingRule);
+
+impl Plugin for MatingPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(self.0)
+            .init_resource::<MatingCounters>()
+            .insert_resource(Breeder(Box::new(SexualBreeder::new(self.0))));
     }
 }

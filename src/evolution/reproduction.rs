@@ -11,6 +11,10 @@
 //!
 //! The rule is one plugin, [`crate::evolution::plugin::ReproductionPlugin`]; a different rule (a contest that moves the
 //! loser instead) is another plugin filling the same set, used in its place.
+//!
+//! Where the child's genome comes from is the one thing a plugin may change within the rule: a
+//! [`Breeder`] resource, if there is one, makes the genome that mutation starts from and sees
+//! each mutation ([`Breed`]). Without one (the paper's world) it is the predator's type's body.
 
 use bevy_ecs::message::{MessageCursor, Messages};
 use bevy_ecs::prelude::*;
@@ -86,6 +90,30 @@ pub struct Birth {
     /// The child, or `None` if no free place was found for it.
     pub child: Option<Entity>,
 }
+
+/// The genome a child starts from, before its mutations, and a note for the event log and the
+/// type's record (beside the mutations' names).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conceived {
+    pub genome: CreatureDesc,
+    pub note: Option<String>,
+}
+
+/// How a child's genome is made under the lone-ancestor rule, when a plugin replaces the
+/// predator's copy (sexual reproduction: [`crate::evolution::mating`]). Called by [`reproduce`]
+/// for each capture, in order, with the prey already removed.
+pub trait Breed: Send + Sync + 'static {
+    /// The child's genome before mutation; `None` if there is none to give (the predator's
+    /// type is gone: no child).
+    fn conceive(&mut self, world: &mut World, capture: &Capture) -> Option<Conceived>;
+    /// Sees each mutation of the child as it is made: `before` is the genome it changed, `after`
+    /// the result, which it may amend (but not in structure or numbers: it is the child).
+    fn mutated(&mut self, world: &mut World, before: &CreatureDesc, after: &mut CreatureDesc);
+}
+
+/// The [`Breed`] in force, if a plugin put one in the world.
+#[derive(Resource)]
+pub struct Breeder(pub Box<dyn Breed>);
 
 /// Ages the birth messages once per step.
 pub fn update_birth_messages(mut messages: ResMut<Messages<Birth>>) {
@@ -239,6 +267,7 @@ pub fn reproduce(
         .copied()
         .unwrap_or_default();
     let step = world.resource::<SimClock>().step;
+    let bred = world.contains_resource::<Breeder>();
     // The boxes are taken while every creature is alive, before a prey goes.
     occupancy.ready(world);
     for capture in captures.iter() {
@@ -248,24 +277,49 @@ pub fn reproduce(
         }
         occupancy.remove(world, capture.prey);
 
-        let Some(parent) = world
-            .resource::<TypeRegistry>()
-            .description(capture.predator_type)
-            .cloned()
-        else {
-            continue;
-        };
-        let (child, mutations) = {
+        let (child, mutations, note) = if bred {
+            // A plugin's genome (its own resource, taken out of the world while it works).
+            let Some(conceived) =
+                world.resource_scope(|world, mut b: Mut<Breeder>| b.0.conceive(world, capture))
+            else {
+                continue;
+            };
+            let (child, mutations) = world.resource_scope(|world, mut b: Mut<Breeder>| {
+                let mut rng = world.resource::<SimRng>().clone();
+                let made = mutated_copy_seen(
+                    conceived.genome,
+                    &settings,
+                    rules,
+                    &mut rng,
+                    &mut |before, after| b.0.mutated(world, before, after),
+                );
+                *world.resource_mut::<SimRng>() = rng;
+                made
+            });
+            (child, mutations, conceived.note)
+        } else {
+            let Some(parent) = world
+                .resource::<TypeRegistry>()
+                .description(capture.predator_type)
+                .cloned()
+            else {
+                continue;
+            };
             let mut rng = world.resource_mut::<SimRng>();
-            mutated_copy(parent, &settings, rules, &mut rng)
+            let (child, mutations) = mutated_copy(parent, &settings, rules, &mut rng);
+            (child, mutations, None)
         };
-        let species = if mutations.is_empty() {
+        let made: Vec<String> = note
+            .into_iter()
+            .chain(mutations.iter().map(|m| m.to_string()))
+            .collect();
+        let species = if made.is_empty() {
             capture.predator_type
         } else {
             world.resource_mut::<TypeRegistry>().derive(
                 capture.predator_type,
                 child.clone(),
-                mutations.iter().map(|m| m.to_string()).collect(),
+                made.clone(),
                 step,
             )
         };
@@ -305,7 +359,7 @@ pub fn reproduce(
                 prey: capture.prey_id,
                 prey_type: capture.prey_type,
                 child: placed.map(|id| (id, species)),
-                mutations: mutations.iter().map(|m| m.to_string()).collect(),
+                mutations: made,
             });
         }
     }
@@ -314,14 +368,31 @@ pub fn reproduce(
 /// A copy of `parent`, mutated (under `rules`) with `settings.mutation_probability`, then again
 /// while a draw falls under `settings.mutate_again`. Returns the child and what was applied.
 pub fn mutated_copy(
-    mut parent: CreatureDesc,
+    parent: CreatureDesc,
     settings: &ReproductionSettings,
     rules: MutationRules,
     rng: &mut SimRng,
 ) -> (CreatureDesc, Vec<crate::evolution::mutation::Mutation>) {
+    mutated_copy_seen(parent, settings, rules, rng, &mut |_, _| {})
+}
+
+/// [`mutated_copy`], calling `seen` after each mutation with the genome before it and the
+/// result (which `seen` may amend, as a [`Breed`] does with its marks).
+pub fn mutated_copy_seen(
+    mut parent: CreatureDesc,
+    settings: &ReproductionSettings,
+    rules: MutationRules,
+    rng: &mut SimRng,
+    seen: &mut dyn FnMut(&CreatureDesc, &mut CreatureDesc),
+) -> (CreatureDesc, Vec<crate::evolution::mutation::Mutation>) {
     let mut applied = Vec::new();
     if rng.0.random::<f64>() < settings.mutation_probability {
-        while let Some(m) = try_mutate_once_with(&mut parent, rules, &mut rng.0) {
+        loop {
+            let before = parent.clone();
+            let Some(m) = try_mutate_once_with(&mut parent, rules, &mut rng.0) else {
+                break;
+            };
+            seen(&before, &mut parent);
             applied.push(m);
             if rng.0.random::<f64>() >= settings.mutate_again {
                 break;

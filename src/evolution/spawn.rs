@@ -155,6 +155,7 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
         .map(|p| {
             let q = unwrap(p.position);
             PointDesc {
+                mark: None,
                 x: q.x,
                 y: q.y,
                 mass: (p.mass != physics.mass).then_some(p.mass),
@@ -201,6 +202,7 @@ impl SegmentDesc {
     /// The description of a spawned segment; spring constants equal to `physics`' are left out.
     pub fn from_segment(s: &Segment, sensor: Option<&Sensor>, physics: &Physics) -> SegmentDesc {
         SegmentDesc {
+            mark: None,
             a: s.a,
             b: s.b,
             length: s.length,
@@ -232,6 +234,7 @@ impl From<&SensorDesc> for Sensor {
 impl From<&Sensor> for SensorDesc {
     fn from(x: &Sensor) -> SensorDesc {
         SensorDesc {
+            mark: None,
             angle_degrees: x.angle_degrees,
             distance: x.distance,
             radius: x.radius,

@@ -54,6 +54,10 @@ pub struct Checkpoint {
     /// The energy model's books, in a world that has the model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy: Option<Box<crate::evolution::energy::EnergyCounters>>,
+    /// The mating rule's books and next historical mark, in a world that has the rule (the
+    /// marks themselves are in the types' bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mating: Option<Box<crate::evolution::mating::MatingCounters>>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).
@@ -457,6 +461,7 @@ impl SavedCreature {
                 .map(|p| {
                     let q = origin + torus.minimum_image(p.point.position - origin);
                     PointDesc {
+                        mark: None,
                         x: q.x,
                         y: q.y,
                         mass: (p.point.mass != physics.mass).then_some(p.point.mass),

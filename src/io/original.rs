@@ -272,6 +272,7 @@ impl OriginalFile {
                         }
                     }
                     b.points.push(PointDesc {
+                        mark: None,
                         x,
                         y,
                         mass: (mass != 1.0).then_some(mass),
@@ -323,6 +324,7 @@ impl OriginalFile {
                         }
                     }
                     b.segments.push(SegmentDesc {
+                        mark: None,
                         a: i1 as u16,
                         b: i2 as u16,
                         length,
@@ -370,6 +372,7 @@ impl OriginalFile {
                     open.sensor = Some((
                         n,
                         SensorDesc {
+                            mark: None,
                             angle_degrees: if angle >= 360.0 { 0.0 } else { angle },
                             distance,
                             radius,
@@ -558,6 +561,7 @@ fn write_creature(out: &mut String, c: &OriginalCreature) {
             f(s.friction)
         );
         let sensor = s.sensor.clone().unwrap_or(SensorDesc {
+            mark: None,
             angle_degrees: 0.0,
             distance: 0.0,
             radius: 0.0,

@@ -258,11 +258,12 @@ pub const RUN_PICTURES: [&str; 7] = [
 /// left alone. [`RUN_PICTURES`] are replaced with them.
 /// The summary comes last: it is moved aside first and put in place last, so that a folder
 /// with a `summary.json` always holds that run's files.
-pub const RUN_FILES: [&str; 11] = [
+pub const RUN_FILES: [&str; 12] = [
     MARKER,
     "census.csv",
     "energy.csv",
     "energy_events.csv",
+    "mating.csv",
     "events.csv",
     "positions.csv",
     "types.csv",

@@ -31,6 +31,7 @@ use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::creature::{CreatureDesc, ron_options};
 use crate::evolution::energy::EnergyModel;
+use crate::evolution::mating::MatingRule;
 use crate::evolution::mutation::{MutationRules, TargetMutation};
 use crate::evolution::placement::Placement;
 use crate::evolution::reproduction::ReproductionSettings;
@@ -90,6 +91,10 @@ pub struct Evolution {
     /// Only under the lone-ancestor rule.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<EnergyModel>,
+    /// Sexual reproduction ([`crate::evolution::mating`]): off if absent (the paper's world).
+    /// Only under the lone-ancestor rule.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mating: Option<MatingRule>,
 }
 
 /// What a capture does (see [`Evolution::rule`]).
@@ -158,6 +163,7 @@ impl Default for Evolution {
             rule: Rule::LoneAncestor,
             reproduction: ReproductionSettings::default(),
             energy: None,
+            mating: None,
         }
     }
 }
@@ -250,6 +256,16 @@ impl Scenario {
                     ),
                 ));
             }
+        }
+        if let Some(e) = &scenario.evolution
+            && e.mating.is_some()
+            && e.rule != Rule::LoneAncestor
+        {
+            return Err(Error::input(
+                path,
+                None,
+                "`evolution.mating` works under the lone-ancestor rule only (a contest or tournament copies its winners unmutated): leave out `mating` or `rule`",
+            ));
         }
         if scenario.population.is_empty() {
             return Err(Error::input(

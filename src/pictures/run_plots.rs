@@ -634,11 +634,13 @@ mod tests {
                 name: name.into(),
                 points: vec![
                     PointDesc {
+                        mark: None,
                         x: 0.0,
                         y: 0.0,
                         mass: None,
                     },
                     PointDesc {
+                        mark: None,
                         x: 1.0,
                         y: 0.0,
                         mass: None,

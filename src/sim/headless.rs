@@ -208,6 +208,12 @@ impl Simulation {
         {
             plugins = plugins.add(crate::evolution::plugin::EnergyPlugin(model));
         }
+        if stages.reproduction
+            && evolution.rule == Rule::LoneAncestor
+            && let Some(rule) = evolution.mating
+        {
+            plugins = plugins.add(crate::evolution::plugin::MatingPlugin(rule));
+        }
         app.add_plugins(plugins);
         app.finish();
         app.cleanup();
@@ -518,6 +524,10 @@ impl Simulation {
                     }
                 }
             }
+        }
+        // Only a world under the mating rule has it: every other world's hash is as before.
+        if let Some(m) = crate::evolution::mating::MatingCounters::of(self.app.world()) {
+            h.u64(m.next_mark);
         }
         h.finish()
     }

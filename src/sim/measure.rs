@@ -156,6 +156,7 @@ pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<
             let food = CreatureDesc {
                 name: "heart".into(),
                 points: vec![PointDesc {
+                    mark: None,
                     x: 0.0,
                     y: 0.0,
                     mass: None,

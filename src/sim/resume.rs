@@ -10,6 +10,7 @@ use crate::body::{
     SensorReadings, Sensors, Springs, Travel,
 };
 use crate::evolution::energy::{Energy, EnergyCounters};
+use crate::evolution::mating::MatingCounters;
 use crate::evolution::reproduction::EvolutionCounters;
 use crate::evolution::spawn::CreatureIds;
 use crate::evolution::species::TypeRegistry;
@@ -114,6 +115,7 @@ impl Checkpoint {
                 .get_resource::<crate::dynamics::numerics::NumericsRecord>()
                 .map(|r| Box::new(*r)),
             energy: EnergyCounters::of(world).map(Box::new),
+            mating: MatingCounters::of(world).map(Box::new),
         }
     }
 
@@ -151,6 +153,12 @@ impl Checkpoint {
         if let (Some(counters), true) = (
             self.energy.as_deref(),
             world.contains_resource::<EnergyCounters>(),
+        ) {
+            world.insert_resource(*counters);
+        }
+        if let (Some(counters), true) = (
+            self.mating.as_deref(),
+            world.contains_resource::<MatingCounters>(),
         ) {
             world.insert_resource(*counters);
         }

@@ -8,6 +8,7 @@
 //! | `summary.json` | always | see [`Summary`] |
 //! | `energy.csv` | the world is under the energy model | with each `census.csv` row ([`ENERGY_HEADER`]) |
 //! | `energy_events.csv` | the world is under the energy model | each starvation and each food creature placed ([`ENERGY_EVENTS_HEADER`]) |
+//! | `mating.csv` | the world is under the mating rule | with each `census.csv` row ([`MATING_HEADER`]) |
 //! | `census.csv` | the world evolves | every `census_every` steps (and step 0); its last three columns are the numerics of the interval since the row before ([`CENSUS_HEADER`]) |
 //! | `events.csv` | the world evolves | one row per capture |
 //! | `types.csv` | the world evolves | every type that ever lived, one row each, written as it leaves the world's registry and at the end ([`crate::io::history`]) |
@@ -127,6 +128,9 @@ pub struct Summary {
     /// totals.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<crate::evolution::energy::EnergyCensus>,
+    /// Under the mating rule: its totals (children crossed, of the same type, alone, repaired).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mating: Option<crate::evolution::mating::MatingCounters>,
     pub creatures: Vec<CreatureReport>,
 }
 
@@ -177,6 +181,24 @@ fn energy_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
     ))
 }
 
+/// The mating rule's census (a world under `evolution.mating`), at each `census.csv` row: its
+/// running totals ([`crate::evolution::mating::MatingCounters`]): children of a cross with a
+/// mate of another type, of a mate of the predator's own type, of a predator with no mate in
+/// reach, and the crosses that needed a repair.
+pub const MATING_CSV: &str = "mating.csv";
+pub const MATING_HEADER: &str = "step,crossed,same_type,alone,repaired,next_mark";
+
+fn mating_row(table: &mut Table, sim: &mut Simulation) -> Result<()> {
+    let step = sim.steps_done();
+    let Some(m) = crate::evolution::mating::MatingCounters::of(sim.world()) else {
+        return Ok(());
+    };
+    table.row(format_args!(
+        "{step},{},{},{},{},{}",
+        m.crossed, m.same_type, m.alone, m.repaired, m.next_mark
+    ))
+}
+
 /// Each hunter that starved and each food creature placed (`starved` or `food`), by step: with
 /// `events.csv`, what rebuilds every type's count ([`crate::evolution::energy::EnergyEvent`]).
 pub const ENERGY_EVENTS_CSV: &str = "energy_events.csv";
@@ -203,6 +225,7 @@ struct RunTables {
     census: Option<Table>,
     energy: Option<Table>,
     energy_events: Option<Table>,
+    mating: Option<Table>,
     events: Option<Table>,
     positions: Option<Table>,
     types: Option<Table>,
@@ -210,11 +233,12 @@ struct RunTables {
 }
 
 impl RunTables {
-    fn all(self) -> [Option<Table>; 7] {
+    fn all(self) -> [Option<Table>; 8] {
         [
             self.census,
             self.energy,
             self.energy_events,
+            self.mating,
             self.events,
             self.positions,
             self.types,
@@ -228,6 +252,7 @@ impl RunTables {
             &mut self.census,
             &mut self.energy,
             &mut self.energy_events,
+            &mut self.mating,
             &mut self.events,
             &mut self.positions,
             &mut self.types,
@@ -249,13 +274,17 @@ impl RunTables {
         Ok(())
     }
 
-    /// The census rows of this step: `census.csv`'s and, under the energy model, `energy.csv`'s.
+    /// The census rows of this step: `census.csv`'s and, under the energy model and the mating
+    /// rule, `energy.csv`'s and `mating.csv`'s.
     fn census_rows(&mut self, sim: &mut Simulation) -> Result<()> {
         if let Some(t) = self.census.as_mut() {
             census_row(t, sim)?;
         }
         if let Some(t) = self.energy.as_mut() {
             energy_row(t, sim)?;
+        }
+        if let Some(t) = self.mating.as_mut() {
+            mating_row(t, sim)?;
         }
         Ok(())
     }
@@ -646,6 +675,16 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         &csv_step(ENERGY_EVENTS_HEADER),
         &before,
     )?;
+    let under_mating = sim
+        .world()
+        .contains_resource::<crate::evolution::mating::MatingCounters>();
+    let mating = table(
+        evolves && under_mating,
+        MATING_CSV,
+        MATING_HEADER,
+        &csv_step(MATING_HEADER),
+        &upto,
+    )?;
     let events = table(
         evolves,
         "events.csv",
@@ -681,6 +720,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         census,
         energy,
         energy_events,
+        mating,
         events,
         positions,
         types,
@@ -764,9 +804,13 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         }
         if done % census_every == 0 {
             tables.census_rows(&mut sim)?;
-            for t in [tables.census.as_mut(), tables.energy.as_mut()]
-                .into_iter()
-                .flatten()
+            for t in [
+                tables.census.as_mut(),
+                tables.energy.as_mut(),
+                tables.mating.as_mut(),
+            ]
+            .into_iter()
+            .flatten()
             {
                 t.flush()?;
             }
@@ -914,6 +958,7 @@ fn summarise(
             scenario.physics.integrator,
         ),
         energy: crate::evolution::energy::EnergyCensus::of(sim.world_mut()),
+        mating: crate::evolution::mating::MatingCounters::of(sim.world()),
         creatures,
     }
 }
