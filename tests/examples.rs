@@ -34,6 +34,11 @@ const SCALED: &[(&str, &str)] = &[
         "study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study",
         "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
     ),
+    // the README's study of sexual reproduction: the same size
+    (
+        "study scenarios/study_paper.ron scenarios/study_mating.ron --out runs/study-mating",
+        "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
+    ),
 ];
 
 /// A scratch folder holding links to what the examples read.

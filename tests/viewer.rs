@@ -758,3 +758,14 @@ fn under_the_energy_model_the_inspector_and_census_show_energy() {
     assert!(paper.energy().is_none());
     assert!(paper.inspect(0).expect("the ancestor").energy.is_none());
 }
+
+#[test]
+fn under_the_mating_rule_the_census_counts_the_crosses() {
+    let source = Source::open(&repo().join("scenarios/mating.ron"), None).expect("scenario");
+    let mut session = Session::new(source, 1).expect("session");
+    session.advance(30_000);
+    let m = session.mating().expect("the mating rule is on");
+    assert!(m.crossed > 0 && m.alone > 0, "{m:?}");
+    let paper = Source::open(&scenario(), None).expect("scenario");
+    assert!(Session::new(paper, 1).expect("session").mating().is_none());
+}

@@ -653,6 +653,15 @@ impl Viewer {
                 .wrap(),
             );
         }
+        if let Some(m) = self.session.mating() {
+            ui.add(
+                egui::Label::new(format!(
+                    "children crossed {}, of a mate of their own type {}, of a lone parent {}",
+                    m.crossed, m.same_type, m.alone
+                ))
+                .wrap(),
+            );
+        }
         let top = self.session.census.top(8);
         let names: Vec<(u32, String)> = {
             let scene = self.scene.as_ref();

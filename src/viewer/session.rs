@@ -522,6 +522,11 @@ impl Session {
         crate::evolution::energy::EnergyCensus::of(self.sim.world_mut())
     }
 
+    /// The mating rule's totals, if the world is under the rule.
+    pub fn mating(&self) -> Option<crate::evolution::mating::MatingCounters> {
+        crate::evolution::mating::MatingCounters::of(self.sim.world())
+    }
+
     /// Creature `id`'s body as a creature file (its rest shape), if it is alive.
     pub fn describe(&mut self, id: u64) -> Option<CreatureDesc> {
         let entity = self.entity_of(id)?;
