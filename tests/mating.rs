@@ -531,3 +531,36 @@ fn a_spring_between_coincident_points_is_repaired_with_the_predators_positions()
     }
     assert!(seen > 0, "the repair never fired in 64 crosses");
 }
+
+#[test]
+fn with_no_mate_in_reach_the_rule_is_the_papers_world() {
+    // Radius 0: every child is an asexual copy, so the rule draws nothing and the world steps
+    // as the paper's does, creature for creature; only the genomes carry marks.
+    let dir = tempfile::tempdir().expect("a temp folder");
+    let path = write_scenario(dir.path(), "(radius: 0.0)", None);
+    let mut mating = Simulation::from_scenario(&LoadedScenario::load(&path).expect("scenario"));
+    let paper_path = dir.path().join("paper.ron");
+    let text = std::fs::read_to_string(&path).expect("scenario");
+    std::fs::write(&paper_path, text.replace("mating: (radius: 0.0)", "")).expect("write");
+    let mut paper = Simulation::from_scenario(&LoadedScenario::load(&paper_path).expect("paper"));
+    mating.step(30_000);
+    paper.step(30_000);
+    let c = counters(&mating);
+    assert!(c.alone > 50 && c.crossed == 0 && c.same_type == 0, "{c:?}");
+    let (a, b) = (mating.creatures(), paper.creatures());
+    assert_eq!(a.len(), b.len());
+    for ((ea, ca), (eb, cb)) in a.iter().zip(&b) {
+        assert_eq!(ca, cb);
+        assert_eq!(
+            mating.points_of(*ea),
+            paper.points_of(*eb),
+            "creature {}",
+            ca.id
+        );
+    }
+    assert_ne!(
+        mating.state_hash(),
+        paper.state_hash(),
+        "the next mark is in the hash"
+    );
+}

@@ -138,6 +138,14 @@ pub struct SensorDesc {
 }
 
 impl SensorDesc {
+    /// Whether two sensors are the same but for their historical marks.
+    pub fn same_as(&self, other: &SensorDesc) -> bool {
+        SensorDesc {
+            mark: other.mark,
+            ..self.clone()
+        } == *other
+    }
+
     /// Whether a reading changes anything: some target's strength is not 0.
     pub fn acts(&self) -> bool {
         self.drives().any(|m| m.strength != 0.0)
@@ -210,6 +218,39 @@ impl CreatureDesc {
     /// lets it (`preset: Original`).
     pub fn validate_allowing_mouth_on_heart(&self) -> std::result::Result<(), String> {
         self.check(true)
+    }
+
+    /// Whether two bodies are the same but for their genes' historical marks (which only the
+    /// mating rule gives: [`crate::evolution::crossover`]).
+    pub fn same_body(&self, other: &CreatureDesc) -> bool {
+        if !self.has_marks() && !other.has_marks() {
+            return self == other;
+        }
+        self.unmarked() == other.unmarked()
+    }
+
+    /// Whether any gene carries a historical mark.
+    pub fn has_marks(&self) -> bool {
+        self.points.iter().any(|p| p.mark.is_some())
+            || self
+                .segments
+                .iter()
+                .any(|s| s.mark.is_some() || s.sensor.as_ref().is_some_and(|x| x.mark.is_some()))
+    }
+
+    /// This body without its genes' historical marks.
+    pub fn unmarked(&self) -> CreatureDesc {
+        let mut d = self.clone();
+        for p in &mut d.points {
+            p.mark = None;
+        }
+        for s in &mut d.segments {
+            s.mark = None;
+            if let Some(x) = &mut s.sensor {
+                x.mark = None;
+            }
+        }
+        d
     }
 
     /// Whether the mouth sits on the heart.

@@ -402,7 +402,7 @@ fn attempt(
     let before = desc.clone();
     match kind(desc, rng) {
         Some(m)
-            if *desc != before
+            if !desc.same_body(&before)
                 && (desc.coincident_segment().is_none()
                     || before.coincident_segment().is_some()) =>
         {
@@ -483,7 +483,12 @@ fn mutate_sensor(
         let own = &desc.segments[k].sensor;
         let donors: Vec<usize> = (0..n)
             .filter(|&j| {
-                j != k && desc.segments[j].sensor.is_some() && desc.segments[j].sensor != *own
+                // (A copy of an equal sensor would change nothing but its mark.)
+                j != k
+                    && desc.segments[j]
+                        .sensor
+                        .as_ref()
+                        .is_some_and(|donor| own.as_ref().is_none_or(|own| !own.same_as(donor)))
             })
             .collect();
         if donors.is_empty() {
