@@ -242,10 +242,11 @@ fn step_one(
     let Oscillation {
         swings,
         oscillators,
+        at,
     } = body.oscillation;
     let (swings, oscillators): (&[Swing], &mut [Oscillator]) = (swings, oscillators);
     if stages.oscillation {
-        oscillate_body(step, physics.dt, restart, swings, oscillators, springs);
+        oscillate_body(step, physics.dt, restart, at, swings, oscillators, springs);
     }
     if stages.friction {
         accumulate_body(frictions, springs, sums);
@@ -259,7 +260,7 @@ fn step_one(
             points,
             frictions,
             springs,
-            (swings, oscillators),
+            (swings, oscillators, *at),
             integrator,
         );
         if let Some(moved) = stepped.moved {
@@ -374,6 +375,7 @@ pub fn refresh_bodies(
                 .chain(std::iter::repeat(SegmentDrive::default()));
             *springs = Springs::of(&segments.0, drives).0;
             oscillation.oscillators.clear();
+            oscillation.forget();
         }
         let n_segments = springs.len();
         if oscillation.oscillators.len() != n_segments {
@@ -381,6 +383,7 @@ pub fn refresh_bodies(
             oscillation
                 .oscillators
                 .resize(n_segments, Oscillator::UNSET);
+            oscillation.forget();
         }
         // The guard's memo: what derives from the swings whenever they are rebuilt; the rates,
         // which take a pass over the points and springs, when the masses, the springs, the
