@@ -115,7 +115,6 @@ pub fn step_bodies(
             prefetch_bytes(&*next.points, n * size_of::<crate::body::PointState>());
             prefetch_bytes(&*next.frictions, n * size_of::<f64>());
             prefetch_bytes(&*next.springs, m * size_of::<crate::body::Spring>());
-            prefetch(std::slice::from_ref(&next.oscillation.at));
             prefetch_bytes(&next.oscillation.swings, m * size_of::<Swing>());
             prefetch_bytes(&next.oscillation.oscillators, m * size_of::<Oscillator>());
             prefetch(std::slice::from_ref(&*next.travel));

@@ -16,22 +16,17 @@ use crate::body::{
 
 /// The oscillation stage's state of a body, segment by segment in file order: one component,
 /// so that the body pass streams through one list of them, not two.
-///
-/// `at` comes first (`repr(C)`), just before the swings, so that asking ahead for the swings'
-/// memory brings it too: read before any list, a miss on it stalled each body of a world too
-/// large for the caches.
 #[derive(Component, Debug, Clone, PartialEq)]
-#[repr(C)]
 pub struct Oscillation {
-    /// The step every oscillator's sin and cos are for; `u64::MAX` for none. One for the body:
-    /// its oscillators advance together (8 bytes a segment fewer to stream every step).
-    pub at: u64,
     /// Each segment's [`Swing`]: its oscillation with what its sensor adds at its last reading.
     /// Derived from [`crate::body::Segments`], [`crate::body::Sensors`] and
     /// [`crate::body::SensorReadings`] by the body pass whenever one of them changed.
     pub swings: crate::body::PerSegment<Swing>,
     /// Each segment's [`Oscillator`], advanced step by step.
     pub oscillators: crate::body::PerSegment<Oscillator>,
+    /// The step every oscillator's sin and cos are for; `u64::MAX` for none. One for the body:
+    /// its oscillators advance together (8 bytes a segment fewer to stream every step).
+    pub at: u64,
 }
 
 impl Default for Oscillation {
