@@ -242,11 +242,10 @@ fn step_one(
     let Oscillation {
         swings,
         oscillators,
-        at,
     } = body.oscillation;
     let (swings, oscillators): (&[Swing], &mut [Oscillator]) = (swings, oscillators);
     if stages.oscillation {
-        oscillate_body(step, physics.dt, restart, at, swings, oscillators, springs);
+        oscillate_body(step, physics.dt, restart, swings, oscillators, springs);
     }
     if stages.friction {
         accumulate_body(frictions, springs, sums);
@@ -260,7 +259,7 @@ fn step_one(
             points,
             frictions,
             springs,
-            (swings, oscillators, *at),
+            (swings, oscillators),
             integrator,
         );
         if let Some(moved) = stepped.moved {
@@ -375,7 +374,6 @@ pub fn refresh_bodies(
                 .chain(std::iter::repeat(SegmentDrive::default()));
             *springs = Springs::of(&segments.0, drives).0;
             oscillation.oscillators.clear();
-            oscillation.forget();
         }
         let n_segments = springs.len();
         if oscillation.oscillators.len() != n_segments {
@@ -383,7 +381,6 @@ pub fn refresh_bodies(
             oscillation
                 .oscillators
                 .resize(n_segments, Oscillator::UNSET);
-            oscillation.forget();
         }
         // The guard's memo: what derives from the swings whenever they are rebuilt; the rates,
         // which take a pass over the points and springs, when the masses, the springs, the

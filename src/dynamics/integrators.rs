@@ -116,24 +116,11 @@ pub enum When {
 
 impl SegmentClock {
     /// The clock of the segment with swing `s` and oscillator `o` for the step that starts at
-    /// `step`, in substeps of `h`; `current`: `o` holds the value for `step`; `half`: also
-    /// prepare mid-substep values (for RK4).
-    pub fn new(
-        s: &Swing,
-        o: &Oscillator,
-        current: bool,
-        step: u64,
-        dt: f64,
-        h: f64,
-        half: bool,
-    ) -> SegmentClock {
+    /// `step`, in substeps of `h`; `half`: also prepare mid-substep values (for RK4).
+    pub fn new(s: &Swing, o: &Oscillator, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
         let start = phase_cycles(step, cycles_per_step(s.frequency, dt), s.phase);
-        let (sin, cos) = if current {
-            o.value()
-        } else {
-            libm::sincos(TAU * start)
-        };
-        let full = if h == dt && current {
+        let (sin, cos) = o.at_step(step).unwrap_or_else(|| libm::sincos(TAU * start));
+        let full = if h == dt && o.at_step(step).is_some() {
             let (a, b) = o.step_rotation();
             (a, b)
         } else {
@@ -221,8 +208,8 @@ impl SegmentClock {
     }
 }
 
-/// One step of one body (`points` with its `segments` and their `swings` and `oscillators`,
-/// which hold the values of the step `at`) from the step that starts at `step`, by `physics.integrator`, with the segments' drives and
+/// One step of one body (`points` with its `segments` and their `swings` and `oscillators`)
+/// from the step that starts at `step`, by `physics.integrator`, with the segments' drives and
 /// the points' friction as the oscillation and friction stages left them.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -233,7 +220,7 @@ pub fn step_body(
     points: &mut [PointState],
     frictions: &[f64],
     segments: &[Spring],
-    (swings, oscillators, at): (&[Swing], &[Oscillator], u64),
+    (swings, oscillators): (&[Swing], &[Oscillator]),
     scratch: &mut Scratch,
 ) -> Stepped {
     let mut substeps = physics.substeps.max(1);
@@ -263,7 +250,7 @@ pub fn step_body(
             swings
                 .iter()
                 .zip(oscillators)
-                .map(|(s, o)| SegmentClock::new(s, o, at == step, step, physics.dt, h, half)),
+                .map(|(s, o)| SegmentClock::new(s, o, step, physics.dt, h, half)),
         );
     }
     if method == Integrator::SplitExactDamping {

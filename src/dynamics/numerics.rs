@@ -317,7 +317,6 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
     // The rolling sin/cos are a function of (segment, step, dt) alone: starting them afresh
     // gives the stage's bits.
     let mut oscillators = vec![Oscillator::UNSET; swings.len()];
-    let mut at = u64::MAX;
     let mut springs = springs.0.to_vec();
     let mut frictions = frictions.0.to_vec();
     frictions.resize(points.0.len(), 0.0);
@@ -326,7 +325,6 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
             step,
             physics.dt,
             false,
-            &mut at,
             &swings,
             &mut oscillators,
             &mut springs,
@@ -344,7 +342,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &mut once,
         &frictions,
         &springs,
-        (&swings, &oscillators, at),
+        (&swings, &oscillators),
         &mut scratch,
     );
     let halves = Physics {
@@ -360,7 +358,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &mut twice,
         &frictions,
         &springs,
-        (&swings, &oscillators, at),
+        (&swings, &oscillators),
         &mut scratch,
     );
     let difference = once

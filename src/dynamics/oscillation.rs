@@ -16,7 +16,7 @@ use crate::body::{
 
 /// The oscillation stage's state of a body, segment by segment in file order: one component,
 /// so that the body pass streams through one list of them, not two.
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub struct Oscillation {
     /// Each segment's [`Swing`]: its oscillation with what its sensor adds at its last reading.
     /// Derived from [`crate::body::Segments`], [`crate::body::Sensors`] and
@@ -24,27 +24,6 @@ pub struct Oscillation {
     pub swings: crate::body::PerSegment<Swing>,
     /// Each segment's [`Oscillator`], advanced step by step.
     pub oscillators: crate::body::PerSegment<Oscillator>,
-    /// The step every oscillator's sin and cos are for; `u64::MAX` for none. One for the body:
-    /// its oscillators advance together (8 bytes a segment fewer to stream every step).
-    pub at: u64,
-}
-
-impl Default for Oscillation {
-    fn default() -> Self {
-        Oscillation {
-            swings: Default::default(),
-            oscillators: Default::default(),
-            at: u64::MAX,
-        }
-    }
-}
-
-impl Oscillation {
-    /// Forgets the oscillators' values: the next step takes them afresh from the exact phase
-    /// (the same bits the rolling values would have: see [`Oscillator`]).
-    pub fn forget(&mut self) {
-        self.at = u64::MAX;
-    }
 }
 
 /// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
@@ -53,15 +32,16 @@ impl Oscillation {
 /// on when a creature was born or a run resumed.
 pub const RESYNC_STEPS: u64 = 64;
 
-/// sin θ and cos θ of a segment at a step (the body's [`Oscillation::at`]), advanced from one
-/// step to the next by a rotation and taken afresh from the exact phase at every multiple of
-/// [`RESYNC_STEPS`]. The value at a step is a function of (segment, step, dt) alone.
+/// sin θ and cos θ of a segment at `step`, advanced from one step to the next by a rotation and
+/// taken afresh from the exact phase at every multiple of [`RESYNC_STEPS`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
     sin: f64,
     cos: f64,
     step_sin: f64,
     step_cos: f64,
+    /// The step `sin` and `cos` are for; `u64::MAX` for none.
+    at: u64,
 }
 
 impl Default for Oscillator {
@@ -71,25 +51,40 @@ impl Default for Oscillator {
 }
 
 impl Oscillator {
-    /// No value yet.
+    /// No value yet: the next [`Oscillator::advance_to`] computes from the exact phase.
     pub const UNSET: Oscillator = Oscillator {
         sin: 0.0,
         cos: 1.0,
         step_sin: 0.0,
         step_cos: 1.0,
+        at: u64::MAX,
     };
 
-    /// The exact value at `step` ([`Oscillator::resync`]'s).
-    pub fn exact(frequency: f64, phase: f64, step: u64, dt: f64) -> Oscillator {
-        let mut o = Oscillator::UNSET;
-        o.resync(frequency, phase, step, dt);
-        o
+    /// (sin θ, cos θ) of `segment` at `step`: one rotation from the previous step's value, or,
+    /// at a block start or with no previous value, the exact value at the block start rotated
+    /// forward. The result is a function of (segment, step, dt) alone.
+    ///
+    /// Always inlined, the exact evaluation kept out of line (`Oscillator::resync`, at one
+    /// step in [`RESYNC_STEPS`]): left to the compiler, the whole of it was sometimes a call per
+    /// segment and step.
+    #[inline(always)]
+    pub fn advance_to(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) -> (f64, f64) {
+        if self.at != u64::MAX
+            && step == self.at.wrapping_add(1)
+            && !step.is_multiple_of(RESYNC_STEPS)
+        {
+            self.rotate();
+        } else if self.at != step {
+            self.resync(frequency, phase, step, dt);
+        }
+        self.at = step;
+        (self.sin, self.cos)
     }
 
     /// The exact value at the start of `step`'s block, rotated forward to `step`.
     #[cold]
     #[inline(never)]
-    pub fn resync(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) {
+    fn resync(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) {
         let c = cycles_per_step(frequency, dt);
         let start = step - step % RESYNC_STEPS;
         let (sin, cos) = libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, phase));
@@ -99,16 +94,17 @@ impl Oscillator {
             cos,
             step_sin,
             step_cos,
+            at: start,
         };
         for _ in start..step {
             self.rotate();
         }
     }
 
-    /// (sin θ, cos θ) it holds.
+    /// (sin θ, cos θ) if the oscillator holds the value for `step`.
     #[inline]
-    pub fn value(&self) -> (f64, f64) {
-        (self.sin, self.cos)
+    pub fn at_step(&self, step: u64) -> Option<(f64, f64)> {
+        (self.at == step).then_some((self.sin, self.cos))
     }
 
     /// (sin, cos) of the angle it turns by per step, f·dt (valid once it holds a value).
@@ -118,7 +114,7 @@ impl Oscillator {
     }
 
     #[inline(always)]
-    pub fn rotate(&mut self) {
+    fn rotate(&mut self) {
         let (s, c) = (self.sin, self.cos);
         self.sin = s * self.step_cos + c * self.step_sin;
         self.cos = c * self.step_cos - s * self.step_sin;
@@ -188,37 +184,13 @@ impl Swing {
 /// computes them, with `modulation` (see [`Swing::of`]).
 pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
     let swing = Swing::of(segment, modulation);
-    let (sin, cos) = Oscillator::exact(swing.frequency, swing.phase, step, dt).value();
+    let mut oscillator = Oscillator::UNSET;
+    let (sin, cos) = oscillator.advance_to(swing.frequency, swing.phase, step, dt);
     swing.drive(sin, cos)
 }
 
-/// How a body's oscillators get to `step` from the step `at` they hold (`u64::MAX`: none).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Advance {
-    /// One rotation each: they hold the step before, within a block.
-    Rotate,
-    /// They hold `step` already.
-    Hold,
-    /// Each afresh from the exact phase: a block start, no value, or a jump.
-    Resync,
-}
-
-impl Advance {
-    #[inline(always)]
-    pub fn from(at: u64, step: u64) -> Advance {
-        if at != u64::MAX && step == at.wrapping_add(1) && !step.is_multiple_of(RESYNC_STEPS) {
-            Advance::Rotate
-        } else if at == step {
-            Advance::Hold
-        } else {
-            Advance::Resync
-        }
-    }
-}
-
-/// The oscillation stage for one body: every segment's drive at `step`, its oscillators
-/// advanced from the step `at` they hold, which becomes `step` (`restart`: forget the rolling
-/// sin/cos, as after a change of dt).
+/// The oscillation stage for one body: every segment's drive at `step` (`restart`: forget the
+/// rolling sin/cos, as after a change of dt).
 ///
 /// Always inlined: into the body pass's loop (out of line, as `#[inline]` left it, a call per
 /// body with its frame, and its lists passed through memory; in 1d3de51 it was inlined).
@@ -227,27 +199,19 @@ pub fn oscillate_body(
     step: u64,
     dt: f64,
     restart: bool,
-    at: &mut u64,
     swings: &[Swing],
     oscillators: &mut [Oscillator],
     segments: &mut [Spring],
 ) {
-    if restart {
-        *at = u64::MAX;
-    }
-    let advance = Advance::from(*at, step);
     for ((w, o), s) in swings
         .iter()
         .zip(oscillators.iter_mut())
         .zip(segments.iter_mut())
     {
-        match advance {
-            Advance::Rotate => o.rotate(),
-            Advance::Hold => {}
-            Advance::Resync => o.resync(w.frequency, w.phase, step, dt),
+        if restart {
+            *o = Oscillator::UNSET;
         }
-        let (sin, cos) = o.value();
+        let (sin, cos) = o.advance_to(w.frequency, w.phase, step, dt);
         s.drive = w.drive(sin, cos);
     }
-    *at = step;
 }

@@ -206,8 +206,6 @@ pub struct Body {
     pub segments: Vec<Spring>,
     pub swings: Vec<Swing>,
     pub oscillators: Vec<Oscillator>,
-    /// The step the oscillators hold (`u64::MAX`: none).
-    pub at: u64,
 }
 
 /// The world the problems run in: large enough that a body never wraps.
@@ -249,7 +247,6 @@ impl Body {
             segments,
             swings,
             oscillators,
-            at: u64::MAX,
         }
     }
 
@@ -320,7 +317,6 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             step,
             dt,
             false,
-            &mut body.at,
             &body.swings,
             &mut body.oscillators,
             &mut body.segments,
@@ -333,7 +329,7 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             &mut body.points,
             &body.frictions,
             &body.segments,
-            (&body.swings, &body.oscillators, body.at),
+            (&body.swings, &body.oscillators),
             &mut scratch,
         );
         centre += stepped.moved.unwrap_or(DVec2::ZERO);
