@@ -82,67 +82,64 @@ impl Default for Compatibility {
 /// Genomes with fewer genes than this (both) count U as is: N = 1.
 pub const SMALL_GENOME: usize = 20;
 
+/// Gives `mark` the next mark (from `next`).
+fn give(mark: &mut Option<u64>, next: &mut u64) {
+    *mark = Some(*next);
+    *next += 1;
+}
+
 /// Gives the next marks (from `next`) to every gene of `desc` without one: points, then
 /// segments, then sensors, each in order. Returns how many it gave.
 pub fn mark_unmarked(desc: &mut CreatureDesc, next: &mut u64) -> usize {
-    let mut given = 0;
-    let mut give = |mark: &mut Option<u64>| {
+    let start = *next;
+    for mark in desc
+        .points
+        .iter_mut()
+        .map(|p| &mut p.mark)
+        .chain(desc.segments.iter_mut().map(|s| &mut s.mark))
+    {
         if mark.is_none() {
-            *mark = Some(*next);
-            *next += 1;
-            given += 1;
-        }
-    };
-    for p in &mut desc.points {
-        give(&mut p.mark);
-    }
-    for s in &mut desc.segments {
-        give(&mut s.mark);
-    }
-    for s in &mut desc.segments {
-        if let Some(sensor) = &mut s.sensor {
-            give(&mut sensor.mark);
+            give(mark, next);
         }
     }
-    given
+    for s in &mut desc.segments {
+        if let Some(sensor) = &mut s.sensor
+            && sensor.mark.is_none()
+        {
+            give(&mut sensor.mark, next);
+        }
+    }
+    (*next - start) as usize
+}
+
+/// Gives the next marks (from `next`) to the genes of one kind, in order, that have none or
+/// repeat an earlier one's (mutation appends its copies).
+fn renew_repeats<'a>(marks: impl Iterator<Item = &'a mut Option<u64>>, next: &mut u64) {
+    let mut seen = Vec::new();
+    for mark in marks {
+        match *mark {
+            Some(m) if !seen.contains(&m) => seen.push(m),
+            _ => {
+                give(mark, next);
+                seen.extend(*mark);
+            }
+        }
+    }
 }
 
 /// After one mutation turned `before` into `after`, gives the next marks (from `next`) to the
 /// genes of `after` that the mutation made (see the module's rule). Returns how many it gave.
 pub fn renew_marks(before: &CreatureDesc, after: &mut CreatureDesc, next: &mut u64) -> usize {
-    let mut given = 0;
-    let mut fresh = |mark: &mut Option<u64>| {
-        *mark = Some(*next);
-        *next += 1;
-        given += 1;
-    };
-    let mut seen = Vec::with_capacity(after.points.len());
-    for p in &mut after.points {
-        match p.mark {
-            Some(m) if !seen.contains(&m) => seen.push(m),
-            _ => {
-                fresh(&mut p.mark);
-                seen.extend(p.mark);
-            }
-        }
-    }
-    seen.clear();
-    for s in &mut after.segments {
-        match s.mark {
-            Some(m) if !seen.contains(&m) => seen.push(m),
-            _ => {
-                fresh(&mut s.mark);
-                seen.extend(s.mark);
-            }
-        }
-    }
+    let start = *next;
+    renew_repeats(after.points.iter_mut().map(|p| &mut p.mark), next);
+    renew_repeats(after.segments.iter_mut().map(|s| &mut s.mark), next);
     // Which segment carried each sensor before.
     let owners: Vec<(u64, Option<u64>)> = before
         .segments
         .iter()
         .filter_map(|s| Some((s.sensor.as_ref()?.mark?, s.mark)))
         .collect();
-    seen.clear();
+    let mut seen = Vec::new();
     for s in &mut after.segments {
         let segment = s.mark;
         let Some(sensor) = &mut s.sensor else {
@@ -152,11 +149,18 @@ pub fn renew_marks(before: &CreatureDesc, after: &mut CreatureDesc, next: &mut u
             !seen.contains(&m) && owners.iter().any(|&(x, owner)| x == m && owner == segment)
         });
         if !kept {
-            fresh(&mut sensor.mark);
+            give(&mut sensor.mark, next);
         }
         seen.extend(sensor.mark);
     }
-    given
+    (*next - start) as usize
+}
+
+/// How many genes a genome has: points, segments and sensors.
+pub fn genes(desc: &CreatureDesc) -> usize {
+    desc.points.len()
+        + desc.segments.len()
+        + desc.segments.iter().filter(|s| s.sensor.is_some()).count()
 }
 
 /// Every mark a genome carries: its points', segments' and sensors'.
@@ -168,13 +172,6 @@ pub fn marks_of(desc: &CreatureDesc) -> impl Iterator<Item = u64> + '_ {
         .iter()
         .filter_map(|s| s.sensor.as_ref().and_then(|x| x.mark));
     points.chain(segments).chain(sensors)
-}
-
-/// How many genes a genome has: points, segments and sensors.
-pub fn genes(desc: &CreatureDesc) -> usize {
-    desc.points.len()
-        + desc.segments.len()
-        + desc.segments.iter().filter(|s| s.sensor.is_some()).count()
 }
 
 /// The marks of a genome's points, segments and sensors (a gene without one matches nothing).
