@@ -564,3 +564,32 @@ fn with_no_mate_in_reach_the_rule_is_the_papers_world() {
         "the next mark is in the hash"
     );
 }
+
+#[test]
+fn the_rule_composes_with_the_energy_model() {
+    // Both avenues at once: the energy model's books still balance, and children are crossed.
+    let dir = tempfile::tempdir().expect("a temp folder");
+    let path = write_scenario(dir.path(), "()", None);
+    let text = std::fs::read_to_string(&path).expect("scenario");
+    let text = text.replace(
+        "mating: ()",
+        "mating: (), energy: (regrowth: 0.01, capacity: 130)",
+    );
+    std::fs::write(&path, text).expect("write");
+    let mut sim = Simulation::from_scenario(&LoadedScenario::load(&path).expect("scenario"));
+    use sticky_feet::evolution::energy::EnergyCensus;
+    let start = EnergyCensus::of(sim.world_mut())
+        .expect("the energy model is on")
+        .total;
+    sim.step(40_000);
+    let e = EnergyCensus::of(sim.world_mut()).expect("the energy model is on");
+    let k = e.counters;
+    let books = start + k.created - k.spent - k.lost;
+    assert!(
+        (e.total - books).abs() <= 1e-9 * books.abs(),
+        "{} against {books}",
+        e.total
+    );
+    let c = counters(&sim);
+    assert!(c.crossed > 0 && k.starved + k.regrown > 0, "{c:?} {k:?}");
+}
