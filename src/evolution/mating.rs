@@ -7,7 +7,8 @@
 //! 1. **The mate** is the live creature nearest the predator (heart to heart, on the torus, at
 //!    the end of the step, the prey already gone) within [`MatingRule::radius`] that is of the
 //!    predator's species: a genome within the compatibility threshold of the predator's
-//!    ([`crate::evolution::crossover::distance`], NEAT's δ). Ties go to the lower id.
+//!    ([`crate::evolution::crossover::distance`], NEAT's δ). Ties go to the lower id. The search
+//!    visits every creature (a world of the paper's size holds 100), each type's δ once.
 //!    "The predator's type" cannot mean its exact genome here: a type is one genome (an
 //!    unmutated child shares its parent's), so a mate of the same type gives crossover nothing
 //!    to cross. A species by compatibility is NEAT's answer; a mate of the same type still
