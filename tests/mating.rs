@@ -593,3 +593,28 @@ fn the_rule_composes_with_the_energy_model() {
     let c = counters(&sim);
     assert!(c.crossed > 0 && k.starved + k.regrown > 0, "{c:?} {k:?}");
 }
+
+#[test]
+fn the_studys_sweep_files_are_valid() {
+    // docs/studies/mating.md's sweep names these files: `check` takes them as they are.
+    let sweep = repo().join("docs/studies/mating/sweep");
+    let mut files: Vec<String> = std::fs::read_dir(&sweep)
+        .expect("the sweep's folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 4, "{files:?}");
+    let args: Vec<&str> = std::iter::once("check")
+        .chain(files.iter().map(String::as_str))
+        .collect();
+    let out = stickyfeet(&args, &repo());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        stdout(&out).matches("is valid").count(),
+        4,
+        "{}",
+        stdout(&out)
+    );
+}
