@@ -220,7 +220,8 @@ fn drain_energy_events(table: &mut Table, sim: &mut Simulation) -> Result<()> {
 }
 
 /// The tables a run streams into its folder (each `None` when the run does not write it). Every
-/// flush and finish goes through [`RunTables::all`], so that no table is left out of one.
+/// flush and finish goes through [`RunTables::all`], and every census flush through
+/// [`RunTables::census_tables`], so that no table is left out of one.
 struct RunTables {
     census: Option<Table>,
     energy: Option<Table>,
@@ -233,22 +234,8 @@ struct RunTables {
 }
 
 impl RunTables {
-    fn all(self) -> [Option<Table>; 8] {
+    fn all(&mut self) -> [&mut Option<Table>; 8] {
         [
-            self.census,
-            self.energy,
-            self.energy_events,
-            self.mating,
-            self.events,
-            self.positions,
-            self.types,
-            self.bodies,
-        ]
-    }
-
-    /// Writes what every table holds so far to disk.
-    fn flush(&mut self) -> Result<()> {
-        for t in [
             &mut self.census,
             &mut self.energy,
             &mut self.energy_events,
@@ -258,17 +245,32 @@ impl RunTables {
             &mut self.types,
             &mut self.bodies,
         ]
-        .into_iter()
-        .flatten()
-        {
+    }
+
+    /// The tables written with each census row.
+    fn census_tables(&mut self) -> [&mut Option<Table>; 3] {
+        [&mut self.census, &mut self.energy, &mut self.mating]
+    }
+
+    /// Writes what every table holds so far to disk.
+    fn flush(&mut self) -> Result<()> {
+        for t in self.all().into_iter().flatten() {
+            t.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes what the census tables hold so far to disk.
+    fn flush_census(&mut self) -> Result<()> {
+        for t in self.census_tables().into_iter().flatten() {
             t.flush()?;
         }
         Ok(())
     }
 
     /// Puts every table in place.
-    fn finish(self) -> Result<()> {
-        for t in self.all().into_iter().flatten() {
+    fn finish(mut self) -> Result<()> {
+        for t in self.all().into_iter().filter_map(Option::take) {
             t.finish()?;
         }
         Ok(())
@@ -804,16 +806,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         }
         if done % census_every == 0 {
             tables.census_rows(&mut sim)?;
-            for t in [
-                tables.census.as_mut(),
-                tables.energy.as_mut(),
-                tables.mating.as_mut(),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                t.flush()?;
-            }
+            tables.flush_census()?;
         }
         if let (Some(t), Some(k)) = (tables.positions.as_mut(), output.record_every)
             && done % k == 0
