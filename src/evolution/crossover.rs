@@ -178,8 +178,9 @@ pub fn marks_of(desc: &CreatureDesc) -> impl Iterator<Item = u64> + '_ {
 struct Marks {
     points: Vec<Option<u64>>,
     segments: Vec<Option<u64>>,
-    /// (mark, segment index) of each sensor.
-    sensors: Vec<(Option<u64>, usize)>,
+    /// Each sensor's mark, and the segment it is on (the same order).
+    sensors: Vec<Option<u64>>,
+    sensor_segments: Vec<usize>,
 }
 
 impl Marks {
@@ -190,10 +191,20 @@ impl Marks {
             sensors: desc
                 .segments
                 .iter()
+                .filter_map(|s| Some(s.sensor.as_ref()?.mark))
+                .collect(),
+            sensor_segments: desc
+                .segments
+                .iter()
                 .enumerate()
-                .filter_map(|(k, s)| Some((s.sensor.as_ref()?.mark, k)))
+                .filter_map(|(k, s)| s.sensor.as_ref().map(|_| k))
                 .collect(),
         }
+    }
+
+    /// The segment of the sensor with `mark`, if there is one.
+    fn sensor_segment(&self, mark: Option<u64>) -> Option<usize> {
+        find(&self.sensors, mark).map(|i| self.sensor_segments[i])
     }
 }
 
@@ -202,9 +213,9 @@ fn find(marks: &[Option<u64>], mark: Option<u64>) -> Option<usize> {
     marks.iter().position(|&x| x == Some(m))
 }
 
-fn find_sensor(marks: &[(Option<u64>, usize)], mark: Option<u64>) -> Option<usize> {
-    let m = mark?;
-    marks.iter().find(|(x, _)| *x == Some(m)).map(|&(_, k)| k)
+/// How many of `marks` are not among `others` (a gene without a mark matches nothing).
+fn unmatched(marks: &[Option<u64>], others: &[Option<u64>]) -> usize {
+    marks.iter().filter(|&&m| find(others, m).is_none()).count()
 }
 
 /// |a − b| over the width of `range`, at most 1.
@@ -242,57 +253,38 @@ fn sensor_difference(a: &SensorDesc, b: &SensorDesc) -> f64 {
 /// genome and itself, and c_s · (genes of both) / N between genomes that share no mark.
 pub fn distance(a: &CreatureDesc, b: &CreatureDesc, c: &Compatibility) -> f64 {
     let (ma, mb) = (Marks::of(a), Marks::of(b));
-    let mut unmatched = 0usize;
     let mut differences = 0.0;
     let mut matched = 0usize;
-    for &m in &ma.points {
-        if find(&mb.points, m).is_none() {
-            unmatched += 1;
-        }
-    }
-    for &m in &mb.points {
-        if find(&ma.points, m).is_none() {
-            unmatched += 1;
-        }
-    }
     for (i, &m) in ma.segments.iter().enumerate() {
-        match find(&mb.segments, m) {
-            Some(j) => {
-                let (x, y) = (&a.segments[i], &b.segments[j]);
-                let parts = [
-                    scaled(x.length, y.length, LENGTH_RANGE),
-                    scaled(x.amplitude, y.amplitude, AMPLITUDE_RANGE),
-                    scaled(x.frequency, y.frequency, FREQUENCY_RANGE),
-                    around(x.phase, y.phase, 1.0),
-                    scaled(x.friction, y.friction, FRICTION_RANGE),
-                ];
-                differences += parts.iter().sum::<f64>() / parts.len() as f64;
-                matched += 1;
-            }
-            None => unmatched += 1,
+        if let Some(j) = find(&mb.segments, m) {
+            let (x, y) = (&a.segments[i], &b.segments[j]);
+            let parts = [
+                scaled(x.length, y.length, LENGTH_RANGE),
+                scaled(x.amplitude, y.amplitude, AMPLITUDE_RANGE),
+                scaled(x.frequency, y.frequency, FREQUENCY_RANGE),
+                around(x.phase, y.phase, 1.0),
+                scaled(x.friction, y.friction, FRICTION_RANGE),
+            ];
+            differences += parts.iter().sum::<f64>() / parts.len() as f64;
+            matched += 1;
         }
     }
-    for &m in &mb.segments {
-        if find(&ma.segments, m).is_none() {
-            unmatched += 1;
+    for (&m, &k) in ma.sensors.iter().zip(&ma.sensor_segments) {
+        if let Some(j) = mb.sensor_segment(m)
+            && let (Some(x), Some(y)) = (&a.segments[k].sensor, &b.segments[j].sensor)
+        {
+            differences += sensor_difference(x, y);
+            matched += 1;
         }
     }
-    for &(m, k) in &ma.sensors {
-        match find_sensor(&mb.sensors, m) {
-            Some(j) => {
-                if let (Some(x), Some(y)) = (&a.segments[k].sensor, &b.segments[j].sensor) {
-                    differences += sensor_difference(x, y);
-                    matched += 1;
-                }
-            }
-            None => unmatched += 1,
-        }
-    }
-    for &(m, _) in &mb.sensors {
-        if find_sensor(&ma.sensors, m).is_none() {
-            unmatched += 1;
-        }
-    }
+    let unshared = [
+        (&ma.points, &mb.points),
+        (&ma.segments, &mb.segments),
+        (&ma.sensors, &mb.sensors),
+    ]
+    .into_iter()
+    .map(|(x, y)| unmatched(x, y) + unmatched(y, x))
+    .sum::<usize>();
     let (ga, gb) = (genes(a), genes(b));
     let n = if ga < SMALL_GENOME && gb < SMALL_GENOME {
         1
@@ -304,7 +296,7 @@ pub fn distance(a: &CreatureDesc, b: &CreatureDesc, c: &Compatibility) -> f64 {
     } else {
         0.0
     };
-    c.structure * unmatched as f64 / n as f64 + c.parameters * w
+    c.structure * unshared as f64 / n as f64 + c.parameters * w
 }
 
 /// Which repairs a crossover needed (the module's rule 4).
@@ -388,7 +380,7 @@ pub fn cross(predator: &CreatureDesc, mate: &CreatureDesc, rng: &mut impl Rng) -
         let Some(sensor) = &mut s.sensor else {
             continue;
         };
-        if let Some(j) = find_sensor(&mm.sensors, sensor.mark)
+        if let Some(j) = mm.sensor_segment(sensor.mark)
             && coin()
             && let Some(theirs) = &mate.segments[j].sensor
         {

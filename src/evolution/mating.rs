@@ -99,8 +99,14 @@ impl SexualBreeder {
         }
     }
 
-    /// The type of the nearest creature to `predator` within the radius that is of its species.
-    fn mate_of(&mut self, world: &mut World, predator: Entity, species: u32) -> Option<u32> {
+    /// The type and genome of the nearest creature to `predator` within the radius that is of
+    /// its species.
+    fn mate_of(
+        &mut self,
+        world: &mut World,
+        predator: Entity,
+        species: u32,
+    ) -> Option<(u32, CreatureDesc)> {
         let here = world.get::<OrganPaths>(predator)?.heart[0];
         let torus = *world.resource::<Torus>();
         let query = self.creatures.get_or_insert_with(|| world.query());
@@ -134,7 +140,8 @@ impl SexualBreeder {
                 best = Some((d2, creature.id, t));
             }
         }
-        best.map(|b| b.2)
+        let t = best?.2;
+        Some((t, registry.description(t)?.clone()))
     }
 }
 
@@ -180,41 +187,22 @@ impl Breed for SexualBreeder {
         let conceived = match mate {
             None => {
                 counters.alone += 1;
-                Conceived {
-                    genome: parent,
-                    note: None,
-                }
+                Conceived::copy(parent)
             }
-            Some(t) if t == species => {
+            Some((t, _)) if t == species => {
                 counters.same_type += 1;
-                Conceived {
-                    genome: parent,
-                    note: None,
-                }
+                Conceived::copy(parent)
             }
-            Some(t) => {
+            Some((t, theirs)) => {
                 counters.crossed += 1;
-                let theirs: Option<CreatureDesc> =
-                    world.resource::<TypeRegistry>().description(t).cloned();
-                let crossed = theirs.map(|theirs| {
-                    let mut rng = world.resource_mut::<SimRng>();
-                    cross(&parent, &theirs, &mut rng.0)
-                });
-                match crossed {
-                    Some(c) => {
-                        if c.repairs.any() {
-                            counters.repaired += 1;
-                        }
-                        let changed = c.child != parent;
-                        Conceived {
-                            genome: c.child,
-                            note: changed.then(|| format!("crossover:{t}")),
-                        }
-                    }
-                    None => Conceived {
-                        genome: parent,
-                        note: None,
-                    },
+                let crossed = cross(&parent, &theirs, &mut world.resource_mut::<SimRng>().0);
+                if crossed.repairs.any() {
+                    counters.repaired += 1;
+                }
+                let changed = crossed.child != parent;
+                Conceived {
+                    genome: crossed.child,
+                    note: changed.then(|| format!("crossover:{t}")),
                 }
             }
         };

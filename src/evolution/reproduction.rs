@@ -99,6 +99,13 @@ pub struct Conceived {
     pub note: Option<String>,
 }
 
+impl Conceived {
+    /// `genome` as it is (the asexual copy).
+    pub fn copy(genome: CreatureDesc) -> Conceived {
+        Conceived { genome, note: None }
+    }
+}
+
 /// How a child's genome is made under the lone-ancestor rule, when a plugin replaces the
 /// predator's copy (sexual reproduction: [`crate::evolution::mating`]). Called by [`reproduce`]
 /// for each capture, in order, with the prey already removed.
@@ -278,15 +285,12 @@ pub fn reproduce(
         occupancy.remove(world, capture.prey);
 
         let (child, mutations, note) = if bred {
-            // A plugin's genome (its own resource, taken out of the world while it works).
-            let Some(conceived) =
-                world.resource_scope(|world, mut b: Mut<Breeder>| b.0.conceive(world, capture))
-            else {
-                continue;
-            };
-            let (child, mutations) = world.resource_scope(|world, mut b: Mut<Breeder>| {
+            // A plugin's genome, then its mutations, each seen by the plugin (its own resource,
+            // taken out of the world while it works; the generator a copy, put back after).
+            let made = world.resource_scope(|world, mut b: Mut<Breeder>| {
+                let conceived = b.0.conceive(world, capture)?;
                 let mut rng = world.resource::<SimRng>().clone();
-                let made = mutated_copy_seen(
+                let (child, mutations) = mutated_copy_seen(
                     conceived.genome,
                     &settings,
                     rules,
@@ -294,9 +298,12 @@ pub fn reproduce(
                     &mut |before, after| b.0.mutated(world, before, after),
                 );
                 *world.resource_mut::<SimRng>() = rng;
-                made
+                Some((child, mutations, conceived.note))
             });
-            (child, mutations, conceived.note)
+            let Some(made) = made else {
+                continue;
+            };
+            made
         } else {
             let Some(parent) = world
                 .resource::<TypeRegistry>()
