@@ -118,6 +118,7 @@ fn stick(mouth: bool) -> CreatureDesc {
         }],
         heart: 0,
         mouth: mouth.then_some(1),
+        hinges: Vec::new(),
     }
 }
 
@@ -366,6 +367,7 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
         }],
         heart: 0,
         mouth: None,
+        hinges: Vec::new(),
     };
     let food = sim.found_type(&square);
     for i in 0..8 {
@@ -421,6 +423,7 @@ fn a_failed_placement_loses_the_child_and_shrinks_the_population() {
             .collect(),
         heart: 0,
         mouth: Some(2),
+        hinges: Vec::new(),
     };
     launch(
         &mut sim,

@@ -545,6 +545,7 @@ fn a_lone_point_cannot_mutate() {
         segments: vec![],
         heart: 0,
         mouth: None,
+        hinges: Vec::new(),
     };
     lone.validate().expect("a lone point is a valid file");
     let mut rng = rng(1);

@@ -49,6 +49,7 @@ fn body(points: &[(f64, f64, f64)], segments: Vec<SegmentDesc>) -> CreatureDesc 
         segments,
         heart: 0,
         mouth: None,
+        hinges: Vec::new(),
     }
 }
 
@@ -305,7 +306,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
     // Every point has two springs: ω_max² ≤ 2·2·10⁶/0.01 = 4·10⁸, dt·ω_max = 2,000.
     let expected = (2000.0 / (0.5 * 2.0_f64)).ceil() as u32;
     assert_eq!(
-        substeps_needed(&physics, &points, &segments, &mut scratch),
+        substeps_needed(&physics, &points, &segments, &[], &mut scratch),
         expected
     );
     // RK4's limit is 2√2.
@@ -315,7 +316,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
     };
     let expected = (2000.0 / (0.5 * 2.0 * 2f64.sqrt())).ceil() as u32;
     assert_eq!(
-        substeps_needed(&rk4, &points, &segments, &mut scratch),
+        substeps_needed(&rk4, &points, &segments, &[], &mut scratch),
         expected
     );
     // Friction k_f = 10⁶ needs 100,000 explicit substeps: capped at 4,096. Exact damping needs
@@ -325,7 +326,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
         ..physics
     };
     assert_eq!(
-        substeps_needed(&sticky, &points, &segments, &mut scratch),
+        substeps_needed(&sticky, &points, &segments, &[], &mut scratch),
         4096
     );
     let split = Physics {
@@ -333,7 +334,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
         ..sticky
     };
     assert_eq!(
-        substeps_needed(&split, &points, &segments, &mut scratch),
+        substeps_needed(&split, &points, &segments, &[], &mut scratch),
         4096
     );
     // Without the friction, its springs decide, as for the Euler kick.
@@ -342,7 +343,7 @@ fn automatic_substeps_follow_the_stiffest_spring_and_the_strongest_damping() {
         ..physics
     };
     assert_eq!(
-        substeps_needed(&split, &points, &segments, &mut scratch),
+        substeps_needed(&split, &points, &segments, &[], &mut scratch),
         (2000.0 / (0.5 * 2.0_f64)).ceil() as u32
     );
 }

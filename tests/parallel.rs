@@ -109,7 +109,7 @@ fn what_the_stages_keep_follows_the_points_births_and_deaths() {
                 let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
                 let mut fresh = GuardMemo::default();
                 fresh.refresh_swings(springs.0.len(), &swings);
-                fresh.refresh_rates(&physics, &body.0, &springs.0, &mut Vec::new());
+                fresh.refresh_rates(&physics, &body.0, &springs.0, &[], &mut Vec::new());
                 assert_eq!(*kept, fresh, "creature {}", c.id);
             }
             let count = *world.resource::<BodyCount>();

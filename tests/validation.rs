@@ -604,6 +604,7 @@ fn a_segment_between_coincident_points_is_refused_and_never_made_by_mutation() {
         segments: vec![seg(0, 1, 1.0), seg(1, 2, 1.0)],
         heart: 1,
         mouth: None,
+        hinges: Vec::new(),
     };
     let b = CreatureDesc {
         name: "b".into(),
@@ -611,6 +612,7 @@ fn a_segment_between_coincident_points_is_refused_and_never_made_by_mutation() {
         segments: vec![seg(0, 1, 0.0), seg(1, 2, 1.0)],
         heart: 2,
         mouth: None,
+        hinges: Vec::new(),
     };
     for body in [&a, &b] {
         body.validate().expect("valid");

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::bounds::{finite, non_negative, non_negative_opt, positive_opt, unit_interval};
 use crate::base::error::{Error, Result};
+pub use crate::body::hinge::HingeDesc;
 use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Most points a body may have (local indices are `u16`).
@@ -41,6 +42,10 @@ pub struct CreatureDesc {
     /// Index of the mouth point; food creatures have none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mouth: Option<u16>,
+    /// Torsional springs at joints of two segments ([`crate::body::hinge`]); none in the
+    /// paper's world.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hinges: Vec<HingeDesc>,
 }
 
 /// One point mass.
@@ -236,6 +241,7 @@ impl CreatureDesc {
                 .segments
                 .iter()
                 .any(|s| s.mark.is_some() || s.sensor.as_ref().is_some_and(|x| x.mark.is_some()))
+            || self.hinges.iter().any(|h| h.mark.is_some())
     }
 
     /// This body without its genes' historical marks.
@@ -249,6 +255,9 @@ impl CreatureDesc {
             if let Some(x) = &mut s.sensor {
                 x.mark = None;
             }
+        }
+        for h in &mut d.hinges {
+            h.mark = None;
         }
         d
     }
@@ -332,7 +341,23 @@ impl CreatureDesc {
                 "the body is disconnected: point {lost} is not joined to point 0 by any chain of segments"
             ));
         }
+        let ends = self.segment_ends();
+        for (k, h) in self.hinges.iter().enumerate() {
+            h.check(k, n, &ends)?;
+            let key = |h: &HingeDesc| (h.joint, h.a.min(h.b), h.a.max(h.b));
+            if let Some(i) = self.hinges[..k].iter().position(|o| key(o) == key(h)) {
+                return Err(format!(
+                    "hinges[{k}] joins the same joint and arms as hinges[{i}] (joint {}, points {} and {}): give each joint's pair of arms one hinge",
+                    h.joint, h.a, h.b
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// Each segment's end points, in file order.
+    pub fn segment_ends(&self) -> Vec<(u16, u16)> {
+        self.segments.iter().map(|s| (s.a, s.b)).collect()
     }
 
     /// The first segment of length > 0 whose two points are at the same place, if any (its

@@ -22,6 +22,7 @@
 //! their place in these lists, the order of the creature file.
 
 pub mod creature;
+pub mod hinge;
 
 use bevy_ecs::lifecycle::HookContext;
 use bevy_ecs::prelude::*;

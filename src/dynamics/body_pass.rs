@@ -28,6 +28,7 @@ use crate::base::labels::BodyStages;
 use crate::base::parallel::{Parallelism, prefetch, prefetch_bytes};
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
+use crate::body::hinge::{Hinge, Hinges};
 use crate::body::{
     BodyCount, Creature, Frictions, OrganPaths, Organs, PartsMoved, PointState, Points,
     SegmentDrive, Segments, SensorReadings, Sensors, Spring, Springs, Travel,
@@ -52,6 +53,8 @@ pub struct Body {
     pub travel: &'static mut Travel,
     pub organs: &'static Organs,
     pub guard: &'static GuardMemo,
+    /// Only on bodies with torsional springs ([`crate::body::hinge`]).
+    pub hinges: Option<&'static Hinges>,
 }
 
 /// Points from which the body pass asks for the next body's components ahead
@@ -137,6 +140,7 @@ pub fn step_bodies(
                 travel: body.travel.bypass_change_detection(),
                 organs: body.organs,
                 guard: body.guard,
+                hinges: body.hinges.map_or(&[], |h| &h.0),
             };
             step_one(&pass, body, scratch)
         },
@@ -175,6 +179,7 @@ pub fn step_bodies(
                 substeps,
                 &b.points.0,
                 &b.springs.0,
+                b.hinges.map_or(&[], |h| &h.0),
             )));
         }
     }
@@ -206,6 +211,7 @@ struct BodyRefs<'a> {
     travel: &'a mut Travel,
     organs: &'a Organs,
     guard: &'a GuardMemo,
+    hinges: &'a [Hinge],
 }
 
 /// One body's step: the stages [`BodyStages`] switches on, then its organs' paths and travel.
@@ -259,6 +265,7 @@ fn step_one(
             points,
             frictions,
             springs,
+            body.hinges,
             (swings, oscillators),
             integrator,
         );
@@ -268,7 +275,15 @@ fn step_one(
         // The guard's shape test, every few steps (unless the step itself faulted).
         let fault = match stepped.fault {
             None if check => guard_check(
-                physics, torus, points, springs, body.guard, &stepped, integrator, met,
+                physics,
+                torus,
+                points,
+                springs,
+                body.hinges,
+                body.guard,
+                &stepped,
+                integrator,
+                met,
             ),
             fault => fault,
         };
@@ -293,6 +308,7 @@ fn guard_check(
     torus: &Torus,
     points: &[PointState],
     springs: &[Spring],
+    hinges: &[Hinge],
     guard: &GuardMemo,
     stepped: &Stepped,
     integrator: &mut Scratch,
@@ -306,6 +322,7 @@ fn guard_check(
         physics,
         points,
         springs,
+        hinges,
         stepped.substeps,
         &mut integrator.load,
     );
@@ -323,6 +340,7 @@ type Described<'a> = (
     &'a mut Springs,
     &'a mut Oscillation,
     &'a mut GuardMemo,
+    Option<&'a mut Hinges>,
 );
 
 /// Brings what the body pass derives from a body's description up to date, for the bodies
@@ -356,6 +374,7 @@ pub fn refresh_bodies(
         mut springs,
         mut oscillation,
         mut guard,
+        mut hinges,
     ) in &mut bodies
     {
         others_moved |= points.is_changed() && !points.is_added();
@@ -397,13 +416,19 @@ pub fn refresh_bodies(
                 .swings
                 .extend(Swing::all_of(&segments, &sensors, &readings));
             guard.refresh_swings(n_segments, &oscillation.swings);
+            if let Some(hinges) = hinges.as_mut() {
+                for h in &mut hinges.bypass_change_detection().0 {
+                    h.follow(&readings);
+                }
+            }
         }
         let physics_changed = guard
             .rates
             .is_none_or(|(kept, ..)| kept.to_bits() != guard.point_damping(&physics).to_bits());
         if segments.is_changed() || points.is_changed() || guard.sticks != sticks || physics_changed
         {
-            guard.refresh_rates(&physics, &points.0, springs, &mut load);
+            let hinges = hinges.as_ref().map_or(&[][..], |h| &h.0);
+            guard.refresh_rates(&physics, &points.0, springs, hinges, &mut load);
         }
     }
     moved.0 = others_moved;

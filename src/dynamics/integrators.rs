@@ -29,10 +29,12 @@ use glam::DVec2;
 use crate::base::clock::{cycles_per_step, phase_cycles};
 use crate::base::physics::{Integrator, Physics};
 use crate::base::torus::Torus;
+use crate::body::hinge::Hinge;
 use crate::body::{PointState, Spring};
 use crate::dynamics::integration::{advance, spring_force};
 use crate::dynamics::oscillation::{Oscillator, Swing};
 use crate::dynamics::stability::{Fault, substeps_needed};
+use crate::dynamics::torsion::{HingeTime, add_hinge_forces};
 
 /// Reusable buffers for one thread's bodies (kept from step to step, so steady-state steps do
 /// not allocate).
@@ -220,6 +222,7 @@ pub fn step_body(
     points: &mut [PointState],
     frictions: &[f64],
     segments: &[Spring],
+    hinges: &[Hinge],
     (swings, oscillators): (&[Swing], &[Oscillator]),
     scratch: &mut Scratch,
 ) -> Stepped {
@@ -229,12 +232,18 @@ pub fn step_body(
             physics,
             points,
             segments,
+            hinges,
             &mut scratch.load,
         ));
     }
     let method = physics.integrator;
+    let hinges = HingeTime {
+        hinges,
+        step,
+        dt: physics.dt,
+    };
     if !method.follows_switches() && substeps == 1 {
-        return euler_step(physics, torus, points, frictions, segments, scratch);
+        return euler_step(physics, torus, points, frictions, segments, hinges, scratch);
     }
     let n = points.len();
     let Scratch { x, v, .. } = scratch;
@@ -270,17 +279,17 @@ pub fn step_body(
     for j in 0..substeps {
         let (from, to) = (f64::from(j) * h, f64::from(j + 1) * h);
         match method {
-            Integrator::ModifiedEuler | Integrator::SemiImplicitEuler => {
-                held_euler_substep(physics, torus, points, frictions, segments, scratch, h)
-            }
+            Integrator::ModifiedEuler | Integrator::SemiImplicitEuler => held_euler_substep(
+                physics, torus, points, frictions, segments, hinges, scratch, h,
+            ),
             Integrator::VelocityVerlet => {
-                verlet_substep(physics, torus, points, segments, scratch, from, to)
+                verlet_substep(physics, torus, points, segments, hinges, scratch, from, to)
             }
             Integrator::SplitExactDamping => {
-                split_substep(physics, torus, points, segments, scratch, from, to)
+                split_substep(physics, torus, points, segments, hinges, scratch, from, to)
             }
             Integrator::RungeKutta4 => {
-                rk4_substep(physics, torus, points, segments, scratch, from, to)
+                rk4_substep(physics, torus, points, segments, hinges, scratch, from, to)
             }
         }
         if method.follows_switches() {
@@ -365,6 +374,7 @@ fn euler_step(
     points: &mut [PointState],
     frictions: &[f64],
     segments: &[Spring],
+    hinges: HingeTime<'_>,
     scratch: &mut Scratch,
 ) -> Stepped {
     let n = points.len();
@@ -382,6 +392,17 @@ fn euler_step(
         let f = spring_force(d, w, s.drive.rest_length, s.stiffness, s.damping);
         force[a] += f;
         force[b] -= f;
+    }
+    if !hinges.hinges.is_empty() {
+        add_hinge_forces(
+            torus,
+            hinges,
+            0.0,
+            n,
+            |i| points[i].position,
+            |i| points[i].velocity,
+            force,
+        );
     }
     let dt = physics.dt;
     let mut out = WriteBack::new(torus);
@@ -401,11 +422,14 @@ fn euler_step(
 }
 
 /// Spring forces (with spring damping when `damped`) at positions `x`, velocities `v` and rest
-/// lengths `rest`, into `force`.
+/// lengths `rest`, and the hinges' forces (damping always included) at τ = `tau`, into `force`.
+#[allow(clippy::too_many_arguments)]
 #[inline]
 fn spring_forces(
     torus: &Torus,
     segments: &[Spring],
+    hinges: HingeTime<'_>,
+    tau: f64,
     x: &[DVec2],
     v: &[DVec2],
     rest: &[f64],
@@ -429,6 +453,9 @@ fn spring_forces(
         force[a] += f;
         force[b] -= f;
     }
+    if !hinges.hinges.is_empty() {
+        add_hinge_forces(torus, hinges, tau, n, |i| x[i], |i| v[i], force);
+    }
 }
 
 /// Accelerations with every force: springs with damping, and −(c + k_f f_i) v_i with the
@@ -439,13 +466,14 @@ fn accelerations(
     torus: &Torus,
     points: &[PointState],
     segments: &[Spring],
+    (hinges, tau): (HingeTime<'_>, f64),
     x: &[DVec2],
     v: &[DVec2],
     rest: &[f64],
     coefficient: &[f64],
     out: &mut Vec<DVec2>,
 ) {
-    spring_forces(torus, segments, x, v, rest, true, out);
+    spring_forces(torus, segments, hinges, tau, x, v, rest, true, out);
     for (i, a) in out.iter_mut().enumerate() {
         *a = (*a - v[i] * coefficient[i]) / points[i].mass;
     }
@@ -509,13 +537,16 @@ fn switch_times(clocks: &[SegmentClock], from: f64, to: f64, out: &mut Vec<f64>)
     out.sort_by(f64::total_cmp);
 }
 
-/// A substep of an Euler method with the stage's rest lengths and friction held.
+/// A substep of an Euler method with the stage's rest lengths and friction held (and the
+/// hinges' rest angles, at the step's start).
+#[allow(clippy::too_many_arguments)]
 fn held_euler_substep(
     physics: &Physics,
     torus: &Torus,
     points: &[PointState],
     frictions: &[f64],
     segments: &[Spring],
+    hinges: HingeTime<'_>,
     scratch: &mut Scratch,
     h: f64,
 ) {
@@ -530,7 +561,7 @@ fn held_euler_substep(
     rest.clear();
     rest.extend(segments.iter().map(|s| s.drive.rest_length));
     *evaluations += 1;
-    spring_forces(torus, segments, x, v, rest, true, force);
+    spring_forces(torus, segments, hinges, 0.0, x, v, rest, true, force);
     for (i, (p, friction)) in points.iter().zip(frictions).enumerate() {
         let damping = physics.base_damping + physics.friction * friction;
         let a = (force[i] - v[i] * damping) / p.mass;
@@ -539,11 +570,13 @@ fn held_euler_substep(
 }
 
 /// Velocity Verlet over (from, to), friction and rest lengths evaluated at both ends.
+#[allow(clippy::too_many_arguments)]
 fn verlet_substep(
     physics: &Physics,
     torus: &Torus,
     points: &[PointState],
     segments: &[Spring],
+    hinges: HingeTime<'_>,
     scratch: &mut Scratch,
     from: f64,
     to: f64,
@@ -566,7 +599,17 @@ fn verlet_substep(
     rest_lengths(clocks, When::Start, rest);
     coefficients_at(physics, segments, clocks, n, from, terms, coefficient);
     *evaluations += 1;
-    accelerations(torus, points, segments, x, v, rest, coefficient, acc);
+    accelerations(
+        torus,
+        points,
+        segments,
+        (hinges, from),
+        x,
+        v,
+        rest,
+        coefficient,
+        acc,
+    );
     vs.clear();
     for i in 0..n {
         x[i] += v[i] * h + acc[i] * (0.5 * h * h);
@@ -575,7 +618,17 @@ fn verlet_substep(
     rest_lengths(clocks, When::End, rest);
     coefficients_at(physics, segments, clocks, n, to, terms, coefficient);
     *evaluations += 1;
-    accelerations(torus, points, segments, x, vs, rest, coefficient, acc2);
+    accelerations(
+        torus,
+        points,
+        segments,
+        (hinges, to),
+        x,
+        vs,
+        rest,
+        coefficient,
+        acc2,
+    );
     for i in 0..n {
         v[i] += (acc[i] + acc2[i]) * (0.5 * h);
     }
@@ -671,12 +724,14 @@ fn damp_segment(
 
 /// The symmetric splitting over (from, to): point damping and segment damping (forward) for
 /// half the substep, a Verlet step of the springs, segment damping (backward) and point damping
-/// for the other half.
+/// for the other half. A hinge's damping is not split off: it acts in the kicks with its spring.
+#[allow(clippy::too_many_arguments)]
 fn split_substep(
     physics: &Physics,
     torus: &Torus,
     points: &[PointState],
     segments: &[Spring],
+    hinges: HingeTime<'_>,
     scratch: &mut Scratch,
     from: f64,
     to: f64,
@@ -724,14 +779,14 @@ fn split_substep(
     }
     rest_lengths(clocks, When::Start, rest);
     *evaluations += 1;
-    spring_forces(torus, segments, x, v, rest, false, force);
+    spring_forces(torus, segments, hinges, from, x, v, rest, false, force);
     for i in 0..n {
         v[i] += force[i] * (0.5 * h / points[i].mass);
         x[i] += v[i] * h;
     }
     rest_lengths(clocks, When::End, rest);
     *evaluations += 1;
-    spring_forces(torus, segments, x, v, rest, false, force);
+    spring_forces(torus, segments, hinges, to, x, v, rest, false, force);
     for i in 0..n {
         v[i] += force[i] * (0.5 * h / points[i].mass);
     }
@@ -751,11 +806,13 @@ fn split_substep(
 
 /// Classical RK4 over (from, to), cut at every friction switch inside it; on each piece the
 /// friction is that of the piece's middle.
+#[allow(clippy::too_many_arguments)]
 fn rk4_substep(
     physics: &Physics,
     torus: &Torus,
     points: &[PointState],
     segments: &[Spring],
+    hinges: HingeTime<'_>,
     scratch: &mut Scratch,
     from: f64,
     to: f64,
@@ -800,7 +857,17 @@ fn rk4_substep(
         // k1 at (x, v).
         rest_lengths(clocks, at(When::Start, start), rest);
         *evaluations += 1;
-        accelerations(torus, points, segments, x, v, rest, coefficient, acc);
+        accelerations(
+            torus,
+            points,
+            segments,
+            (hinges, start),
+            x,
+            v,
+            rest,
+            coefficient,
+            acc,
+        );
         dx.clear();
         dv.clear();
         dx.extend_from_slice(v);
@@ -817,8 +884,19 @@ fn rk4_substep(
             if stage == 4 {
                 rest_lengths(clocks, at(When::End, end), rest);
             }
+            let tau = if stage == 4 { end } else { start + 0.5 * h };
             *evaluations += 1;
-            accelerations(torus, points, segments, xs, vs, rest, coefficient, acc);
+            accelerations(
+                torus,
+                points,
+                segments,
+                (hinges, tau),
+                xs,
+                vs,
+                rest,
+                coefficient,
+                acc,
+            );
             let weight = if stage == 4 { 1.0 } else { 2.0 };
             for i in 0..n {
                 dx[i] += vs[i] * weight;

@@ -9,3 +9,4 @@ pub mod numerics;
 pub mod oscillation;
 pub mod plugin;
 pub mod stability;
+pub mod torsion;

@@ -24,6 +24,7 @@ use crate::base::labels::BodyStages;
 use crate::base::physics::{Integrator, Physics};
 use crate::base::text::short;
 use crate::base::torus::Torus;
+use crate::body::hinge::Hinges;
 use crate::body::{
     Creature, Frictions, Organs, Points, Segments, SensorReadings, Sensors, Springs,
 };
@@ -309,10 +310,12 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &Sensors,
         &SensorReadings,
         &Organs,
+        Option<&Hinges>,
     )>();
-    let (creature, points, frictions, segments, springs, sensors, readings, _) = query
+    let (creature, points, frictions, segments, springs, sensors, readings, _, hinges) = query
         .iter(world)
         .min_by_key(|b| (b.7.mouth.is_none(), b.0.id))?;
+    let hinges = hinges.map_or(&[][..], |h| &h.0);
     let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
     // The rolling sin/cos are a function of (segment, step, dt) alone: starting them afresh
     // gives the stage's bits.
@@ -342,6 +345,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &mut once,
         &frictions,
         &springs,
+        hinges,
         (&swings, &oscillators),
         &mut scratch,
     );
@@ -358,6 +362,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
         &mut twice,
         &frictions,
         &springs,
+        hinges,
         (&swings, &oscillators),
         &mut scratch,
     );

@@ -33,6 +33,7 @@ use crate::base::bounds::MAX_SUBSTEPS;
 use crate::base::physics::{Integrator, Physics};
 use crate::base::text::{fixed, short};
 use crate::base::torus::Torus;
+use crate::body::hinge::{Hinge, Hinges};
 use crate::body::{PointState, Spring};
 use crate::dynamics::oscillation::Swing;
 
@@ -298,9 +299,17 @@ impl Numbers {
         physics: &Physics,
         points: &[PointState],
         segments: &[Spring],
+        hinges: &[Hinge],
         substeps: u32,
     ) -> Numbers {
-        Numbers::with_friction(physics, points, segments, substeps, physics.friction)
+        Numbers::with_friction(
+            physics,
+            points,
+            segments,
+            hinges,
+            substeps,
+            physics.friction,
+        )
     }
 
     /// As [`Numbers::of`], with point friction `friction` in place of `physics.friction` (0 for
@@ -309,6 +318,7 @@ impl Numbers {
         physics: &Physics,
         points: &[PointState],
         segments: &[Spring],
+        hinges: &[Hinge],
         substeps: u32,
         friction: f64,
     ) -> Numbers {
@@ -330,6 +340,7 @@ impl Numbers {
             physics,
             points,
             segments,
+            hinges,
             substeps,
             friction,
             &mut Vec::new(),
@@ -357,11 +368,18 @@ pub fn body_numbers(
     physics: &Physics,
     points: &[PointState],
     segments: &[Spring],
+    hinges: &[Hinge],
     substeps: u32,
     friction: f64,
     load: &mut Vec<[f64; 2]>,
 ) -> (f64, f64) {
-    let rates = body_rates(physics.base_damping + friction, points, segments, load);
+    let rates = body_rates(
+        physics.base_damping + friction,
+        points,
+        segments,
+        hinges,
+        load,
+    );
     numbers_of_rates(physics, substeps, rates)
 }
 
@@ -412,12 +430,19 @@ impl GuardMemo {
         physics: &Physics,
         points: &[PointState],
         springs: &[Spring],
+        hinges: &[Hinge],
         load: &mut Vec<[f64; 2]>,
     ) {
-        self.springs_undamped = springs.iter().all(|s| s.damping == 0.0);
+        // The energy test counts springs' energy only: a body with hinges has the stretch test
+        // alone.
+        self.springs_undamped = springs.iter().all(|s| s.damping == 0.0) && hinges.is_empty();
         let point_damping = self.point_damping(physics);
-        let (spring, damping) = body_rates(point_damping, points, springs, load);
-        self.rates = Some((point_damping, spring, damping));
+        // A hinge's rows follow its arms' rest lengths, which change every step: a body with
+        // hinges has its rates worked out afresh at each test.
+        self.rates = hinges.is_empty().then(|| {
+            let (spring, damping) = body_rates(point_damping, points, springs, hinges, load);
+            (point_damping, spring, damping)
+        });
     }
 
     /// The point damping c + k_f of the body's numbers: base damping, and full point friction
@@ -460,6 +485,7 @@ impl GuardMemo {
         physics: &Physics,
         points: &[PointState],
         springs: &[Spring],
+        hinges: &[Hinge],
         substeps: u32,
         load: &mut Vec<[f64; 2]>,
     ) -> (f64, f64) {
@@ -471,7 +497,7 @@ impl GuardMemo {
             _ => numbers_of_rates(
                 physics,
                 substeps,
-                body_rates(point_damping, points, springs, load),
+                body_rates(point_damping, points, springs, hinges, load),
             ),
         }
     }
@@ -485,6 +511,7 @@ fn body_rates(
     point_damping: f64,
     points: &[PointState],
     segments: &[Spring],
+    hinges: &[Hinge],
     load: &mut Vec<[f64; 2]>,
 ) -> (f64, f64) {
     let n = points.len();
@@ -498,6 +525,9 @@ fn body_rates(
                 load[i][1] += s.damping;
             }
         }
+    }
+    if !hinges.is_empty() {
+        crate::dynamics::torsion::load(hinges, segments, load);
     }
     let mut spring: f64 = 0.0;
     let mut damping: f64 = 0.0;
@@ -514,12 +544,14 @@ pub fn substeps_needed(
     physics: &Physics,
     points: &[PointState],
     segments: &[Spring],
+    hinges: &[Hinge],
     load: &mut Vec<[f64; 2]>,
 ) -> u32 {
     let (spring, damping) = body_rates(
         physics.base_damping + physics.friction,
         points,
         segments,
+        hinges,
         load,
     );
     let integrator = physics.integrator;
@@ -566,8 +598,9 @@ impl Unstable {
         substeps: u32,
         points: &[PointState],
         segments: &[Spring],
+        hinges: &[Hinge],
     ) -> Unstable {
-        let numbers = Numbers::of(physics, points, segments, substeps);
+        let numbers = Numbers::of(physics, points, segments, hinges, substeps);
         Unstable::with_numbers(
             step, creature, entity, fault, physics, substeps, points, segments, numbers,
         )
@@ -872,19 +905,24 @@ fn founding_substeps(
     physics: &Physics,
     points: &[PointState],
     segments: &crate::body::Segments,
+    hinges: &[Hinge],
     springs: &mut Vec<Spring>,
     load: &mut Vec<[f64; 2]>,
 ) -> u32 {
     springs.clear();
-    springs.extend(
-        segments
-            .0
-            .iter()
-            .map(|s| Spring::of(s, crate::body::SegmentDrive::default())),
-    );
+    // At their base rest lengths (what a hinge's rows are worked out with).
+    springs.extend(segments.0.iter().map(|s| {
+        Spring::of(
+            s,
+            crate::body::SegmentDrive {
+                rest_length: s.length,
+                friction_term: 0.0,
+            },
+        )
+    }));
     let substeps = physics.substeps.max(1);
     if physics.auto_substeps {
-        substeps.max(substeps_needed(physics, points, springs, load))
+        substeps.max(substeps_needed(physics, points, springs, hinges, load))
     } else {
         substeps
     }
@@ -902,18 +940,26 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
         return None;
     }
     let limit = integrator.damping_accuracy_limit();
-    let mut query = world.query::<(&Creature, &Points, &Segments)>();
+    let mut query = world.query::<(&Creature, &Points, &Segments, Option<&Hinges>)>();
     let (mut springs, mut load) = (Vec::new(), Vec::new());
     let mut worst: Option<(f64, u64, u32)> = None;
-    for (creature, points, segments) in query.iter(world) {
-        let substeps = founding_substeps(&physics, &points.0, segments, &mut springs, &mut load);
-        let numbers = Numbers::of(&physics, &points.0, &springs, substeps);
+    for (creature, points, segments, hinges) in query.iter(world) {
+        let hinges = hinges.map_or(&[][..], |h| &h.0);
+        let substeps = founding_substeps(
+            &physics,
+            &points.0,
+            segments,
+            hinges,
+            &mut springs,
+            &mut load,
+        );
+        let numbers = Numbers::of(&physics, &points.0, &springs, hinges, substeps);
         if numbers.damping > limit && worst.is_none_or(|w| numbers.damping > w.0) {
             let accurate = Physics {
                 auto_substeps: true,
                 ..physics
             };
-            let need = substeps_needed(&accurate, &points.0, &springs, &mut load);
+            let need = substeps_needed(&accurate, &points.0, &springs, hinges, &mut load);
             worst = Some((numbers.damping, creature.id, need));
         }
     }
@@ -936,18 +982,34 @@ pub fn preflight(world: &mut World) -> Option<Unstable> {
     let physics = *world.get_resource::<Physics>()?;
     let step = world.get_resource::<SimClock>().map_or(0, |c| c.step);
     let integrator = physics.integrator;
-    let mut query = world.query::<(Entity, &Creature, &Points, &Segments, Option<&Sensors>)>();
+    let mut query = world.query::<(
+        Entity,
+        &Creature,
+        &Points,
+        &Segments,
+        Option<&Sensors>,
+        Option<&Hinges>,
+    )>();
     let mut found: Option<Unstable> = None;
     let (mut springs, mut load) = (Vec::new(), Vec::new());
-    for (entity, creature, points, segments, sensors) in query.iter(world) {
+    for (entity, creature, points, segments, sensors, hinges) in query.iter(world) {
         if found.as_ref().is_some_and(|f| f.creature < creature.id) {
             continue;
         }
-        let substeps = founding_substeps(&physics, &points.0, segments, &mut springs, &mut load);
+        let hinges = hinges.map_or(&[][..], |h| &h.0);
+        let substeps = founding_substeps(
+            &physics,
+            &points.0,
+            segments,
+            hinges,
+            &mut springs,
+            &mut load,
+        );
         let sticks = segments.0.iter().any(|s| s.friction != 0.0)
             || sensors.is_some_and(|s| s.0.iter().any(Option::is_some));
         let friction = if sticks { physics.friction } else { 0.0 };
-        let numbers = Numbers::with_friction(&physics, &points.0, &springs, substeps, friction);
+        let numbers =
+            Numbers::with_friction(&physics, &points.0, &springs, hinges, substeps, friction);
         if !numbers.within(integrator) {
             found = Some(Unstable::with_numbers(
                 step,

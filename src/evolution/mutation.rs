@@ -387,6 +387,27 @@ pub fn within_ranges(desc: &CreatureDesc) -> Result<(), String> {
             }
         }
     }
+    for (k, h) in desc.hinges.iter().enumerate() {
+        let checks = [
+            ("angle_degrees", h.angle_degrees, finite(h.angle_degrees)),
+            (
+                "amplitude_degrees",
+                h.amplitude_degrees,
+                non_negative(h.amplitude_degrees),
+            ),
+            ("frequency", h.frequency, non_negative(h.frequency)),
+            ("phase", h.phase, (0.0..=1.0).contains(&h.phase)),
+            ("stiffness", h.stiffness, non_negative(h.stiffness)),
+            ("damping", h.damping, non_negative(h.damping)),
+            ("sensed_degrees", h.sensed_degrees, finite(h.sensed_degrees)),
+        ];
+        if let Some((field, v, _)) = checks.iter().find(|c| !c.2) {
+            return Err(format!(
+                "hinges[{k}].{field} = {} is out of range",
+                short(*v)
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -400,7 +421,11 @@ fn attempt(
     kind: impl FnOnce(&mut CreatureDesc, &mut Xoshiro256PlusPlus) -> Option<Mutation>,
 ) -> Option<Mutation> {
     let before = desc.clone();
-    match kind(desc, rng) {
+    let applied = kind(desc, rng);
+    if applied.is_some() {
+        drop_broken_hinges(desc);
+    }
+    match applied {
         Some(m)
             if !desc.same_body(&before)
                 && (desc.coincident_segment().is_none()
@@ -418,6 +443,17 @@ fn attempt(
             None
         }
     }
+}
+
+/// Drops the hinges a body change left without both arms (a segment deleted or moved): a hinge
+/// lives where two segments meet.
+fn drop_broken_hinges(desc: &mut CreatureDesc) {
+    if desc.hinges.is_empty() {
+        return;
+    }
+    let ends = desc.segment_ends();
+    let n = desc.points.len();
+    desc.hinges.retain(|h| h.check(0, n, &ends).is_ok());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -636,6 +672,12 @@ fn remove_point(desc: &mut CreatureDesc, i: u16) {
     shift(&mut desc.heart);
     if let Some(m) = &mut desc.mouth {
         shift(m);
+    }
+    desc.hinges.retain(|h| h.joint != i && h.a != i && h.b != i);
+    for h in &mut desc.hinges {
+        shift(&mut h.joint);
+        shift(&mut h.a);
+        shift(&mut h.b);
     }
 }
 

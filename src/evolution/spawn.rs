@@ -7,6 +7,7 @@ use crate::base::clock::SimClock;
 use crate::base::physics::Physics;
 use crate::base::torus::Torus;
 use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
+use crate::body::hinge::{Hinge, HingeDesc, Hinges};
 use crate::body::{
     BodyBundle, Creature, Organs, PointState, Points, Segment, Segments, Sensor, Sensors, Travel,
 };
@@ -105,19 +106,27 @@ pub fn spawn_creature(world: &mut World, desc: &CreatureDesc, pose: Pose, specie
     let n_segments = segments.len();
     let heart = ((desc.heart as usize) < n_points).then_some(desc.heart);
     let mouth = desc.mouth.filter(|&m| (m as usize) < n_points);
-    world
-        .spawn(BodyBundle::new(
-            Creature { id, species },
-            Travel::default(),
-            points,
-            vec![0.0; n_points],
-            segments,
-            drives,
-            sensors,
-            vec![0.0; n_segments],
-            Organs { heart, mouth },
-        ))
-        .id()
+    let ends = desc.segment_ends();
+    let hinges: Vec<Hinge> = desc
+        .hinges
+        .iter()
+        .filter_map(|h| h.to_hinge(&ends))
+        .collect();
+    let mut entity = world.spawn(BodyBundle::new(
+        Creature { id, species },
+        Travel::default(),
+        points,
+        vec![0.0; n_points],
+        segments,
+        drives,
+        sensors,
+        vec![0.0; n_segments],
+        Organs { heart, mouth },
+    ));
+    if !hinges.is_empty() {
+        entity.insert(Hinges(hinges));
+    }
+    entity.id()
 }
 
 /// Reads a creature back from the world as a description: its current point positions (unwrapped
@@ -173,12 +182,19 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
             SegmentDesc::from_segment(s, sensor.as_ref(), &physics)
         })
         .collect();
+    let hinges = creature
+        .get::<Hinges>()
+        .map_or(&[][..], |h| &h.0)
+        .iter()
+        .map(HingeDesc::from_hinge)
+        .collect();
     Some(CreatureDesc {
         name: name.to_string(),
         points: point_descs,
         segments,
         heart,
         mouth,
+        hinges,
     })
 }
 

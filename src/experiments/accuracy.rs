@@ -329,6 +329,7 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             &mut body.points,
             &body.frictions,
             &body.segments,
+            &[],
             (&body.swings, &body.oscillators),
             &mut scratch,
         );

@@ -119,6 +119,9 @@ pub struct SavedCreature {
     /// Its energy, in a world under the energy model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy: Option<f64>,
+    /// Its torsional springs, if it has any.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hinges: Vec<crate::body::hinge::Hinge>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -407,6 +410,34 @@ impl Checkpoint {
                     }
                 }
             }
+            for (k, h) in c.hinges.iter().enumerate() {
+                let at = |field: &str| format!("creatures[{i}].hinges[{k}].{field}");
+                for (field, point) in [("joint", h.joint), ("a", h.a), ("b", h.b)] {
+                    if point as usize >= n {
+                        return Err(format!(
+                            "{}: point {point} does not exist (the creature has {n} points)",
+                            at(field)
+                        ));
+                    }
+                }
+                for (field, arm) in [("arm_a", h.arm_a), ("arm_b", h.arm_b)] {
+                    if arm as usize >= c.segments.len() {
+                        return Err(format!(
+                            "{}: segment {arm} does not exist (the creature has {} segments)",
+                            at(field),
+                            c.segments.len()
+                        ));
+                    }
+                }
+                non_negative(&at("stiffness"), h.stiffness)?;
+                non_negative(&at("damping"), h.damping)?;
+                non_negative(&at("frequency"), h.frequency)?;
+                finite(
+                    &at("angle"),
+                    &[h.angle, h.base_amplitude, h.amplitude, h.phase, h.sensed],
+                )?;
+                finite(&at("degrees"), &h.degrees)?;
+            }
         }
         Ok(())
     }
@@ -454,6 +485,11 @@ impl SavedCreature {
             .first()
             .map_or(glam::DVec2::ZERO, |p| p.point.position);
         CreatureDesc {
+            hinges: self
+                .hinges
+                .iter()
+                .map(crate::body::hinge::HingeDesc::from_hinge)
+                .collect(),
             name: String::new(),
             points: self
                 .points

@@ -177,6 +177,7 @@ pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
             world_seed: 0,
             creatures,
         };
+        refuse_hinges(path, &file, "type")?;
         return Ok((file, None));
     }
     let cp = Checkpoint::load(path)?;
@@ -213,5 +214,27 @@ pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
         world_seed: (s.seed % (i64::MAX as u64)) as i64,
         creatures,
     };
+    refuse_hinges(path, &file, "creature")?;
     Ok((file, warning))
+}
+
+/// The original program has no torsional springs: a body with hinges cannot be written in its
+/// format (dropping them would change how the body moves).
+fn refuse_hinges(path: &Path, file: &OriginalFile, what: &str) -> Result<()> {
+    let Some(c) = file.creatures.iter().find(|c| !c.body.hinges.is_empty()) else {
+        return Ok(());
+    };
+    let id = if what == "type" {
+        c.species
+    } else {
+        c.individual
+    };
+    Err(crate::base::error::Error::input(
+        path,
+        None,
+        format!(
+            "{what} {id} has {} torsional spring(s) (`hinges`), which the original program's format cannot hold: nothing was written; export a world without hinges",
+            c.body.hinges.len()
+        ),
+    ))
 }

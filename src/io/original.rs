@@ -812,6 +812,7 @@ impl Building {
             segments,
             heart,
             mouth: self.mouth,
+            hinges: Vec::new(),
         };
         (if rule == MouthOnHeart::Keep {
             body.validate_allowing_mouth_on_heart()

@@ -649,6 +649,7 @@ mod tests {
                 segments: Vec::new(),
                 heart: 0,
                 mouth: mouth.then_some(1),
+                hinges: Vec::new(),
             }),
             mutations: Vec::new(),
             first_step: 0,

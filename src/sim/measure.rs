@@ -164,6 +164,7 @@ pub fn sensor_turn(desc: &CreatureDesc, physics: Physics, steps: u64) -> Option<
                 segments: Vec::<SegmentDesc>::new(),
                 heart: 0,
                 mouth: None,
+                hinges: Vec::new(),
             };
             let f = sim.found_type(&food);
             sim.spawn(

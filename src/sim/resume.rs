@@ -5,6 +5,7 @@ use bevy_ecs::prelude::*;
 
 use crate::base::clock::SimClock;
 use crate::base::rng::SimRng;
+use crate::body::hinge::Hinges;
 use crate::body::{
     BodyBundle, Creature, Frictions, Organs, PointMass, Points, Segments, SensorReading,
     SensorReadings, Sensors, Springs, Travel,
@@ -94,6 +95,9 @@ impl Checkpoint {
                 points,
                 segments,
                 energy: entity.get::<Energy>().map(|e| e.value),
+                hinges: entity
+                    .get::<Hinges>()
+                    .map_or_else(Vec::new, |h| h.0.clone()),
             });
         }
         let world = sim.world();
@@ -175,26 +179,28 @@ impl Checkpoint {
 
 fn spawn_saved(world: &mut World, c: &SavedCreature) -> Entity {
     let index = |f: fn(&SavedPoint) -> bool| c.points.iter().position(f).map(|i| i as u16);
-    world
-        .spawn(BodyBundle::new(
-            Creature {
-                id: c.id,
-                species: c.species,
-            },
-            c.travel,
-            c.points.iter().map(|p| p.point.state()).collect(),
-            c.points.iter().map(|p| p.point.friction).collect(),
-            c.segments.iter().map(|s| s.segment).collect(),
-            c.segments.iter().map(|s| s.drive),
-            c.segments.iter().map(|s| s.sensor.map(|x| x.0)).collect(),
-            c.segments
-                .iter()
-                .map(|s| s.sensor.map_or(0.0, |x| x.1.value))
-                .collect(),
-            Organs {
-                heart: index(|p| p.heart),
-                mouth: index(|p| p.mouth),
-            },
-        ))
-        .id()
+    let mut entity = world.spawn(BodyBundle::new(
+        Creature {
+            id: c.id,
+            species: c.species,
+        },
+        c.travel,
+        c.points.iter().map(|p| p.point.state()).collect(),
+        c.points.iter().map(|p| p.point.friction).collect(),
+        c.segments.iter().map(|s| s.segment).collect(),
+        c.segments.iter().map(|s| s.drive),
+        c.segments.iter().map(|s| s.sensor.map(|x| x.0)).collect(),
+        c.segments
+            .iter()
+            .map(|s| s.sensor.map_or(0.0, |x| x.1.value))
+            .collect(),
+        Organs {
+            heart: index(|p| p.heart),
+            mouth: index(|p| p.mouth),
+        },
+    ));
+    if !c.hinges.is_empty() {
+        entity.insert(Hinges(c.hinges.clone()));
+    }
+    entity.id()
 }
