@@ -539,3 +539,98 @@ fn the_paper_world_has_no_hinges() {
     let mut q = sim.world_mut().query::<&Hinges>();
     assert_eq!(q.iter(sim.world()).count(), 0);
 }
+
+#[test]
+fn torsion_mutations_add_remove_and_change_hinges_and_keep_bodies_valid() {
+    use rand::SeedableRng;
+    use sticky_feet::evolution::mutation::{
+        HINGE_MAX_STIFFNESS, Mutation, MutationRules, try_mutate_once_with, within_ranges,
+    };
+    let rules = MutationRules {
+        hinges: true,
+        ..MutationRules::default()
+    };
+    let mut seen = std::collections::BTreeMap::new();
+    let mut most = 0;
+    for seed in 0..200u64 {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut body = common::creature("ancestor");
+        for generation in 0..60 {
+            let m = try_mutate_once_with(&mut body, rules, &mut rng).expect("a mutation");
+            *seen.entry(m).or_insert(0usize) += 1;
+            within_ranges(&body).unwrap_or_else(|e| panic!("seed {seed}, {generation}: {m}: {e}"));
+            most = most.max(body.hinges.len());
+            for h in &body.hinges {
+                assert!(h.stiffness <= HINGE_MAX_STIFFNESS && h.amplitude_degrees < 45.0);
+            }
+        }
+        // Every body stays one a world can step.
+        let (mut sim, e) = world_of(&body, Physics::default());
+        sim.step(50);
+        assert!(
+            positions(&sim, e).iter().all(|p| p.is_finite()),
+            "seed {seed}"
+        );
+    }
+    for kind in Mutation::HINGES {
+        assert!(seen.contains_key(&kind), "never saw {kind}: {seen:?}");
+    }
+    assert!(most >= 3, "at most {most} hinges");
+    // About a quarter of the mutations are the hinges' category.
+    let total: usize = seen.values().sum();
+    let hinge: usize = Mutation::HINGES.iter().filter_map(|k| seen.get(k)).sum();
+    let share = hinge as f64 / total as f64;
+    assert!((0.15..0.3).contains(&share), "{share}");
+    // Under the paper's rules no mutation makes a hinge.
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut body = common::creature("ancestor");
+    for _ in 0..2_000 {
+        let m = try_mutate_once_with(&mut body, MutationRules::default(), &mut rng)
+            .expect("a mutation");
+        assert!(!Mutation::HINGES.contains(&m));
+    }
+    assert!(body.hinges.is_empty());
+}
+
+#[test]
+fn the_torsion_world_evolves_hinges_and_a_contest_refuses_the_setting() {
+    let loaded = scenario("torsion");
+    let mut sim = Simulation::from_scenario(&loaded);
+    sim.step(60_000);
+    let mut q = sim.world_mut().query::<&Hinges>();
+    let hinged = q.iter(sim.world()).count();
+    assert!(hinged > 0, "no creature with a hinge after 60,000 steps");
+    // The same world without the setting is the paper's, creature for creature.
+    let text = std::fs::read_to_string(common::repo().join("scenarios/torsion.ron"))
+        .expect("the scenario");
+    assert!(text.contains("torsion: true"));
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let write = |name: &str, text: &str| {
+        let text = text.replace(
+            "../assets",
+            &common::repo().join("assets").to_string_lossy(),
+        );
+        let out = dir.path().join(name);
+        std::fs::write(&out, text).expect("write");
+        out
+    };
+    let contest = write(
+        "contest.ron",
+        &text.replace("torsion: true", "torsion: true, rule: Contest"),
+    );
+    let error = LoadedScenario::load(&contest)
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        error.contains("contest.ron")
+            && error.contains("`evolution.torsion` works under the lone-ancestor rule only"),
+        "{error}"
+    );
+    let off = write("off.ron", &text.replace("torsion: true", "torsion: false"));
+    let mut paper =
+        Simulation::from_scenario(&LoadedScenario::load(&off).unwrap_or_else(|e| panic!("{e}")));
+    let mut lone = Simulation::from_scenario(&scenario("lone_ancestor"));
+    paper.step(20_000);
+    lone.step(20_000);
+    assert_eq!(paper.state_hash(), lone.state_hash());
+}

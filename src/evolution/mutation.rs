@@ -70,7 +70,7 @@ use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::body::creature::{CreatureDesc, PointDesc, SegmentDesc, SensorDesc};
+use crate::body::creature::{CreatureDesc, HingeDesc, PointDesc, SegmentDesc, SensorDesc};
 use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Most segments a body may have; growth mutations stop there (original).
@@ -133,6 +133,9 @@ pub enum TargetMutation {
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct MutationRules {
     pub sensor_targets: TargetMutation,
+    /// Mutations may add, remove and change torsional springs (a fourth category, beside
+    /// segments, sensors and the body's structure: [`mutate_hinge`]); off in the paper's rules.
+    pub hinges: bool,
 }
 
 /// Random segments the triangle mutation tries before it gives up (original).
@@ -168,10 +171,17 @@ pub enum Mutation {
     FuseDanglingEnds,
     ConnectDanglingEnds,
     AddTriangle,
+    AddHinge,
+    RemoveHinge,
+    HingeAngle,
+    HingeAmplitude,
+    HingePhase,
+    HingeStiffness,
+    HingeSensed,
 }
 
 impl Mutation {
-    /// Every kind, in declaration order.
+    /// Every kind the paper's rules make, in declaration order (the hinges' are [`Mutation::HINGES`]).
     pub const ALL: [Mutation; 20] = [
         Mutation::SegmentLength,
         Mutation::SegmentAmplitude,
@@ -193,6 +203,17 @@ impl Mutation {
         Mutation::FuseDanglingEnds,
         Mutation::ConnectDanglingEnds,
         Mutation::AddTriangle,
+    ];
+
+    /// The kinds that add, remove or change torsional springs ([`MutationRules::hinges`]).
+    pub const HINGES: [Mutation; 7] = [
+        Mutation::AddHinge,
+        Mutation::RemoveHinge,
+        Mutation::HingeAngle,
+        Mutation::HingeAmplitude,
+        Mutation::HingePhase,
+        Mutation::HingeStiffness,
+        Mutation::HingeSensed,
     ];
 
     /// The short snake_case name.
@@ -218,6 +239,13 @@ impl Mutation {
             Mutation::FuseDanglingEnds => "fuse_dangling_ends",
             Mutation::ConnectDanglingEnds => "connect_dangling_ends",
             Mutation::AddTriangle => "add_triangle",
+            Mutation::AddHinge => "add_hinge",
+            Mutation::RemoveHinge => "remove_hinge",
+            Mutation::HingeAngle => "hinge_angle",
+            Mutation::HingeAmplitude => "hinge_amplitude",
+            Mutation::HingePhase => "hinge_phase",
+            Mutation::HingeStiffness => "hinge_stiffness",
+            Mutation::HingeSensed => "hinge_sensed",
         }
     }
 }
@@ -277,12 +305,14 @@ pub fn try_mutate_once_with(
         return None;
     }
     for _ in 0..CATEGORY_ATTEMPTS {
-        let category = rng.random_range(0..3u32);
+        let categories = if rules.hinges { 4 } else { 3 };
+        let category = rng.random_range(0..categories);
         for _ in 0..KIND_ATTEMPTS {
             let picked = attempt(desc, rng, |desc, rng| match category {
                 0 => mutate_segment(desc, rng),
                 1 => mutate_sensor(desc, rules.sensor_targets, rng),
-                _ => mutate_body(desc, rng),
+                2 => mutate_body(desc, rng),
+                _ => mutate_hinge(desc, rng),
             });
             if picked.is_some() {
                 return picked;
@@ -947,6 +977,136 @@ fn add_triangle(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option
     Some(Mutation::AddTriangle)
 }
 
+// ---------------------------------------------------------------------------------------------
+// Torsional springs (only where the scenario's `evolution.torsion` is on)
+
+/// A new hinge's stiffness k_t (torque per radian): a segment of the paper's stiffness 5 and
+/// length 1 resists a sideways move of its end about as much as a hinge of stiffness 5 its
+/// turn; a new hinge starts five times softer, to be made stiffer by mutation.
+pub const HINGE_STIFFNESS: f64 = 1.0;
+/// A new hinge's damping c_t.
+pub const HINGE_DAMPING: f64 = 0.2;
+/// A new or changed hinge's amplitude, degrees: U[0, 45).
+pub const HINGE_AMPLITUDE_RANGE: Range<f64> = 0.0..45.0;
+/// A changed hinge's rest angle moves by U[−30, 30) degrees (kept in [−180, 180]).
+pub const HINGE_ANGLE_STEP: Range<f64> = -30.0..30.0;
+/// A changed hinge's stiffness is multiplied by U[0.5, 2), at most [`HINGE_MAX_STIFFNESS`].
+pub const HINGE_STIFFNESS_FACTOR: Range<f64> = 0.5..2.0;
+/// The stiffest hinge mutation makes.
+pub const HINGE_MAX_STIFFNESS: f64 = 20.0;
+/// A changed hinge's sensor addition, degrees: U[−30, 30).
+pub const HINGE_SENSED_RANGE: Range<f64> = -30.0..30.0;
+
+/// One of three, equally likely: add a hinge at a joint of two segments that has none, remove a
+/// hinge, or change one hinge's rest angle, amplitude, phase, stiffness or sensor addition (a
+/// fifth each). A new hinge's rest angle is the angle its arms make in the body as written (it
+/// starts at rest), its frequency its first arm's, its phase one of [`PHASES`], its amplitude
+/// U[`HINGE_AMPLITUDE_RANGE`].
+fn mutate_hinge(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mutation> {
+    match rng.random_range(0..3u32) {
+        0 => add_hinge(desc, rng),
+        1 => {
+            if desc.hinges.is_empty() {
+                return None;
+            }
+            let k = rng.random_range(0..desc.hinges.len());
+            desc.hinges.remove(k);
+            Some(Mutation::RemoveHinge)
+        }
+        _ => {
+            if desc.hinges.is_empty() {
+                return None;
+            }
+            let k = rng.random_range(0..desc.hinges.len());
+            let h = &mut desc.hinges[k];
+            Some(match rng.random_range(0..5u32) {
+                0 => {
+                    let moved = h.angle_degrees + rng.random_range(HINGE_ANGLE_STEP);
+                    h.angle_degrees = moved.clamp(-180.0, 180.0);
+                    Mutation::HingeAngle
+                }
+                1 => {
+                    h.amplitude_degrees = rng.random_range(HINGE_AMPLITUDE_RANGE);
+                    Mutation::HingeAmplitude
+                }
+                2 => {
+                    h.phase = new_phase(h.phase, rng);
+                    Mutation::HingePhase
+                }
+                3 => {
+                    let stiffer = h.stiffness * rng.random_range(HINGE_STIFFNESS_FACTOR);
+                    h.stiffness = stiffer.min(HINGE_MAX_STIFFNESS);
+                    Mutation::HingeStiffness
+                }
+                _ => {
+                    h.sensed_degrees = rng.random_range(HINGE_SENSED_RANGE);
+                    Mutation::HingeSensed
+                }
+            })
+        }
+    }
+}
+
+/// Adds a hinge at a random joint of two segments that has none (see [`mutate_hinge`]).
+fn add_hinge(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mutation> {
+    let n = desc.points.len();
+    let mut neighbours: Vec<Vec<u16>> = vec![Vec::new(); n];
+    for s in &desc.segments {
+        for (p, q) in [(s.a, s.b), (s.b, s.a)] {
+            let list = &mut neighbours[p as usize];
+            if !list.contains(&q) {
+                list.push(q);
+            }
+        }
+    }
+    let free: Vec<(u16, u16, u16)> = neighbours
+        .iter()
+        .enumerate()
+        .flat_map(|(j, list)| {
+            let j = index(j);
+            list.iter().enumerate().flat_map(move |(x, &a)| {
+                list[x + 1..].iter().map(move |&b| (j, a.min(b), a.max(b)))
+            })
+        })
+        .filter(|&(j, a, b)| {
+            !desc
+                .hinges
+                .iter()
+                .any(|h| h.joint == j && h.a.min(h.b) == a && h.a.max(h.b) == b)
+        })
+        .collect();
+    if free.is_empty() {
+        return None;
+    }
+    let (joint, a, b) = free[rng.random_range(0..free.len())];
+    let at = |i: u16| {
+        let (x, y) = position(desc, i);
+        glam::DVec2::new(x, y)
+    };
+    let angle = crate::dynamics::torsion::angle_between(at(a) - at(joint), at(b) - at(joint));
+    let frequency = desc
+        .segments
+        .iter()
+        .find(|s| (s.a, s.b) == (joint, a) || (s.a, s.b) == (a, joint))
+        .map_or(0.0, |s| s.frequency);
+    let amplitude = rng.random_range(HINGE_AMPLITUDE_RANGE);
+    let phase = PHASES[rng.random_range(0..PHASES.len())];
+    desc.hinges.push(HingeDesc {
+        joint,
+        a,
+        b,
+        angle_degrees: angle.to_degrees().clamp(-180.0, 180.0),
+        amplitude_degrees: amplitude,
+        frequency,
+        phase,
+        stiffness: HINGE_STIFFNESS,
+        damping: HINGE_DAMPING,
+        sensed_degrees: 0.0,
+        mark: None,
+    });
+    Some(Mutation::AddHinge)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -964,7 +1124,11 @@ mod tests {
 
     #[test]
     fn names_are_snake_case_and_distinct() {
-        let mut names: Vec<&str> = Mutation::ALL.iter().map(|m| m.name()).collect();
+        let mut names: Vec<&str> = Mutation::ALL
+            .iter()
+            .chain(&Mutation::HINGES)
+            .map(|m| m.name())
+            .collect();
         assert!(
             names
                 .iter()
@@ -972,7 +1136,7 @@ mod tests {
         );
         names.sort_unstable();
         names.dedup();
-        assert_eq!(names.len(), Mutation::ALL.len());
+        assert_eq!(names.len(), Mutation::ALL.len() + Mutation::HINGES.len());
         assert_eq!(Mutation::SegmentLength.to_string(), "segment_length");
     }
 }

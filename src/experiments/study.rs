@@ -58,6 +58,8 @@ pub struct Winner {
     pub sensor_turn: Option<f64>,
     /// The first step of the run's earliest kept type that turns towards a heart.
     pub first_turn_step: Option<u64>,
+    /// Torsional springs (only a world with `evolution.torsion` makes any).
+    pub hinges: usize,
 }
 
 /// A mean with its 95 % interval (Student's t on n − 1 degrees of freedom), over `n` values.
@@ -264,11 +266,11 @@ pub fn study(
         serde_json::to_string_pretty(&report).map_err(|e| Error::Usage(format!("study: {e}")))?;
     write_atomic(&out.join("study.json"), json.as_bytes())?;
     let mut csv = String::from(
-        "arm,seed,type,name,alive,points,segments,live_sensors,speed,sensor_turn,first_turn_step\n",
+        "arm,seed,type,name,alive,points,segments,live_sensors,speed,sensor_turn,first_turn_step,hinges\n",
     );
     for w in report.arms.iter().flat_map(|a| &a.winners) {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             w.arm,
             w.seed,
             w.r#type,
@@ -279,7 +281,8 @@ pub fn study(
             w.live_sensors,
             w.speed,
             w.sensor_turn.map_or(String::new(), |t| t.to_string()),
-            w.first_turn_step.map_or(String::new(), |s| s.to_string())
+            w.first_turn_step.map_or(String::new(), |s| s.to_string()),
+            w.hinges
         ));
     }
     write_atomic(&out.join("winners.csv"), csv.as_bytes())?;
@@ -376,6 +379,7 @@ fn measure_winners(arm: &str, runs: &Path, entrants: &[Entrant]) -> Result<Vec<W
             speed: crate::sim::measure::solo_motion(body, physics, SPEED_STEPS).speed,
             sensor_turn: crate::sim::measure::sensor_turn(body, physics, TURN_STEPS),
             first_turn_step: first_turn(&run, physics)?,
+            hinges: body.hinges.len(),
         });
     }
     Ok(out)
@@ -444,7 +448,7 @@ impl StudyReport {
             },
         );
         type Pick = fn(&Winner) -> Option<f64>;
-        let measures: [(&str, Pick, usize); 6] = [
+        let measures: [(&str, Pick, usize); 7] = [
             ("final winner's points", |w| Some(w.points as f64), 1),
             ("final winner's segments", |w| Some(w.segments as f64), 1),
             (
@@ -458,6 +462,7 @@ impl StudyReport {
                 2,
             ),
             ("final winner's sensor turn (degrees)", |w| w.sensor_turn, 1),
+            ("final winner's hinges", |w| Some(w.hinges as f64), 1),
             (
                 "first step a kept type turns towards a heart",
                 |w| w.first_turn_step.map(|s| s as f64),

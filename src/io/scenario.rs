@@ -95,6 +95,10 @@ pub struct Evolution {
     /// Only under the lone-ancestor rule.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mating: Option<MatingRule>,
+    /// Torsional springs by mutation ([`crate::evolution::mutation::MutationRules::hinges`]):
+    /// mutations may add, remove and change hinges. Off if absent or false (the paper's world).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub torsion: bool,
 }
 
 /// What a capture does (see [`Evolution::rule`]).
@@ -116,6 +120,7 @@ impl Evolution {
     pub fn mutation_rules(&self) -> MutationRules {
         MutationRules {
             sensor_targets: self.target_mutation.unwrap_or_default(),
+            hinges: self.torsion,
         }
     }
 
@@ -164,6 +169,7 @@ impl Default for Evolution {
             reproduction: ReproductionSettings::default(),
             energy: None,
             mating: None,
+            torsion: false,
         }
     }
 }
@@ -265,6 +271,16 @@ impl Scenario {
                 path,
                 None,
                 "`evolution.mating` works under the lone-ancestor rule only (a contest or tournament copies its winners unmutated): leave out `mating` or `rule`",
+            ));
+        }
+        if let Some(e) = &scenario.evolution
+            && e.torsion
+            && e.rule != Rule::LoneAncestor
+        {
+            return Err(Error::input(
+                path,
+                None,
+                "`evolution.torsion` works under the lone-ancestor rule only (a contest or tournament copies its winners unmutated, so no hinge is ever added): leave out `torsion` or `rule` (creatures with hinges in their files need no setting)",
             ));
         }
         if scenario.population.is_empty() {
