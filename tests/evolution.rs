@@ -999,7 +999,10 @@ fn the_preset_chooses_what_a_target_mutation_does() {
             .world()
             .resource::<MutationRules>()
     };
-    let rule = |t| MutationRules { sensor_targets: t };
+    let rule = |t| MutationRules {
+        sensor_targets: t,
+        hinges: false,
+    };
     assert_eq!(rules("Paper", ""), rule(TargetMutation::Switch));
     assert_eq!(rules("Original", ""), rule(TargetMutation::Add));
     assert_eq!(

@@ -13,8 +13,9 @@ use sticky_feet::body::{MoreTargets, SensedPart, SensorTarget};
 use sticky_feet::evolution::mutation::{
     AMPLITUDE_RANGE, AMPLITUDE_STRENGTH_RANGE, ANCESTOR_SENSOR, FREQUENCY_RANGE, FRICTION_RANGE,
     FRICTION_STRENGTH_RANGE, LENGTH_RANGE, MAX_SEGMENTS, MUTATE_AGAIN, MUTATION_PROBABILITY,
-    Mutation, PHASES, SENSOR_ANGLE_RANGE, SENSOR_DISTANCE_RANGE, SENSOR_RADIUS_RANGE, mutate_child,
-    mutate_once, try_mutate_once, within_ranges,
+    Mutation, MutationRules, PHASES, SENSOR_ANGLE_RANGE, SENSOR_DISTANCE_RANGE,
+    SENSOR_RADIUS_RANGE, mutate_child, mutate_once, try_mutate_once, try_mutate_once_with,
+    within_ranges,
 };
 
 /// Seeds per starting creature; two creatures × 500 seeds × 100 generations = 100,000 mutations.
@@ -42,8 +43,14 @@ struct Tally {
     mutations: usize,
 }
 
-/// Grows `SEEDS` lineages of `GENERATIONS` mutations each from `start`, checking every step.
+/// Grows `SEEDS` lineages of `GENERATIONS` mutations each from `start` under the paper's rules,
+/// checking every step.
 fn grow_lineages(start: &CreatureDesc, seed_base: u64) -> Tally {
+    grow_lineages_under(start, seed_base, MutationRules::default())
+}
+
+/// As [`grow_lineages`], under `rules`.
+fn grow_lineages_under(start: &CreatureDesc, seed_base: u64, rules: MutationRules) -> Tally {
     let mut tally = Tally::default();
     // Every lineage's last body is spawned (in a world large enough that they need not crowd)
     // and stepped, and must read back as the body it was spawned from.
@@ -59,7 +66,7 @@ fn grow_lineages(start: &CreatureDesc, seed_base: u64) -> Tally {
         let mut desc = start.clone();
         for generation in 0..GENERATIONS {
             let before = desc.clone();
-            let m = mutate_once(&mut desc, &mut rng);
+            let m = try_mutate_once_with(&mut desc, rules, &mut rng).expect("a mutation");
             check(&before, &desc, m)
                 .unwrap_or_else(|e| panic!("seed {seed}, generation {generation}, {m}: {e}\nbefore: {before:?}\nafter: {desc:?}"));
             *tally.kinds.entry(m).or_default() += 1;
@@ -87,6 +94,10 @@ fn grow_lineages(start: &CreatureDesc, seed_base: u64) -> Tally {
             "seed {seed}: segments read back differ"
         );
         assert_eq!((back.heart, back.mouth), (desc.heart, desc.mouth));
+        assert_eq!(
+            back.hinges, desc.hinges,
+            "seed {seed}: hinges read back differ"
+        );
         spawned.push(e);
     }
     world.step(50);
@@ -364,6 +375,32 @@ fn check(before: &CreatureDesc, after: &CreatureDesc, m: Mutation) -> Result<(),
                 || format!("sides {} and {}", s1.length, s2.length),
             )?;
         }
+        // The torsion rules' kinds (tests/torsion.rs grows lineages with them).
+        AddHinge => {
+            ensure(
+                after.hinges.len() == before.hinges.len() + 1
+                    && after.segments == before.segments
+                    && after.points == before.points,
+                || "not one hinge more, the rest the same".into(),
+            )?;
+        }
+        RemoveHinge => {
+            ensure(after.hinges.len() + 1 == before.hinges.len(), || {
+                "not one hinge fewer".into()
+            })?;
+        }
+        HingeAngle | HingeAmplitude | HingePhase | HingeStiffness | HingeSensed => {
+            let changed = before
+                .hinges
+                .iter()
+                .zip(&after.hinges)
+                .filter(|(a, b)| a != b)
+                .count();
+            ensure(
+                after.hinges.len() == before.hinges.len() && changed == 1,
+                || format!("{changed} hinges changed"),
+            )?;
+        }
     }
     Ok(())
 }
@@ -404,6 +441,21 @@ fn ancestor_lineages_stay_valid_and_use_every_kind() {
         "lineages should reach the segment limit"
     );
     eprintln!("ancestor: {:?}", tally.kinds);
+}
+
+#[test]
+fn torsion_lineages_stay_valid_and_use_every_kind_the_hinges_too() {
+    let rules = MutationRules {
+        hinges: true,
+        ..MutationRules::default()
+    };
+    let tally = grow_lineages_under(&creature("ancestor"), 2_000_000, rules);
+    assert_every_kind(&tally, "ancestor under the torsion rules");
+    let missing: Vec<Mutation> = Mutation::HINGES
+        .into_iter()
+        .filter(|m| !tally.kinds.contains_key(m))
+        .collect();
+    assert!(missing.is_empty(), "never saw {missing:?}");
 }
 
 #[test]
@@ -608,7 +660,10 @@ fn a_target_mutation_switches_under_the_paper_and_adds_under_the_original() {
         strength: 0.1,
         ..ANCESTOR_SENSOR
     });
-    let rules = |t| MutationRules { sensor_targets: t };
+    let rules = |t| MutationRules {
+        sensor_targets: t,
+        hinges: false,
+    };
     // The first seed whose first mutation gives segment 0 the friction term.
     let mutate =
         |d: &mut CreatureDesc, rule, seed| try_mutate_once_with(d, rules(rule), &mut rng(seed));
