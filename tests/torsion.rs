@@ -634,3 +634,36 @@ fn the_torsion_world_evolves_hinges_and_a_contest_refuses_the_setting() {
     lone.step(20_000);
     assert_eq!(paper.state_hash(), lone.state_hash());
 }
+
+#[test]
+fn the_stiffest_hinge_mutation_makes_holds_under_the_original_step() {
+    use sticky_feet::evolution::mutation::{HINGE_DAMPING_RATIO, HINGE_MAX_STIFFNESS};
+    // The paper's physics (modified Euler, dt 0.1), arms at the shortest rest length a body can
+    // reach (0.3), the stiffest hinge with its damping: the run stays whole. Undamped, it runs
+    // away.
+    for (damping, holds) in [
+        (HINGE_MAX_STIFFNESS * HINGE_DAMPING_RATIO, true),
+        (0.0, false),
+    ] {
+        let mut desc = vee(90.0, 45.0, HINGE_MAX_STIFFNESS, damping, 5.0);
+        desc.points[1].x = 0.3;
+        desc.points[2].y = 0.3;
+        for s in &mut desc.segments {
+            s.length = 0.3;
+            s.damping = None;
+        }
+        let (mut sim, e) = world_of(&desc, Physics::default());
+        kick(
+            &mut sim,
+            e,
+            &[DVec2::ZERO, DVec2::new(0.0, 0.2), DVec2::new(0.2, 0.0)],
+        );
+        sim.step(20_000);
+        assert_eq!(
+            sim.instability().is_none(),
+            holds,
+            "damping {damping}: {:?}",
+            sim.instability()
+        );
+    }
+}

@@ -981,19 +981,27 @@ fn add_triangle(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option
 // Torsional springs (only where the scenario's `evolution.torsion` is on)
 
 /// A new hinge's stiffness k_t (torque per radian): a segment of the paper's stiffness 5 and
-/// length 1 resists a sideways move of its end about as much as a hinge of stiffness 5 its
-/// turn; a new hinge starts five times softer, to be made stiffer by mutation.
+/// length 1 resists a stretch of its end about as much as a hinge of stiffness 5 a sideways
+/// move of it; a new hinge starts five times softer, to be made stiffer by mutation.
 pub const HINGE_STIFFNESS: f64 = 1.0;
-/// A new hinge's damping c_t.
-pub const HINGE_DAMPING: f64 = 0.2;
+/// A hinge's damping per unit of its stiffness, c_t / k_t, kept by every mutation: the paper's
+/// segments' k_d / k_s. With arms of length ℓ a hinge vibrates at ω² ≈ 4 k_t / (m ℓ²) and
+/// damps at λ ≈ 4 c_t / (m ℓ²) (plus the base damping). Modified Euler (the original's step)
+/// gains energy on a vibration unless λ ≥ dt·ω²/2, which this ratio gives at dt ≤ 0.2; and its
+/// explicit damping needs dt·λ < 2, which holds while dt·ω < 1.4.
+pub const HINGE_DAMPING_RATIO: f64 = 0.1;
 /// A new or changed hinge's amplitude, degrees: U[0, 45).
 pub const HINGE_AMPLITUDE_RANGE: Range<f64> = 0.0..45.0;
 /// A changed hinge's rest angle moves by U[−30, 30) degrees (kept in [−180, 180]).
 pub const HINGE_ANGLE_STEP: Range<f64> = -30.0..30.0;
-/// A changed hinge's stiffness is multiplied by U[0.5, 2), at most [`HINGE_MAX_STIFFNESS`].
+/// A changed hinge's stiffness is multiplied by U[0.5, 2), at most [`HINGE_MAX_STIFFNESS`], its
+/// damping with it ([`HINGE_DAMPING_RATIO`]).
 pub const HINGE_STIFFNESS_FACTOR: Range<f64> = 0.5..2.0;
-/// The stiffest hinge mutation makes.
-pub const HINGE_MAX_STIFFNESS: f64 = 20.0;
+/// The stiffest hinge mutation makes: on the shortest arms a body can have (a segment of the
+/// shortest length, 0.5, at its largest swing, 0.3) its dt·ω at the original's dt = 0.1 is
+/// about 0.9 and its dt·λ about 0.9, within modified Euler's limits (and the guard's bound,
+/// which is larger, within 2).
+pub const HINGE_MAX_STIFFNESS: f64 = 2.0;
 /// A changed hinge's sensor addition, degrees: U[−30, 30).
 pub const HINGE_SENSED_RANGE: Range<f64> = -30.0..30.0;
 
@@ -1036,6 +1044,7 @@ fn mutate_hinge(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option
                 3 => {
                     let stiffer = h.stiffness * rng.random_range(HINGE_STIFFNESS_FACTOR);
                     h.stiffness = stiffer.min(HINGE_MAX_STIFFNESS);
+                    h.damping = h.stiffness * HINGE_DAMPING_RATIO;
                     Mutation::HingeStiffness
                 }
                 _ => {
@@ -1100,7 +1109,7 @@ fn add_hinge(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mu
         frequency,
         phase,
         stiffness: HINGE_STIFFNESS,
-        damping: HINGE_DAMPING,
+        damping: HINGE_STIFFNESS * HINGE_DAMPING_RATIO,
         sensed_degrees: 0.0,
         mark: None,
     });

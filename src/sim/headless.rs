@@ -483,8 +483,8 @@ impl Simulation {
     }
 
     /// A 64-bit FNV-1a hash of the whole simulated state: step, and for every creature in id
-    /// order its id, type, and every point's position, velocity and friction bits, and every
-    /// segment's parameters. Equal states give equal hashes on every platform.
+    /// order its id, type, and every point's position, velocity and friction bits, every
+    /// segment's parameters and every hinge's. Equal states give equal hashes on every platform.
     pub fn state_hash(&mut self) -> u64 {
         let mut h = Fnv::new();
         h.u64(self.steps_done());
@@ -522,6 +522,24 @@ impl Simulation {
                     ] {
                         h.u64(v.to_bits());
                     }
+                }
+            }
+            // Only a body with torsional springs has them: every other body's hash is as before.
+            for hinge in world
+                .get::<crate::body::hinge::Hinges>(e)
+                .map_or(&[][..], |h| &h.0)
+            {
+                h.u64(hinge.joint as u64 | (hinge.a as u64) << 16 | (hinge.b as u64) << 32);
+                for v in [
+                    hinge.angle,
+                    hinge.amplitude,
+                    hinge.frequency,
+                    hinge.phase,
+                    hinge.stiffness,
+                    hinge.damping,
+                    hinge.sensed,
+                ] {
+                    h.u64(v.to_bits());
                 }
             }
         }

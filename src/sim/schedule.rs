@@ -8,7 +8,7 @@
 //!
 //! | set | filled by | reads | writes |
 //! |---|---|---|---|
-//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::plugin::BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::plugin::OscillationPlugin`], [`crate::dynamics::plugin::FrictionPlugin`] and [`crate::dynamics::plugin::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs` | `Points`, `Frictions`, `Springs`, `Oscillation`, `GuardMemo`, `OrganPaths`, `Travel`; `PartsMoved`, `Instability` |
+//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::plugin::BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::plugin::OscillationPlugin`], [`crate::dynamics::plugin::FrictionPlugin`] and [`crate::dynamics::plugin::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs`, `Hinges` | `Points`, `Frictions`, `Springs`, `Oscillation`, `GuardMemo`, `OrganPaths`, `Travel`, `Hinges`; `PartsMoved`, `Instability` |
 //! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::plugin::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
 //! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::plugin::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
 //! | [`StickyFeetSystems::Capture`] | [`crate::evolution::plugin::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
