@@ -173,3 +173,26 @@ fn unstable_runs_are_drawn_at_their_steps_cost() {
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(marks.iter().all(|m| m.1 > top && m.0.is_finite()));
 }
+
+#[test]
+fn driven_hinges_keep_each_methods_order() {
+    // Hinges enter every force evaluation at its own time: a method that took a hinge's rest
+    // angle at the wrong time would fall to first order.
+    let r = report(&["hinged"]);
+    let order = |i: &str| {
+        r.orders
+            .iter()
+            .find(|o| o.integrator == i)
+            .and_then(|o| o.fitted)
+            .unwrap_or_else(|| panic!("no order for {i}"))
+    };
+    for (integrator, nominal) in [
+        ("SemiImplicitEuler", 1.0),
+        ("VelocityVerlet", 2.0),
+        ("SplitExactDamping", 2.0),
+        ("RungeKutta4", 4.0),
+    ] {
+        let got = order(integrator);
+        assert!((got - nominal).abs() < 0.3, "{integrator}: order {got}");
+    }
+}

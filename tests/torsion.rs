@@ -151,7 +151,7 @@ fn forces_sum_to_zero_have_no_torque_and_are_minus_the_energy_gradient() {
         DVec2::new(0.2, 0.4),
     ];
     let mut force = [DVec2::ZERO; 3];
-    add_hinge_forces(&torus, time, 0.0, 3, |i| x[i], |i| v[i], &mut force);
+    add_hinge_forces(&torus, time, 0.0, 3, |i| x[i], |i| v[i], true, &mut force);
     let total: DVec2 = force.iter().copied().sum();
     let torque: f64 = x.iter().zip(&force).map(|(x, f)| x.perp_dot(*f)).sum();
     assert!(force[1].length() > 0.1, "{force:?}");
@@ -167,7 +167,16 @@ fn forces_sum_to_zero_have_no_torque_and_are_minus_the_energy_gradient() {
         dt: 0.01,
     };
     let mut force = [DVec2::ZERO; 3];
-    add_hinge_forces(&torus, time, 0.0, 3, |i| x[i], |_| DVec2::ZERO, &mut force);
+    add_hinge_forces(
+        &torus,
+        time,
+        0.0,
+        3,
+        |i| x[i],
+        |_| DVec2::ZERO,
+        true,
+        &mut force,
+    );
     let h = 1e-6;
     for i in 0..3 {
         for axis in [DVec2::X, DVec2::Y] {
@@ -664,6 +673,37 @@ fn the_stiffest_hinge_mutation_makes_holds_under_the_original_step() {
             holds,
             "damping {damping}: {:?}",
             sim.instability()
+        );
+    }
+}
+
+#[test]
+fn a_firing_sensor_on_the_first_arm_adds_to_the_amplitude() {
+    let mut desc = vee(90.0, 10.0, 1.0, 0.1, 5.0);
+    desc.hinges[0].sensed_degrees = 20.0;
+    let (mut sim, e) = world_of(&desc, frictionless(Integrator::VelocityVerlet));
+    sim.step(1);
+    let amplitude = |sim: &Simulation| sim.world().get::<Hinges>(e).expect("hinges").0[0].amplitude;
+    assert!((amplitude(&sim) - 10f64.to_radians()).abs() < 1e-15);
+    // Arm a is segment 0 (joint 0 to point 1); a reading of 1 there adds 20 degrees, one on the
+    // other arm nothing.
+    for (segment, reading, expected) in [
+        (0, 1.0, 30.0),
+        (1, 1.0, 10.0),
+        (0, 2.0, 50.0),
+        (0, 0.0, 10.0),
+    ] {
+        let mut readings = sim
+            .world_mut()
+            .get_mut::<SensorReadings>(e)
+            .expect("readings");
+        readings.0.iter_mut().for_each(|r| *r = 0.0);
+        readings.0[segment] = reading;
+        sim.step(1);
+        let got = amplitude(&sim).to_degrees();
+        assert!(
+            (got - expected).abs() < 1e-9,
+            "segment {segment} reading {reading}: {got}"
         );
     }
 }

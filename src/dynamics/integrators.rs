@@ -34,7 +34,7 @@ use crate::body::{PointState, Spring};
 use crate::dynamics::integration::{advance, spring_force};
 use crate::dynamics::oscillation::{Oscillator, Swing};
 use crate::dynamics::stability::{Fault, substeps_needed};
-use crate::dynamics::torsion::{HingeTime, add_hinge_forces};
+use crate::dynamics::torsion::{HingeTime, add_hinge_forces, damp_hinges};
 
 /// Reusable buffers for one thread's bodies (kept from step to step, so steady-state steps do
 /// not allocate).
@@ -401,6 +401,7 @@ fn euler_step(
             n,
             |i| points[i].position,
             |i| points[i].velocity,
+            true,
             force,
         );
     }
@@ -422,7 +423,8 @@ fn euler_step(
 }
 
 /// Spring forces (with spring damping when `damped`) at positions `x`, velocities `v` and rest
-/// lengths `rest`, and the hinges' forces (damping always included) at τ = `tau`, into `force`.
+/// lengths `rest`, and the hinges' forces (their damping too when `damped`) at τ = `tau`, into
+/// `force`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn spring_forces(
@@ -454,7 +456,7 @@ fn spring_forces(
         force[b] -= f;
     }
     if !hinges.hinges.is_empty() {
-        add_hinge_forces(torus, hinges, tau, n, |i| x[i], |i| v[i], force);
+        add_hinge_forces(torus, hinges, tau, n, |i| x[i], |i| v[i], damped, force);
     }
 }
 
@@ -724,7 +726,7 @@ fn damp_segment(
 
 /// The symmetric splitting over (from, to): point damping and segment damping (forward) for
 /// half the substep, a Verlet step of the springs, segment damping (backward) and point damping
-/// for the other half. A hinge's damping is not split off: it acts in the kicks with its spring.
+/// for the other half; hinges' damping is split off with the segments' ([`damp_hinges`]).
 #[allow(clippy::too_many_arguments)]
 fn split_substep(
     physics: &Physics,
@@ -777,6 +779,10 @@ fn split_substep(
     for (s, &decay) in segments.iter().zip(segment_decay.iter()) {
         damp_segment(torus, s, decay, points, x, v);
     }
+    let mass = |i: usize| points[i].mass;
+    if !hinges.hinges.is_empty() {
+        damp_hinges(torus, hinges.hinges, mass, x, v, 0.5 * h, false);
+    }
     rest_lengths(clocks, When::Start, rest);
     *evaluations += 1;
     spring_forces(torus, segments, hinges, from, x, v, rest, false, force);
@@ -789,6 +795,9 @@ fn split_substep(
     spring_forces(torus, segments, hinges, to, x, v, rest, false, force);
     for i in 0..n {
         v[i] += force[i] * (0.5 * h / points[i].mass);
+    }
+    if !hinges.hinges.is_empty() {
+        damp_hinges(torus, hinges.hinges, mass, x, v, 0.5 * h, true);
     }
     for (s, &decay) in segments.iter().zip(segment_decay.iter()).rev() {
         damp_segment(torus, s, decay, points, x, v);

@@ -89,7 +89,9 @@ pub fn angle_between(u: DVec2, w: DVec2) -> f64 {
 }
 
 /// Adds every hinge's forces at τ after the start of the step, at positions `x(i)` and
-/// velocities `v(i)` of the body's `n` points, into `force`.
+/// velocities `v(i)` of the body's `n` points, into `force` (the damping's only when `damped`:
+/// the splitting integrates it exactly instead, [`damp_hinges`]).
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn add_hinge_forces(
     torus: &Torus,
@@ -98,6 +100,7 @@ pub fn add_hinge_forces(
     n: usize,
     x: impl Fn(usize) -> DVec2,
     v: impl Fn(usize) -> DVec2,
+    damped: bool,
     force: &mut [DVec2],
 ) {
     for h in time.hinges {
@@ -113,7 +116,7 @@ pub fn add_hinge_forces(
         let (j, a, b) = (h.joint as usize, h.a as usize, h.b as usize);
         let deviation = wrap_angle(angle_between(u, w) - rest_angle(h, time.step, time.dt, tau));
         let mut torque = -h.stiffness * deviation;
-        if h.damping != 0.0 {
+        if damped && h.damping != 0.0 {
             let vj = v(j);
             let rate = g_a.dot(v(a) - vj) + g_b.dot(v(b) - vj);
             torque -= h.damping * rate;
@@ -122,6 +125,53 @@ pub fn add_hinge_forces(
         force[a] += f_a;
         force[b] += f_b;
         force[j] -= f_a + f_b;
+    }
+}
+
+/// The exact flow of each hinge's damping over `h` with its arms fixed (the splitting's, as
+/// for a segment's damping): the angle's rate r = Σ g_i · v_i decays as exp(−c_t s h) with
+/// s = Σ |g_i|² / m_i, each point's velocity changing by −g_i / m_i times what r lost over s.
+/// Momentum is kept (Σ g_i = 0), and angular momentum (the g_i turn nothing). In file order,
+/// or backward when `backward` (so that a forward and a backward pass make a symmetric step).
+pub fn damp_hinges(
+    torus: &Torus,
+    hinges: &[Hinge],
+    mass: impl Fn(usize) -> f64,
+    x: &[DVec2],
+    v: &mut [DVec2],
+    h: f64,
+    backward: bool,
+) {
+    let n = x.len();
+    let damp = |hinge: &Hinge, v: &mut [DVec2]| {
+        if hinge.damping == 0.0 {
+            return;
+        }
+        let at = |i: usize| x[i];
+        let Some((u, w)) = arms(torus, hinge, &at, n) else {
+            return;
+        };
+        let (uu, ww) = (u.length_squared(), w.length_squared());
+        if uu == 0.0 || ww == 0.0 {
+            return;
+        }
+        let (j, a, b) = (hinge.joint as usize, hinge.a as usize, hinge.b as usize);
+        let g_a = -u.perp() / uu;
+        let g_b = w.perp() / ww;
+        let g_j = -(g_a + g_b);
+        let s = g_a.length_squared() / mass(a)
+            + g_b.length_squared() / mass(b)
+            + g_j.length_squared() / mass(j);
+        let rate = g_a.dot(v[a]) + g_b.dot(v[b]) + g_j.dot(v[j]);
+        let share = rate * (1.0 - (-hinge.damping * s * h).exp()) / s;
+        v[a] -= g_a * (share / mass(a));
+        v[b] -= g_b * (share / mass(b));
+        v[j] -= g_j * (share / mass(j));
+    };
+    if backward {
+        hinges.iter().rev().for_each(|hinge| damp(hinge, v));
+    } else {
+        hinges.iter().for_each(|hinge| damp(hinge, v));
     }
 }
 

@@ -82,7 +82,7 @@ impl Default for AccuracyOptions {
 }
 
 /// The problems' names, in report order.
-pub const PROBLEMS: [&str; 4] = ["ancestor", "evolved", "smooth", "undamped"];
+pub const PROBLEMS: [&str; 5] = ["ancestor", "evolved", "smooth", "undamped", "hinged"];
 
 /// One body and its physics.
 #[derive(Debug, Clone)]
@@ -182,9 +182,63 @@ impl Problem {
                     conservative: true,
                 }
             }
+            "hinged" => Problem {
+                name: "hinged",
+                about: "the smooth problem with a driven torsional spring at each of four joints",
+                desc: hinged(bundled("evolved")),
+                physics: Physics {
+                    friction: 0.0,
+                    ..original
+                },
+                kicks: Vec::new(),
+                smooth: true,
+                conservative: false,
+            },
             _ => return None,
         })
     }
+}
+
+/// `desc` with a hinge at each of its first four joints of two segments: at rest as written,
+/// swinging ±20° at its first arm's frequency, stiffness 1 and damping 0.1.
+fn hinged(mut desc: CreatureDesc) -> CreatureDesc {
+    let at = |i: u16| {
+        let p = &desc.points[i as usize];
+        DVec2::new(p.x, p.y)
+    };
+    let mut hinges = Vec::new();
+    for joint in 0..desc.points.len() as u16 {
+        let arms: Vec<&crate::body::creature::SegmentDesc> = desc
+            .segments
+            .iter()
+            .filter(|s| s.a == joint || s.b == joint)
+            .collect();
+        if let [first, second, ..] = arms[..] {
+            let other =
+                |s: &crate::body::creature::SegmentDesc| if s.a == joint { s.b } else { s.a };
+            let (a, b) = (other(first), other(second));
+            let angle =
+                crate::dynamics::torsion::angle_between(at(a) - at(joint), at(b) - at(joint));
+            hinges.push(crate::body::creature::HingeDesc {
+                joint,
+                a,
+                b,
+                angle_degrees: angle.to_degrees(),
+                amplitude_degrees: 20.0,
+                frequency: first.frequency,
+                phase: 0.25,
+                stiffness: 1.0,
+                damping: 0.1,
+                sensed_degrees: 0.0,
+                mark: None,
+            });
+        }
+        if hinges.len() == 4 {
+            break;
+        }
+    }
+    desc.hinges = hinges;
+    desc
 }
 
 impl Problem {
@@ -206,6 +260,7 @@ pub struct Body {
     pub segments: Vec<Spring>,
     pub swings: Vec<Swing>,
     pub oscillators: Vec<Oscillator>,
+    pub hinges: Vec<crate::body::hinge::Hinge>,
 }
 
 /// The world the problems run in: large enough that a body never wraps.
@@ -241,12 +296,16 @@ impl Body {
                 oscillators.push(Oscillator::UNSET);
             }
         }
+        let hinges = world
+            .get::<crate::body::hinge::Hinges>(e)
+            .map_or_else(Vec::new, |h| h.0.clone());
         Body {
             points,
             frictions,
             segments,
             swings,
             oscillators,
+            hinges,
         }
     }
 
@@ -329,7 +388,7 @@ pub fn simulate(body: &Body, physics: &Physics, horizon: f64) -> Trajectory {
             &mut body.points,
             &body.frictions,
             &body.segments,
-            &[],
+            &body.hinges,
             (&body.swings, &body.oscillators),
             &mut scratch,
         );
