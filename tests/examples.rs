@@ -39,6 +39,11 @@ const SCALED: &[(&str, &str)] = &[
         "study scenarios/study_paper.ron scenarios/study_mating.ron --out runs/study-mating",
         "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
     ),
+    // the README's study of torsional springs: the same size
+    (
+        "study scenarios/study_paper.ron scenarios/study_torsion.ron --out runs/study-torsion",
+        "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
+    ),
 ];
 
 /// A scratch folder holding links to what the examples read.
