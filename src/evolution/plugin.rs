@@ -9,6 +9,7 @@
 //! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged in the clock set |
 //! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
 //! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
+//! | [`TorsionPlugin`] (a scenario's `evolution.torsion`) | (none: [`reproduce`]'s mutations read [`MutationRules`]) | hinge mutations switched on in [`MutationRules`] |
 //! | [`MatingPlugin`] (a scenario's `evolution.mating`) | (none: [`reproduce`] calls its [`Breeder`]) | [`SexualBreeder`] as the [`Breeder`]; [`MatingRule`], [`MatingCounters`] |
 //! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`], [`EnergyLog`] |
 
@@ -29,6 +30,7 @@ use crate::evolution::grid::{
     rebuild_grids,
 };
 use crate::evolution::mating::{MatingCounters, MatingRule, SexualBreeder};
+use crate::evolution::mutation::MutationRules;
 use crate::evolution::reproduction::{
     Birth, Breeder, EventLog, EvolutionCounters, ReproductionSettings, reproduce,
     update_birth_messages,
@@ -165,6 +167,20 @@ impl Plugin for EnergyPlugin {
                 regrow.in_set(EnergySystems::Regrowth),
             ),
         );
+    }
+}
+
+/// Torsion mutations ([`MutationRules::hinges`]): switches them on
+/// in [`MutationRules`], so that the lone-ancestor rule's mutations may add, remove and change
+/// torsional springs. It adds no system: the springs' physics is the body pass's, for any body
+/// that has them ([`crate::body::hinge`]).
+pub struct TorsionPlugin;
+
+impl Plugin for TorsionPlugin {
+    fn build(&self, app: &mut App) {
+        app.world_mut()
+            .get_resource_or_init::<MutationRules>()
+            .hinges = true;
     }
 }
 

@@ -118,9 +118,11 @@ impl Evolution {
 
     /// The mutation rules in force (the paper's unless set).
     pub fn mutation_rules(&self) -> MutationRules {
+        // Hinge mutations are switched on by the torsion plugin
+        // (`crate::evolution::plugin::TorsionPlugin`), added for `torsion`.
         MutationRules {
             sensor_targets: self.target_mutation.unwrap_or_default(),
-            hinges: self.torsion,
+            hinges: false,
         }
     }
 

@@ -214,6 +214,9 @@ impl Simulation {
         {
             plugins = plugins.add(crate::evolution::plugin::MatingPlugin(rule));
         }
+        if stages.reproduction && evolution.rule == Rule::LoneAncestor && evolution.torsion {
+            plugins = plugins.add(crate::evolution::plugin::TorsionPlugin);
+        }
         app.add_plugins(plugins);
         app.finish();
         app.cleanup();
