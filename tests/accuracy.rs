@@ -11,6 +11,15 @@ fn report(problems: &[&str]) -> Report {
     study(&options, |_| {}).expect("the study runs")
 }
 
+/// The order fitted for `integrator` in `r`.
+fn fitted_order(r: &Report, integrator: &str) -> f64 {
+    r.orders
+        .iter()
+        .find(|o| o.integrator == integrator)
+        .and_then(|o| o.fitted)
+        .unwrap_or_else(|| panic!("no order for {integrator}"))
+}
+
 fn row<'a>(r: &'a Report, problem: &str, integrator: &str, dt: f64) -> &'a Row {
     r.rows
         .iter()
@@ -102,13 +111,7 @@ fn a_run_whose_energy_blows_up_is_unstable_where_energy_is_conserved() {
 #[test]
 fn off_its_rest_shape_the_undamped_body_shows_each_methods_order() {
     let r = report(&["undamped"]);
-    let order = |i: &str| {
-        r.orders
-            .iter()
-            .find(|o| o.integrator == i)
-            .and_then(|o| o.fitted)
-            .unwrap_or_else(|| panic!("no order for {i}"))
-    };
+    let order = |i: &str| fitted_order(&r, i);
     // From its rest shape, semi-implicit Euler's error matched velocity Verlet's to four digits
     // (a fitted 1.90); now each has its own order.
     assert!(
@@ -179,13 +182,7 @@ fn driven_hinges_keep_each_methods_order() {
     // Hinges enter every force evaluation at its own time: a method that took a hinge's rest
     // angle at the wrong time would fall to first order.
     let r = report(&["hinged"]);
-    let order = |i: &str| {
-        r.orders
-            .iter()
-            .find(|o| o.integrator == i)
-            .and_then(|o| o.fitted)
-            .unwrap_or_else(|| panic!("no order for {i}"))
-    };
+    let order = |i: &str| fitted_order(&r, i);
     for (integrator, nominal) in [
         ("SemiImplicitEuler", 1.0),
         ("VelocityVerlet", 2.0),

@@ -67,7 +67,14 @@ fn display() -> Option<Display> {
     let _picking = PICKING.lock().unwrap_or_else(|e| e.into_inner());
     for n in 60..99 {
         let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
-        if lock.exists() {
+        // A lock whose server is gone (a machine used before) does not hold the number: Xvfb
+        // takes such a number over itself.
+        let held = std::fs::read_to_string(&lock).is_ok_and(|pid| {
+            pid.trim()
+                .parse::<u32>()
+                .is_ok_and(|pid| Path::new(&format!("/proc/{pid}")).exists())
+        });
+        if held || (lock.exists() && std::fs::read_to_string(&lock).is_err()) {
             continue;
         }
         let child = Command::new("Xvfb")
