@@ -344,8 +344,7 @@ impl CreatureDesc {
         let ends = self.segment_ends();
         for (k, h) in self.hinges.iter().enumerate() {
             h.check(k, n, &ends)?;
-            let key = |h: &HingeDesc| (h.joint, h.a.min(h.b), h.a.max(h.b));
-            if let Some(i) = self.hinges[..k].iter().position(|o| key(o) == key(h)) {
+            if let Some(i) = self.hinges[..k].iter().position(|o| o.key() == h.key()) {
                 return Err(format!(
                     "hinges[{k}] joins the same joint and arms as hinges[{i}] (joint {}, points {} and {}): give each joint's pair of arms one hinge",
                     h.joint, h.a, h.b
@@ -353,6 +352,16 @@ impl CreatureDesc {
             }
         }
         Ok(())
+    }
+
+    /// The angle from the arm `joint`→`a` to the arm `joint`→`b` as the points are written,
+    /// degrees anticlockwise in (−180, 180] (a hinge there is at rest).
+    pub fn angle_degrees_at(&self, joint: u16, a: u16, b: u16) -> f64 {
+        let at = |i: u16| {
+            let p = &self.points[i as usize];
+            glam::DVec2::new(p.x, p.y)
+        };
+        crate::body::hinge::angle_between(at(a) - at(joint), at(b) - at(joint)).to_degrees()
     }
 
     /// Each segment's end points, in file order.

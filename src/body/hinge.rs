@@ -89,6 +89,20 @@ pub struct Hinge {
 #[derive(bevy_ecs::component::Component, Debug, Clone, Default, PartialEq)]
 pub struct Hinges(pub Vec<Hinge>);
 
+impl Hinges {
+    /// The hinges of a body that may carry none (`None`: an empty list).
+    #[inline]
+    pub fn of(hinges: Option<&Hinges>) -> &[Hinge] {
+        hinges.map_or(&[], |h| &h.0)
+    }
+}
+
+/// The angle from `u` to `w`, anticlockwise, in (−π, π].
+#[inline]
+pub fn angle_between(u: glam::DVec2, w: glam::DVec2) -> f64 {
+    libm::atan2(u.perp_dot(w), u.dot(w))
+}
+
 /// The segment joining `p` and `q` (either way round), the first in file order.
 pub fn segment_between(segments: &[(u16, u16)], p: u16, q: u16) -> Option<u16> {
     segments
@@ -103,15 +117,17 @@ impl Hinge {
     #[inline]
     pub fn follow(&mut self, readings: &crate::body::SensorReadings) {
         let reading = readings.0.get(self.arm_a as usize).copied().unwrap_or(0.0);
-        self.amplitude = if reading == 0.0 {
-            self.base_amplitude
-        } else {
-            self.base_amplitude + self.sensed * reading
-        };
+        self.amplitude = self.base_amplitude + self.sensed * reading;
     }
 }
 
 impl HingeDesc {
+    /// Its joint and its pair of arms, the pair in either order: two hinges of one body may not
+    /// share it.
+    pub fn key(&self) -> (u16, u16, u16) {
+        (self.joint, self.a.min(self.b), self.a.max(self.b))
+    }
+
     /// The physics' hinge, its arms found among `segments` (end pairs by segment index); `None`
     /// if an arm is missing (which [`HingeDesc::check`] refuses).
     pub fn to_hinge(&self, segments: &[(u16, u16)]) -> Option<Hinge> {
@@ -190,13 +206,5 @@ impl HingeDesc {
             ));
         }
         Ok(())
-    }
-
-    /// Whether two hinges are the same but for their historical marks.
-    pub fn same_as(&self, other: &HingeDesc) -> bool {
-        HingeDesc {
-            mark: other.mark,
-            ..self.clone()
-        } == *other
     }
 }

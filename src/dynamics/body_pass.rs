@@ -140,7 +140,7 @@ pub fn step_bodies(
                 travel: body.travel.bypass_change_detection(),
                 organs: body.organs,
                 guard: body.guard,
-                hinges: body.hinges.map_or(&[], |h| &h.0),
+                hinges: Hinges::of(body.hinges),
             };
             step_one(&pass, body, scratch)
         },
@@ -179,7 +179,7 @@ pub fn step_bodies(
                 substeps,
                 &b.points.0,
                 &b.springs.0,
-                b.hinges.map_or(&[], |h| &h.0),
+                Hinges::of(b.hinges),
             )));
         }
     }
@@ -427,7 +427,7 @@ pub fn refresh_bodies(
             .is_none_or(|(kept, ..)| kept.to_bits() != guard.point_damping(&physics).to_bits());
         if segments.is_changed() || points.is_changed() || guard.sticks != sticks || physics_changed
         {
-            let hinges = hinges.as_ref().map_or(&[][..], |h| &h.0);
+            let hinges = Hinges::of(hinges.as_deref());
             guard.refresh_rates(&physics, &points.0, springs, hinges, &mut load);
         }
     }

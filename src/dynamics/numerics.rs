@@ -315,7 +315,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
     let (creature, points, frictions, segments, springs, sensors, readings, _, hinges) = query
         .iter(world)
         .min_by_key(|b| (b.7.mouth.is_none(), b.0.id))?;
-    let hinges = hinges.map_or(&[][..], |h| &h.0);
+    let hinges = Hinges::of(hinges);
     let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
     // The rolling sin/cos are a function of (segment, step, dt) alone: starting them afresh
     // gives the stage's bits.

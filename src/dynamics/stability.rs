@@ -944,7 +944,7 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
     let (mut springs, mut load) = (Vec::new(), Vec::new());
     let mut worst: Option<(f64, u64, u32)> = None;
     for (creature, points, segments, hinges) in query.iter(world) {
-        let hinges = hinges.map_or(&[][..], |h| &h.0);
+        let hinges = Hinges::of(hinges);
         let substeps = founding_substeps(
             &physics,
             &points.0,
@@ -996,7 +996,7 @@ pub fn preflight(world: &mut World) -> Option<Unstable> {
         if found.as_ref().is_some_and(|f| f.creature < creature.id) {
             continue;
         }
-        let hinges = hinges.map_or(&[][..], |h| &h.0);
+        let hinges = Hinges::of(hinges);
         let substeps = founding_substeps(
             &physics,
             &points.0,

@@ -28,7 +28,7 @@ use glam::DVec2;
 use crate::base::clock::{cycles_per_step, phase_cycles};
 use crate::base::torus::Torus;
 use crate::body::Spring;
-use crate::body::hinge::Hinge;
+use crate::body::hinge::{Hinge, angle_between};
 
 /// What the forces of a body's hinges need besides positions and velocities: the hinges, and the
 /// step whose time τ the integrator asks for.
@@ -37,15 +37,6 @@ pub struct HingeTime<'a> {
     pub hinges: &'a [Hinge],
     pub step: u64,
     pub dt: f64,
-}
-
-impl HingeTime<'_> {
-    /// No hinges.
-    pub const NONE: HingeTime<'static> = HingeTime {
-        hinges: &[],
-        step: 0,
-        dt: 0.0,
-    };
 }
 
 /// The hinge's rest angle φ₀ + A sin θ at τ after the start of `step`.
@@ -67,25 +58,39 @@ pub fn wrap_angle(angle: f64) -> f64 {
     if a == -PI { PI } else { a }
 }
 
-/// The hinge's arms u = x_a − x_j and w = x_b − x_j, by the minimum-image rule; `None` if a
-/// point is missing.
+/// A hinge's arms at some positions and its angle's gradients there.
+struct Arms {
+    /// u = x_a − x_j and w = x_b − x_j, by the minimum-image rule.
+    u: DVec2,
+    w: DVec2,
+    /// ∂φ/∂x_a and ∂φ/∂x_b (∂φ/∂x_j is −(g_a + g_b)).
+    g_a: DVec2,
+    g_b: DVec2,
+}
+
+/// The hinge's [`Arms`] at positions `x(i)` of a body of `n` points; `None` if a point is missing
+/// or an arm has length 0 (no angle, no force).
 #[inline]
-fn arms(torus: &Torus, h: &Hinge, x: &impl Fn(usize) -> DVec2, n: usize) -> Option<(DVec2, DVec2)> {
+fn arms(torus: &Torus, h: &Hinge, x: &impl Fn(usize) -> DVec2, n: usize) -> Option<Arms> {
     let (j, a, b) = (h.joint as usize, h.a as usize, h.b as usize);
     if j >= n || a >= n || b >= n {
         return None;
     }
     let xj = x(j);
-    Some((
+    let (u, w) = (
         torus.minimum_image(x(a) - xj),
         torus.minimum_image(x(b) - xj),
-    ))
-}
-
-/// The angle from `u` to `w`, in (−π, π].
-#[inline]
-pub fn angle_between(u: DVec2, w: DVec2) -> f64 {
-    libm::atan2(u.perp_dot(w), u.dot(w))
+    );
+    let (uu, ww) = (u.length_squared(), w.length_squared());
+    if uu == 0.0 || ww == 0.0 {
+        return None;
+    }
+    Some(Arms {
+        u,
+        w,
+        g_a: -u.perp() / uu,
+        g_b: w.perp() / ww,
+    })
 }
 
 /// Adds every hinge's forces at τ after the start of the step, at positions `x(i)` and
@@ -104,15 +109,9 @@ pub fn add_hinge_forces(
     force: &mut [DVec2],
 ) {
     for h in time.hinges {
-        let Some((u, w)) = arms(torus, h, &x, n) else {
+        let Some(Arms { u, w, g_a, g_b }) = arms(torus, h, &x, n) else {
             continue;
         };
-        let (uu, ww) = (u.length_squared(), w.length_squared());
-        if uu == 0.0 || ww == 0.0 {
-            continue;
-        }
-        let g_a = -u.perp() / uu;
-        let g_b = w.perp() / ww;
         let (j, a, b) = (h.joint as usize, h.a as usize, h.b as usize);
         let deviation = wrap_angle(angle_between(u, w) - rest_angle(h, time.step, time.dt, tau));
         let mut torque = -h.stiffness * deviation;
@@ -148,16 +147,10 @@ pub fn damp_hinges(
             return;
         }
         let at = |i: usize| x[i];
-        let Some((u, w)) = arms(torus, hinge, &at, n) else {
+        let Some(Arms { g_a, g_b, .. }) = arms(torus, hinge, &at, n) else {
             return;
         };
-        let (uu, ww) = (u.length_squared(), w.length_squared());
-        if uu == 0.0 || ww == 0.0 {
-            return;
-        }
         let (j, a, b) = (hinge.joint as usize, hinge.a as usize, hinge.b as usize);
-        let g_a = -u.perp() / uu;
-        let g_b = w.perp() / ww;
         let g_j = -(g_a + g_b);
         let s = g_a.length_squared() / mass(a)
             + g_b.length_squared() / mass(b)
@@ -181,10 +174,7 @@ pub fn hinge_energy(torus: &Torus, time: HingeTime<'_>, tau: f64, x: &[DVec2]) -
     time.hinges
         .iter()
         .filter_map(|h| {
-            let (u, w) = arms(torus, h, &at, x.len())?;
-            if u.length_squared() == 0.0 || w.length_squared() == 0.0 {
-                return None;
-            }
+            let Arms { u, w, .. } = arms(torus, h, &at, x.len())?;
             let deviation =
                 wrap_angle(angle_between(u, w) - rest_angle(h, time.step, time.dt, tau));
             Some(0.5 * h.stiffness * deviation * deviation)

@@ -71,6 +71,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
 use crate::body::creature::{CreatureDesc, HingeDesc, PointDesc, SegmentDesc, SensorDesc};
+use crate::body::hinge::segment_between;
 use crate::body::{Modulation, MoreTargets, SensedPart, SensorTarget};
 
 /// Most segments a body may have; growth mutations stop there (original).
@@ -134,7 +135,8 @@ pub enum TargetMutation {
 pub struct MutationRules {
     pub sensor_targets: TargetMutation,
     /// Mutations may add, remove and change torsional springs (a fourth category, beside
-    /// segments, sensors and the body's structure: [`mutate_hinge`]); off in the paper's rules.
+    /// segments, sensors and the body's structure; its constants are the `HINGE_*` ones); off
+    /// in the paper's rules.
     pub hinges: bool,
 }
 
@@ -1077,34 +1079,22 @@ fn add_hinge(desc: &mut CreatureDesc, rng: &mut Xoshiro256PlusPlus) -> Option<Mu
                 list[x + 1..].iter().map(move |&b| (j, a.min(b), a.max(b)))
             })
         })
-        .filter(|&(j, a, b)| {
-            !desc
-                .hinges
-                .iter()
-                .any(|h| h.joint == j && h.a.min(h.b) == a && h.a.max(h.b) == b)
-        })
+        .filter(|&key| !desc.hinges.iter().any(|h| h.key() == key))
         .collect();
     if free.is_empty() {
         return None;
     }
     let (joint, a, b) = free[rng.random_range(0..free.len())];
-    let at = |i: u16| {
-        let (x, y) = position(desc, i);
-        glam::DVec2::new(x, y)
-    };
-    let angle = crate::dynamics::torsion::angle_between(at(a) - at(joint), at(b) - at(joint));
-    let frequency = desc
-        .segments
-        .iter()
-        .find(|s| (s.a, s.b) == (joint, a) || (s.a, s.b) == (a, joint))
-        .map_or(0.0, |s| s.frequency);
+    let angle_degrees = desc.angle_degrees_at(joint, a, b);
+    let frequency = segment_between(&desc.segment_ends(), joint, a)
+        .map_or(0.0, |k| desc.segments[k as usize].frequency);
     let amplitude = rng.random_range(HINGE_AMPLITUDE_RANGE);
     let phase = PHASES[rng.random_range(0..PHASES.len())];
     desc.hinges.push(HingeDesc {
         joint,
         a,
         b,
-        angle_degrees: angle.to_degrees().clamp(-180.0, 180.0),
+        angle_degrees: angle_degrees.clamp(-180.0, 180.0),
         amplitude_degrees: amplitude,
         frequency,
         phase,

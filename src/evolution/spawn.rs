@@ -182,9 +182,7 @@ pub fn describe_creature(world: &World, entity: Entity, name: &str) -> Option<Cr
             SegmentDesc::from_segment(s, sensor.as_ref(), &physics)
         })
         .collect();
-    let hinges = creature
-        .get::<Hinges>()
-        .map_or(&[][..], |h| &h.0)
+    let hinges = Hinges::of(creature.get::<Hinges>())
         .iter()
         .map(HingeDesc::from_hinge)
         .collect();

@@ -202,10 +202,6 @@ impl Problem {
 /// `desc` with a hinge at each of its first four joints of two segments: at rest as written,
 /// swinging ±20° at its first arm's frequency, stiffness 1 and damping 0.1.
 fn hinged(mut desc: CreatureDesc) -> CreatureDesc {
-    let at = |i: u16| {
-        let p = &desc.points[i as usize];
-        DVec2::new(p.x, p.y)
-    };
     let mut hinges = Vec::new();
     for joint in 0..desc.points.len() as u16 {
         let arms: Vec<&crate::body::creature::SegmentDesc> = desc
@@ -217,13 +213,11 @@ fn hinged(mut desc: CreatureDesc) -> CreatureDesc {
             let other =
                 |s: &crate::body::creature::SegmentDesc| if s.a == joint { s.b } else { s.a };
             let (a, b) = (other(first), other(second));
-            let angle =
-                crate::dynamics::torsion::angle_between(at(a) - at(joint), at(b) - at(joint));
             hinges.push(crate::body::creature::HingeDesc {
                 joint,
                 a,
                 b,
-                angle_degrees: angle.to_degrees(),
+                angle_degrees: desc.angle_degrees_at(joint, a, b),
                 amplitude_degrees: 20.0,
                 frequency: first.frequency,
                 phase: 0.25,

@@ -177,7 +177,7 @@ pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
             world_seed: 0,
             creatures,
         };
-        refuse_hinges(path, &file, "type")?;
+        refuse_hinges(path, &file, "type", |c| c.species)?;
         return Ok((file, None));
     }
     let cp = Checkpoint::load(path)?;
@@ -214,21 +214,23 @@ pub fn export_original(path: &Path) -> Result<(OriginalFile, Option<String>)> {
         world_seed: (s.seed % (i64::MAX as u64)) as i64,
         creatures,
     };
-    refuse_hinges(path, &file, "creature")?;
+    refuse_hinges(path, &file, "creature", |c| c.individual)?;
     Ok((file, warning))
 }
 
 /// The original program has no torsional springs: a body with hinges cannot be written in its
-/// format (dropping them would change how the body moves).
-fn refuse_hinges(path: &Path, file: &OriginalFile, what: &str) -> Result<()> {
+/// format (dropping them would change how the body moves). The error names the first such
+/// creature as `what` and its `id`.
+fn refuse_hinges(
+    path: &Path,
+    file: &OriginalFile,
+    what: &str,
+    id: fn(&OriginalCreature) -> i64,
+) -> Result<()> {
     let Some(c) = file.creatures.iter().find(|c| !c.body.hinges.is_empty()) else {
         return Ok(());
     };
-    let id = if what == "type" {
-        c.species
-    } else {
-        c.individual
-    };
+    let id = id(c);
     Err(crate::base::error::Error::input(
         path,
         None,

@@ -528,10 +528,8 @@ impl Simulation {
                 }
             }
             // Only a body with torsional springs has them: every other body's hash is as before.
-            for hinge in world
-                .get::<crate::body::hinge::Hinges>(e)
-                .map_or(&[][..], |h| &h.0)
-            {
+            use crate::body::hinge::Hinges;
+            for hinge in Hinges::of(world.get::<Hinges>(e)) {
                 h.u64(hinge.joint as u64 | (hinge.a as u64) << 16 | (hinge.b as u64) << 32);
                 for v in [
                     hinge.angle,
