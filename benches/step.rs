@@ -8,6 +8,9 @@
 //! - `physics/ecs_each_step/N`: the same, one call per step (components read and written at
 //!   every step, as a host that looks at every step sees it);
 //! - `physics/kernel/N`: the same physics on plain arrays ([`sticky_feet::experiments::reference`]);
+//! - `physics/kernel_guarded/N`: the kernel with the stability guard's shape test every 8 steps,
+//!   as the ECS step runs it (`FlatWorld::guarded`): the ECS's work on plain arrays, so that
+//!   `physics/ecs ÷ physics/kernel_guarded` is what the layout costs;
 //! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
 //!   copies), the world evolving as it is stepped, in calls of [`BATCH`]; both cover the same
@@ -67,6 +70,10 @@ fn physics(c: &mut Criterion) {
         sim.step(10);
         let mut flat = FlatWorld::from_world(sim.world_mut());
         group.bench_function(BenchmarkId::new("kernel", n), |b| b.iter(|| flat.step()));
+        let mut guarded = FlatWorld::from_world(sim.world_mut()).guarded();
+        group.bench_function(BenchmarkId::new("kernel_guarded", n), |b| {
+            b.iter(|| guarded.step())
+        });
         group.bench_function(BenchmarkId::new("ecs_each_step", n), |b| {
             b.iter(|| sim.step(1))
         });

@@ -170,6 +170,30 @@ fn the_flat_reference_kernel_gives_the_same_bits_as_the_ecs_step() {
 }
 
 #[test]
+fn the_guarded_reference_kernel_meets_what_the_ecs_guard_meets() {
+    // The benchmark's like-for-like kernel (`physics/kernel_guarded`) runs the guard's shape
+    // test as the ECS step does: at the same steps, over the same segments, with the same
+    // numbers. 150 steps from step 7: the tests after steps 8, 16, … 152.
+    let mut sim = sticky_feet::experiments::reference::ladder_world(40, false, 3);
+    sim.step(7);
+    let before = sim.numerics();
+    let mut flat =
+        sticky_feet::experiments::reference::FlatWorld::from_world(sim.world_mut()).guarded();
+    for _ in 0..150 {
+        flat.step();
+    }
+    sim.step(150);
+    let after = sim.numerics();
+    assert_eq!(after.shape_checks - before.shape_checks, 19);
+    let (met, kernel) = (after.met, flat.guard);
+    assert_eq!(kernel.faults, 0);
+    assert!(met.stretch_of_limit > 0.01, "{met:?}");
+    assert_eq!(kernel.of_limit, met.stretch_of_limit);
+    assert_eq!(kernel.h_omega, met.h_omega);
+    assert_eq!(kernel.h_lambda, met.h_lambda);
+}
+
+#[test]
 fn one_long_call_equals_many_short_ones_across_tick_checks() {
     // 140,000 steps in one call cross two of the runner's change-tick checks
     // (TICK_CHECK_STEPS = 65,536); the same steps in calls of 1,000 give the same state.

@@ -36,7 +36,7 @@ use crate::body::{
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, Stepped, step_body};
 use crate::dynamics::numerics::{Met, NumericsRecord};
-use crate::dynamics::oscillation::{Oscillation, Oscillator, Swing, oscillate_body};
+use crate::dynamics::oscillation::{Oscillation, Oscillator, Oscillators, Swing, oscillate_body};
 use crate::dynamics::stability::{Fault, GuardMemo, Instability, SHAPE_CHECK_EVERY, Unstable};
 
 /// What the body pass touches of one creature.
@@ -115,11 +115,12 @@ pub fn step_bodies(
             // alike; a guess that is off costs a miss, not a wrong result): reading the next
             // one's lengths would wait for the very memory this asks for.
             let (n, m) = (this.points.0.len(), this.springs.0.len());
-            prefetch_bytes(&*next.points, n * size_of::<crate::body::PointState>());
+            let oscillators = size_of::<u64>() + m * size_of::<Oscillator>();
+            prefetch_bytes(&*next.points, n * size_of::<PointState>());
             prefetch_bytes(&*next.frictions, n * size_of::<f64>());
-            prefetch_bytes(&*next.springs, m * size_of::<crate::body::Spring>());
+            prefetch_bytes(&*next.springs, m * size_of::<Spring>());
             prefetch_bytes(&next.oscillation.swings, m * size_of::<Swing>());
-            prefetch_bytes(&next.oscillation.oscillators, m * size_of::<Oscillator>());
+            prefetch_bytes(&next.oscillation.oscillators, oscillators);
             prefetch(std::slice::from_ref(&*next.travel));
             prefetch(std::slice::from_ref(&*next.paths));
         }),
@@ -249,7 +250,7 @@ fn step_one(
         swings,
         oscillators,
     } = body.oscillation;
-    let (swings, oscillators): (&[Swing], &mut [Oscillator]) = (swings, oscillators);
+    let (swings, oscillators): (&[Swing], &mut Oscillators) = (swings, oscillators);
     if stages.oscillation {
         oscillate_body(step, physics.dt, restart, swings, oscillators, springs);
     }
@@ -266,7 +267,7 @@ fn step_one(
             frictions,
             springs,
             body.hinges,
-            (swings, oscillators),
+            (swings, &*oscillators),
             integrator,
         );
         if let Some(moved) = stepped.moved {
@@ -392,14 +393,11 @@ pub fn refresh_bodies(
                 .into_iter()
                 .chain(std::iter::repeat(SegmentDrive::default()));
             *springs = Springs::of(&segments.0, drives).0;
-            oscillation.oscillators.clear();
+            oscillation.oscillators.reset(0);
         }
         let n_segments = springs.len();
         if oscillation.oscillators.len() != n_segments {
-            oscillation.oscillators.clear();
-            oscillation
-                .oscillators
-                .resize(n_segments, Oscillator::UNSET);
+            oscillation.oscillators.reset(n_segments);
         }
         // The guard's memo: what derives from the swings whenever they are rebuilt; the rates,
         // which take a pass over the points and springs, when the masses, the springs, the

@@ -32,7 +32,7 @@ use crate::base::torus::Torus;
 use crate::body::hinge::Hinge;
 use crate::body::{PointState, Spring};
 use crate::dynamics::integration::{advance, spring_force};
-use crate::dynamics::oscillation::{Oscillator, Swing};
+use crate::dynamics::oscillation::{Oscillator, Oscillators, Swing};
 use crate::dynamics::stability::{Fault, substeps_needed};
 use crate::dynamics::torsion::{HingeTime, add_hinge_forces, damp_hinges};
 
@@ -117,16 +117,21 @@ pub enum When {
 }
 
 impl SegmentClock {
-    /// The clock of the segment with swing `s` and oscillator `o` for the step that starts at
-    /// `step`, in substeps of `h`; `half`: also prepare mid-substep values (for RK4).
-    pub fn new(s: &Swing, o: &Oscillator, step: u64, dt: f64, h: f64, half: bool) -> SegmentClock {
+    /// The clock of the segment with swing `s` and oscillator `o` (if it holds the values for
+    /// `step`) for the step that starts at `step`, in substeps of `h`; `half`: also prepare mid-substep values (for RK4).
+    pub fn new(
+        s: &Swing,
+        o: Option<&Oscillator>,
+        step: u64,
+        dt: f64,
+        h: f64,
+        half: bool,
+    ) -> SegmentClock {
         let start = phase_cycles(step, cycles_per_step(s.frequency, dt), s.phase);
-        let (sin, cos) = o.at_step(step).unwrap_or_else(|| libm::sincos(TAU * start));
-        let full = if h == dt && o.at_step(step).is_some() {
-            let (a, b) = o.step_rotation();
-            (a, b)
-        } else {
-            libm::sincos(s.frequency * h)
+        let (sin, cos) = o.map_or_else(|| libm::sincos(TAU * start), Oscillator::sin_cos);
+        let full = match o {
+            Some(o) if h == dt => o.step_rotation(),
+            _ => libm::sincos(s.frequency * h),
         };
         let half = if half {
             libm::sincos(s.frequency * h * 0.5)
@@ -223,7 +228,7 @@ pub fn step_body(
     frictions: &[f64],
     segments: &[Spring],
     hinges: &[Hinge],
-    (swings, oscillators): (&[Swing], &[Oscillator]),
+    (swings, oscillators): (&[Swing], &Oscillators),
     scratch: &mut Scratch,
 ) -> Stepped {
     let mut substeps = physics.substeps.max(1);
@@ -255,11 +260,12 @@ pub fn step_body(
     if method.follows_switches() {
         let half = method == Integrator::RungeKutta4;
         scratch.clocks.clear();
+        let held = oscillators.at_step(step).is_some();
         scratch.clocks.extend(
             swings
                 .iter()
-                .zip(oscillators)
-                .map(|(s, o)| SegmentClock::new(s, o, step, physics.dt, h, half)),
+                .zip(oscillators.values())
+                .map(|(s, o)| SegmentClock::new(s, held.then_some(o), step, physics.dt, h, half)),
         );
     }
     if method == Integrator::SplitExactDamping {

@@ -30,7 +30,7 @@ use crate::body::{
 };
 use crate::dynamics::friction::accumulate_body;
 use crate::dynamics::integrators::{Scratch, step_body};
-use crate::dynamics::oscillation::{Oscillator, Swing, oscillate_body};
+use crate::dynamics::oscillation::{Oscillators, Swing, oscillate_body};
 use crate::dynamics::stability::{STRETCH_LIMIT, Shape};
 
 /// A run that met a stability limit or the stretch limit this closely (its largest h·ω, h·λ or
@@ -319,7 +319,7 @@ pub fn step_doubling(world: &mut World) -> Option<StepDoubling> {
     let swings: Vec<Swing> = Swing::all_of(segments, sensors, readings).collect();
     // The rolling sin/cos are a function of (segment, step, dt) alone: starting them afresh
     // gives the stage's bits.
-    let mut oscillators = vec![Oscillator::UNSET; swings.len()];
+    let mut oscillators = Oscillators::unset(swings.len());
     let mut springs = springs.0.to_vec();
     let mut frictions = frictions.0.to_vec();
     frictions.resize(points.0.len(), 0.0);

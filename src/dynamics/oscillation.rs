@@ -23,7 +23,7 @@ pub struct Oscillation {
     /// [`crate::body::SensorReadings`] by the body pass whenever one of them changed.
     pub swings: crate::body::PerSegment<Swing>,
     /// Each segment's [`Oscillator`], advanced step by step.
-    pub oscillators: crate::body::PerSegment<Oscillator>,
+    pub oscillators: Oscillators,
 }
 
 /// Steps between exact evaluations of a segment's sin θ and cos θ; in between they advance by
@@ -32,82 +32,44 @@ pub struct Oscillation {
 /// on when a creature was born or a run resumed.
 pub const RESYNC_STEPS: u64 = 64;
 
-/// sin θ and cos θ of a segment at `step`, advanced from one step to the next by a rotation and
-/// taken afresh from the exact phase at every multiple of [`RESYNC_STEPS`].
+/// sin θ and cos θ of one segment at some step, with the rotation by one step's angle that
+/// advances them ([`Oscillators`] keeps which step that is, one for all of a body's segments).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
     sin: f64,
     cos: f64,
     step_sin: f64,
     step_cos: f64,
-    /// The step `sin` and `cos` are for; `u64::MAX` for none.
-    at: u64,
-}
-
-impl Default for Oscillator {
-    fn default() -> Self {
-        Oscillator::UNSET
-    }
 }
 
 impl Oscillator {
-    /// No value yet: the next [`Oscillator::advance_to`] computes from the exact phase.
-    pub const UNSET: Oscillator = Oscillator {
-        sin: 0.0,
-        cos: 1.0,
-        step_sin: 0.0,
-        step_cos: 1.0,
-        at: u64::MAX,
-    };
-
-    /// (sin θ, cos θ) of `segment` at `step`: one rotation from the previous step's value, or,
-    /// at a block start or with no previous value, the exact value at the block start rotated
-    /// forward. The result is a function of (segment, step, dt) alone.
-    ///
-    /// Always inlined, the exact evaluation kept out of line (`Oscillator::resync`, at one
-    /// step in [`RESYNC_STEPS`]): left to the compiler, the whole of it was sometimes a call per
-    /// segment and step.
-    #[inline(always)]
-    pub fn advance_to(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) -> (f64, f64) {
-        if self.at != u64::MAX
-            && step == self.at.wrapping_add(1)
-            && !step.is_multiple_of(RESYNC_STEPS)
-        {
-            self.rotate();
-        } else if self.at != step {
-            self.resync(frequency, phase, step, dt);
-        }
-        self.at = step;
-        (self.sin, self.cos)
-    }
-
-    /// The exact value at the start of `step`'s block, rotated forward to `step`.
-    #[cold]
-    #[inline(never)]
-    fn resync(&mut self, frequency: f64, phase: f64, step: u64, dt: f64) {
+    /// The value at `step` of a segment of `frequency` and `phase`: the exact value at the start
+    /// of `step`'s block, rotated forward to `step`. A function of (segment, step, dt) alone.
+    #[inline]
+    pub fn exact(frequency: f64, phase: f64, step: u64, dt: f64) -> Oscillator {
         let c = cycles_per_step(frequency, dt);
         let start = step - step % RESYNC_STEPS;
         let (sin, cos) = libm::sincos(std::f64::consts::TAU * phase_cycles(start, c, phase));
         let (step_sin, step_cos) = libm::sincos(std::f64::consts::TAU * c);
-        *self = Oscillator {
+        let mut o = Oscillator {
             sin,
             cos,
             step_sin,
             step_cos,
-            at: start,
         };
         for _ in start..step {
-            self.rotate();
+            o.rotate();
         }
+        o
     }
 
-    /// (sin θ, cos θ) if the oscillator holds the value for `step`.
+    /// (sin θ, cos θ).
     #[inline]
-    pub fn at_step(&self, step: u64) -> Option<(f64, f64)> {
-        (self.at == step).then_some((self.sin, self.cos))
+    pub fn sin_cos(&self) -> (f64, f64) {
+        (self.sin, self.cos)
     }
 
-    /// (sin, cos) of the angle it turns by per step, f·dt (valid once it holds a value).
+    /// (sin, cos) of the angle it turns by per step, f·dt.
     #[inline]
     pub fn step_rotation(&self) -> (f64, f64) {
         (self.step_sin, self.step_cos)
@@ -118,6 +80,107 @@ impl Oscillator {
         let (s, c) = (self.sin, self.cos);
         self.sin = s * self.step_cos + c * self.step_sin;
         self.cos = c * self.step_cos - s * self.step_sin;
+    }
+}
+
+/// The [`Oscillator`]s of a body's segments, in segment order, all holding their values for one
+/// step: advanced together step by step by a rotation, and taken afresh from the exact phase at
+/// every multiple of [`RESYNC_STEPS`] (or with no previous values). One step number for the body,
+/// not one per segment: these lists are streamed every step.
+#[derive(Debug, Clone, PartialEq)]
+#[repr(C)]
+pub struct Oscillators {
+    /// The step the values are for; `u64::MAX` for none. First (`repr(C)`), so that the body
+    /// pass's look-ahead, asking for the first bytes, has it.
+    at: u64,
+    each: crate::body::PerSegment<Oscillator>,
+}
+
+impl Default for Oscillators {
+    fn default() -> Self {
+        Oscillators {
+            at: u64::MAX,
+            each: Default::default(),
+        }
+    }
+}
+
+impl Oscillators {
+    /// `segments` oscillators with no value yet: the next [`oscillate_body`] computes them from
+    /// the exact phase.
+    pub fn unset(segments: usize) -> Oscillators {
+        let mut o = Oscillators::default();
+        o.reset(segments);
+        o
+    }
+
+    /// Forgets the values, keeping room for `segments` segments.
+    pub fn reset(&mut self, segments: usize) {
+        const NONE: Oscillator = Oscillator {
+            sin: 0.0,
+            cos: 1.0,
+            step_sin: 0.0,
+            step_cos: 1.0,
+        };
+        self.at = u64::MAX;
+        self.each.clear();
+        self.each.resize(segments, NONE);
+    }
+
+    /// How many segments' oscillators there are.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.each.len()
+    }
+
+    /// Whether there are none.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.each.is_empty()
+    }
+
+    /// The oscillators, whatever step they hold values for (if any).
+    #[inline]
+    pub fn values(&self) -> &[Oscillator] {
+        &self.each
+    }
+
+    /// The oscillators, if they hold the values for `step`.
+    #[inline]
+    pub fn at_step(&self, step: u64) -> Option<&[Oscillator]> {
+        (self.at == step).then_some(&self.each[..])
+    }
+
+    /// Whether the values for `step` are one rotation from the ones held: they are for the
+    /// step before, and `step` does not start a block.
+    #[inline(always)]
+    fn rolls_to(&self, step: u64) -> bool {
+        self.at != u64::MAX && step == self.at.wrapping_add(1) && !step.is_multiple_of(RESYNC_STEPS)
+    }
+
+    /// [`oscillate_body`] at a step the values are not one rotation from the ones held (the
+    /// first, a block's start, a `restart`, or the step they are for already): the exact values
+    /// (unless they are for `step` already), and the drives from them. Out of line: one step in
+    /// [`RESYNC_STEPS`].
+    #[cold]
+    #[inline(never)]
+    fn exact_drives(
+        &mut self,
+        restart: bool,
+        swings: &[Swing],
+        step: u64,
+        dt: f64,
+        segments: &mut [Spring],
+    ) {
+        if restart || self.at != step {
+            for (o, w) in self.each.iter_mut().zip(swings) {
+                *o = Oscillator::exact(w.frequency, w.phase, step, dt);
+            }
+            self.at = step;
+        }
+        for ((w, o), s) in swings.iter().zip(&self.each).zip(segments.iter_mut()) {
+            s.drive = w.drive(o.sin, o.cos);
+        }
     }
 }
 
@@ -184,8 +247,7 @@ impl Swing {
 /// computes them, with `modulation` (see [`Swing::of`]).
 pub fn drive_at(segment: &Segment, step: u64, dt: f64, modulation: [f64; 3]) -> SegmentDrive {
     let swing = Swing::of(segment, modulation);
-    let mut oscillator = Oscillator::UNSET;
-    let (sin, cos) = oscillator.advance_to(swing.frequency, swing.phase, step, dt);
+    let (sin, cos) = Oscillator::exact(swing.frequency, swing.phase, step, dt).sin_cos();
     swing.drive(sin, cos)
 }
 
@@ -200,18 +262,73 @@ pub fn oscillate_body(
     dt: f64,
     restart: bool,
     swings: &[Swing],
-    oscillators: &mut [Oscillator],
+    oscillators: &mut Oscillators,
     segments: &mut [Spring],
 ) {
+    if restart || !oscillators.rolls_to(step) {
+        return oscillators.exact_drives(restart, swings, step, dt, segments);
+    }
+    oscillators.at = step;
     for ((w, o), s) in swings
         .iter()
-        .zip(oscillators.iter_mut())
+        .zip(oscillators.each.iter_mut())
         .zip(segments.iter_mut())
     {
-        if restart {
-            *o = Oscillator::UNSET;
+        o.rotate();
+        s.drive = w.drive(o.sin, o.cos);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three segments of different frequencies and phases.
+    fn segments() -> Vec<Segment> {
+        [(0.9, 0.125), (1.7, 0.5), (0.31, 0.875)]
+            .iter()
+            .map(|&(frequency, phase)| Segment {
+                a: 0,
+                b: 1,
+                length: 1.0,
+                amplitude: 0.3,
+                frequency,
+                phase,
+                friction: 0.5,
+                stiffness: 1.0,
+                damping: 0.1,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_body_s_oscillators_give_the_exact_drives_whatever_the_call_pattern() {
+        // Rolled step by step, started afresh at each block (steps 64, 128, …), after a gap,
+        // after a restart and when called twice at one step, every drive is `drive_at`'s, bit
+        // for bit: the values are a function of (segment, step, dt) alone.
+        let dt = 0.1;
+        let segments = segments();
+        let swings: Vec<Swing> = segments.iter().map(|s| Swing::of(s, [0.0; 3])).collect();
+        let mut springs: Vec<Spring> = segments
+            .iter()
+            .map(|s| Spring::of(s, SegmentDrive::default()))
+            .collect();
+        let mut oscillators = Oscillators::unset(segments.len());
+        let calls = (5..150u64)
+            .map(|s| (s, false))
+            .chain([(149, false), (171, false), (172, true), (173, false)])
+            .chain((174..300).map(|s| (s, false)));
+        let mut rolled = 0;
+        for (step, restart) in calls {
+            rolled += usize::from(!restart && oscillators.rolls_to(step));
+            oscillate_body(step, dt, restart, &swings, &mut oscillators, &mut springs);
+            for (s, spring) in segments.iter().zip(&springs) {
+                assert_eq!(spring.drive, drive_at(s, step, dt, [0.0; 3]), "step {step}");
+            }
+            assert_eq!(oscillators.at_step(step).map(<[_]>::len), Some(3));
         }
-        let (sin, cos) = o.advance_to(w.frequency, w.phase, step, dt);
-        s.drive = w.drive(sin, cos);
+        // 275 calls, all rolled but 8: the first (5), the block starts 64, 128, 192 and 256,
+        // the repeat (149), the gap (171), the restart (172).
+        assert_eq!(rolled, 275 - 8);
     }
 }

@@ -41,7 +41,7 @@ use crate::body::Segments;
 use crate::body::creature::CreatureDesc;
 use crate::body::{PointState, Spring};
 use crate::dynamics::integrators::{Scratch, step_body};
-use crate::dynamics::oscillation::{Oscillator, Swing, oscillate_body};
+use crate::dynamics::oscillation::{Oscillators, Swing, oscillate_body};
 use crate::evolution::spawn::Pose;
 use crate::io::output::write_atomic;
 #[cfg(feature = "pictures")]
@@ -253,7 +253,7 @@ pub struct Body {
     pub frictions: Vec<f64>,
     pub segments: Vec<Spring>,
     pub swings: Vec<Swing>,
-    pub oscillators: Vec<Oscillator>,
+    pub oscillators: Oscillators,
     pub hinges: Vec<crate::body::hinge::Hinge>,
 }
 
@@ -282,12 +282,11 @@ impl Body {
         }
         let world = sim.world();
         let mut segments = Vec::new();
-        let (mut swings, mut oscillators) = (Vec::new(), Vec::new());
+        let mut swings = Vec::new();
         if let Some(list) = world.get::<Segments>(e) {
             for segment in &list.0 {
                 segments.push(Spring::of(segment, Default::default()));
                 swings.push(Swing::of(segment, [0.0; 3]));
-                oscillators.push(Oscillator::UNSET);
             }
         }
         let hinges = world
@@ -296,9 +295,9 @@ impl Body {
         Body {
             points,
             frictions,
+            oscillators: Oscillators::unset(segments.len()),
             segments,
             swings,
-            oscillators,
             hinges,
         }
     }

@@ -6,7 +6,9 @@
 //! It takes a world's state once ([`FlatWorld::from_world`]) and steps on its own; it knows no
 //! sensors (they read 0), no capture and no reproduction, and only the two Euler integrators
 //! (any other is stepped as semi-implicit Euler, without substeps): it is the kernel of the
-//! original's physics that the benchmarks compare against.
+//! original's physics that the benchmarks compare against. [`FlatWorld::guarded`] adds the
+//! stability guard's periodic shape test, as the ECS step runs it (`physics/kernel_guarded`):
+//! the same work on both sides, so that their ratio is the layout's cost alone.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -17,6 +19,7 @@ use crate::base::torus::Torus;
 use crate::body::{Frictions, Points, Segments};
 use crate::dynamics::integration::{advance, spring_force};
 use crate::dynamics::oscillation::RESYNC_STEPS;
+use crate::dynamics::stability::{GuardMemo, SHAPE_CHECK_EVERY, STRETCH_LIMIT};
 
 /// Every point and segment of a world in structure-of-arrays form, creature after creature.
 #[derive(Debug, Clone, Default)]
@@ -47,6 +50,32 @@ pub struct FlatWorld {
     step_cos: Vec<f64>,
     /// Whether `sin`/`cos` hold the previous step's values.
     rolling: bool,
+    /// Each creature's segments and what the guard keeps of it, for [`FlatWorld::guarded`].
+    bodies: Vec<FlatBody>,
+    /// Run the guard's shape test every [`SHAPE_CHECK_EVERY`] steps.
+    guarded: bool,
+    /// What the shape tests met ([`FlatWorld::guarded`]).
+    pub guard: GuardMet,
+}
+
+/// One creature of a [`FlatWorld`]: its segments' range and what the guard's test reads of it.
+#[derive(Debug, Clone, Default)]
+struct FlatBody {
+    segments: std::ops::Range<usize>,
+    /// The longest rest length its swings reach ([`GuardMemo::swing_rest`]).
+    swing_rest: f64,
+    /// Its bound on ω² and its strongest damping rate ([`GuardMemo::rates`]).
+    rates: (f64, f64),
+}
+
+/// What the shape tests of a guarded [`FlatWorld`] met: the largest stretch against its limit,
+/// the largest h·ω_max and h·λ, and how many bodies failed a test.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GuardMet {
+    pub of_limit: f64,
+    pub h_omega: f64,
+    pub h_lambda: f64,
+    pub faults: u64,
 }
 
 impl FlatWorld {
@@ -62,11 +91,24 @@ impl FlatWorld {
             step,
             ..FlatWorld::default()
         };
-        let mut query = world.query::<(&crate::body::Creature, &Points, &Frictions, &Segments)>();
+        let mut query = world.query::<(
+            &crate::body::Creature,
+            &Points,
+            &Frictions,
+            &Segments,
+            Option<&GuardMemo>,
+        )>();
         let mut creatures: Vec<_> = query.iter(world).collect();
         creatures.sort_by_key(|c| c.0.id);
-        for (_, points, frictions, segments) in creatures {
+        for (_, points, frictions, segments, guard) in creatures {
             let first = flat.position.len();
+            flat.bodies.push(FlatBody {
+                segments: flat.a.len()..flat.a.len() + segments.0.len(),
+                swing_rest: guard.map_or(0.0, |g| g.swing_rest),
+                rates: guard
+                    .and_then(|g| g.rates)
+                    .map_or((0.0, 0.0), |(_, spring, damping)| (spring, damping)),
+            });
             for (p, &f) in points.0.iter().zip(&frictions.0) {
                 flat.position.push(p.position);
                 flat.velocity.push(p.velocity);
@@ -98,6 +140,16 @@ impl FlatWorld {
             *v = vec![0.0; m];
         }
         flat
+    }
+
+    /// With the stability guard's shape test after every step whose count is a multiple of
+    /// [`SHAPE_CHECK_EVERY`], as the ECS step runs it: each body's longest segment against
+    /// [`STRETCH_LIMIT`] times its longest rest length (or a quarter of the world), and its
+    /// h·ω_max and h·λ from its kept rates (the energy test, for scenes with no damping at all,
+    /// is left out: the benchmark's physics are damped).
+    pub fn guarded(mut self) -> FlatWorld {
+        self.guarded = true;
+        self
     }
 
     /// Number of points.
@@ -177,7 +229,47 @@ impl FlatWorld {
             self.position[i] = self.torus.wrap(x);
             self.velocity[i] = v;
         }
+        if self.guarded && (step + 1).is_multiple_of(SHAPE_CHECK_EVERY) {
+            self.shape_test();
+        }
         self.step += 1;
+    }
+
+    /// The guard's shape test of every body (see [`FlatWorld::guarded`]).
+    fn shape_test(&mut self) {
+        let quarter = self.torus.runaway_distance();
+        let dt = self.physics.dt;
+        let mut met = self.guard;
+        for body in &self.bodies {
+            let segments = body.segments.clone();
+            let rest = self.rest_length[segments.clone()]
+                .iter()
+                .fold(body.swing_rest, |r, &l| r.max(l));
+            let stretch = STRETCH_LIMIT * rest;
+            let limit = if rest > 0.0 && stretch < quarter {
+                stretch
+            } else {
+                quarter
+            };
+            let limit_squared = limit * limit;
+            let mut longest_squared: f64 = 0.0;
+            for k in segments {
+                let (i, j) = (self.a[k] as usize, self.b[k] as usize);
+                let d = self
+                    .torus
+                    .minimum_image(self.position[i] - self.position[j]);
+                let squared = d.length_squared();
+                if squared > limit_squared || squared.is_nan() {
+                    met.faults += 1;
+                    break;
+                }
+                longest_squared = longest_squared.max(squared);
+            }
+            met.of_limit = met.of_limit.max(longest_squared.sqrt() / limit);
+            met.h_omega = met.h_omega.max(dt * body.rates.0.sqrt());
+            met.h_lambda = met.h_lambda.max(dt * body.rates.1);
+        }
+        self.guard = met;
     }
 }
 
