@@ -206,13 +206,7 @@ pub fn shape_check_with(
     for s in springs {
         rest = rest.max(s.drive.rest_length);
     }
-    let quarter = torus.runaway_distance();
-    let stretch = STRETCH_LIMIT * rest;
-    let (limit, world) = if rest > 0.0 && stretch < quarter {
-        (stretch, false)
-    } else {
-        (quarter, true)
-    };
+    let (limit, world) = stretch_limit(torus, rest);
     let limit_squared = limit * limit;
     let mut longest_squared: f64 = 0.0;
     let shape = |fault: Option<Fault>, longest_squared: f64| Shape {
@@ -278,6 +272,20 @@ pub fn shape_check_with(
         },
     });
     shape(fault, longest_squared)
+}
+
+/// The guard's stretch limit for a body whose longest rest length is `rest`: [`STRETCH_LIMIT`]
+/// times it, or a quarter of the world's shorter side where that is less or `rest` is 0 (true:
+/// the world's limit).
+#[inline]
+pub fn stretch_limit(torus: &Torus, rest: f64) -> (f64, bool) {
+    let quarter = torus.runaway_distance();
+    let stretch = STRETCH_LIMIT * rest;
+    if rest > 0.0 && stretch < quarter {
+        (stretch, false)
+    } else {
+        (quarter, true)
+    }
 }
 
 /// The stability numbers of one body under some physics.
@@ -383,10 +391,14 @@ pub fn body_numbers(
     numbers_of_rates(physics, substeps, rates)
 }
 
-/// h·ω_max and h·λ from a body's rates ([`body_rates`]: the bound on ω² and the strongest
-/// damping rate), with h = dt/`substeps`.
+/// h·ω_max and h·λ from a body's rates (the bound on ω² and the strongest damping rate, as
+/// [`GuardMemo::rates`] keeps them), with h = dt/`substeps`.
 #[inline]
-fn numbers_of_rates(physics: &Physics, substeps: u32, (spring, damping): (f64, f64)) -> (f64, f64) {
+pub fn numbers_of_rates(
+    physics: &Physics,
+    substeps: u32,
+    (spring, damping): (f64, f64),
+) -> (f64, f64) {
     let h = physics.dt / f64::from(substeps.max(1));
     (h * spring.sqrt(), h * damping)
 }

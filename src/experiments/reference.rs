@@ -19,7 +19,7 @@ use crate::base::torus::Torus;
 use crate::body::{Frictions, Points, Segments};
 use crate::dynamics::integration::{advance, spring_force};
 use crate::dynamics::oscillation::RESYNC_STEPS;
-use crate::dynamics::stability::{GuardMemo, SHAPE_CHECK_EVERY, STRETCH_LIMIT};
+use crate::dynamics::stability::{GuardMemo, SHAPE_CHECK_EVERY, numbers_of_rates, stretch_limit};
 
 /// Every point and segment of a world in structure-of-arrays form, creature after creature.
 #[derive(Debug, Clone, Default)]
@@ -144,7 +144,7 @@ impl FlatWorld {
 
     /// With the stability guard's shape test after every step whose count is a multiple of
     /// [`SHAPE_CHECK_EVERY`], as the ECS step runs it: each body's longest segment against
-    /// [`STRETCH_LIMIT`] times its longest rest length (or a quarter of the world), and its
+    /// [`crate::dynamics::stability::STRETCH_LIMIT`] times its longest rest length (or a quarter of the world), and its
     /// h·ω_max and h·λ from its kept rates (the energy test, for scenes with no damping at all,
     /// is left out: the benchmark's physics are damped).
     pub fn guarded(mut self) -> FlatWorld {
@@ -237,20 +237,13 @@ impl FlatWorld {
 
     /// The guard's shape test of every body (see [`FlatWorld::guarded`]).
     fn shape_test(&mut self) {
-        let quarter = self.torus.runaway_distance();
-        let dt = self.physics.dt;
         let mut met = self.guard;
         for body in &self.bodies {
             let segments = body.segments.clone();
             let rest = self.rest_length[segments.clone()]
                 .iter()
                 .fold(body.swing_rest, |r, &l| r.max(l));
-            let stretch = STRETCH_LIMIT * rest;
-            let limit = if rest > 0.0 && stretch < quarter {
-                stretch
-            } else {
-                quarter
-            };
+            let (limit, _) = stretch_limit(&self.torus, rest);
             let limit_squared = limit * limit;
             let mut longest_squared: f64 = 0.0;
             for k in segments {
@@ -266,8 +259,9 @@ impl FlatWorld {
                 longest_squared = longest_squared.max(squared);
             }
             met.of_limit = met.of_limit.max(longest_squared.sqrt() / limit);
-            met.h_omega = met.h_omega.max(dt * body.rates.0.sqrt());
-            met.h_lambda = met.h_lambda.max(dt * body.rates.1);
+            let (h_omega, h_lambda) = numbers_of_rates(&self.physics, 1, body.rates);
+            met.h_omega = met.h_omega.max(h_omega);
+            met.h_lambda = met.h_lambda.max(h_lambda);
         }
         self.guard = met;
     }
