@@ -72,7 +72,7 @@ enum Command {
         quiet: bool,
         /// Threads for the stages (0, the default: one per core). Worlds under 4,096 points use
         /// one; the results are the same whatever the number.
-        #[arg(long, value_name = "N", default_value_t = 0)]
+        #[arg(long, value_name = "N", default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
     },
     /// Run one scenario over many seeds in parallel, each in DIR/seed_NNNN; resumable, shardable.
@@ -81,8 +81,8 @@ enum Command {
     )]
     Batch {
         scenario: PathBuf,
-        /// Number of seeds.
-        #[arg(long, default_value_t = 10)]
+        /// Number of seeds (at most 1,000,000).
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
         runs: u64,
         /// The first seed.
         #[arg(long, default_value_t = 1)]
@@ -93,7 +93,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worlds run at once; default: the number of cores.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_threads)]
         jobs: Option<usize>,
         /// Run only shard I of N (1-based), e.g. 2/4.
         #[arg(long, value_parser = sticky_feet::experiments::batch::Shard::parse)]
@@ -127,7 +127,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Threads for the stages (0, the default: one per core); the results do not depend on it.
-        #[arg(long, value_name = "N", default_value_t = 0)]
+        #[arg(long, value_name = "N", default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
     },
     /// The paper's two-tier tournament: groups of types, then the groups' winners in a final.
@@ -159,7 +159,7 @@ Examples:
         #[arg(long)]
         out: Option<PathBuf>,
         /// Encounters run at once; default: the number of cores.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_threads)]
         jobs: Option<usize>,
         #[arg(long)]
         quiet: bool,
@@ -198,7 +198,7 @@ Examples:
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worlds run at once; default: the number of cores.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_threads)]
         jobs: Option<usize>,
         #[arg(long)]
         quiet: bool,
@@ -226,7 +226,7 @@ Examples:
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worlds run at once; default: the number of cores.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_threads)]
         jobs: Option<usize>,
         #[arg(long)]
         quiet: bool,
@@ -361,7 +361,7 @@ Examples:
         #[arg(long)]
         seed: Option<u64>,
         /// Threads for the simulation (0: every core).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = parse_threads)]
         threads: usize,
         /// Steps per frame; default: as many as fit about 12 ms of each frame.
         #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
@@ -413,15 +413,30 @@ Examples:
         #[arg(long, default_value_t = 0.03)]
         min_seconds: f64,
     },
-    /// Check scenario and creature files without running anything; print one line per file.
+    /// Check scenario, creature and replication files and run folders without running anything.
     #[command(
-        after_help = "Example:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron"
+        after_help = "A run folder is checked whole: its checkpoints load, its tables hold every row its last\ncheckpoint records, its census ends at its summary's step, no temporary file is left in a\nfinished run, no other command is writing it; each problem says what to do.\n\nExamples:\n  stickyfeet check scenarios/lone_ancestor.ron assets/creatures/ancestor.ron\n  stickyfeet check runs/demo"
     )]
     Check {
-        /// Scenario or creature files (a file with a `population` is taken as a scenario).
+        /// Scenario, creature or replication files, or run folders (a file with a `population`
+        /// is taken as a scenario).
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+}
+
+/// `--threads` and `--jobs`: a count of at most 1,024 (more threads than that would only wait on
+/// each other; a mistyped 100000 would take minutes to start).
+fn parse_threads(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number"))?;
+    if n > 1024 {
+        return Err(format!(
+            "{n} is more than 1024; give the number of cores or fewer"
+        ));
+    }
+    Ok(n)
 }
 
 /// `WIDTHxHEIGHT`, both positive.

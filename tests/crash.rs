@@ -92,7 +92,12 @@ fn a_killed_run_resumes_to_the_same_state() {
     for e in std::fs::read_dir(&killed).expect("dir") {
         let p = e.expect("entry").path();
         let name = p.file_name().expect("name").to_string_lossy().into_owned();
-        if name.ends_with(".partial") || name == "checkpoints" || status.success() {
+        // The lock a killed command leaves is taken over by the next (tests/recovery.rs).
+        if name.ends_with(".partial")
+            || name == "checkpoints"
+            || name == sticky_feet::io::lock::LOCK
+            || status.success()
+        {
             continue;
         }
         // The kill came after the last step, while the files were being renamed into place

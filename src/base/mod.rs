@@ -4,6 +4,7 @@
 pub mod bounds;
 pub mod clock;
 pub mod error;
+pub mod faults;
 pub mod labels;
 pub mod parallel;
 pub mod physics;

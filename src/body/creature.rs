@@ -196,8 +196,7 @@ impl CreatureDesc {
 
     /// Reads and validates a creature file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::io(path, "read the creature file", e))?;
+        let text = crate::io::input::read_text(path, "read the creature file")?;
         Self::from_ron(&text, path)
     }
 

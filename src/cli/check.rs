@@ -29,8 +29,11 @@ pub fn check(files: &[PathBuf]) -> Result<()> {
 }
 
 pub fn check_one(file: &std::path::Path) -> Result<()> {
+    if file.is_dir() {
+        return check_run(file);
+    }
     {
-        let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
+        let text = sticky_feet::io::input::read_text(file, "read")?;
         if text.contains("tournament:") && text.contains("contest:") {
             let r = sticky_feet::experiments::replication::Replication::load(file)?;
             let world = file
@@ -78,4 +81,28 @@ pub fn check_one(file: &std::path::Path) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// A run folder: whole, or what is wrong and what to do ([`sticky_feet::io::audit`]).
+fn check_run(dir: &std::path::Path) -> Result<()> {
+    let audit = sticky_feet::io::audit::audit(dir)?;
+    for line in &audit.fine {
+        println!("{}: {line}", dir.display());
+    }
+    match audit.problems.len() {
+        0 => {
+            println!("{}: the run is whole", dir.display());
+            Ok(())
+        }
+        n => {
+            for p in &audit.problems[..n - 1] {
+                eprintln!("error: {}: {p}", dir.display());
+            }
+            Err(Error::Usage(format!(
+                "{}: {}",
+                dir.display(),
+                audit.problems[n - 1]
+            )))
+        }
+    }
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use sticky_feet::base::error::{Error, Result};
+use sticky_feet::base::error::Result;
 
 use crate::cli::count;
 
@@ -13,7 +13,7 @@ pub fn import(
     force: bool,
 ) -> Result<()> {
     use sticky_feet::io::original::{MouthOnHeart, OriginalFile};
-    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, "read", e))?;
+    let text = sticky_feet::io::input::read_text(file, "read")?;
     // The scenario an import writes says `preset: Original`, which takes a mouth on the heart
     // as the original does.
     let rule = if drop_mouth {
@@ -48,7 +48,7 @@ pub fn export(path: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     let text = file.write();
     match out {
         Some(out) => {
-            sticky_feet::io::output::check_not_input(&out, &[path])?;
+            sticky_feet::io::output::check_output_file(&out, &[path])?;
             sticky_feet::io::output::write_atomic(&out, text.as_bytes())?;
             println!(
                 "{} in the original format; wrote {}",

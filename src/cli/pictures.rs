@@ -26,7 +26,7 @@ pub fn render(
             "--scale {scale}: give pixels per world unit, more than 0 and at most 200"
         )));
     }
-    sticky_feet::io::output::check_not_input(out, &[path])?;
+    sticky_feet::io::output::check_output_file(out, &[path])?;
     let scene = sticky_feet::pictures::scene::Scene::load(path, step, trail)?;
     let options = RenderOptions {
         scale,
@@ -53,6 +53,7 @@ pub fn gallery(
 ) -> Result<()> {
     use sticky_feet::pictures::gallery::{GalleryOptions, draw_gallery, entries};
     sticky_feet::pictures::canvas::ImageFormat::of(out)?;
+    sticky_feet::io::output::check_output_file(out, &[path])?;
     let entries = entries(path, top.max(1))?;
     let title = sticky_feet::pictures::gallery::gallery_title(path, entries.len());
     let options = GalleryOptions {
@@ -81,7 +82,7 @@ pub fn plot(run: &std::path::Path, out: Option<PathBuf>, format: Formats) -> Res
 }
 
 pub fn replay(run: &std::path::Path, out: &std::path::Path, max_frames: usize) -> Result<()> {
-    sticky_feet::io::output::check_not_input(out, &[run])?;
+    sticky_feet::io::output::check_output_file(out, &[run])?;
     let html = sticky_feet::pictures::replay::replay_html(run, max_frames.max(1))?;
     sticky_feet::io::output::write_atomic(out, html.as_bytes())?;
     println!("wrote {} ({} KiB)", out.display(), html.len() / 1024);

@@ -180,6 +180,8 @@ const BATCH_HEADER: &str = "seed,steps,population,captures,births,placement_fail
 /// Writes `out/batch.csv`: one row per finished run in `out`, by seed, each checked to be a run
 /// of this batch ([`seed_run`]). Returns the row count.
 pub fn merge(out: &Path, loaded: &LoadedScenario) -> Result<usize> {
+    // Shards that end at once write it in turn.
+    let lock = crate::io::lock::FolderLock::wait(out)?;
     let mut rows: Vec<(u64, String)> = Vec::new();
     let entries = std::fs::read_dir(out).map_err(|e| Error::io(out, "read the batch folder", e))?;
     for entry in entries {
@@ -198,7 +200,7 @@ pub fn merge(out: &Path, loaded: &LoadedScenario) -> Result<usize> {
             continue; // unfinished
         }
         let summary = path.join("summary.json");
-        let text = std::fs::read_to_string(&summary).map_err(|e| Error::io(&summary, "read", e))?;
+        let text = crate::io::input::read_text(&summary, "read")?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| Error::input(&summary, Some((e.line(), e.column())), e.to_string()))?;
         let top = &v["most_numerous"];
@@ -237,5 +239,6 @@ pub fn merge(out: &Path, loaded: &LoadedScenario) -> Result<usize> {
         text.push('\n');
     }
     write_atomic(&out.join("batch.csv"), text.as_bytes())?;
+    lock.release()?;
     Ok(rows.len())
 }

@@ -87,8 +87,7 @@ pub struct TournamentSpec {
 impl Replication {
     /// Reads a replication file; one error naming the file and the line if it is not one.
     pub fn load(path: &Path) -> Result<Replication> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::io(path, "read the replication file", e))?;
+        let text = crate::io::input::read_text(path, "read the replication file")?;
         Replication::from_ron(&text, path)
     }
 
@@ -255,7 +254,7 @@ fn read_result(path: &Path) -> Result<ContestRecord> {
     struct S {
         contest: Option<ContestRecord>,
     }
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the summary", e))?;
+    let text = crate::io::input::read_text(path, "read the summary")?;
     let s: S = serde_json::from_str(&text)
         .map_err(|e| Error::Usage(format!("{}: not a contest summary: {e}", path.display())))?;
     s.contest

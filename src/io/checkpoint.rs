@@ -58,6 +58,12 @@ pub struct Checkpoint {
     /// marks themselves are in the types' bodies).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mating: Option<Box<crate::evolution::mating::MatingCounters>>,
+    /// Rows each of the run's tables held when this checkpoint was written, by file name
+    /// (`census.csv`: 12): a resume in the run's folder refuses to go on from copies of its
+    /// tables that hold fewer ([`crate::io::table`]). None from versions before it, and for a
+    /// world saved outside a run (the viewer, an import).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tables: Option<std::collections::BTreeMap<String, u64>>,
 }
 
 /// Format 2's table of types by index, or format 1's list (type `i` at position `i`).
@@ -148,8 +154,7 @@ impl Checkpoint {
 
     /// Reads a checkpoint, refusing one of another format version.
     pub fn load(path: &Path) -> Result<Checkpoint> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the checkpoint", e))?;
+        let text = crate::io::input::read_text(path, "read the checkpoint")?;
         Checkpoint::from_json(&text, path)
     }
 
@@ -217,6 +222,36 @@ impl Checkpoint {
         }
         if self.types.is_empty() {
             return Err("types is empty: a world has at least one creature type".into());
+        }
+        if self.stages.capture != self.stages.reproduction {
+            return Err(format!(
+                "stages: capture is {} but reproduction is {}: a capture is what a child is copied for, so both run or neither does",
+                self.stages.capture, self.stages.reproduction
+            ));
+        }
+        // Counters far from wrapping: a run adds at most a few per step, and a wrapped one
+        // would repeat ids or report nonsense.
+        const COUNTER_LIMIT: u64 = 1 << 62;
+        let c = &self.counters;
+        for (field, value) in [
+            ("next_id", self.next_id),
+            ("step", self.step),
+            ("counters.captures", c.captures),
+            ("counters.births", c.births),
+            ("counters.placement_failures", c.placement_failures),
+            (
+                "initial_placement_failures",
+                self.initial_placement_failures,
+            ),
+        ] {
+            if value >= COUNTER_LIMIT {
+                return Err(format!(
+                    "{field} {value} is not below 2^62: counting on from it would overflow"
+                ));
+            }
+        }
+        if self.type_count.is_some_and(|t| t >= u32::MAX / 2) {
+            return Err("type_count is not below 2^31: counting on from it would overflow".into());
         }
         let highest = self.types.keys().next_back().copied().unwrap_or(0);
         if let Some(count) = self.type_count

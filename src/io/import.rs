@@ -20,6 +20,8 @@ pub fn write_import(
     out: &Path,
     overwrite: bool,
 ) -> Result<String> {
+    // Two imports into one folder would share its staging folder.
+    let _lock = crate::io::lock::FolderLock::beside(out)?;
     if out.exists() {
         if !overwrite {
             return Err(Error::Usage(format!(

@@ -1,9 +1,12 @@
 //! Files: scenarios, the original program's creature files, checkpoints, a run's tables and type
 //! history, reading a run folder back, writing files safely, progress bars.
 
+pub mod audit;
 pub mod checkpoint;
 pub mod history;
 pub mod import;
+pub mod input;
+pub mod lock;
 pub mod original;
 pub mod output;
 pub mod population;

@@ -124,8 +124,7 @@ impl OriginalFile {
 
     /// Reads a file; every problem is an error naming its line.
     pub fn load(path: &Path) -> Result<OriginalFile> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::io(path, "read the creature file", e))?;
+        let text = crate::io::input::read_text(path, "read the creature file")?;
         OriginalFile::parse(&text, path)
     }
 

@@ -110,6 +110,25 @@ pub fn check_replaceable(dir: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Refuses a run folder that no run may be written into, before anything is written: the root
+/// of the filesystem, and, when it would replace a run there (`overwrite`), the current folder
+/// or one holding it (`cd RUN/checkpoints && stickyfeet run … --out .. --force`): the files
+/// being replaced are where the command runs.
+pub fn check_run_folder(dir: &Path, overwrite: bool) -> Result<()> {
+    if let Ok(target) = dir.canonicalize()
+        && target.parent().is_none()
+    {
+        return Err(Error::Usage(format!(
+            "{}: is the root of the filesystem: a run is written into a folder of its own; name one with --out",
+            dir.display()
+        )));
+    }
+    if overwrite && !run_entries(dir, false).is_empty() {
+        check_replaceable(dir, &[])?;
+    }
+    Ok(())
+}
+
 /// The temporary name a file is written under before it is renamed into place.
 pub fn partial_name(path: &Path) -> PathBuf {
     let mut name = path
@@ -122,7 +141,26 @@ pub fn partial_name(path: &Path) -> PathBuf {
 
 /// Writes `bytes` to `path` through a temporary file and a rename; a failed write leaves no
 /// temporary file behind.
+///
+/// Only a regular file is ever replaced by the rename: a device, a FIFO or a socket
+/// (`--out /dev/null`, `/dev/stdout`, a pipe a reader waits on) is written to as it is, and a
+/// symbolic link is followed, so that the file it names is replaced and the link stays.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Ok(link) = path.symlink_metadata() {
+        if link.file_type().is_symlink() {
+            let target = path
+                .canonicalize()
+                .map_err(|e| Error::io(path, "follow the link", e))?;
+            return write_atomic(&target, bytes);
+        }
+        if !link.is_file() && !link.is_dir() {
+            return std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(bytes))
+                .map_err(|e| Error::io(path, "write", e));
+        }
+    }
     let tmp = partial_name(path);
     let result = (|| {
         let mut f = File::create(&tmp)?;
@@ -134,6 +172,44 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, "write", e)
     })
+}
+
+/// Refuses an output file that is one of the inputs (`export cp.json --out cp.json`), or one of
+/// the files of a run folder (`export RUN --out RUN/summary.json`, a table, a checkpoint):
+/// writing it would make the run unreadable. A new name in a run folder, a picture included,
+/// is fine.
+pub fn check_output_file(out: &Path, inputs: &[&Path]) -> Result<()> {
+    check_not_input(out, inputs)?;
+    let Some(name) = out.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Ok(());
+    };
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let own = |dir: &Path| {
+        RUN_FILES.iter().any(|f| {
+            let file = dir.join(f);
+            *f == name
+                || crate::io::table::temporary_forms(&file)
+                    .iter()
+                    .any(|t| t.file_name().is_some_and(|n| n.to_string_lossy() == name))
+        })
+    };
+    let run = if parent.file_name().is_some_and(|n| n == "checkpoints") {
+        // Any file in a run's checkpoint folder.
+        parent.parent().map(Path::to_path_buf)
+    } else {
+        Some(parent.clone()).filter(|d| own(d))
+    };
+    if let Some(run) = run.filter(|d| written_by_us(d)) {
+        return Err(Error::Usage(format!(
+            "{}: is one of the files of the run in {}; writing it would spoil the run: name a file outside it, or a new name",
+            out.display(),
+            run.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Refuses an output file that is one of the inputs (`export cp.json --out cp.json`).
@@ -284,7 +360,9 @@ fn run_entries(dir: &Path, pictures: bool) -> Vec<PathBuf> {
         .chain(summary)
         .flat_map(|name| {
             let path = dir.join(name);
-            [partial_name(&path), path]
+            let mut forms = crate::io::table::temporary_forms(&path).to_vec();
+            forms.push(path);
+            forms
         })
         .filter(|p| p.symlink_metadata().is_ok())
         .collect()

@@ -1,6 +1,6 @@
 //! A table a run appends to as it goes (`census.csv`, `events.csv`, `positions.csv`,
 //! `types.csv`, `bodies.jsonl.gz`): one row per line, each row led by the step it belongs to,
-//! written under a temporary name and renamed into place when the run ends.
+//! written under a temporary name (`NAME.partial`) and renamed into place when the run ends.
 //!
 //! A resumed run continues the table of the run it resumes: it copies the rows whose step its
 //! checkpoint already covers and goes on from there, so that the folder ends as an
@@ -8,9 +8,24 @@
 //! temporary name while the run goes (so that a killed run's rows can be read back up to its
 //! last flush) and gzip-compressed into place at the end: its bytes depend on its rows alone,
 //! and a resumed run's file is the uninterrupted run's, byte for byte.
+//!
+//! Recovery never loses a row (issue 42; `tests/recovery.rs`):
+//! - The rows a resume starts from are read from whichever copy of the table holds the most
+//!   whole rows: the finished file, the temporary one, or a copy an earlier version moved aside
+//!   (`NAME.resume`). All are prefixes of the same rows (a run's rows depend on its scenario and
+//!   seed alone), so the longest one holds every row another does.
+//! - Those rows are copied into `NAME.copy`, synced, and only then renamed over the temporary
+//!   file: a resume killed while it copies leaves the rows it copied from as they were.
+//! - A table that fails (a full disk, an error in the run) keeps its temporary file: its rows
+//!   are what a resume goes on from, and the checkpoints stay.
+//! - Each checkpoint records how many rows every table held when it was written
+//!   ([`Table::rows`]); a resume whose copies hold fewer refuses, naming the table, rather than
+//!   go on with a gap.
+//! - Only whole lines count: a line cut short by a kill (a number cut in two still parses) is
+//!   dropped.
 
-use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use flate2::Compression;
@@ -18,6 +33,7 @@ use flate2::read::MultiGzDecoder;
 use flate2::write::GzEncoder;
 
 use crate::base::error::{Error, Result};
+use crate::base::faults;
 use crate::io::output::partial_name;
 
 /// The step of a row of the CSV table whose header is `header`, its fields plain (unquoted,
@@ -36,76 +52,191 @@ fn is_gzip(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "gz")
 }
 
-/// The lines of a table file, decompressed if its name ends in `.gz`.
-pub fn read_lines(path: &Path) -> Result<impl Iterator<Item = std::io::Result<String>>> {
-    let file = File::open(path).map_err(|e| Error::io(path, "read", e))?;
-    // A killed run's table (`….gz.partial`, `….gz.resume`) is plain text.
-    let reader: Box<dyn Read> = if is_gzip(path) {
-        Box::new(MultiGzDecoder::new(BufReader::new(file)))
+/// The reader of a table file, decompressed if its name ends in `.gz` (a killed run's
+/// temporary forms, `….gz.partial`, are plain text).
+fn open(path: &Path) -> Result<Box<dyn BufRead>> {
+    let file = crate::io::input::open_file(path, "read")?;
+    Ok(if is_gzip(path) {
+        Box::new(BufReader::new(MultiGzDecoder::new(BufReader::new(file))))
     } else {
-        Box::new(file)
-    };
-    Ok(BufReader::new(reader).lines())
+        Box::new(BufReader::new(file))
+    })
 }
 
-/// A table being written; see the module's notes. A table dropped unfinished (the run failed)
-/// removes its temporary file and puts back the rows of the killed run it continued, so that
-/// nothing is left half-written and nothing already written is lost.
+/// The lines of a table file, decompressed if its name ends in `.gz`.
+pub fn read_lines(path: &Path) -> Result<impl Iterator<Item = std::io::Result<String>>> {
+    Ok(open(path)?.lines())
+}
+
+/// The whole lines of a table file (each ended by a line break; a last line cut short by a
+/// kill is left out), without their line breaks.
+pub fn whole_lines(path: &Path) -> Result<impl Iterator<Item = std::io::Result<String>>> {
+    let mut reader = open(path)?;
+    Ok(std::iter::from_fn(move || {
+        let mut line = String::new();
+        match reader.read_line(&mut line) {
+            Ok(0) => None,
+            Ok(_) if !line.ends_with('\n') => None,
+            Ok(_) => {
+                line.pop();
+                Some(Ok(line))
+            }
+            Err(e) => Some(Err(e)),
+        }
+    }))
+}
+
+/// The forms a table's file takes on the way to its name, besides [`partial_name`]'s: what a
+/// resume copies into (`.copy`), what the compression writes (`.zipping`), and what an earlier
+/// version moved aside while it resumed (`.resume`). Replacing a run removes them with it.
+pub fn temporary_forms(path: &Path) -> [PathBuf; 4] {
+    let tmp = partial_name(path);
+    [
+        tmp.with_extension("copy"),
+        tmp.with_extension("zipping"),
+        tmp.with_extension("resume"),
+        tmp,
+    ]
+}
+
+/// How a resumed table continues the run it resumes: which rows to keep, and how many rows the
+/// table held when the checkpoint was written (none for a checkpoint of an earlier version).
+pub struct Continue<'a> {
+    pub keep: &'a dyn Fn(u64) -> bool,
+    pub rows: Option<u64>,
+    /// The checkpoint resumed from, and its step, for the message when rows are missing.
+    pub checkpoint: &'a Path,
+    pub step: u64,
+}
+
+/// A table being written; see the module's notes.
 pub struct Table {
     path: PathBuf,
     tmp: PathBuf,
-    /// The killed run's rows, moved aside while they are copied into `tmp`.
-    aside: Option<PathBuf>,
     out: Option<BufWriter<File>>,
+    rows: u64,
+}
+
+/// A copy of a table that a resume may continue, and how many whole rows it holds.
+struct Source {
+    path: PathBuf,
+    rows: u64,
 }
 
 impl Table {
-    /// Starts `path` with `header` (none if empty). With `keep` (a resumed run), first copies
-    /// the rows of the interrupted run whose step passes it (`step_of` gives a row's step, or
-    /// `None` for a line that is not a whole row): from `path` if that
-    /// run finished, else from its temporary file (a run killed before its end), skipping a
-    /// last row cut short by the kill.
+    /// Starts `path` with `header` (none if empty). With `resume`, first copies the rows of the
+    /// interrupted run whose step it keeps (`step_of` gives a row's step, or `None` for a line
+    /// that is not a row), from the copy of the table that holds the most rows.
     pub fn create(
         path: PathBuf,
         header: &str,
         step_of: &dyn Fn(&str) -> Option<u64>,
-        keep: Option<&dyn Fn(u64) -> bool>,
+        resume: Option<Continue<'_>>,
     ) -> Result<Table> {
         let tmp = partial_name(&path);
-        // A killed run's rows are in `tmp`, which is about to be rewritten: move them aside.
-        let aside = tmp.with_extension("resume");
-        let source = match keep {
-            Some(_) if path.exists() => Some(path.clone()),
-            Some(_) if tmp.exists() => {
-                std::fs::rename(&tmp, &aside).map_err(|e| Error::io(&tmp, "read", e))?;
-                Some(aside.clone())
-            }
-            _ => None,
-        };
         let mut table = Table {
-            aside: (source.as_ref() == Some(&aside)).then_some(aside),
             path,
-            out: None,
             tmp,
+            out: None,
+            rows: 0,
         };
-        let file = File::create(&table.tmp).map_err(|e| Error::io(&table.path, "create", e))?;
-        let mut out = BufWriter::new(file);
+        let skip = usize::from(!header.is_empty());
+        let source = match &resume {
+            Some(how) => table.source(skip, step_of, how)?,
+            None => None,
+        };
+        let target = if source.is_some() {
+            table.tmp.with_extension("copy")
+        } else {
+            table.tmp.clone()
+        };
         let shown = table.path.clone();
         let w = |e| Error::io(&shown, "write", e);
+        let file = File::create(&target).map_err(|e| Error::io(&table.path, "create", e))?;
+        let mut out = BufWriter::new(file);
         if !header.is_empty() {
             writeln!(out, "{header}").map_err(w)?;
         }
-        if let (Some(keep), Some(source)) = (keep, source.as_ref()) {
-            let skip = usize::from(!header.is_empty());
-            for line in read_lines(source)?.skip(skip) {
-                let line = line.map_err(|e| Error::io(source, "read", e))?;
-                if step_of(&line).is_some_and(keep) {
+        if let (Some(source), Some(how)) = (source, &resume) {
+            for line in whole_lines(&source.path)?.skip(skip) {
+                let line = line.map_err(|e| Error::io(&source.path, "read", e))?;
+                if step_of(&line).is_some_and(how.keep) {
                     writeln!(out, "{line}").map_err(w)?;
+                    table.rows += 1;
                 }
             }
+            // The copy is put in place only once whole and on disk.
+            out.into_inner()
+                .map_err(|e| e.into_error())
+                .and_then(|f| f.sync_all())
+                .map_err(w)?;
+            faults::abort_point("copied");
+            std::fs::rename(&target, &table.tmp).map_err(w)?;
+            let aside = table.tmp.with_extension("resume");
+            if aside.exists() {
+                std::fs::remove_file(&aside).map_err(|e| Error::io(&aside, "remove", e))?;
+            }
+            let file = OpenOptions::new()
+                .append(true)
+                .open(&table.tmp)
+                .map_err(w)?;
+            out = BufWriter::new(file);
         }
         table.out = Some(out);
         Ok(table)
+    }
+
+    /// The copy of the table a resume goes on from: the one with the most whole rows. Refuses
+    /// when even that one holds fewer rows than the checkpoint says the table had.
+    fn source(
+        &self,
+        skip: usize,
+        step_of: &dyn Fn(&str) -> Option<u64>,
+        how: &Continue<'_>,
+    ) -> Result<Option<Source>> {
+        let candidates = [
+            self.path.clone(),
+            self.tmp.clone(),
+            self.tmp.with_extension("resume"),
+        ];
+        let mut best: Option<Source> = None;
+        for path in candidates.into_iter().filter(|p| p.is_file()) {
+            let mut rows = 0;
+            for line in whole_lines(&path)?.skip(skip) {
+                let line = line.map_err(|e| Error::io(&path, "read", e))?;
+                rows += u64::from(step_of(&line).is_some());
+            }
+            if best.as_ref().is_none_or(|b| rows > b.rows) {
+                best = Some(Source { path, rows });
+            }
+        }
+        if let Some(expected) = how.rows {
+            let held = best.as_ref().map_or(0, |b| b.rows);
+            if held < expected {
+                return Err(Error::Usage(format!(
+                    "{}: holds {held} of the {expected} rows the run had written by step {} ({}): rows were lost (a full disk, or a file removed), so resuming from there would leave a gap; resume from an earlier checkpoint whose rows are all there (`stickyfeet check {}` lists them), or start the run again with --force",
+                    self.path.display(),
+                    how.step,
+                    how.checkpoint.display(),
+                    self.path
+                        .parent()
+                        .map_or_else(|| ".".into(), |d| d.display().to_string()),
+                )));
+            }
+        }
+        Ok(best)
+    }
+
+    /// The table's file name (`census.csv`), as a checkpoint records it.
+    pub fn name(&self) -> String {
+        self.path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    }
+
+    /// Rows in the table so far (the header not counted): what a checkpoint records.
+    pub fn rows(&self) -> u64 {
+        self.rows
     }
 
     fn writer(&mut self) -> Result<&mut BufWriter<File>> {
@@ -119,9 +250,12 @@ impl Table {
     pub fn row(&mut self, args: std::fmt::Arguments<'_>) -> Result<()> {
         let path = self.path.clone();
         let out = self.writer()?;
-        out.write_fmt(args)
+        faults::disk_full()
+            .and_then(|_| out.write_fmt(args))
             .and_then(|_| out.write_all(b"\n"))
-            .map_err(|e| Error::io(&path, "write", e))
+            .map_err(|e| Error::io(&path, "write", e))?;
+        self.rows += 1;
+        Ok(())
     }
 
     /// Pushes what is buffered to the (temporary) file, so progress can be watched and a run
@@ -133,7 +267,8 @@ impl Table {
             .map_err(|e| Error::io(&path, "write", e))
     }
 
-    /// Completes the file and renames it into place.
+    /// Completes the file and puts it in place. On failure the temporary file stays, with the
+    /// rows a resume goes on from.
     pub fn finish(mut self) -> Result<()> {
         let path = self.path.clone();
         let out = self
@@ -146,32 +281,21 @@ impl Table {
             .and_then(|f| f.sync_all());
         let done = done.and_then(|_| {
             if is_gzip(&self.path) {
-                compress(&self.tmp)
+                // Compressed straight into place; the plain rows go only once it is there.
+                compress(&self.tmp, &self.path).and_then(|_| std::fs::remove_file(&self.tmp))
             } else {
-                Ok(())
+                std::fs::rename(&self.tmp, &self.path)
             }
         });
-        if let Err(e) = done {
-            // As a dropped table does: no half-written file, the killed run's rows put back.
-            let _ = std::fs::remove_file(&self.tmp);
-            if let Some(aside) = self.aside.take() {
-                let _ = std::fs::rename(aside, &self.tmp);
-            }
-            return Err(Error::io(&path, "write", e));
-        }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, "write", e))?;
-        if let Some(aside) = self.aside.take() {
-            let _ = std::fs::remove_file(aside);
-        }
-        Ok(())
+        done.map_err(|e| Error::io(&path, "write", e))
     }
 }
 
-/// Compresses `tmp` in place (through a second temporary file), synced to the disk.
-fn compress(tmp: &Path) -> std::io::Result<()> {
-    let zipping = tmp.with_extension("zipping");
+/// Compresses `plain` into `to` (through a temporary file, synced to the disk, then renamed).
+fn compress(plain: &Path, to: &Path) -> std::io::Result<()> {
+    let zipping = partial_name(to).with_extension("zipping");
     let result = (|| {
-        let mut plain = BufReader::new(File::open(tmp)?);
+        let mut plain = BufReader::new(File::open(plain)?);
         let mut gz = GzEncoder::new(
             BufWriter::new(File::create(&zipping)?),
             Compression::default(),
@@ -179,7 +303,7 @@ fn compress(tmp: &Path) -> std::io::Result<()> {
         std::io::copy(&mut plain, &mut gz)?;
         let file = gz.finish()?.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
-        std::fs::rename(&zipping, tmp)
+        std::fs::rename(&zipping, to)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&zipping);
@@ -188,12 +312,11 @@ fn compress(tmp: &Path) -> std::io::Result<()> {
 }
 
 impl Drop for Table {
+    /// A table left unfinished (the run failed) keeps its temporary file, with what was
+    /// buffered written out: those rows are what a resume goes on from.
     fn drop(&mut self) {
-        if self.out.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-            if let Some(aside) = self.aside.take() {
-                let _ = std::fs::rename(aside, &self.tmp);
-            }
+        if let Some(mut out) = self.out.take() {
+            let _ = out.flush();
         }
     }
 }

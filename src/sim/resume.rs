@@ -120,6 +120,7 @@ impl Checkpoint {
                 .map(|r| Box::new(*r)),
             energy: EnergyCounters::of(world).map(Box::new),
             mating: MatingCounters::of(world).map(Box::new),
+            tables: None,
         }
     }
 

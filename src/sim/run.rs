@@ -29,16 +29,18 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::base::error::{Error, Result};
+use crate::base::faults;
 use crate::dynamics::numerics::{NumericsRecord, NumericsSummary};
 use crate::evolution::energy::EnergyLog;
 use crate::evolution::reproduction::{EventLog, EvolutionCounters};
 use crate::evolution::species::TypeRegistry;
 use crate::io::checkpoint::Checkpoint;
 use crate::io::history::{self, KeepBodies};
+use crate::io::lock::FolderLock;
 use crate::io::output::{Marker, RunFolder, write_atomic};
 use crate::io::population::LoadedScenario;
 use crate::io::scenario::Scenario;
-use crate::io::table::{Table, csv_step};
+use crate::io::table::{Continue, Table, csv_step};
 use crate::sim::headless::{CreatureReport, Simulation};
 
 /// Where a run starts.
@@ -266,6 +268,16 @@ impl RunTables {
             t.flush()?;
         }
         Ok(())
+    }
+
+    /// Rows each table holds so far, by file name: what a checkpoint records, so that a resume
+    /// can tell that no row was lost ([`crate::io::table`]).
+    fn counts(&mut self) -> std::collections::BTreeMap<String, u64> {
+        self.all()
+            .into_iter()
+            .flatten()
+            .map(|t| (t.name(), t.rows()))
+            .collect()
     }
 
     /// Puts every table in place.
@@ -577,6 +589,10 @@ pub fn execute(start: Start, options: &RunOptions) -> Result<Summary> {
 }
 
 fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
+    // Held until the run is written: a second command on this folder is refused meanwhile.
+    let mut lock: Option<FolderLock> = None;
+    let mut resumed_tables = None;
+    let mut resumed_path = PathBuf::new();
     let (scenario, scenario_file, mut sim, resumed_from, resuming_in_place) = match start {
         Start::Fresh(loaded) => {
             let mut sim = Simulation::from_scenario(&loaded);
@@ -595,7 +611,23 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             (loaded.scenario, file, sim, 0, false)
         }
         Start::Resume { checkpoint, path } => {
-            if checkpoint.scenario.steps <= checkpoint.step {
+            let in_place = path
+                .parent()
+                .and_then(Path::parent)
+                .is_some_and(|run| same_dir(run, &options.out));
+            // The folder is locked before it is read: what it holds cannot change under us.
+            crate::io::output::check_run_folder(&options.out, options.overwrite && !in_place)?;
+            lock = Some(FolderLock::acquire(&options.out)?);
+            if in_place {
+                check_resume_in_place(&path, &checkpoint.scenario, checkpoint.step, &options.out)?;
+            }
+            // A run killed after its last step, before its summary (while its pictures were
+            // drawn), is finished by a resume from its last checkpoint: no step to run, its
+            // end done again.
+            let unfinished_end = in_place
+                && checkpoint.scenario.steps <= checkpoint.step
+                && !options.out.join(crate::io::output::SUMMARY).is_file();
+            if checkpoint.scenario.steps <= checkpoint.step && !unfinished_end {
                 return Err(Error::Usage(format!(
                     "{}: the checkpoint is at step {}, so --steps {} leaves nothing to run: give a total above {}",
                     path.display(),
@@ -604,13 +636,8 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                     checkpoint.step
                 )));
             }
-            let in_place = path
-                .parent()
-                .and_then(Path::parent)
-                .is_some_and(|run| same_dir(run, &options.out));
-            if in_place {
-                check_resume_in_place(&path, &checkpoint.scenario, checkpoint.step, &options.out)?;
-            }
+            resumed_tables = checkpoint.tables.clone();
+            resumed_path = path.clone();
             let sim = checkpoint.restore();
             (
                 checkpoint.scenario,
@@ -622,6 +649,10 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         }
     };
     sim.set_threads(options.threads);
+    if lock.is_none() {
+        crate::io::output::check_run_folder(&options.out, options.overwrite)?;
+        lock = Some(FolderLock::acquire(&options.out)?);
+    }
     let folder = if resuming_in_place {
         RunFolder::in_place(&options.out)
     } else {
@@ -648,8 +679,16 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                  header: &str,
                  step_of: &dyn Fn(&str) -> Option<u64>,
                  keep: &dyn Fn(u64) -> bool| {
+        let resume = resumed.then(|| Continue {
+            keep,
+            rows: resumed_tables
+                .as_ref()
+                .map(|t| t.get(name).copied().unwrap_or(0)),
+            checkpoint: &resumed_path,
+            step: resumed_from,
+        });
         wanted
-            .then(|| Table::create(out.join(name), header, step_of, resumed.then_some(keep)))
+            .then(|| Table::create(out.join(name), header, step_of, resume))
             .transpose()
     };
     let (now, before_numerics) = (csv_step(CENSUS_HEADER), csv_step(CENSUS_HEADER_BEFORE));
@@ -779,6 +818,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             next
         };
         sim.step(next - done);
+        faults::abort_point("stretch");
         if let Some(fault) = sim.instability().cloned() {
             // Keep every row written so far, the captures of this last stretch included; write
             // no checkpoint of the broken state. (A run replacing another is dropped whole.)
@@ -819,7 +859,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             // What the tables hold up to here reaches the disk before the checkpoint does, so
             // a run killed after it can be resumed with all its rows.
             tables.flush()?;
-            save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
+            let counts = tables.counts();
+            save_checkpoint(&mut sim, &scenario, &scenario_file, out, counts)?;
+            faults::abort_point("checkpoint");
         }
         bar.set_position(done - resumed_from);
         if tournament
@@ -836,11 +878,18 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
 
     if let (Some(t), Some(b)) = (tables.types.as_mut(), tables.bodies.as_mut()) {
         drain_departed(t, b, &mut sim, keep_bodies)?;
+    }
+    // Recorded before the rows of the types kept at the end: a resume from the last checkpoint
+    // (a run killed while it drew its pictures) writes those again.
+    let counts = tables.counts();
+    if let (Some(t), Some(b)) = (tables.types.as_mut(), tables.bodies.as_mut()) {
         write_kept_types(t, b, &mut sim)?;
     }
     tables.finish()?;
+    faults::abort_point("tables");
     // The last state, always: a finished run can be drawn, resumed, extended and exported.
-    let last = save_checkpoint(&mut sim, &scenario, &scenario_file, out)?;
+    let last = save_checkpoint(&mut sim, &scenario, &scenario_file, out, counts)?;
+    faults::abort_point("pictures");
 
     let summary = summarise(&mut sim, &scenario, &scenario_file, resumed_from, wall);
     // Drawn from the files and the last checkpoint, after the world's last step (and before the
@@ -863,6 +912,9 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         .map_err(|e| Error::Usage(format!("cannot encode the summary: {e}")))?;
     write_atomic(&out.join("summary.json"), &json)?;
     folder.commit()?;
+    if let Some(lock) = lock {
+        lock.release()?;
+    }
     Ok(summary)
 }
 
@@ -872,11 +924,13 @@ fn save_checkpoint(
     scenario: &Scenario,
     scenario_file: &str,
     out: &Path,
+    tables: std::collections::BTreeMap<String, u64>,
 ) -> Result<Checkpoint> {
     let dir = out.join("checkpoints");
     std::fs::create_dir_all(&dir)
         .map_err(|e| Error::io(&dir, "create the checkpoint folder", e))?;
-    let checkpoint = Checkpoint::capture(sim, scenario, scenario_file);
+    let mut checkpoint = Checkpoint::capture(sim, scenario, scenario_file);
+    checkpoint.tables = Some(tables);
     checkpoint.save(&checkpoint_path(out, sim.steps_done()))?;
     Ok(checkpoint)
 }
