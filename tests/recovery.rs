@@ -304,9 +304,13 @@ fn two_resumes_started_together_one_runs_and_the_other_is_refused() {
         a.wait_with_output().expect("a"),
         b.wait_with_output().expect("b"),
     );
-    let refused = |o: &Output| stderr(o).contains("another stickyfeet command is writing");
-    // One ran while the other was refused; or, the first done before the second took the
-    // folder, both ran in turn. Never two writers at once, never a short table.
+    // Refused as the folder is being written, or (the first done before the second took the
+    // folder) as the run is finished: never two writers at once, never a short table.
+    let refused = |o: &Output| {
+        o.status.code() == Some(2)
+            && (stderr(o).contains("another stickyfeet command is writing")
+                || stderr(o).contains("nothing to"))
+    };
     let one_refused = (a.status.success() && refused(&b)) || (b.status.success() && refused(&a));
     assert!(
         one_refused || (a.status.success() && b.status.success()),
@@ -565,5 +569,55 @@ fn a_checkpoint_that_captures_without_reproducing_or_counts_near_wrapping_is_ref
         );
         assert_eq!(o.status.code(), Some(2), "{field}: {}", stderr(&o));
         assert!(stderr(&o).contains(field), "{field}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_creature_name_with_a_line_break_or_an_escape_is_refused() {
+    let root = tempfile::tempdir().expect("temp dir");
+    let ancestor =
+        std::fs::read_to_string(repo().join("assets/creatures/ancestor.ron")).expect("ancestor");
+    for (label, name) in [
+        ("newline", "a\\nb"),
+        ("nul", "a\\u{0}b"),
+        ("escape", "a\\u{1b}[31m"),
+    ] {
+        assert!(ancestor.contains("name: \"ancestor\""));
+        let text = ancestor.replacen("name: \"ancestor\"", &format!("name: \"{name}\""), 1);
+        let file = root.path().join(format!("{label}.ron"));
+        std::fs::write(&file, text).expect("write");
+        let o = stickyfeet(&["check", file.to_str().expect("utf-8")], root.path());
+        assert_eq!(o.status.code(), Some(2), "{label}: {}", stdout(&o));
+        assert!(
+            stderr(&o).contains("control character"),
+            "{label}: {}",
+            stderr(&o)
+        );
+        assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn speed_refuses_a_body_its_integrator_cannot_step_instead_of_printing_nan() {
+    let root = tempfile::tempdir().expect("temp dir");
+    let ancestor =
+        std::fs::read_to_string(repo().join("assets/creatures/ancestor.ron")).expect("ancestor");
+    for (field, value) in [
+        ("frequency: 1.0", "frequency: 1e308"),
+        ("amplitude: 0.2", "amplitude: 1e308"),
+    ] {
+        assert!(ancestor.contains(field));
+        let file = root.path().join("wild.ron");
+        std::fs::write(&file, ancestor.replacen(field, value, 1)).expect("write");
+        let o = stickyfeet(&["speed", file.to_str().expect("utf-8")], root.path());
+        assert!(!stdout(&o).contains("NaN"), "{value}: {}", stdout(&o));
+        assert_eq!(
+            o.status.code(),
+            Some(3),
+            "{value}: {} {}",
+            stdout(&o),
+            stderr(&o)
+        );
+        assert!(stderr(&o).contains("unstable"), "{value}: {}", stderr(&o));
     }
 }

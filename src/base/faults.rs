@@ -7,7 +7,8 @@
 //!   buffer is flushed, as with SIGKILL. `checkpoint` (after a checkpoint is saved), `stretch`
 //!   (after a stretch of steps, before its rows are drained), `copied` (a resumed table's rows
 //!   copied, before they are put in place), `tables` (the tables put in place at the end),
-//!   `pictures` (the last checkpoint saved, before the pictures and the summary).
+//!   `pictures` (the last checkpoint saved, before the pictures and the summary), `commit` (a
+//!   `--force` run moving one file of the old run aside or of the new run in).
 //! - `disk-full` makes the K-th row written to a table fail as a full disk does (ENOSPC).
 //!
 //! Unset (every ordinary run), each point costs one relaxed load of a flag.

@@ -267,6 +267,14 @@ impl CreatureDesc {
     }
 
     fn check(&self, mouth_on_heart: bool) -> std::result::Result<(), String> {
+        // A name goes into tables, pictures and pages: a line break would split a CSV row, a
+        // NUL or an escape make an SVG that is not XML.
+        if self.name.chars().any(char::is_control) {
+            return Err(format!(
+                "name {:?} holds a control character (a line break, a tab, NUL or an escape): give a name on one line of printable characters",
+                self.name
+            ));
+        }
         let n = self.points.len();
         if n == 0 {
             return Err(

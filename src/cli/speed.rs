@@ -45,7 +45,8 @@ fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
         "type\tcreature\tpoints\tsegments\tspeed\tpace\theading\tsensor_turn"
     );
     for (species, name, d) in rows {
-        let line = writeln!(out, "{species}\t{name}\t{}", measured(&d, physics, steps));
+        let row = measured(&d, physics, steps).map_err(|e| unstable(path, &name, e))?;
+        let line = writeln!(out, "{species}\t{name}\t{row}");
         if line.is_err() {
             break;
         }
@@ -54,11 +55,30 @@ fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
 }
 
 /// The columns both listings end with: `points segments speed pace heading sensor_turn`.
-fn measured(d: &CreatureDesc, physics: sticky_feet::base::physics::Physics, steps: u64) -> String {
-    use sticky_feet::sim::measure::{sensor_turn, solo_motion};
+/// A body its integrator cannot step (`run` refuses it): an error naming the file and the body,
+/// not a row of NaN.
+fn unstable(path: &std::path::Path, name: &str, report: String) -> Error {
+    Error::Unstable {
+        file: path.to_path_buf(),
+        report: format!("{name}: {report}"),
+    }
+}
+
+fn measured(
+    d: &CreatureDesc,
+    physics: sticky_feet::base::physics::Physics,
+    steps: u64,
+) -> std::result::Result<String, String> {
+    use sticky_feet::sim::measure::{sensor_turn, solo_motion, solo_preflight};
+    if let Some(u) = solo_preflight(d, physics) {
+        return Err(u.to_string());
+    }
     let motion = solo_motion(d, physics, steps);
+    if let Some(report) = motion.unstable {
+        return Err(report);
+    }
     let turn = sensor_turn(d, physics, 300);
-    format!(
+    Ok(format!(
         "{}\t{}\t{:.3}\t{:.3}\t{}\t{}",
         d.points.len(),
         d.segments.len(),
@@ -68,7 +88,7 @@ fn measured(d: &CreatureDesc, physics: sticky_feet::base::physics::Physics, step
             .heading_degrees
             .map_or(String::new(), |h| format!("{h:.1}")),
         turn.map_or(String::new(), |x| format!("{x:.1}")),
-    )
+    ))
 }
 
 pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool) -> Result<()> {
@@ -184,16 +204,16 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool)
         let Some(d) = &t.description else {
             continue;
         };
+        let row = measured(d, physics, steps).map_err(|e| unstable(path, &t.name, e))?;
         let line = writeln!(
             out,
-            "{index}\t{}\t{}\t{}",
+            "{index}\t{}\t{}\t{row}",
             t.name,
             if counted {
                 t.alive.to_string()
             } else {
                 String::new()
             },
-            measured(d, physics, steps),
         );
         if line.is_err() {
             break;

@@ -368,6 +368,16 @@ fn run_entries(dir: &Path, pictures: bool) -> Vec<PathBuf> {
         .collect()
 }
 
+/// Removes a file or a folder with what it holds.
+fn remove_entry(path: &Path) -> Result<()> {
+    let removed = if path.is_dir() {
+        std::fs::remove_dir_all(path)
+    } else {
+        std::fs::remove_file(path)
+    };
+    removed.map_err(|e| Error::io(path, "remove", e))
+}
+
 /// Removes the [`RUN_PICTURES`] in `dir` that are not in `keep` (and every temporary form):
 /// pictures of an earlier state of the run, which a resume did not draw again.
 pub fn remove_stale_pictures(dir: &Path, keep: &[PathBuf]) -> Result<()> {
@@ -449,6 +459,45 @@ impl RunFolder {
         Ok(folder)
     }
 
+    /// Puts right what a `--force` killed while it replaced the run in `dir` left (call with
+    /// the folder locked). The new run is written whole in [`RunFolder::STAGING`] before
+    /// [`RunFolder::commit`] moves the old run's files into `.run.old` (its summary first) and
+    /// then the new run's in (its marker first, its summary last); so a staging folder with
+    /// its summary holds a complete run, which is put in place, and one without is a run that
+    /// never finished, which goes. Either way the folder ends holding one run, never a mix.
+    pub fn recover(dir: &Path) -> Result<()> {
+        let staging = dir.join(Self::STAGING);
+        let old = dir.join(".run.old");
+        if staging.join(SUMMARY).is_file() {
+            if staging.join(MARKER).is_file() {
+                // Killed before a file of the new run was moved in: move the old one aside.
+                std::fs::create_dir_all(&old).map_err(|e| Error::io(&old, "create", e))?;
+                for entry in run_entries(dir, true).iter().rev() {
+                    if let Some(name) = entry.file_name() {
+                        let to = old.join(name);
+                        if to.symlink_metadata().is_ok() {
+                            remove_entry(&to)?;
+                        }
+                        std::fs::rename(entry, &to)
+                            .map_err(|e| Error::io(entry, "move aside to replace", e))?;
+                    }
+                }
+            }
+            for entry in run_entries(&staging, true) {
+                if let Some(name) = entry.file_name() {
+                    let to = dir.join(name);
+                    std::fs::rename(&entry, &to).map_err(|e| Error::io(&to, "put in place", e))?;
+                }
+            }
+        }
+        for leftover in [staging, old] {
+            if leftover.symlink_metadata().is_ok() {
+                remove_entry(&leftover)?;
+            }
+        }
+        Ok(())
+    }
+
     /// The folder of a run that goes on in place (a resume): written directly.
     pub fn in_place(dir: &Path) -> RunFolder {
         RunFolder {
@@ -474,12 +523,14 @@ impl RunFolder {
                 if let Some(name) = entry.file_name() {
                     std::fs::rename(entry, old.join(name))
                         .map_err(|e| Error::io(entry, "move aside to replace", e))?;
+                    crate::base::faults::abort_point("commit");
                 }
             }
             for entry in run_entries(&staging, true) {
                 if let Some(name) = entry.file_name() {
                     let to = self.dir.join(name);
                     std::fs::rename(&entry, &to).map_err(|e| Error::io(&to, "put in place", e))?;
+                    crate::base::faults::abort_point("commit");
                 }
             }
             std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, "delete the replaced run", e))

@@ -27,6 +27,9 @@ pub struct SoloMotion {
     /// figures measured from the original are), degrees in (−180, 180]; 0 is mouth first, ±180
     /// tail first. `None` for a body without a mouth, or one that does not move.
     pub heading_degrees: Option<f64>,
+    /// What stopped the body, if the stability guard stopped it (as it would stop `run`): then
+    /// the figures above mean nothing.
+    pub unstable: Option<String>,
 }
 
 fn axis(sim: &Simulation, creature: bevy_ecs::entity::Entity, torus: &Torus) -> Option<DVec2> {
@@ -60,6 +63,20 @@ fn solo_world(desc: &CreatureDesc) -> Torus {
 pub const CHORD: u64 = 50;
 
 /// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
+/// What the preflight says of `desc` alone under `physics` (as [`solo_motion`] would step it):
+/// `None` if its integrator can step it, else the refusal `run` would give.
+pub fn solo_preflight(
+    desc: &CreatureDesc,
+    physics: Physics,
+) -> Option<crate::dynamics::stability::Unstable> {
+    let torus = solo_world(desc);
+    let mut sim = Simulation::new(torus, physics, 0, Stages::PHYSICS);
+    let species = sim.found_type(desc);
+    let centre = DVec2::new(torus.width, torus.height) * 0.5;
+    sim.spawn(desc, Pose::centred(desc, centre, 0.0), species);
+    sim.preflight()
+}
+
 pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMotion {
     let torus = solo_world(desc);
     let mut sim = Simulation::new(torus, physics, 0, Stages::PHYSICS);
@@ -107,6 +124,7 @@ pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMot
         pace: path * 1000.0 / n,
         heading_degrees: (axes.length() > 1e-9 && moved.length() > 1e-9)
             .then(|| signed_angle(axes, moved)),
+        unstable: sim.instability().map(|u| u.to_string()),
     }
 }
 

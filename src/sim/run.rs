@@ -619,6 +619,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
             crate::io::output::check_run_folder(&options.out, options.overwrite && !in_place)?;
             lock = Some(FolderLock::acquire(&options.out)?);
             if in_place {
+                RunFolder::recover(&options.out)?;
                 check_resume_in_place(&path, &checkpoint.scenario, checkpoint.step, &options.out)?;
             }
             // A run killed after its last step, before its summary (while its pictures were
@@ -652,6 +653,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     if lock.is_none() {
         crate::io::output::check_run_folder(&options.out, options.overwrite)?;
         lock = Some(FolderLock::acquire(&options.out)?);
+        RunFolder::recover(&options.out)?;
     }
     let folder = if resuming_in_place {
         RunFolder::in_place(&options.out)
