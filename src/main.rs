@@ -176,12 +176,31 @@ late_type,late_name,early_captures,late_captures,outcome), figure5.svg/.png (cap
 earlier against the later creature, diagonal drawn), bracket.md, winners.svg/.png (the entrants'
 bodies, the champion first). Everything finished is kept, so running it again resumes.
 
+--phase runs|contests|tournament|report does one phase, --shard I/N its every N-th unit from the
+I-th (for a cluster's job array or GNU parallel; see docs/cluster.md); a phase whose inputs have
+not finished refuses and names them. A sharded tournament plays its first-tier groups; the final is
+played by the tournament phase without --shard. --status shows each phase's progress (PATH: FILE
+with --out, or the replication's folder).
+
 Examples:
   stickyfeet replicate scenarios/replication.ron --out runs/replication
-  stickyfeet replicate scenarios/replication.ron --runs 4 --steps 100000 --contest-steps 20000 --tournament-steps 20000 --out runs/small"
+  stickyfeet replicate scenarios/replication.ron --runs 4 --steps 100000 --contest-steps 20000 --tournament-steps 20000 --out runs/small
+  stickyfeet replicate scenarios/replication.ron --out runs/replication --phase runs --shard 3/10
+  stickyfeet replicate runs/replication --status"
     )]
     Replicate {
+        /// The replication file (with --status: or the replication's folder).
+        #[arg(value_name = "FILE")]
         file: PathBuf,
+        /// Do only this phase: runs, contests, tournament or report.
+        #[arg(long, value_parser = sticky_feet::experiments::phase::Phase::parse)]
+        phase: Option<sticky_feet::experiments::phase::Phase>,
+        /// With --phase: only shard I of N (1-based) of its units, e.g. 2/4.
+        #[arg(long, requires = "phase", value_parser = sticky_feet::experiments::batch::Shard::parse)]
+        shard: Option<sticky_feet::experiments::batch::Shard>,
+        /// Show what each phase has done and what is missing; runs nothing.
+        #[arg(long, conflicts_with_all = ["phase", "shard"])]
+        status: bool,
         /// Runs instead of the file's `runs` (the paper: 100).
         #[arg(long)]
         runs: Option<u64>,
@@ -548,6 +567,9 @@ fn main() -> ExitCode {
         ),
         Command::Replicate {
             file,
+            phase,
+            shard,
+            status,
             runs,
             steps,
             contest_steps,
@@ -564,6 +586,11 @@ fn main() -> ExitCode {
                 tournament_steps,
             },
             out,
+            cli::replicate::Which {
+                phase,
+                shard,
+                status,
+            },
             jobs,
             quiet,
         ),

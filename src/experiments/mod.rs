@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod batch;
 #[doc(hidden)]
 pub mod fuzzing;
+pub mod phase;
 pub mod reference;
 pub mod replication;
 pub mod study;

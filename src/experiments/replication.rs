@@ -196,8 +196,17 @@ fn creature_ref(e: &Entrant, dir: &Path) -> String {
     format!("{}#{index}", relative(Path::new(file), dir).display())
 }
 
+/// Whether a unit of work (a contest, a tournament encounter) is run when it is not finished, or
+/// only read back (`Read`: `None` for one not finished).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Play {
+    Run,
+    Read,
+}
+
 /// Writes the scenario of one encounter into `dir` and runs it there (skipped if it already
-/// finished); returns its summary.
+/// finished); returns its summary. With [`Play::Read`] it writes and runs nothing: `None` if the
+/// encounter has not finished.
 fn encounter(
     dir: &Path,
     name: &str,
@@ -205,8 +214,8 @@ fn encounter(
     seed: u64,
     steps: u64,
     entrants: &[(&Entrant, u32)],
-) -> Result<ContestRecord> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
+    play: Play,
+) -> Result<Option<ContestRecord>> {
     let file = dir.join("scenario.ron");
     let summary_path = dir.join(crate::io::output::SUMMARY);
     let mut text = format!(
@@ -225,6 +234,10 @@ fn encounter(
     let same = summary_path.exists()
         && std::fs::read_to_string(&file).is_ok_and(|written| written == text);
     if !same {
+        if play == Play::Read {
+            return Ok(None);
+        }
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
         write_atomic(&file, text.as_bytes())?;
         let loaded = LoadedScenario::load(&file)?;
         let options = RunOptions {
@@ -236,7 +249,7 @@ fn encounter(
         };
         execute(Start::Fresh(loaded), &options)?;
     }
-    read_result(&summary_path)
+    read_result(&summary_path).map(Some)
 }
 
 /// The `contest` section of a `summary.json`, as read back.
@@ -263,7 +276,7 @@ fn read_result(path: &Path) -> Result<ContestRecord> {
 }
 
 /// Runs `jobs` at a time of `tasks`, in order of their index; the first error stops the rest.
-fn parallel<T: Send>(
+pub(crate) fn parallel<T: Send>(
     count: usize,
     jobs: usize,
     task: &(dyn Fn(usize) -> Result<T> + Sync),
@@ -372,21 +385,28 @@ impl Bracket {
     }
 }
 
-fn decide(
+/// Plays (or, with [`Play::Read`], reads back) the encounter of `group` in `dir/folder`: `None`
+/// if it is read and has not finished.
+pub(crate) fn decide(
     dir: &Path,
     folder: &str,
     group: &[Entrant],
     spec: &TournamentSpec,
-) -> Result<(Encounter, Entrant)> {
+    play: Play,
+) -> Result<Option<(Encounter, Entrant)>> {
     let copies: Vec<(&Entrant, u32)> = group.iter().map(|e| (e, spec.copies)).collect();
-    let result = encounter(
+    let Some(result) = encounter(
         &dir.join(folder),
         folder,
         "Tournament",
         spec.seed,
         spec.steps,
         &copies,
-    )?;
+        play,
+    )?
+    else {
+        return Ok(None);
+    };
     let alive: Vec<u64> = result
         .types
         .iter()
@@ -405,7 +425,7 @@ fn decide(
         .get(winner_index)
         .cloned()
         .ok_or_else(|| Error::Usage(format!("{folder}: the winner is not an entrant")))?;
-    Ok((
+    Ok(Some((
         Encounter {
             folder: folder.to_string(),
             entrants: group.iter().map(|e| e.label.clone()).collect(),
@@ -419,7 +439,72 @@ fn decide(
             alive,
         },
         winner,
-    ))
+    )))
+}
+
+/// The first tier's groups of a tournament of `entrants`, in order.
+pub fn tier1_groups<'a>(entrants: &'a [Entrant], spec: &TournamentSpec) -> Vec<&'a [Entrant]> {
+    entrants.chunks(spec.group.max(1)).collect()
+}
+
+/// The folder of the `k`-th (0-based) first-tier group.
+pub fn group_folder(k: usize) -> String {
+    format!("tier1_{:02}", k + 1)
+}
+
+/// Plays (or reads back) the `k`-th first-tier group, `group`, in `dir`: a lone last entrant
+/// advances without an encounter. `None` if it is read and has not finished.
+pub fn play_group(
+    dir: &Path,
+    k: usize,
+    group: &[Entrant],
+    spec: &TournamentSpec,
+    play: Play,
+) -> Result<Option<(Encounter, Entrant)>> {
+    if let [lone] = group {
+        return Ok(Some((
+            Encounter {
+                folder: group_folder(k),
+                entrants: vec![lone.label.clone()],
+                winner: lone.label.clone(),
+                decided_by: "bye".into(),
+                decided_at: None,
+                alive: vec![u64::from(spec.copies)],
+            },
+            lone.clone(),
+        )));
+    }
+    decide(dir, &group_folder(k), group, spec, play)
+}
+
+/// The bracket from the first tier's results: plays (or reads back) the final between their
+/// winners (none if one group), and writes `bracket.md` and `bracket.json` in `dir`. `None` if
+/// the final is read and has not finished.
+pub fn finish_tournament(
+    dir: &Path,
+    tier1: Vec<(Encounter, Entrant)>,
+    spec: &TournamentSpec,
+    play: Play,
+) -> Result<Option<Bracket>> {
+    let (encounters, winners): (Vec<Encounter>, Vec<Entrant>) = tier1.into_iter().unzip();
+    let (final_, champion) = match winners.as_slice() {
+        [] => return Err(Error::Usage("a tournament without groups".into())),
+        [one] => (None, one.label.clone()),
+        _ => match decide(dir, "final", &winners, spec, play)? {
+            Some((e, w)) => (Some(e), w.label),
+            None => return Ok(None),
+        },
+    };
+    let bracket = Bracket {
+        tier1: encounters,
+        final_,
+        champion,
+    };
+    write_atomic(&dir.join("bracket.md"), bracket.markdown().as_bytes())?;
+    let json = serde_json::to_string_pretty(&bracket)
+        .map_err(|e| Error::Usage(format!("bracket: {e}")))?;
+    write_atomic(&dir.join("bracket.json"), json.as_bytes())?;
+    Ok(Some(bracket))
 }
 
 /// Runs the paper's two-tier tournament over `entrants` in `dir`: groups of `spec.group` in
@@ -437,48 +522,23 @@ pub fn run_tournament(
             entrants.len()
         )));
     }
-    let groups: Vec<&[Entrant]> = entrants.chunks(spec.group).collect();
+    let groups = tier1_groups(entrants, spec);
     let tier1 = parallel(
         groups.len(),
         jobs,
-        &|k| {
-            let g = groups[k];
-            if g.len() == 1 {
-                // A lone last entrant advances without an encounter.
-                return Ok((
-                    Encounter {
-                        folder: format!("tier1_{:02}", k + 1),
-                        entrants: vec![g[0].label.clone()],
-                        winner: g[0].label.clone(),
-                        decided_by: "bye".into(),
-                        decided_at: None,
-                        alive: vec![u64::from(spec.copies)],
-                    },
-                    g[0].clone(),
-                ));
-            }
-            decide(dir, &format!("tier1_{:02}", k + 1), g, spec)
-        },
+        &|k| played(play_group(dir, k, groups[k], spec, Play::Run)?),
         on_done,
     )?;
-    let (encounters, winners): (Vec<Encounter>, Vec<Entrant>) = tier1.into_iter().unzip();
-    let (final_, champion) = if winners.len() > 1 {
-        let (e, w) = decide(dir, "final", &winners, spec)?;
+    let bracket = played(finish_tournament(dir, tier1, spec, Play::Run)?)?;
+    if bracket.final_.is_some() {
         on_done();
-        (Some(e), w.label)
-    } else {
-        (None, winners[0].label.clone())
-    };
-    let bracket = Bracket {
-        tier1: encounters,
-        final_,
-        champion,
-    };
-    write_atomic(&dir.join("bracket.md"), bracket.markdown().as_bytes())?;
-    let json = serde_json::to_string_pretty(&bracket)
-        .map_err(|e| Error::Usage(format!("bracket: {e}")))?;
-    write_atomic(&dir.join("bracket.json"), json.as_bytes())?;
+    }
     Ok(bracket)
+}
+
+/// The result of a unit run with [`Play::Run`] (which always has one).
+pub(crate) fn played<T>(unit: Option<T>) -> Result<T> {
+    unit.ok_or_else(|| Error::Usage("an encounter that was run has no result".into()))
 }
 
 /// The final most numerous type (with a mouth) of every finished run of a batch folder, in seed
@@ -652,7 +712,8 @@ pub trait Progress: Sync {
     fn tick(&self);
 }
 
-/// Runs the whole study of `config` (`file` is its path, for the world scenario) into `out`.
+/// Runs the whole study of `config` (`file` is its path, for the world scenario) into `out`:
+/// every phase still missing, in order ([`crate::experiments::phase`]).
 pub fn replicate(
     config: &Replication,
     file: &Path,
@@ -660,183 +721,229 @@ pub fn replicate(
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<Report> {
-    let started = std::time::Instant::now();
-    let base = file.parent().unwrap_or(Path::new("."));
-    let mut loaded = LoadedScenario::load(&base.join(&config.world))?;
-    let steps = config.steps.unwrap_or(loaded.scenario.steps);
-    let early_step = ((steps as f64 * config.early_fraction).round() as u64).clamp(1, steps);
-    if !steps.is_multiple_of(early_step) {
-        return Err(Error::Usage(format!(
-            "the early step {early_step} must divide the run's {steps} steps (choose early_fraction so)"
-        )));
-    }
-    loaded.scenario.steps = steps;
-    // Checkpoints every early step: at the early step and at the end.
-    loaded.scenario.output.checkpoint_every = Some(early_step);
-    let Some(last) = config.first_seed.checked_add(config.runs - 1) else {
-        return Err(Error::Usage(format!(
-            "first_seed {} and runs {}: the seeds would pass 2^64 - 1; choose a smaller first_seed",
-            config.first_seed, config.runs
-        )));
-    };
-    let seeds: Vec<u64> = (config.first_seed..=last).collect();
-    let runs_dir = out.join("runs");
-    progress.stage("lone-ancestor runs", seeds.len() as u64);
-    crate::experiments::batch::run_batch(
-        &loaded,
-        &seeds,
-        crate::experiments::batch::Shard::WHOLE,
-        &runs_dir,
-        jobs,
-        &|_| progress.tick(),
-    )?;
-    crate::experiments::batch::merge(&runs_dir, &loaded)?;
+    let plan = Plan::new(config, file, out)?;
+    crate::experiments::phase::run_all(&plan, jobs, progress)
+}
 
-    // One contest per run: the most numerous type at the early step against the one at the end.
-    progress.stage("between-generation contests", seeds.len() as u64);
-    let contests_dir = out.join("contests");
-    let contests = parallel(
-        seeds.len(),
-        jobs,
-        &|k| {
-            let seed = seeds[k];
-            let run = crate::experiments::batch::run_dir(&runs_dir, seed);
-            let early_file = checkpoint_path(&run, early_step);
-            let late_file = checkpoint_path(&run, steps);
-            let early = most_numerous(&Checkpoint::load(&early_file)?);
-            let late = most_numerous(&Checkpoint::load(&late_file)?);
-            let (Some(early), Some(late)) = (early.clone(), late.clone()) else {
-                // Under a rule where hunters can die (the energy model), a run may end without
-                // one: it has no contest and no entrant.
-                let (e, l) = (early.unwrap_or_default(), late.unwrap_or_default());
-                return Ok(RunContest {
-                    seed,
-                    early_step,
-                    early_type: e.0,
-                    early_name: e.1,
-                    late_step: steps,
-                    late_type: l.0,
-                    late_name: l.1,
-                    early_captures: 0,
-                    late_captures: 0,
-                    outcome: DIED_OUT.into(),
-                });
-            };
-            let mut c = RunContest {
+/// A replication laid out: its runs' scenario (steps and checkpoints set), seeds and folders.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub config: Replication,
+    /// The replication file (the world scenario is relative to it).
+    pub file: PathBuf,
+    pub out: PathBuf,
+    /// The lone-ancestor scenario of every run, with the run's steps and a checkpoint every
+    /// early step (at the early step and at the end).
+    pub loaded: LoadedScenario,
+    pub steps: u64,
+    pub early_step: u64,
+    pub seeds: Vec<u64>,
+}
+
+impl Plan {
+    /// Lays out `config` (`file` is its path) in the folder `out`.
+    pub fn new(config: &Replication, file: &Path, out: &Path) -> Result<Plan> {
+        let base = file.parent().unwrap_or(Path::new("."));
+        let mut loaded = LoadedScenario::load(&base.join(&config.world))?;
+        let steps = config.steps.unwrap_or(loaded.scenario.steps);
+        let early_step = ((steps as f64 * config.early_fraction).round() as u64).clamp(1, steps);
+        if !steps.is_multiple_of(early_step) {
+            return Err(Error::Usage(format!(
+                "the early step {early_step} must divide the run's {steps} steps (choose early_fraction so)"
+            )));
+        }
+        loaded.scenario.steps = steps;
+        loaded.scenario.output.checkpoint_every = Some(early_step);
+        let Some(last) = config.first_seed.checked_add(config.runs - 1) else {
+            return Err(Error::Usage(format!(
+                "first_seed {} and runs {}: the seeds would pass 2^64 - 1; choose a smaller first_seed",
+                config.first_seed, config.runs
+            )));
+        };
+        Ok(Plan {
+            config: config.clone(),
+            file: file.to_path_buf(),
+            out: out.to_path_buf(),
+            loaded,
+            steps,
+            early_step,
+            seeds: (config.first_seed..=last).collect(),
+        })
+    }
+
+    pub fn runs_dir(&self) -> PathBuf {
+        self.out.join("runs")
+    }
+
+    pub fn contests_dir(&self) -> PathBuf {
+        self.out.join("contests")
+    }
+
+    pub fn tournament_dir(&self) -> PathBuf {
+        self.out.join("tournament")
+    }
+
+    /// The folder of the run of `seed`.
+    pub fn run_dir(&self, seed: u64) -> PathBuf {
+        crate::experiments::batch::run_dir(&self.runs_dir(), seed)
+    }
+
+    /// Whether the run of `seed` has finished (an error if its folder holds another run).
+    pub fn run_finished(&self, seed: u64) -> Result<bool> {
+        let state = crate::experiments::batch::seed_run(&self.loaded, seed, &self.run_dir(seed))?;
+        Ok(state == crate::experiments::batch::SeedRun::Finished)
+    }
+
+    /// The most numerous types with a mouth of the finished run of `seed`: at the early step and
+    /// at the end.
+    fn tops(&self, seed: u64) -> Result<(Option<(u32, String, u64)>, Option<(u32, String, u64)>)> {
+        let run = self.run_dir(seed);
+        let early = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.early_step))?);
+        let late = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.steps))?);
+        Ok((early, late))
+    }
+
+    /// The between-generation contest of the finished run of `seed`: the most numerous type at
+    /// the early step against the one at the end, in `contests/seed_NNNN/`. Played if `play` is
+    /// [`Play::Run`]; `None` if read and not finished.
+    pub fn contest(&self, seed: u64, play: Play) -> Result<Option<RunContest>> {
+        let (early_step, steps) = (self.early_step, self.steps);
+        let (early, late) = self.tops(seed)?;
+        let (Some(early), Some(late)) = (early.clone(), late.clone()) else {
+            // Under a rule where hunters can die (the energy model), a run may end without
+            // one: it has no contest and no entrant.
+            let (e, l) = (early.unwrap_or_default(), late.unwrap_or_default());
+            return Ok(Some(RunContest {
                 seed,
                 early_step,
-                early_type: early.0,
-                early_name: early.1.clone(),
+                early_type: e.0,
+                early_name: e.1,
                 late_step: steps,
-                late_type: late.0,
-                late_name: late.1.clone(),
+                late_type: l.0,
+                late_name: l.1,
                 early_captures: 0,
                 late_captures: 0,
-                outcome: "same type".into(),
-            };
-            if early.0 == late.0 {
-                return Ok(c);
-            }
-            let e = Entrant {
-                label: format!("earlier {} (step {early_step})", early.1),
-                creature: PathBuf::from(format!("{}#{}", early_file.display(), early.0)),
-                species: early.0,
-            };
-            let l = Entrant {
-                label: format!("later {} (step {steps})", late.1),
-                creature: PathBuf::from(format!("{}#{}", late_file.display(), late.0)),
-                species: late.0,
-            };
-            let dir = crate::experiments::batch::run_dir(&contests_dir, seed);
-            let result = encounter(
-                &dir,
-                &format!("contest_seed_{seed:04}"),
-                "Contest",
-                seed,
-                config.contest.steps,
-                &[(&e, config.contest.copies), (&l, config.contest.copies)],
-            )?;
-            let captures = |i: usize| {
-                result
-                    .types
-                    .get(i)
-                    .and_then(|n| result.captures.get(n))
-                    .copied()
-                    .unwrap_or(0)
-            };
-            c.early_captures = captures(0);
-            c.late_captures = captures(1);
-            c.outcome = match c.late_captures.cmp(&c.early_captures) {
-                std::cmp::Ordering::Greater => "later",
-                std::cmp::Ordering::Less => "earlier",
-                std::cmp::Ordering::Equal => "tie",
-            }
-            .into();
-            Ok(c)
-        },
-        &|| progress.tick(),
-    )?;
+                outcome: DIED_OUT.into(),
+            }));
+        };
+        let mut c = RunContest {
+            seed,
+            early_step,
+            early_type: early.0,
+            early_name: early.1.clone(),
+            late_step: steps,
+            late_type: late.0,
+            late_name: late.1.clone(),
+            early_captures: 0,
+            late_captures: 0,
+            outcome: "same type".into(),
+        };
+        if early.0 == late.0 {
+            return Ok(Some(c));
+        }
+        let run = self.run_dir(seed);
+        let early_file = checkpoint_path(&run, early_step);
+        let late_file = checkpoint_path(&run, steps);
+        let e = Entrant {
+            label: format!("earlier {} (step {early_step})", early.1),
+            creature: PathBuf::from(format!("{}#{}", early_file.display(), early.0)),
+            species: early.0,
+        };
+        let l = Entrant {
+            label: format!("later {} (step {steps})", late.1),
+            creature: PathBuf::from(format!("{}#{}", late_file.display(), late.0)),
+            species: late.0,
+        };
+        let dir = crate::experiments::batch::run_dir(&self.contests_dir(), seed);
+        let copies = self.config.contest.copies;
+        let Some(result) = encounter(
+            &dir,
+            &format!("contest_seed_{seed:04}"),
+            "Contest",
+            seed,
+            self.config.contest.steps,
+            &[(&e, copies), (&l, copies)],
+            play,
+        )?
+        else {
+            return Ok(None);
+        };
+        let captures = |i: usize| {
+            result
+                .types
+                .get(i)
+                .and_then(|n| result.captures.get(n))
+                .copied()
+                .unwrap_or(0)
+        };
+        c.early_captures = captures(0);
+        c.late_captures = captures(1);
+        c.outcome = match c.late_captures.cmp(&c.early_captures) {
+            std::cmp::Ordering::Greater => "later",
+            std::cmp::Ordering::Less => "earlier",
+            std::cmp::Ordering::Equal => "tie",
+        }
+        .into();
+        Ok(Some(c))
+    }
 
-    // The tournament over the runs' final winners.
-    let entrants: Vec<Entrant> = contests
-        .iter()
-        .filter(|c| c.outcome != DIED_OUT)
-        .map(|c| {
-            let run = crate::experiments::batch::run_dir(&runs_dir, c.seed);
-            Entrant {
-                label: format!("seed {} {}", c.seed, c.late_name),
+    /// The tournament's entrants: the final most numerous type of every run whose hunters did
+    /// not die out, in seed order. Every run must have finished.
+    pub fn entrants(&self) -> Result<Vec<Entrant>> {
+        let mut out = Vec::new();
+        for &seed in &self.seeds {
+            let (Some(_), Some(late)) = self.tops(seed)? else {
+                continue;
+            };
+            out.push(Entrant {
+                label: format!("seed {seed} {}", late.1),
                 creature: PathBuf::from(format!(
                     "{}#{}",
-                    checkpoint_path(&run, steps).display(),
-                    c.late_type
+                    checkpoint_path(&self.run_dir(seed), self.steps).display(),
+                    late.0
                 )),
-                species: c.late_type,
-            }
-        })
-        .collect();
-    let groups = entrants.len().div_ceil(config.tournament.group) as u64;
-    progress.stage("tournament", groups + u64::from(groups > 1));
-    let bracket = if entrants.len() >= 2 {
-        Some(run_tournament(
-            &entrants,
-            &config.tournament,
-            &out.join("tournament"),
-            jobs,
-            &|| progress.tick(),
-        )?)
-    } else {
-        None
-    };
+                species: late.0,
+            });
+        }
+        Ok(out)
+    }
 
-    let count = |o: &str| contests.iter().filter(|c| c.outcome == o).count() as u64;
-    let same_type = count("same type");
-    let (later, earlier) = (count("later"), count("earlier"));
-    let ties = count("tie") + same_type;
-    let died_out = count(DIED_OUT);
-    let n = contests.len() as u64;
-    let held = n - died_out;
-    let report = Report {
-        name: config.name.clone(),
-        runs: n,
-        steps,
-        early_step,
-        contest_copies: config.contest.copies,
-        later_wins: later,
-        earlier_wins: earlier,
-        ties,
-        same_type,
-        died_out,
-        later_share: later as f64 / held.max(1) as f64,
-        later_share_95: wilson_interval(later, held),
-        contests,
-        champion: bracket
-            .as_ref()
-            .map_or_else(|| "–".to_string(), |b| b.champion.clone()),
-        wall_seconds: started.elapsed().as_secs_f64(),
-        disk: DiskUse::of(out),
-    };
-    write_report(&report, bracket.as_ref(), &entrants, &loaded, out)?;
-    Ok(report)
+    /// The report of the finished contests and tournament, written to `report/`.
+    pub fn report(
+        &self,
+        contests: Vec<RunContest>,
+        bracket: Option<&Bracket>,
+        entrants: &[Entrant],
+        started: std::time::Instant,
+    ) -> Result<Report> {
+        let count = |o: &str| contests.iter().filter(|c| c.outcome == o).count() as u64;
+        let same_type = count("same type");
+        let (later, earlier) = (count("later"), count("earlier"));
+        let ties = count("tie") + same_type;
+        let died_out = count(DIED_OUT);
+        let n = contests.len() as u64;
+        let held = n - died_out;
+        let report = Report {
+            name: self.config.name.clone(),
+            runs: n,
+            steps: self.steps,
+            early_step: self.early_step,
+            contest_copies: self.config.contest.copies,
+            later_wins: later,
+            earlier_wins: earlier,
+            ties,
+            same_type,
+            died_out,
+            later_share: later as f64 / held.max(1) as f64,
+            later_share_95: wilson_interval(later, held),
+            contests,
+            champion: bracket.map_or_else(|| "–".to_string(), |b| b.champion.clone()),
+            wall_seconds: started.elapsed().as_secs_f64(),
+            disk: DiskUse::of(&self.out),
+        };
+        write_report(&report, bracket, entrants, &self.loaded, &self.out)?;
+        Ok(report)
+    }
 }
 
 fn write_report(
