@@ -29,6 +29,12 @@ const SCALED: &[(&str, &str)] = &[
         "replicate scenarios/replication.ron --out runs/replication",
         "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
     ),
+    // `replicate --help`'s shard of the runs: 10 of the paper's runs, an hour or more (here at the
+    // first example's scale, into its folder: 2 runs, none of them in shard 3 of 10)
+    (
+        "replicate scenarios/replication.ron --out runs/replication --phase runs --shard 3/10",
+        "--runs 2 --steps 20000 --contest-steps 2000 --tournament-steps 2000 --quiet",
+    ),
     // the README's and `study --help`'s whole study: 2 arms of 20 runs of 500,000 steps, about 20 minutes
     (
         "study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study",
