@@ -126,6 +126,25 @@ ids=$("$repo/cluster/slurm/submit.sh" "$file" "$slurm" "$shards")
 echo "$ids"
 read -r _ runs _ contests _ tournament _ finish <<<"$ids"
 squeue
+# Preempt the first runs task once it is running: it is requeued, starts again and finishes its
+# share (the units it finished are kept).
+for _ in $(seq 300); do
+    first=$(squeue -h -r -j "$runs" -t RUNNING -o %i 2>/dev/null | head -n 1)
+    [ -n "$first" ] && break
+    sleep 0.2
+done
+if [ -n "$first" ]; then
+    sleep 1
+    echo "-- requeueing $first as a preemption would"
+    scontrol requeue "$first"
+    # A requeued job waits about two minutes before it is eligible again; here, no longer.
+    for _ in $(seq 100); do
+        [ "$(squeue -h -j "$first" -o %t)" = PD ] &&
+            scontrol update JobId="$first" StartTime=now 2>/dev/null && break
+        sleep 0.2
+    done
+    squeue -r
+fi
 while [ -n "$(squeue -h -j "$runs,$contests,$tournament,$finish" 2>/dev/null)" ]; do
     sleep 2
 done
@@ -144,10 +163,14 @@ for f in "$slurm"/slurm/*.out; do
     cat "$f"
 done
 [ "$bad" = 0 ] || { echo "$bad job(s) did not complete" >&2; exit 1; }
+if [ -n "${first:-}" ]; then
+    scontrol -o show job "$first" | grep -q 'Restarts=[1-9]' ||
+        { echo "$first was requeued but did not restart" >&2; exit 1; }
+fi
 
 echo "== GNU parallel: cluster/parallel/replicate.sh, $shards shards"
 t3=$(date +%s.%N)
-"$repo/cluster/parallel/replicate.sh" "$file" "$par" "$shards" -- --quiet
+"$repo/cluster/parallel/replicate.sh" "$file" "$par" "$shards"
 t4=$(date +%s.%N)
 
 echo "== the same results"
