@@ -224,11 +224,17 @@ Examples:
     },
     /// The same study under several rules (the paper's future work), and a tournament across them.
     #[command(
-        after_help = "Each FILE is a replication file, one arm of the study: its world scenario switches a rule on\n(scenarios/study_energy.ron: the energy model; study_mating.ron: sexual reproduction;\nstudy_torsion.ron: torsional springs) or leaves the paper's world (scenarios/study_paper.ron).\nFor each arm, DIR/<arm>/ holds the whole replication (runs, contests under the paper's contest\nrule, tournament, report/), and its runs' final winners are measured alone (points, segments,\nlive sensors, hinges, speed, sensor turn; the first step at which a kept type turns towards a\nheart). Then every arm's final winners meet in\nDIR/cross/ (the first arm's tournament settings). DIR/report.md and DIR/study.json give each\nfigure with its 95% interval and each arm's difference from the first; DIR/winners.csv one row\nper run. Everything finished is kept, so running it again resumes.\n\nExamples:\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --runs 2 --steps 20000 --contest-steps 5000 --tournament-steps 5000 --out runs/study-small\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study"
+        after_help = "Each FILE is a replication file, one arm of the study: its world scenario switches a rule on\n(scenarios/study_energy.ron: the energy model; study_mating.ron: sexual reproduction;\nstudy_torsion.ron: torsional springs) or leaves the paper's world (scenarios/study_paper.ron).\nFor each arm, DIR/<arm>/ holds the whole replication (runs, contests under the paper's contest\nrule, tournament, report/), and its runs' final winners are measured alone (points, segments,\nlive sensors, hinges, speed, sensor turn; the first step at which a kept type turns towards a\nheart). Then every arm's final winners meet in\nDIR/cross/ (the first arm's tournament settings). DIR/report.md and DIR/study.json give each\nfigure with its 95% interval and each arm's difference from the first; DIR/winners.csv one row\nper run. Everything finished is kept, so running it again resumes.\n\n--phase runs|contests|tournament|report [--shard I/N] does one phase of every arm (the tournament\nphase: each arm's and the cross-rule tournament's groups; without --shard their finals too), as\n`replicate --phase` does (docs/cluster.md).\n\nExamples:\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --runs 2 --steps 20000 --contest-steps 5000 --tournament-steps 5000 --out runs/study-small\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study"
     )]
     Study {
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// Do only this phase: runs, contests, tournament or report.
+        #[arg(long, value_parser = sticky_feet::experiments::phase::Phase::parse)]
+        phase: Option<sticky_feet::experiments::phase::Phase>,
+        /// With --phase: only shard I of N (1-based) of its units, e.g. 2/4.
+        #[arg(long, requires = "phase", value_parser = sticky_feet::experiments::batch::Shard::parse)]
+        shard: Option<sticky_feet::experiments::batch::Shard>,
         /// Runs per arm instead of the files' (the paper: 100).
         #[arg(long)]
         runs: Option<u64>,
@@ -596,6 +602,8 @@ fn main() -> ExitCode {
         ),
         Command::Study {
             files,
+            phase,
+            shard,
             runs,
             steps,
             contest_steps,
@@ -612,6 +620,11 @@ fn main() -> ExitCode {
                 tournament_steps,
             },
             out,
+            cli::replicate::Which {
+                phase,
+                shard,
+                status: false,
+            },
             jobs,
             quiet,
         ),

@@ -153,7 +153,7 @@ fn shards_killed_and_rerun_give_what_one_process_gives() {
     kill_when(
         &killed,
         &["--phase", "contests"],
-        &killed.join(format!("contests/seed_{first_contest:04}/scenario.ron")),
+        &killed.join(format!("contests/seed_{first_contest:04}/.stickyfeet.json")),
     );
     ok(&killed, &[]);
     same(&one, &killed);

@@ -217,3 +217,67 @@ fn a_replication_whose_hunters_die_out_reports_it_instead_of_failing() {
     assert_eq!(summary["energy"]["hunters"], 0, "{summary}");
     assert_eq!(summary["energy"]["starved"], 1, "{summary}");
 }
+
+/// The small study of two arms, its phases in shards (`--phase P --shard I/N`), gives what one
+/// process gives: every arm's contests, the cross-rule bracket, winners.csv, report.md.
+#[test]
+fn a_study_in_sharded_phases_gives_what_one_process_gives() {
+    let dir = tempfile::tempdir().expect("a temp folder");
+    let run = |out: &Path, args: &[&str]| {
+        let o = std::process::Command::new(common::bin())
+            .arg("study")
+            .arg(common::repo().join("scenarios/study_paper.ron"))
+            .arg(common::repo().join("scenarios/study_energy.ron"))
+            .args([
+                "--runs",
+                "3",
+                "--steps",
+                "20000",
+                "--contest-steps",
+                "1500",
+                "--tournament-steps",
+                "1500",
+                "--jobs",
+                "1",
+                "--quiet",
+                "--out",
+            ])
+            .arg(out)
+            .args(args)
+            .output()
+            .expect("stickyfeet runs");
+        assert!(o.status.success(), "{args:?}: {}", common::stderr(&o));
+    };
+    let one = dir.path().join("one");
+    run(&one, &[]);
+    let sharded = dir.path().join("sharded");
+    // The report refuses before its inputs exist.
+    let refused = std::process::Command::new(common::bin())
+        .arg("study")
+        .arg(common::repo().join("scenarios/study_paper.ron"))
+        .args(["--phase", "report", "--out"])
+        .arg(&sharded)
+        .output()
+        .expect("stickyfeet runs");
+    assert!(!refused.status.success());
+    assert!(common::stderr(&refused).contains("--phase runs"));
+    for phase in ["runs", "contests", "tournament"] {
+        for shard in ["2/2", "1/2"] {
+            run(&sharded, &["--phase", phase, "--shard", shard]);
+        }
+    }
+    run(&sharded, &["--phase", "tournament"]);
+    run(&sharded, &["--phase", "report"]);
+    let mut files = vec![
+        "winners.csv".to_string(),
+        "report.md".to_string(),
+        "cross/bracket.json".to_string(),
+    ];
+    for arm in ["study_paper", "study_energy"] {
+        files.push(format!("{arm}/report/contests.csv"));
+        files.push(format!("{arm}/tournament/bracket.json"));
+    }
+    for f in &files {
+        assert_eq!(read(&one.join(f)), read(&sharded.join(f)), "{f} differs");
+    }
+}

@@ -127,21 +127,38 @@ pub fn study(
     files: &[PathBuf],
     overrides: Overrides,
     out: Option<PathBuf>,
+    which: Which,
     jobs: Option<usize>,
     quiet: bool,
 ) -> Result<()> {
+    use sticky_feet::experiments::study::{study, study_phase};
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join("study"));
     let bars = Bars {
         quiet,
         bar: std::sync::Mutex::new(None),
     };
-    let report =
-        sticky_feet::experiments::study::study(files, overrides, &out, cores(jobs), &bars)?;
+    let report = match which.phase {
+        None => Some(study(files, overrides, &out, cores(jobs), &bars)?),
+        Some(p) => study_phase(
+            files,
+            overrides,
+            &out,
+            p,
+            which
+                .shard
+                .unwrap_or(sticky_feet::experiments::batch::Shard::WHOLE),
+            cores(jobs),
+            &bars,
+        )?,
+    };
     if let Ok(mut b) = bars.bar.lock()
         && let Some(b) = b.take()
     {
         b.finish_and_clear();
     }
+    let Some(report) = report else {
+        return Ok(());
+    };
     if !quiet {
         for arm in &report.arms {
             let r = &arm.report;

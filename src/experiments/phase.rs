@@ -28,8 +28,8 @@ use serde::{Deserialize, Serialize};
 use crate::base::error::{Error, Result};
 use crate::experiments::batch::Shard;
 use crate::experiments::replication::{
-    Entrant, Plan, Play, Progress, Replication, Report, decide, finish_tournament, group_folder,
-    parallel, play_group, played, run_tournament, tier1_groups,
+    Bracket, Entrant, Plan, Play, Progress, Replication, Report, TournamentSpec, decide,
+    finish_tournament, group_folder, parallel, play_group, played, run_tournament, tier1_groups,
 };
 
 /// One phase of a replication.
@@ -236,14 +236,33 @@ fn tournament(plan: &Plan, shard: Shard, jobs: usize, progress: &dyn Progress) -
         progress.stage("tournament: fewer than 2 entrants, none to play", 0);
         return Ok(());
     }
-    let spec = &plan.config.tournament;
-    let dir = plan.tournament_dir();
+    play_tournament(
+        &entrants,
+        &plan.config.tournament,
+        &plan.tournament_dir(),
+        shard,
+        jobs,
+        progress,
+    )
+}
+
+/// Plays the first-tier groups of shard `shard` of the tournament of `entrants` in `dir`, or
+/// (whole) every group and the final.
+pub fn play_tournament(
+    entrants: &[Entrant],
+    spec: &TournamentSpec,
+    dir: &Path,
+    shard: Shard,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<()> {
     if shard == Shard::WHOLE {
-        tournament_stage(&entrants, plan, progress);
-        run_tournament(&entrants, spec, &dir, jobs, &|| progress.tick())?;
+        let groups = entrants.len().div_ceil(spec.group) as u64;
+        progress.stage("tournament", groups + u64::from(groups > 1));
+        run_tournament(entrants, spec, dir, jobs, &|| progress.tick())?;
         return Ok(());
     }
-    let groups = tier1_groups(&entrants, spec);
+    let groups = tier1_groups(entrants, spec);
     let indices: Vec<usize> = (0..groups.len()).collect();
     let mine = share(&indices, shard);
     progress.stage(
@@ -255,11 +274,32 @@ fn tournament(plan: &Plan, shard: Shard, jobs: usize, progress: &dyn Progress) -
         jobs,
         &|i| {
             let k = mine[i];
-            played(play_group(&dir, k, groups[k], spec, Play::Run)?).map(|_| ())
+            played(play_group(dir, k, groups[k], spec, Play::Run)?).map(|_| ())
         },
         &|| progress.tick(),
     )?;
     Ok(())
+}
+
+/// The finished tournament of `entrants` in `dir`, read back (nothing is run): the bracket, or
+/// the names of the encounters not finished yet.
+pub fn read_tournament(
+    entrants: &[Entrant],
+    spec: &TournamentSpec,
+    dir: &Path,
+) -> Result<std::result::Result<Bracket, Vec<String>>> {
+    let mut tier1 = Vec::new();
+    let mut missing = Vec::new();
+    for (k, g) in tier1_groups(entrants, spec).into_iter().enumerate() {
+        match play_group(dir, k, g, spec, Play::Read)? {
+            Some(r) => tier1.push(r),
+            None => missing.push(group_folder(k)),
+        }
+    }
+    if !missing.is_empty() {
+        return Ok(Err(missing));
+    }
+    Ok(finish_tournament(dir, tier1, spec, Play::Read)?.ok_or_else(|| vec!["final".to_string()]))
 }
 
 /// The report phase: reads every contest and encounter (running none) and writes the report.
@@ -277,34 +317,36 @@ fn report(plan: &Plan) -> Result<Report> {
     refuse(plan, Phase::Report, "contests", &missing, Phase::Contests)?;
     let entrants = plan.entrants()?;
     let bracket = if entrants.len() >= 2 {
-        let spec = &plan.config.tournament;
-        let dir = plan.tournament_dir();
-        let mut tier1 = Vec::new();
-        for (k, g) in tier1_groups(&entrants, spec).into_iter().enumerate() {
-            match play_group(&dir, k, g, spec, Play::Read)? {
-                Some(r) => tier1.push(r),
-                None => missing.push(group_folder(k)),
-            }
+        let read = read_tournament(&entrants, &plan.config.tournament, &plan.tournament_dir())?;
+        match read {
+            Ok(b) => Some(b),
+            Err(missing) => return Err(refuse_tournament(plan, &missing)),
         }
-        refuse(
-            plan,
-            Phase::Report,
-            "tournament groups",
-            &missing,
-            Phase::Tournament,
-        )?;
-        let Some(b) = finish_tournament(&dir, tier1, spec, Play::Read)? else {
-            return Err(Error::Usage(format!(
-                "the report needs the tournament's final, not played yet: run `{}` (without --shard) first",
-                command(plan, Phase::Tournament)
-            )));
-        };
-        Some(b)
     } else {
         None
     };
     crate::experiments::batch::merge(&plan.runs_dir(), &plan.loaded)?;
     plan.report(contests, bracket.as_ref(), &entrants, started)
+}
+
+/// The report's refusal when the tournament's encounters `missing` have not finished.
+fn refuse_tournament(plan: &Plan, missing: &[String]) -> Error {
+    if missing == ["final"] {
+        return Error::Usage(format!(
+            "the report needs the tournament's final, not played yet: run `{}` (without --shard) first",
+            command(plan, Phase::Tournament)
+        ));
+    }
+    match refuse(
+        plan,
+        Phase::Report,
+        "tournament groups",
+        missing,
+        Phase::Tournament,
+    ) {
+        Err(e) => e,
+        Ok(()) => Error::Usage("the tournament has not finished".into()),
+    }
 }
 
 /// Refuses `phase` unless the runs of `seeds` have finished.

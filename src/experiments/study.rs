@@ -29,9 +29,11 @@ use serde::Serialize;
 
 use crate::base::error::{Error, Result};
 use crate::body::creature::CreatureDesc;
+use crate::experiments::batch::Shard;
+use crate::experiments::phase::{Phase, play_tournament, read_tournament, run_phase};
 use crate::experiments::replication::{
-    Bracket, Entrant, Overrides, Progress, Replication, Report, TournamentSpec, batch_winners,
-    replicate, run_tournament,
+    Bracket, Entrant, Overrides, Plan, Progress, Replication, Report, TournamentSpec,
+    batch_winners, replicate, run_tournament,
 };
 use crate::io::checkpoint::Checkpoint;
 use crate::io::output::write_atomic;
@@ -171,14 +173,8 @@ pub struct StudyReport {
     pub group_wins: Vec<(String, usize)>,
 }
 
-/// Runs (or resumes) the study of `files` into `out`.
-pub fn study(
-    files: &[PathBuf],
-    overrides: Overrides,
-    out: &Path,
-    jobs: usize,
-    progress: &dyn Progress,
-) -> Result<StudyReport> {
+/// Each file's replication, `overrides` applied; one error for two arms of one name.
+fn arms_of(files: &[PathBuf], overrides: Overrides) -> Result<Vec<(Replication, &PathBuf)>> {
     let mut configs = Vec::new();
     for file in files {
         let mut config = Replication::load(file)?;
@@ -198,61 +194,178 @@ pub fn study(
         }
         configs.push((config, file));
     }
-    let Some(first) = configs.first() else {
+    if configs.is_empty() {
         return Err(Error::Usage("name at least one replication file".into()));
-    };
-    let cross_spec: TournamentSpec = first.0.tournament;
+    }
+    Ok(configs)
+}
+
+/// Runs (or resumes) the study of `files` into `out`: every phase still missing, in order.
+pub fn study(
+    files: &[PathBuf],
+    overrides: Overrides,
+    out: &Path,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<StudyReport> {
+    let configs = arms_of(files, overrides)?;
+    let cross_spec: TournamentSpec = configs[0].0.tournament;
     let mut arms = Vec::new();
     let mut by_arm: Vec<Vec<Entrant>> = Vec::new();
     for (config, file) in &configs {
         let dir = out.join(&config.name);
         let report = replicate(config, file, &dir, jobs, progress)?;
-        progress.stage(&format!("{}: measuring the final winners", config.name), 0);
-        let runs = dir.join("runs");
-        let mut mine = batch_winners(&runs)?;
-        let winners = measure_winners(&config.name, &runs, &mine)?;
-        for e in &mut mine {
-            e.label = format!("{}: {}", config.name, e.label);
-        }
+        let (arm, mine) = measured(config, file, &dir, report, progress)?;
+        arms.push(arm);
         by_arm.push(mine);
-        arms.push(Arm {
-            name: config.name.clone(),
-            file: file.display().to_string(),
-            report,
-            winners,
-        });
     }
-    // Taken in turn from each arm, so that every first-tier group mixes the arms.
-    let longest = by_arm.iter().map(Vec::len).max().unwrap_or(0);
-    let entrants: Vec<Entrant> = (0..longest)
-        .flat_map(|k| by_arm.iter().filter_map(move |a| a.get(k).cloned()))
-        .collect();
-    let (cross, champion_arm, group_wins) = if arms.len() > 1 && entrants.len() >= 2 {
+    let entrants = cross_entrants(&by_arm);
+    let cross = if arms.len() > 1 && entrants.len() >= 2 {
         let groups = entrants.len().div_ceil(cross_spec.group) as u64;
         progress.stage("cross-rule tournament", groups + u64::from(groups > 1));
-        let bracket = run_tournament(&entrants, &cross_spec, &out.join("cross"), jobs, &|| {
-            progress.tick()
-        })?;
-        let arm_of = |label: &str| {
-            arms.iter()
-                .map(|a| a.name.clone())
-                .find(|n| label.starts_with(&format!("{n}: ")))
-        };
-        let champion = arm_of(&bracket.champion);
-        let wins = arms
-            .iter()
-            .map(|a| {
-                let n = bracket
-                    .tier1
-                    .iter()
-                    .filter(|e| arm_of(&e.winner).as_deref() == Some(a.name.as_str()))
-                    .count();
-                (a.name.clone(), n)
-            })
-            .collect();
-        (Some(bracket), champion, wins)
+        Some(run_tournament(
+            &entrants,
+            &cross_spec,
+            &out.join("cross"),
+            jobs,
+            &|| progress.tick(),
+        )?)
     } else {
-        (None, None, Vec::new())
+        None
+    };
+    write_study(arms, cross, out)
+}
+
+/// Does one phase of the study, or shard `shard` of it ([`crate::experiments::phase`]): the
+/// phase of every arm's replication and, for the tournament, the cross-rule tournament's groups
+/// (whole: its final too). The report phase reads every arm's finished work (running none) and
+/// writes the study's report.
+pub fn study_phase(
+    files: &[PathBuf],
+    overrides: Overrides,
+    out: &Path,
+    phase: Phase,
+    shard: Shard,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<Option<StudyReport>> {
+    let configs = arms_of(files, overrides)?;
+    let cross_spec: TournamentSpec = configs[0].0.tournament;
+    let mut plans = Vec::new();
+    for (config, file) in &configs {
+        plans.push(Plan::new(config, file, &out.join(&config.name))?);
+    }
+    if phase != Phase::Report {
+        for plan in &plans {
+            run_phase(plan, phase, shard, jobs, progress)?;
+        }
+        let entrants = cross_entrants(&arm_entrants(&plans)?);
+        if phase == Phase::Tournament && plans.len() > 1 && entrants.len() >= 2 {
+            play_tournament(
+                &entrants,
+                &cross_spec,
+                &out.join("cross"),
+                shard,
+                jobs,
+                progress,
+            )?;
+        }
+        return Ok(None);
+    }
+    let mut arms = Vec::new();
+    for ((config, file), plan) in configs.iter().zip(&plans) {
+        let Some(report) = run_phase(plan, Phase::Report, shard, jobs, progress)? else {
+            return Err(Error::Usage(format!("{}: no report", config.name)));
+        };
+        arms.push(measured(config, file, &plan.out, report, progress)?.0);
+    }
+    let entrants = cross_entrants(&arm_entrants(&plans)?);
+    let cross = if plans.len() > 1 && entrants.len() >= 2 {
+        match read_tournament(&entrants, &cross_spec, &out.join("cross"))? {
+            Ok(b) => Some(b),
+            Err(missing) => {
+                return Err(Error::Usage(format!(
+                    "the study's report needs the cross-rule tournament's {}, not finished: run the study with --phase tournament (every shard, then once without --shard) first",
+                    missing.join(", ")
+                )));
+            }
+        }
+    } else {
+        None
+    };
+    write_study(arms, cross, out).map(Some)
+}
+
+/// Every arm's final winners, labelled with the arm's name (each arm's runs must have finished).
+fn arm_entrants(plans: &[Plan]) -> Result<Vec<Vec<Entrant>>> {
+    let mut by_arm = Vec::new();
+    for plan in plans {
+        let mut mine = batch_winners(&plan.runs_dir())?;
+        for e in &mut mine {
+            e.label = format!("{}: {}", plan.config.name, e.label);
+        }
+        by_arm.push(mine);
+    }
+    Ok(by_arm)
+}
+
+/// The cross-rule tournament's entrants: taken in turn from each arm, so that every first-tier
+/// group mixes the arms.
+fn cross_entrants(by_arm: &[Vec<Entrant>]) -> Vec<Entrant> {
+    let longest = by_arm.iter().map(Vec::len).max().unwrap_or(0);
+    (0..longest)
+        .flat_map(|k| by_arm.iter().filter_map(move |a| a.get(k).cloned()))
+        .collect()
+}
+
+/// One arm's results: its replication's report and its runs' final winners measured alone; and
+/// those winners as cross-rule entrants.
+fn measured(
+    config: &Replication,
+    file: &Path,
+    dir: &Path,
+    report: Report,
+    progress: &dyn Progress,
+) -> Result<(Arm, Vec<Entrant>)> {
+    progress.stage(&format!("{}: measuring the final winners", config.name), 0);
+    let runs = dir.join("runs");
+    let mut mine = batch_winners(&runs)?;
+    let winners = measure_winners(&config.name, &runs, &mine)?;
+    for e in &mut mine {
+        e.label = format!("{}: {}", config.name, e.label);
+    }
+    let arm = Arm {
+        name: config.name.clone(),
+        file: file.display().to_string(),
+        report,
+        winners,
+    };
+    Ok((arm, mine))
+}
+
+/// The study's report from its arms and cross-rule tournament, written to `out`.
+fn write_study(arms: Vec<Arm>, cross: Option<Bracket>, out: &Path) -> Result<StudyReport> {
+    let (champion_arm, group_wins) = match &cross {
+        Some(bracket) => {
+            let arm_of = |label: &str| {
+                arms.iter()
+                    .map(|a| a.name.clone())
+                    .find(|n| label.starts_with(&format!("{n}: ")))
+            };
+            let wins = arms
+                .iter()
+                .map(|a| {
+                    let n = bracket
+                        .tier1
+                        .iter()
+                        .filter(|e| arm_of(&e.winner).as_deref() == Some(a.name.as_str()))
+                        .count();
+                    (a.name.clone(), n)
+                })
+                .collect();
+            (arm_of(&bracket.champion), wins)
+        }
+        None => (None, Vec::new()),
     };
     let report = StudyReport {
         arms,
