@@ -26,8 +26,8 @@ read -r -a popts <<<"${PARALLEL_OPTS:-}"
 for phase in runs contests tournament; do
     echo "== phase $phase: $shards shards"
     parallel -q --will-cite --halt now,fail=1 --line-buffer --tag "${popts[@]}" \
-        "$bin" replicate "$file" --out "$out" --phase "$phase" --shard "{}/$shards" --jobs 1 \
-        --quiet "$@" ::: $(seq 1 "$shards")
+        "$bin" replicate "$file" --out "$out" --phase "$phase" --shard "{}/$shards" --jobs 1 "$@" \
+        ::: $(seq 1 "$shards")
 done
 echo "== the final and the report"
 "$bin" replicate "$file" --out "$out" "$@"

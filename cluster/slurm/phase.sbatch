@@ -26,5 +26,5 @@ shift 4
 task=${SLURM_ARRAY_TASK_ID:?"run me as a job array: sbatch --array=1-$shards"}
 echo "$(date -u +%FT%TZ) $(hostname) job ${SLURM_JOB_ID:-?} restart ${SLURM_RESTART_COUNT:-0}: phase $phase shard $task/$shards"
 "${STICKYFEET:-stickyfeet}" replicate "$file" --out "$out" --phase "$phase" --shard "$task/$shards" \
-    --jobs "${SLURM_CPUS_PER_TASK:-1}" --quiet "$@"
+    --jobs "${SLURM_CPUS_PER_TASK:-1}" "$@"
 echo "$(date -u +%FT%TZ) phase $phase shard $task/$shards finished"
