@@ -1,6 +1,6 @@
 //! The ECS physics step against the flat-array kernel, as the minimum of many short rounds taken
 //! in turn: steadier than criterion's means on a virtual machine whose speed moves from minute to
-//! minute (docs/benchmarks.md, seventeenth and eighteenth sessions).
+//! minute (docs/benchmarks.md, "The machine, and how to read a figure").
 //!
 //! ```sh
 //! cargo bench --bench ratio                 # 100, 10,000 and 100,000 ladders

@@ -1,10 +1,12 @@
 //! Stage 4, grid rebuild: uniform grids over the torus, so that capture and sensing look only at
 //! nearby cells (no O(n²) pass anywhere in a step).
 //!
-//! - [`OrganGrids::hearts`]: every heart, in cells at least the heart radius and the largest
-//!   heart-sensor radius wide. A mouth looks at the 3 × 3 cells around it (more rings only if
-//!   something moved further than a cell in one step); so does a sensor around its centre.
-//! - [`OrganGrids::mouths`]: every mouth, while some live sensor senses mouths.
+//! - [`OrganGrids::hearts`]: every heart, in cells at least the heart radius and
+//!   [`SENSOR_CELLS`] times the largest heart-sensor radius wide. A mouth looks at the 3 × 3
+//!   cells around it (more rings only if something moved further than a cell in one step); so
+//!   does a sensor around its centre, as far as a quarter of its radius past its edge.
+//! - [`OrganGrids::mouths`]: every mouth, in cells [`SENSOR_CELLS`] times the largest
+//!   mouth-sensor radius wide, while some live sensor senses mouths.
 //!
 //! See [`PointGrid`] for how cells are sized in sparse worlds.
 
@@ -157,25 +159,6 @@ impl PointGrid {
             return false;
         }
         let (cx, cy) = self.cell_coords(p);
-        // Rings of cells each side: ⌈r / cell⌉, at least 1 (without a call to `ceil`).
-        #[inline(always)]
-        fn rings(r: f64, cell: f64, n: usize) -> (usize, usize) {
-            if r <= cell {
-                // The common case (cells are at least the largest sensor's radius): one ring,
-                // as below for q ≤ 1, without the division.
-                return if 3 >= n { (n, 0) } else { (3, 1) };
-            }
-            let q = r / cell;
-            if q.is_nan() || q >= n as f64 {
-                return (n, 0);
-            }
-            let k = (q as usize + usize::from((q as usize as f64) < q)).max(1);
-            if 2 * k + 1 >= n {
-                (n, 0)
-            } else {
-                (2 * k + 1, k)
-            }
-        }
         let (wx, kx) = rings(radius, self.cell.x, self.nx);
         let (wy, ky) = rings(radius, self.cell.y, self.ny);
         // The window's first column and row, wrapped (no integer division: kx < nx, ky < ny).
@@ -222,6 +205,36 @@ impl PointGrid {
     /// Every entry, in cell order.
     pub fn entries(&self) -> &[GridEntry] {
         &self.entries
+    }
+
+    /// How many cells a query of `radius` looks at (for the benchmarks' counts).
+    pub fn window_cells(&self, radius: f64) -> usize {
+        if self.entries.is_empty() {
+            return 0;
+        }
+        rings(radius, self.cell.x, self.nx).0 * rings(radius, self.cell.y, self.ny).0
+    }
+}
+
+/// The cells a query of radius `r` takes across one side of `n` cells `cell` wide, and how many
+/// of them lie each side of its own: ⌈r / cell⌉ rings, at least 1 (without a call to `ceil`);
+/// every cell when that many rings would meet round the torus.
+#[inline(always)]
+fn rings(r: f64, cell: f64, n: usize) -> (usize, usize) {
+    if r <= cell {
+        // The common case (cells are at least the largest sensor's radius): one ring, as
+        // below for q ≤ 1, without the division.
+        return if 3 >= n { (n, 0) } else { (3, 1) };
+    }
+    let q = r / cell;
+    if q.is_nan() || q >= n as f64 {
+        return (n, 0);
+    }
+    let k = (q as usize + usize::from((q as usize as f64) < q)).max(1);
+    if 2 * k + 1 >= n {
+        (n, 0)
+    } else {
+        (2 * k + 1, k)
     }
 }
 
@@ -273,8 +286,8 @@ impl Default for HeartRadius {
 /// The grids of hearts and mouths that capture and sensing query.
 ///
 /// One heart grid serves both: its cells are at least as wide as the heart radius (when capture
-/// runs) and as the largest radius of a live heart sensor (when sensing runs), so each query
-/// looks at the 3 × 3 cells around its point. The mouth grid is built only while some live
+/// runs) and [`SENSOR_CELLS`] times the largest radius of a live heart sensor (when sensing
+/// runs), so each query looks at the 3 × 3 cells around its point. The mouth grid is built only while some live
 /// sensor senses mouths, the heart grid only while capture runs or a live sensor senses hearts.
 #[derive(Resource, Debug, Clone, Default)]
 pub struct OrganGrids {
@@ -495,6 +508,12 @@ impl ChangeMarks {
     }
 }
 
+/// How wide a sensed part's cells are at least, in radii of the widest sensor that reads them:
+/// a full reading looks a quarter of its radius past its edge at least
+/// ([`PointGrid::one_ring_beyond`]), and in cells narrower than 1.25 radii that look takes the
+/// 5 × 5 cells around the centre instead of the 3 × 3.
+pub const SENSOR_CELLS: f64 = 1.25;
+
 /// Which grids the world needs (set by the plugins that read them).
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GridNeeds {
@@ -526,7 +545,7 @@ pub fn rebuild_grids(
         kept.append(new);
     }
     let (heart_sensors, mouth_sensors) = if needs.sensing {
-        (reach.hearts, reach.mouths)
+        (SENSOR_CELLS * reach.hearts, SENSOR_CELLS * reach.mouths)
     } else {
         (0.0, 0.0)
     };

@@ -12,5 +12,6 @@ pub mod placement;
 pub mod plugin;
 pub mod reproduction;
 pub mod sensing;
+pub mod sensing_stats;
 pub mod spawn;
 pub mod species;

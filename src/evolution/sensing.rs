@@ -23,6 +23,7 @@ use crate::body::{
     SensorReadings, Sensors,
 };
 use crate::evolution::grid::{ChangeMarks, OrganGrids, PointGrid, SensorReach, rounding_allowance};
+use crate::evolution::sensing_stats::{Counter, count};
 
 /// How a sensor's reading depends on what is inside it.
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -498,9 +499,15 @@ impl Reader<'_> {
         departures: &[(SensedPart, DVec2)],
     ) {
         for probe in probes.iter_mut() {
+            count(Counter::Probes, 1);
             let before = probe.memo.value;
             if !moved && probe.memo.holds() && !changes_near(near, probe) {
-                if !self.still_holds(probe, points) {
+                if self.still_holds(probe, points) {
+                    count(Counter::Kept, 1);
+                } else {
+                    if cfg!(feature = "sensing-stats") {
+                        self.count_lost(probe, points);
+                    }
                     self.read(probe, points, own);
                 }
             } else {
@@ -530,15 +537,50 @@ impl Reader<'_> {
         arrivals: &[(SensedPart, DVec2)],
         departures: &[(SensedPart, DVec2)],
     ) {
+        let held = probe.memo.holds();
         if moved {
             probe.memo.forget();
         } else if probe.memo.holds() && changes_near(near, probe) {
             self.amend(probe, arrivals, departures);
         }
         if probe.memo.holds() && self.still_holds(probe, points) {
+            count(Counter::KeptAfterChanges, 1);
             return;
         }
+        if cfg!(feature = "sensing-stats") {
+            let counter = match (held, moved, probe.memo.holds()) {
+                (false, ..) => Counter::Unheld,
+                (true, true, _) => Counter::LostToMoved,
+                (true, false, false) => Counter::LostToChanges,
+                (true, false, true) => {
+                    self.count_lost(probe, points);
+                    Counter::LostBound
+                }
+            };
+            if counter != Counter::LostBound {
+                count(counter, 1);
+            }
+        }
         self.read(probe, points, own);
+    }
+
+    /// Counts a kept reading of `probe` whose bound no longer holds, and whether it would
+    /// have held but for the sensed parts' travel (for [`crate::evolution::sensing_stats`]).
+    #[cold]
+    fn count_lost(&self, probe: &SensorProbe, points: &[PointState]) {
+        count(Counter::LostBound, 1);
+        let (Some(pa), Some(pb)) = (points.get(probe.a as usize), points.get(probe.b as usize))
+        else {
+            return;
+        };
+        let still = probe.memo.holds_at(
+            pa.position,
+            pb.position,
+            probe.memo.travel,
+            self.tolerance,
+            &self.torus,
+        );
+        count(Counter::LostToTravel, u64::from(still));
     }
 
     /// Whether the kept reading of `probe` (one that [`SensorMemo::holds`]) still holds at
@@ -674,38 +716,61 @@ impl Reader<'_> {
         // Look past the edge as far as the 3 × 3 cells around the centre reach (at least a
         // quarter of the radius), for the margin.
         let beyond = grid.one_ring_beyond(r);
+        count(Counter::Reads, 1);
+        if cfg!(feature = "sensing-stats") {
+            count(Counter::Cells, grid.window_cells(r + beyond) as u64);
+        }
         let (mut inside, mut nearest_inside, mut farthest_inside, mut nearest_outside) =
             (0u32, f64::INFINITY, 0.0f64, f64::INFINITY);
         grid.any_position_near(centre, r + beyond, |q, owner| {
+            count(Counter::Candidates, 1);
+            count(Counter::Own, u64::from(owner == own));
             if owner != own {
                 let d2 = distance_squared(q);
                 if d2 < r2 {
                     inside += 1;
-                    nearest_inside = nearest_inside.min(d2);
-                    farthest_inside = farthest_inside.max(d2);
+                    nearest_inside = least(nearest_inside, d2);
+                    farthest_inside = most(farthest_inside, d2);
                 } else {
-                    nearest_outside = nearest_outside.min(d2);
+                    nearest_outside = least(nearest_outside, d2);
                 }
             }
             false
         });
+        count(Counter::Inside, u64::from(inside));
+        count(Counter::Firing, u64::from(inside > 0));
         let value = match self.response {
             SensorResponse::AllOrNothing => f64::from(inside > 0),
             SensorResponse::Count => f64::from(inside),
         };
         let margin = match (inside, self.response) {
             // Nothing inside: 0 until a part comes within the radius.
-            (0, _) => beyond.min(nearest_outside.sqrt() - r),
+            (0, _) => least(beyond, nearest_outside.sqrt() - r),
             // All or nothing, something inside: 1 while the nearest part stays inside, whatever
             // the others do.
             (_, SensorResponse::AllOrNothing) => r - nearest_inside.sqrt(),
             // A count: the same while no part crosses the edge either way.
-            (_, SensorResponse::Count) => beyond
-                .min(nearest_outside.sqrt() - r)
-                .min(r - farthest_inside.sqrt()),
+            (_, SensorResponse::Count) => least(
+                least(beyond, nearest_outside.sqrt() - r),
+                r - farthest_inside.sqrt(),
+            ),
         };
         probe.memo = SensorMemo::of(value, &frame, centre, pb, probe.distance, margin, travel);
     }
+}
+
+/// The lesser of `a` and `b`: `a.min(b)` for an `a` that is not NaN (`b` NaN gives `a`, as
+/// `min` does), in one instruction where `f64::min`'s rule for NaN takes a compare and three
+/// masks. What a full reading keeps of the distances it meets.
+#[inline(always)]
+fn least(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// The greater of `a` and `b`: `a.max(b)` for an `a` that is not NaN, as [`least`].
+#[inline(always)]
+fn most(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
 }
 
 #[cfg(test)]
@@ -713,6 +778,32 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// [`least`] and [`most`] give what `f64::min` and `f64::max` give, bit for bit, for a
+    /// first argument that is not NaN: the distances a full reading meets, infinite, zero of
+    /// either sign, equal, and NaN as the second.
+    #[test]
+    fn least_and_most_are_min_and_max() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let special = [0.0, -0.0, 1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let mut pick = |rng: &mut Xoshiro256PlusPlus| {
+            if rng.random_bool(0.3) {
+                special[rng.random_range(0..special.len())]
+            } else {
+                rng.random_range(-4.0..4.0)
+            }
+        };
+        for _ in 0..100_000 {
+            let (a, b) = (pick(&mut rng), pick(&mut rng));
+            if a.is_nan() || (a == 0.0 && b == 0.0) {
+                // min and max of +0 and -0 may give either; a reading's distances are never
+                // -0 (sums of squares) nor NaN in the first place.
+                continue;
+            }
+            assert_eq!(least(a, b).to_bits(), a.min(b).to_bits(), "least({a}, {b})");
+            assert_eq!(most(a, b).to_bits(), a.max(b).to_bits(), "most({a}, {b})");
+        }
+    }
 
     /// Wherever [`SensorMemo::holds_at`] says a reading holds, the sensor's centre has moved by
     /// less than the margin less the parts' travel: the bound of the module docs, tried on
