@@ -786,7 +786,7 @@ mod tests {
     fn least_and_most_are_min_and_max() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
         let special = [0.0, -0.0, 1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
-        let mut pick = |rng: &mut Xoshiro256PlusPlus| {
+        let pick = |rng: &mut Xoshiro256PlusPlus| {
             if rng.random_bool(0.3) {
                 special[rng.random_range(0..special.len())]
             } else {
