@@ -347,7 +347,7 @@ impl WorldSize {
 /// join the wrong copies of its points.
 /// Refuses a body that spans more than a quarter of the world's smaller side (minimum-image
 /// distances stop meaning anything past half of it).
-pub(crate) fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
+pub fn check_fits(desc: &CreatureDesc, torus: &Torus) -> std::result::Result<(), String> {
     let (lo, hi) = desc.bounds();
     let longest = desc
         .segments
