@@ -6,6 +6,8 @@
 //!
 //! Two kinds of line are not run as pasted, and each is listed here with its reason:
 //! - the development commands of the README (`cargo test …`, `cargo fmt …`): CI runs them;
+//! - the Python package's install (`python3 -m venv … pip install ./python`): `python/ci.sh`
+//!   builds the package, and `python/tests/test_readme.py` runs the README's Python lines;
 //! - examples at the paper's scale, which take minutes to hours: [`SCALED`] gives each the
 //!   options the test adds to make it small. A scaled example that is no longer shown fails the
 //!   test, so the list stays true.
@@ -164,6 +166,10 @@ fn the_readmes_examples_run_as_pasted_in_order() {
             continue; // a window: tests/viewer.rs runs these under Xvfb
         } else if line.starts_with("cargo test ") || line.starts_with("cargo fmt ") {
             continue; // development commands: CI runs them
+        } else if line.starts_with("python3 -m venv ") {
+            // the Python package's install: python/ci.sh builds it (a second build of the
+            // library, minutes) and python/tests/test_readme.py runs the README's Python lines
+            continue;
         } else {
             panic!("the README shows a command this test does not know how to run: {line}");
         }

@@ -19,8 +19,10 @@ for n in 100 10000; do
     echo "| $n | one step inside step($k) | $(( (stepk - base) / k )) |"
     step1=$(count "$n" step1 "$k")
     echo "| $n | step(1), the Python call's own share (step(1) x $k less step($k)) | $(( (step1 - stepk) / (k - 1) )) |"
+    # Against one call of the same kind, which also pays what is paid once (numpy's import).
     for case in positions ids arrays census state_hash; do
+        one=$(count "$n" "$case" 1)
         c=$(count "$n" "$case" "$k")
-        echo "| $n | $case | $(( (c - base) / k )) |"
+        echo "| $n | $case | $(( (c - one) / (k - 1) )) |"
     done
 done
