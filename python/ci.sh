@@ -9,7 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-venv="${STICKYFEET_VENV:-$PWD/../.venv}"
+venv="${STICKYFEET_VENV:-$(cd .. && pwd)/.venv}"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
