@@ -69,14 +69,11 @@ fn measured(
     physics: sticky_feet::base::physics::Physics,
     steps: u64,
 ) -> std::result::Result<String, String> {
-    use sticky_feet::sim::measure::{sensor_turn, solo_motion, solo_preflight};
+    use sticky_feet::sim::measure::{sensor_turn, solo_motion_checked, solo_preflight};
     if let Some(u) = solo_preflight(d, physics) {
         return Err(u.to_string());
     }
-    let motion = solo_motion(d, physics, steps);
-    if let Some(report) = motion.unstable {
-        return Err(report);
-    }
+    let motion = solo_motion_checked(d, physics, steps).map_err(|(_, report)| report)?;
     let turn = sensor_turn(d, physics, 300);
     Ok(format!(
         "{}\t{}\t{:.3}\t{:.3}\t{}\t{}",

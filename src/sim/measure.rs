@@ -27,9 +27,6 @@ pub struct SoloMotion {
     /// figures measured from the original are), degrees in (−180, 180]; 0 is mouth first, ±180
     /// tail first. `None` for a body without a mouth, or one that does not move.
     pub heading_degrees: Option<f64>,
-    /// What stopped the body, if the stability guard stopped it (as it would stop `run`): then
-    /// the figures above mean nothing.
-    pub unstable: Option<String>,
 }
 
 fn axis(sim: &Simulation, creature: bevy_ecs::entity::Entity, torus: &Torus) -> Option<DVec2> {
@@ -62,7 +59,6 @@ fn solo_world(desc: &CreatureDesc) -> Torus {
 /// Steps per chord of the path measured for [`SoloMotion::pace`].
 pub const CHORD: u64 = 50;
 
-/// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
 /// What the preflight says of `desc` alone under `physics` (as [`solo_motion`] would step it):
 /// `None` if its integrator can step it, else the refusal `run` would give.
 pub fn solo_preflight(
@@ -77,7 +73,20 @@ pub fn solo_preflight(
     sim.preflight()
 }
 
+/// Simulates `desc` alone for `steps` steps (physics only) and reports its motion.
 pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMotion {
+    match solo_motion_checked(desc, physics, steps) {
+        Ok(m) | Err((m, _)) => m,
+    }
+}
+
+/// As [`solo_motion`], or, if the stability guard stopped the body (as it would stop `run`), its
+/// report with the figures, which then mean nothing.
+pub fn solo_motion_checked(
+    desc: &CreatureDesc,
+    physics: Physics,
+    steps: u64,
+) -> Result<SoloMotion, (SoloMotion, String)> {
     let torus = solo_world(desc);
     let mut sim = Simulation::new(torus, physics, 0, Stages::PHYSICS);
     let species = sim.found_type(desc);
@@ -119,12 +128,15 @@ pub fn solo_motion(desc: &CreatureDesc, physics: Physics, steps: u64) -> SoloMot
     let end = last;
     let moved = end - start;
     let n = (steps - half).max(1) as f64;
-    SoloMotion {
+    let motion = SoloMotion {
         speed: moved.length() * 1000.0 / n,
         pace: path * 1000.0 / n,
         heading_degrees: (axes.length() > 1e-9 && moved.length() > 1e-9)
             .then(|| signed_angle(axes, moved)),
-        unstable: sim.instability().map(|u| u.to_string()),
+    };
+    match sim.instability() {
+        Some(u) => Err((motion, u.to_string())),
+        None => Ok(motion),
     }
 }
 
