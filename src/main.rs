@@ -201,17 +201,17 @@ Examples:
         /// Show what each phase has done and what is missing; runs nothing.
         #[arg(long, conflicts_with_all = ["phase", "shard"])]
         status: bool,
-        /// Runs instead of the file's `runs` (the paper: 100).
-        #[arg(long)]
+        /// Runs instead of the file's `runs` (the paper: 100; at most 100,000).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
         runs: Option<u64>,
         /// Steps per run instead of the file's (the paper: 2,000,000).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         steps: Option<u64>,
         /// Steps per contest instead of the file's.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         contest_steps: Option<u64>,
         /// Step cap of a tournament encounter instead of the file's.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         tournament_steps: Option<u64>,
         /// Output folder; default runs/<name>.
         #[arg(long)]
@@ -235,17 +235,17 @@ Examples:
         /// With --phase: only shard I of N (1-based) of its units, e.g. 2/4.
         #[arg(long, requires = "phase", value_parser = sticky_feet::experiments::batch::Shard::parse)]
         shard: Option<sticky_feet::experiments::batch::Shard>,
-        /// Runs per arm instead of the files' (the paper: 100).
-        #[arg(long)]
+        /// Runs per arm instead of the files' (the paper: 100; at most 100,000).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
         runs: Option<u64>,
         /// Steps per run instead of the files' (the paper: 2,000,000).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         steps: Option<u64>,
         /// Steps per contest instead of the files'.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         contest_steps: Option<u64>,
         /// Step cap of a tournament encounter instead of the files'.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
         tournament_steps: Option<u64>,
         /// Output folder; default runs/study.
         #[arg(long)]

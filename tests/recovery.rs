@@ -621,3 +621,64 @@ fn speed_refuses_a_body_its_integrator_cannot_step_instead_of_printing_nan() {
         assert!(stderr(&o).contains("unstable"), "{value}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn a_replication_plan_is_checked_whole_before_its_first_step() {
+    let root = tempfile::tempdir().expect("temp dir");
+    let file = scenario_file("replication.ron");
+    let text = std::fs::read_to_string(&file).expect("replication.ron");
+    // Flags by the file's rules: 0 is refused, as `runs: 0` is; no panic at --steps 0.
+    for args in [
+        vec!["--runs", "0"],
+        vec!["--runs", "1", "--steps", "0"],
+        vec!["--contest-steps", "0"],
+        vec!["--tournament-steps", "0"],
+        vec!["--runs", "18446744073709551615"],
+    ] {
+        let mut a = vec!["replicate", file.as_str(), "--out", "r"];
+        a.extend(args.iter());
+        let o = stickyfeet(&a, root.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            !root.path().join("r").exists(),
+            "{args:?} wrote before refusing"
+        );
+    }
+    let o = stickyfeet(
+        &[
+            "batch",
+            &scenario_file("lone_ancestor.ron"),
+            "--runs",
+            "18446744073709551615",
+        ],
+        root.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // The file's own values: copies past a world's size, an early checkpoint every step.
+    for (from, to, says) in [
+        ("copies: 50", "copies: 1000000000", "more than the 1000000"),
+        (
+            "early_fraction: 0.25",
+            "early_fraction: 1e-300",
+            "early_fraction",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let bad = root.path().join("bad.ron");
+        let world = format!("world: {:?}", scenario_file("lone_ancestor.ron"));
+        let bad_text =
+            text.replacen(from, to, 1)
+                .replacen("world: \"lone_ancestor.ron\"", &world, 1);
+        std::fs::write(&bad, bad_text).expect("write");
+        let o = stickyfeet(
+            &["replicate", bad.to_str().expect("utf-8"), "--out", "r"],
+            root.path(),
+        );
+        assert_eq!(o.status.code(), Some(2), "{to}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{to}: {}", stderr(&o));
+        assert!(
+            !root.path().join("r").exists(),
+            "{to} wrote before refusing"
+        );
+    }
+}

@@ -98,19 +98,49 @@ impl Replication {
             .from_str(text)
             .map_err(|e| Error::ron(path, &e))?;
         let bad = |what: &str| Err(Error::input(path, None, what.to_string()));
-        if r.runs == 0 {
-            return bad("runs must be at least 1");
+        r.check().or_else(|what| bad(&what))?;
+        Ok(r)
+    }
+
+    /// The plan's rules, for the file and for the command line's values alike (checked again
+    /// once flags are applied, before the first step): counts of at least 1 and within what a
+    /// world may hold, an early checkpoint that is not a checkpoint every step.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let r = self;
+        let most = crate::io::scenario::MAX_CREATURES;
+        if r.runs == 0 || r.runs > 100_000 {
+            return Err(format!("runs is {}: give 1 to 100000", r.runs));
         }
-        if !(r.early_fraction > 0.0 && r.early_fraction < 1.0) {
-            return bad("early_fraction must lie strictly between 0 and 1");
+        if r.steps == Some(0) {
+            return Err("steps must be at least 1".into());
+        }
+        if !(r.early_fraction >= 0.001 && r.early_fraction < 1.0) {
+            return Err(format!(
+                "early_fraction is {}: it must be at least 0.001 and below 1 (the paper's is 0.25; a smaller one would checkpoint all but every step)",
+                r.early_fraction
+            ));
+        }
+        let contest = u64::from(r.contest.copies) * 2;
+        if contest > most {
+            return Err(format!(
+                "contest: copies is {}, so a contest would hold {} creatures, more than the {most} a world may hold: lower it",
+                r.contest.copies, contest
+            ));
+        }
+        let group = u64::from(r.tournament.copies).saturating_mul(r.tournament.group as u64);
+        if group > most {
+            return Err(format!(
+                "tournament: a group of {} entrants with {} copies each would hold {group} creatures, more than the {most} a world may hold: lower them",
+                r.tournament.group, r.tournament.copies
+            ));
         }
         if r.contest.copies == 0 || r.contest.steps == 0 {
-            return bad("contest: copies and steps must be at least 1");
+            return Err("contest: copies and steps must be at least 1".into());
         }
         if r.tournament.group < 2 || r.tournament.copies == 0 || r.tournament.steps == 0 {
-            return bad("tournament: group must be at least 2, copies and steps at least 1");
+            return Err("tournament: group must be at least 2, copies and steps at least 1".into());
         }
-        Ok(r)
+        Ok(())
     }
 }
 
@@ -742,9 +772,22 @@ pub struct Plan {
 impl Plan {
     /// Lays out `config` (`file` is its path) in the folder `out`.
     pub fn new(config: &Replication, file: &Path, out: &Path) -> Result<Plan> {
+        // The whole plan is checked before its first step, the command line's values by the
+        // file's rules.
+        config.check().map_err(|e| Error::input(file, None, e))?;
         let base = file.parent().unwrap_or(Path::new("."));
         let mut loaded = LoadedScenario::load(&base.join(&config.world))?;
         let steps = config.steps.unwrap_or(loaded.scenario.steps);
+        if steps == 0 {
+            return Err(Error::input(
+                file,
+                None,
+                format!(
+                    "its world {} runs 0 steps: give steps: N of at least 1",
+                    config.world
+                ),
+            ));
+        }
         let early_step = ((steps as f64 * config.early_fraction).round() as u64).clamp(1, steps);
         if !steps.is_multiple_of(early_step) {
             return Err(Error::Usage(format!(

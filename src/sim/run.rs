@@ -831,8 +831,14 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                 write_kept_types(t, b, &mut sim)?;
             }
             tables.finish()?;
+            // A resumed run names its checkpoint: the scenario path inside it may be long gone.
+            let file = if resumed_path.as_os_str().is_empty() {
+                PathBuf::from(&scenario_file)
+            } else {
+                resumed_path.clone()
+            };
             return Err(Error::Unstable {
-                file: std::path::PathBuf::from(&scenario_file),
+                file,
                 report: fault.to_string(),
             });
         }
