@@ -96,6 +96,7 @@ pub use glam;
 /// The types most users need.
 pub mod prelude {
     pub use crate::base::clock::SimClock;
+    pub use crate::base::labels::PhysicsPass;
     pub use crate::base::parallel::Parallelism;
     pub use crate::base::physics::{Integrator, Physics};
     pub use crate::base::rng::SimRng;

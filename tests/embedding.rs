@@ -226,7 +226,7 @@ fn an_unordered_writer_of_a_stages_component_is_refused() {
         })
         .unwrap_or_default();
     assert!(
-        message.contains("nudge_points") && message.contains("step_bodies"),
+        message.contains("nudge_points") && message.contains("integrate"),
         "the schedule should refuse the unordered pair: {message:?}"
     );
 

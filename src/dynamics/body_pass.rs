@@ -64,13 +64,13 @@ pub const PREFETCH_POINTS: usize = 4_096;
 /// What one run of bodies needs of its own.
 #[derive(Debug, Default)]
 pub struct BodyScratch {
-    integrator: Scratch,
+    pub(crate) integrator: Scratch,
     /// Friction sums.
-    sums: Vec<f64>,
+    pub(crate) sums: Vec<f64>,
     /// The bodies of this run that faulted in this step: id, entity, fault, substeps used.
-    faults: Vec<(u64, Entity, Fault, u32)>,
+    pub(crate) faults: Vec<(u64, Entity, Fault, u32)>,
     /// What this run of bodies met at this step's shape test.
-    met: Met,
+    pub(crate) met: Met,
 }
 
 /// Steps every creature by one time step: for each body, the oscillation, the friction
@@ -93,16 +93,8 @@ pub fn step_bodies(
 ) {
     let step = clock.step;
     let stages = *stages;
-    let check = (step + 1).is_multiple_of(SHAPE_CHECK_EVERY);
-    let pass = Pass {
-        stages,
-        physics: &physics,
-        torus: &torus,
-        step,
-        restart: physics.is_changed(),
-        check,
-        faulty: AtomicBool::new(false),
-    };
+    let pass = Pass::new(stages, &physics, &torus, step, physics.is_changed());
+    let check = pass.check;
     // In a world too large for the caches, each body's components are asked for while the one
     // before is computed on; in a small one they are in cache already.
     let far = count.points >= PREFETCH_POINTS;
@@ -147,57 +139,100 @@ pub fn step_bodies(
         },
     );
     if stages.integration {
-        record.guard_steps += 1;
-        if check {
-            record.shape_checks += 1;
-            for s in scratch.iter_mut() {
-                let met = std::mem::take(&mut s.met);
-                record.check(&met);
-            }
-        }
+        record_guard(&mut record, check, &mut scratch);
     }
     if pass.faulty.into_inner() {
-        // The faulty creature of lowest id (not the first met: the order of the tables is no
-        // part of the result).
-        let first = scratch
-            .iter()
-            .flat_map(|s| s.faults.iter())
-            .min_by_key(|f| f.0)
-            .copied();
+        report_fault(&mut scratch, &mut instability, step, &physics, |entity| {
+            bodies
+                .get(entity)
+                .ok()
+                .map(|b| (b.points, b.springs, b.hinges))
+        });
+    }
+}
+
+/// Adds a step of the integration stage to `record`, with what each run of bodies met at the
+/// shape test when the step ended with one (`check`).
+pub(crate) fn record_guard(record: &mut NumericsRecord, check: bool, scratch: &mut [BodyScratch]) {
+    record.guard_steps += 1;
+    if check {
+        record.shape_checks += 1;
         for s in scratch.iter_mut() {
-            s.faults.clear();
-        }
-        if let Some((id, entity, fault, substeps)) = first
-            && instability.0.is_none()
-            && let Ok(b) = bodies.get(entity)
-        {
-            instability.0 = Some(Box::new(Unstable::new(
-                step,
-                id,
-                entity,
-                fault,
-                &physics,
-                substeps,
-                &b.points.0,
-                &b.springs.0,
-                Hinges::of(b.hinges),
-            )));
+            let met = std::mem::take(&mut s.met);
+            record.check(&met);
         }
     }
 }
 
-/// What [`step_bodies`] hands each body's step ([`step_one`]): the same for every body of a step.
-struct Pass<'a> {
-    stages: BodyStages,
-    physics: &'a Physics,
-    torus: &'a Torus,
+/// Keeps in `instability` (unless it holds one already) the fault of lowest creature id among
+/// those the runs of bodies met this step (not the first met: the order of the tables is no
+/// part of the result), with the faulty body's state (`body` looks it up); forgets the rest.
+pub(crate) fn report_fault<'w>(
+    scratch: &mut [BodyScratch],
+    instability: &mut Instability,
     step: u64,
+    physics: &Physics,
+    body: impl FnOnce(Entity) -> Option<(&'w Points, &'w Springs, Option<&'w Hinges>)>,
+) {
+    let first = scratch
+        .iter()
+        .flat_map(|s| s.faults.iter())
+        .min_by_key(|f| f.0)
+        .copied();
+    for s in scratch.iter_mut() {
+        s.faults.clear();
+    }
+    if let Some((id, entity, fault, substeps)) = first
+        && instability.0.is_none()
+        && let Some((points, springs, hinges)) = body(entity)
+    {
+        instability.0 = Some(Box::new(Unstable::new(
+            step,
+            id,
+            entity,
+            fault,
+            physics,
+            substeps,
+            &points.0,
+            &springs.0,
+            Hinges::of(hinges),
+        )));
+    }
+}
+
+/// What [`step_bodies`] hands each body's step ([`step_one`]): the same for every body of a step.
+pub(crate) struct Pass<'a> {
+    pub stages: BodyStages,
+    pub physics: &'a Physics,
+    pub torus: &'a Torus,
+    pub step: u64,
     /// Forget the rolling sin/cos (the physics changed).
-    restart: bool,
+    pub restart: bool,
     /// This step ends with the guard's shape test.
-    check: bool,
+    pub check: bool,
     /// Set when some body faulted (its fault is in its run's [`BodyScratch`]).
-    faulty: AtomicBool,
+    pub faulty: AtomicBool,
+}
+
+impl<'a> Pass<'a> {
+    /// The pass of step `step` under `physics` (`restart`: it changed since the last step).
+    pub fn new(
+        stages: BodyStages,
+        physics: &'a Physics,
+        torus: &'a Torus,
+        step: u64,
+        restart: bool,
+    ) -> Pass<'a> {
+        Pass {
+            stages,
+            physics,
+            torus,
+            step,
+            restart,
+            check: (step + 1).is_multiple_of(SHAPE_CHECK_EVERY),
+            faulty: AtomicBool::new(false),
+        }
+    }
 }
 
 /// What [`step_one`] is given of one creature: its components, without their change ticks.
@@ -237,10 +272,8 @@ fn step_one(
     let Pass {
         stages,
         physics,
-        torus,
         step,
         restart,
-        check,
         ..
     } = *pass;
     let points: &mut [PointState] = &mut body.points.0;
@@ -259,42 +292,91 @@ fn step_one(
     }
     let travel = body.travel;
     if stages.integration {
-        let stepped = step_body(
-            physics,
-            torus,
-            step,
-            points,
-            frictions,
-            springs,
-            body.hinges,
-            (swings, &*oscillators),
-            integrator,
-        );
-        if let Some(moved) = stepped.moved {
-            travel.displacement += moved;
-        }
-        // The guard's shape test, every few steps (unless the step itself faulted).
-        let fault = match stepped.fault {
-            None if check => guard_check(
-                physics,
-                torus,
-                points,
-                springs,
-                body.hinges,
-                body.guard,
-                &stepped,
-                integrator,
-                met,
-            ),
-            fault => fault,
+        let body = Integrand {
+            id: body.id,
+            entity: body.entity,
+            points: &mut *points,
+            frictions: &*frictions,
+            springs: &*springs,
+            swings,
+            oscillators: &*oscillators,
+            hinges: body.hinges,
+            guard: body.guard,
+            travel: &mut *travel,
         };
-        if let Some(fault) = fault {
-            faults.push((body.id, body.entity, fault, stepped.substeps));
-            pass.faulty.store(true, Ordering::Relaxed);
-        }
+        integrate_one(pass, body, integrator, faults, met);
     }
     travel.steps += 1;
     *body.paths = OrganPaths::of(body.organs, points);
+}
+
+/// What the integration stage reads and writes of one body ([`integrate_one`]).
+pub(crate) struct Integrand<'a> {
+    pub id: u64,
+    pub entity: Entity,
+    pub points: &'a mut [PointState],
+    pub frictions: &'a [f64],
+    pub springs: &'a [Spring],
+    pub swings: &'a [Swing],
+    pub oscillators: &'a Oscillators,
+    pub hinges: &'a [Hinge],
+    pub guard: &'a GuardMemo,
+    pub travel: &'a mut Travel,
+}
+
+/// The integration stage of one body ([`step_body`]), its travel's displacement, and the
+/// guard's shape test when the step ends with one; a fault goes into `faults` (and marks the
+/// pass faulty). Shared by the fused pass and the staged [`crate::dynamics::stages::integrate`].
+#[inline(always)]
+pub(crate) fn integrate_one(
+    pass: &Pass<'_>,
+    body: Integrand<'_>,
+    integrator: &mut Scratch,
+    faults: &mut Vec<(u64, Entity, Fault, u32)>,
+    met: &mut Met,
+) {
+    let Pass {
+        physics,
+        torus,
+        step,
+        check,
+        ..
+    } = *pass;
+    let points = body.points;
+    let springs = body.springs;
+    let stepped = step_body(
+        physics,
+        torus,
+        step,
+        points,
+        body.frictions,
+        springs,
+        body.hinges,
+        (body.swings, body.oscillators),
+        integrator,
+    );
+    if let Some(moved) = stepped.moved {
+        body.travel.displacement += moved;
+    }
+    // The guard's shape test, every few steps (unless the step itself faulted).
+    let fault = match stepped.fault {
+        None if check => guard_check(
+            physics,
+            torus,
+            points,
+            springs,
+            body.hinges,
+            body.guard,
+            &stepped,
+            integrator,
+            met,
+        ),
+        fault => fault,
+    };
+    if let Some(fault) = fault {
+        faults.push((body.id, body.entity, fault, stepped.substeps));
+        pass.faulty.store(true, Ordering::Relaxed);
+    }
 }
 
 /// The guard's shape test of one stepped body, every [`SHAPE_CHECK_EVERY`] steps: a stretch

@@ -9,4 +9,5 @@ pub mod numerics;
 pub mod oscillation;
 pub mod plugin;
 pub mod stability;
+pub mod stages;
 pub mod torsion;

@@ -1,12 +1,13 @@
 //! The headless runner: a world and its step schedule, run back to back as fast as the machine
 //! allows, with no real-time pacing.
 
-use bevy_app::{App, PluginGroup};
+use bevy_app::{App, PluginGroup, PluginGroupBuilder};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::Serialize;
 
 use crate::base::clock::SimClock;
+use crate::base::labels::PhysicsPass;
 use crate::base::physics::Physics;
 use crate::base::rng::SimRng;
 use crate::base::torus::Torus;
@@ -146,6 +147,37 @@ impl<K: std::hash::Hash + Eq> TypeKeys<K> {
     }
 }
 
+/// How a headless world is put together beyond its settings: how its physics stages run, and
+/// any change to the plugin group (a stage replaced, say: `|p|
+/// p.disable::<FrictionPlugin>().add(MyFriction)`).
+#[derive(Debug, Clone, Copy)]
+pub struct Assembly {
+    /// The headless runner's default is [`PhysicsPass::Fused`]: it holds no host systems, and
+    /// the fused pass is the faster in large worlds (the same bits either way).
+    pub pass: PhysicsPass,
+    /// Applied to the plugin group last, after the stages the world needs were chosen.
+    pub plugins: fn(PluginGroupBuilder) -> PluginGroupBuilder,
+}
+
+impl Default for Assembly {
+    fn default() -> Self {
+        Assembly {
+            pass: PhysicsPass::Fused,
+            plugins: |p| p,
+        }
+    }
+}
+
+impl Assembly {
+    /// The default assembly with the physics stages run as `pass` says.
+    pub fn with_pass(pass: PhysicsPass) -> Assembly {
+        Assembly {
+            pass,
+            ..Assembly::default()
+        }
+    }
+}
+
 /// One world, stepped headless.
 pub struct Simulation {
     app: App,
@@ -170,6 +202,18 @@ impl Simulation {
         seed: u64,
         stages: Stages,
     ) -> Simulation {
+        Simulation::assembled(torus, physics, evolution, seed, stages, Assembly::default())
+    }
+
+    /// An empty world with these settings, put together as `assembly` says.
+    pub fn assembled(
+        torus: Torus,
+        physics: Physics,
+        evolution: &Evolution,
+        seed: u64,
+        stages: Stages,
+        assembly: Assembly,
+    ) -> Simulation {
         let mut app = App::new();
         app.insert_resource(torus)
             .insert_resource(physics)
@@ -179,7 +223,9 @@ impl Simulation {
             .insert_resource(crate::evolution::sensing::SensingWraps(evolution.wraps()))
             .insert_resource(evolution.mutation_rules())
             .insert_resource(evolution.reproduction);
-        let mut plugins = StickyFeetPlugins::headless().build();
+        let mut plugins = StickyFeetPlugins::headless()
+            .with_pass(assembly.pass)
+            .build();
         if !stages.oscillation {
             plugins = plugins.disable::<OscillationPlugin>();
         }
@@ -217,7 +263,7 @@ impl Simulation {
         if stages.reproduction && evolution.rule == Rule::LoneAncestor && evolution.torsion {
             plugins = plugins.add(crate::evolution::plugin::TorsionPlugin);
         }
-        app.add_plugins(plugins);
+        app.add_plugins((assembly.plugins)(plugins));
         app.finish();
         app.cleanup();
         let mut occupancy = Occupancy::default();
@@ -232,6 +278,11 @@ impl Simulation {
 
     /// The world a scenario describes, populated, at step 0.
     pub fn from_scenario(loaded: &LoadedScenario) -> Simulation {
+        Simulation::from_scenario_with(loaded, Assembly::default())
+    }
+
+    /// The world a scenario describes, populated, at step 0, put together as `assembly` says.
+    pub fn from_scenario_with(loaded: &LoadedScenario, assembly: Assembly) -> Simulation {
         let s = &loaded.scenario;
         let stages = Stages::needed_by(
             &s.physics,
@@ -239,7 +290,8 @@ impl Simulation {
             loaded.groups.iter().map(|g| &g.desc),
         );
         let evolution = s.evolution.unwrap_or_default();
-        let mut sim = Simulation::with_evolution(s.world, s.physics, &evolution, s.seed, stages);
+        let mut sim =
+            Simulation::assembled(s.world, s.physics, &evolution, s.seed, stages, assembly);
         let mut founded = TypeKeys::default();
         for g in &loaded.groups {
             let species = founded.type_of(g.type_key.as_str(), || sim.found_type(&g.desc));

@@ -11,7 +11,7 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
 use crate::base::clock::SimClock;
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
+use crate::base::labels::{PhysicsPass, SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::physics::Physics;
 use crate::base::rng::SimRng;
@@ -25,10 +25,12 @@ use crate::evolution::species::TypeRegistry;
 use crate::sim::schedule::{SimulationDriver, advance_clock, drive_simulation};
 
 /// Creates the [`SimulationStep`] schedule and its sets, inserts the world resources that are
-/// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), and, unless
-/// headless, adds [`drive_simulation`] to the host schedule.
+/// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), adds the body
+/// pass for its [`PhysicsPass`], and, unless headless, adds [`drive_simulation`] to the host
+/// schedule.
 pub struct SimulationCorePlugin {
     host_schedule: Option<Interned<dyn ScheduleLabel>>,
+    pass: PhysicsPass,
 }
 
 impl Plugin for SimulationCorePlugin {
@@ -55,7 +57,7 @@ impl Plugin for SimulationCorePlugin {
             schedule.configure_sets(pair[0].before(pair[1]));
         }
         app.add_schedule(schedule);
-        app.add_plugins(BodyPassPlugin);
+        app.add_plugins(BodyPassPlugin { pass: self.pass });
 
         if let Some(host) = self.host_schedule {
             app.add_systems(host, drive_simulation);
@@ -78,17 +80,22 @@ impl Plugin for SimulationCorePlugin {
 ///         .build()
 ///         .disable::<FrictionPlugin>(),
 /// );
+/// // The three physics stages fused into one pass over the bodies (same results; no host
+/// // system can run between them):
+/// App::new().add_plugins(StickyFeetPlugins::default().with_pass(PhysicsPass::Fused));
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct StickyFeetPlugins {
     host_schedule: Option<Interned<dyn ScheduleLabel>>,
+    pass: PhysicsPass,
 }
 
 impl Default for StickyFeetPlugins {
-    /// Stepped once per run of the host's `FixedUpdate`.
+    /// Stepped once per run of the host's `FixedUpdate`, each physics stage its own system.
     fn default() -> Self {
         Self {
             host_schedule: Some(FixedUpdate.intern()),
+            pass: PhysicsPass::Staged,
         }
     }
 }
@@ -104,7 +111,15 @@ impl StickyFeetPlugins {
     pub fn headless() -> Self {
         Self {
             host_schedule: None,
+            ..Self::default()
         }
+    }
+
+    /// Runs the physics stages as `pass` says: each its own system ([`PhysicsPass::Staged`],
+    /// the default) or all three in one pass over the bodies ([`PhysicsPass::Fused`]).
+    pub fn with_pass(mut self, pass: PhysicsPass) -> Self {
+        self.pass = pass;
+        self
     }
 }
 
@@ -113,6 +128,7 @@ impl PluginGroup for StickyFeetPlugins {
         PluginGroupBuilder::start::<Self>()
             .add(SimulationCorePlugin {
                 host_schedule: self.host_schedule,
+                pass: self.pass,
             })
             .add(OscillationPlugin)
             .add(FrictionPlugin)
