@@ -11,12 +11,15 @@
 //! - `physics/kernel_guarded/N`: the kernel with the stability guard's shape test every 8 steps,
 //!   as the ECS step runs it (`FlatWorld::guarded`): the ECS's work on plain arrays, so that
 //!   `physics/ecs ÷ physics/kernel_guarded` is what the layout costs;
+//! - `physics/ecs_staged/N`: `physics/ecs` with each physics stage its own system
+//!   ([`PhysicsPass::Staged`], a host's default; the others run the fused pass, the headless
+//!   runner's): what the stages as systems cost against one pass over the bodies;
 //! - `physics/ecs_2_threads/N`: the ECS physics step on 2 threads, in calls of [`BATCH`];
 //! - `full/ecs/N` and `full/ecs_2_threads/N`: every stage (grid, sensing, capture, mutated
 //!   copies), the world evolving as it is stepped, in calls of [`BATCH`]; both cover the same
 //!   steps, the [`WINDOW`] steps from the same state, over and over (see [`Window`]);
-//! - `lone_ancestor`: the paper's starting world (`scenarios/lone_ancestor.ron`), in calls of
-//!   [`BATCH`].
+//! - `lone_ancestor/step`: the paper's starting world (`scenarios/lone_ancestor.ron`), in calls of
+//!   [`BATCH`]; `lone_ancestor/step_staged` the same, staged.
 //!
 //! Throughput is in creature-steps: criterion's "elem/s" is creature-steps per second, and
 //! every time is for one step (a call's time divided by its steps).
@@ -24,10 +27,11 @@
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use sticky_feet::base::labels::PhysicsPass;
 use sticky_feet::base::parallel::Parallelism;
-use sticky_feet::experiments::reference::{FlatWorld, ladder_world};
+use sticky_feet::experiments::reference::{FlatWorld, ladder_world, ladder_world_with};
 use sticky_feet::io::population::LoadedScenario;
-use sticky_feet::sim::headless::Simulation;
+use sticky_feet::sim::headless::{Assembly, Simulation};
 
 const SIZES: [usize; 4] = [100, 1_000, 10_000, 100_000];
 
@@ -78,6 +82,9 @@ fn physics(c: &mut Criterion) {
             b.iter(|| sim.step(1))
         });
         batched(&mut group, "ecs", n, &mut sim);
+        let mut staged = ladder_world_with(n, false, 1, PhysicsPass::Staged);
+        staged.step(10);
+        batched(&mut group, "ecs_staged", n, &mut staged);
         if n >= 1_000 {
             threads(&mut sim, 2);
             batched(&mut group, "ecs_2_threads", n, &mut sim);
@@ -163,6 +170,11 @@ fn lone_ancestor(c: &mut Criterion) {
     group.throughput(Throughput::Elements(100));
     group.bench_function("step", |b| {
         b.iter_custom(|iters| time_batches(&mut sim, iters))
+    });
+    let mut staged =
+        Simulation::from_scenario_with(&loaded, Assembly::with_pass(PhysicsPass::Staged));
+    group.bench_function("step_staged", |b| {
+        b.iter_custom(|iters| time_batches(&mut staged, iters))
     });
     group.finish();
 }

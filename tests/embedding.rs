@@ -252,3 +252,29 @@ fn an_unordered_writer_of_a_stages_component_is_refused() {
         "one creature seen per step"
     );
 }
+
+/// A host that steps 10 times per run of its schedule and reads the capture messages once per
+/// run still sees every capture, each once: the messages are aged with the host's own, once per
+/// frame, not once per step.
+#[test]
+fn a_host_stepping_ten_times_a_frame_sees_every_capture() {
+    use sticky_feet::evolution::reproduction::EvolutionCounters;
+    let steps = 6000;
+    let mut app =
+        host_app::build(steps, &repo().join("scenarios/lone_ancestor.ron")).expect("host app");
+    app.world_mut()
+        .resource_mut::<SimulationDriver>()
+        .steps_per_run = 10;
+    let mut frames = 0;
+    while app.should_exit().is_none() {
+        app.update();
+        frames += 1;
+        assert!(frames < steps, "the host app never asked to exit");
+    }
+    assert_eq!(app.world().resource::<SimClock>().step, steps);
+    assert_eq!(frames, steps / 10 + 1);
+    let tally = app.world().resource::<host_app::HostTally>().clone();
+    let counters = EvolutionCounters::of(app.world());
+    assert!(counters.captures >= 3, "{} captures", counters.captures);
+    assert_eq!(tally.captures, counters.captures, "every capture seen once");
+}

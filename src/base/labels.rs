@@ -105,3 +105,12 @@ impl BodyStages {
         stage(&mut app.world_mut().get_resource_or_init::<BodyStages>());
     }
 }
+
+/// Present when a host's schedule steps the simulation
+/// ([`crate::sim::schedule::drive_simulation`]): the messages the stages write
+/// ([`crate::evolution::capture::Capture`], [`crate::evolution::reproduction::Birth`]) are then
+/// aged with the host's own messages (Bevy's `App::add_message`: once per frame that ran the
+/// simulation), not once per step, so that a host that reads them once a frame sees every one,
+/// whatever [`crate::sim::schedule::SimulationDriver::steps_per_run`].
+#[derive(Resource, Debug, Clone, Copy, Default)]
+pub struct HostDriven;

@@ -5,8 +5,8 @@
 //! |---|---|---|
 //! | [`GridPlugin`] (added by sensing or capture, whichever comes first) | [`StickyFeetSystems::GridRebuild`] | [`rebuild_grids`]; the observers that note hearts and mouths coming and going ([`OrganChanges`]); [`OrganGrids`], [`GridNeeds`], [`HeartRadius`], [`SensorReach`] |
 //! | [`SensingPlugin`] | [`StickyFeetSystems::Sensing`] | [`sense`]; [`SensorProbes`] on every creature; [`SensorResponse`], [`SensingWraps`] |
-//! | [`CapturePlugin`] | [`StickyFeetSystems::Capture`], [`StickyFeetSystems::Clock`] | [`detect_captures`]; [`MouthMemo`] on every creature; the [`Capture`] messages, aged in the clock set |
-//! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged in the clock set |
+//! | [`CapturePlugin`] | [`StickyFeetSystems::Capture`], [`StickyFeetSystems::Clock`] | [`detect_captures`]; [`MouthMemo`] on every creature; the [`Capture`] messages, aged in the clock set (with the host's messages when a host drives the steps: [`HostDriven`]) |
+//! | [`ReproductionPlugin`] | [`StickyFeetSystems::Reproduction`], [`StickyFeetSystems::Clock`] | [`reproduce`] (the lone-ancestor rules); [`ReproductionSettings`], [`EvolutionCounters`], [`EventLog`]; the [`Birth`] messages, aged as the [`Capture`] messages are |
 //! | [`ContestPlugin`] | [`StickyFeetSystems::Reproduction`] | [`move_the_captured`] in place of reproduction; [`ContestScores`] |
 //! | [`TournamentPlugin`] | [`StickyFeetSystems::Reproduction`] | [`copy_the_winner`] in place of reproduction; [`ContestScores`] |
 //! | [`TorsionPlugin`] (a scenario's `evolution.torsion`) | (none: [`reproduce`]'s mutations read [`MutationRules`]) | hinge mutations switched on in [`MutationRules`] |
@@ -14,10 +14,11 @@
 //! | [`EnergyPlugin`] (a scenario's `evolution.energy`) | [`EnergySystems`]: `Meals` between capture and reproduction, the rest between reproduction and the clock | [`eat`], [`endow_births`], [`metabolise`], [`starve`], [`regrow`]; [`Energy`] on every creature; [`EnergyModel`], [`EnergyCounters`], [`EnergyLog`] |
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::message::Messages;
+use bevy_ecs::message::{Message, Messages};
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::ScheduleSystem;
 
-use crate::base::labels::{SimulationStep, StickyFeetSystems};
+use crate::base::labels::{HostDriven, SimulationStep, StickyFeetSystems};
 use crate::body::Creature;
 use crate::evolution::capture::{Capture, MouthMemo, detect_captures, update_capture_messages};
 use crate::evolution::contest::{ContestScores, copy_the_winner, move_the_captured};
@@ -74,8 +75,8 @@ impl Plugin for SensingPlugin {
 }
 
 /// Fills [`StickyFeetSystems::Capture`] with [`detect_captures`] (and adds the [`GridPlugin`] it
-/// needs). `Capture` messages live for two steps: they are updated once per step, in the
-/// [`StickyFeetSystems::Clock`] set.
+/// needs). `Capture` messages are aged as [`add_step_messages`] says: a host that reads them
+/// once a frame sees every one.
 pub struct CapturePlugin;
 
 impl Plugin for CapturePlugin {
@@ -85,13 +86,28 @@ impl Plugin for CapturePlugin {
         }
         app.world_mut().resource_mut::<GridNeeds>().capture = true;
         app.register_required_components::<Creature, MouthMemo>();
-        app.init_resource::<Messages<Capture>>().add_systems(
+        add_step_messages::<Capture, _>(app, update_capture_messages);
+        app.add_systems(
             SimulationStep,
-            (
-                detect_captures.in_set(StickyFeetSystems::Capture),
-                update_capture_messages.in_set(StickyFeetSystems::Clock),
-            ),
+            detect_captures.in_set(StickyFeetSystems::Capture),
         );
+    }
+}
+
+/// Adds the messages `M` a stage writes. When a host's schedule drives the steps
+/// ([`HostDriven`]) they are the host's messages (`App::add_message`), aged once per frame as
+/// Bevy ages its own, so a host reading them once a frame misses none whatever its
+/// `steps_per_run`; headless, `aging` ages them once per step in [`StickyFeetSystems::Clock`]
+/// (they then live for two steps).
+fn add_step_messages<M: Message, Marker>(
+    app: &mut App,
+    aging: impl IntoScheduleConfigs<ScheduleSystem, Marker>,
+) {
+    if app.world().contains_resource::<HostDriven>() {
+        app.add_message::<M>();
+    } else {
+        app.init_resource::<Messages<M>>()
+            .add_systems(SimulationStep, aging.in_set(StickyFeetSystems::Clock));
     }
 }
 
@@ -102,15 +118,12 @@ impl Plugin for ReproductionPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<ReproductionSettings>()
             .init_resource::<EvolutionCounters>()
-            .init_resource::<EventLog>()
-            .init_resource::<Messages<Birth>>()
-            .add_systems(
-                SimulationStep,
-                (
-                    reproduce.in_set(StickyFeetSystems::Reproduction),
-                    update_birth_messages.in_set(StickyFeetSystems::Clock),
-                ),
-            );
+            .init_resource::<EventLog>();
+        add_step_messages::<Birth, _>(app, update_birth_messages);
+        app.add_systems(
+            SimulationStep,
+            reproduce.in_set(StickyFeetSystems::Reproduction),
+        );
     }
 }
 

@@ -279,7 +279,17 @@ pub fn ladder() -> crate::body::creature::CreatureDesc {
 /// both sides scaled by √(n/100)), with the original's physics. `full`: every stage, under the
 /// lone-ancestor rules (sensing, capture, mutated copies); otherwise physics only.
 pub fn ladder_world(n: usize, full: bool, seed: u64) -> crate::sim::headless::Simulation {
-    use crate::sim::headless::{Simulation, Stages};
+    ladder_world_with(n, full, seed, crate::base::labels::PhysicsPass::Fused)
+}
+
+/// [`ladder_world`] with its physics stages run as `pass` says.
+pub fn ladder_world_with(
+    n: usize,
+    full: bool,
+    seed: u64,
+    pass: crate::base::labels::PhysicsPass,
+) -> crate::sim::headless::Simulation {
+    use crate::sim::headless::{Assembly, Simulation, Stages};
     let scale = (n as f64 / 100.0).sqrt();
     let torus = Torus {
         width: 70.0 * scale,
@@ -288,7 +298,15 @@ pub fn ladder_world(n: usize, full: bool, seed: u64) -> crate::sim::headless::Si
     let desc = ladder();
     let stages = if full { Stages::ALL } else { Stages::PHYSICS };
     let evolution = crate::io::scenario::Evolution::default();
-    let mut sim = Simulation::with_evolution(torus, Physics::default(), &evolution, seed, stages);
+    let assembly = Assembly::with_pass(pass);
+    let mut sim = Simulation::assembled(
+        torus,
+        Physics::default(),
+        &evolution,
+        seed,
+        stages,
+        assembly,
+    );
     let species = sim.found_type(&desc);
     for _ in 0..n {
         sim.place(

@@ -11,7 +11,7 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
 use crate::base::clock::SimClock;
-use crate::base::labels::{PhysicsPass, SimulationStep, StickyFeetSystems};
+use crate::base::labels::{HostDriven, PhysicsPass, SimulationStep, StickyFeetSystems};
 use crate::base::parallel::Parallelism;
 use crate::base::physics::Physics;
 use crate::base::rng::SimRng;
@@ -43,6 +43,9 @@ impl Plugin for SimulationCorePlugin {
             .init_resource::<SimulationDriver>()
             .init_resource::<BodyCount>()
             .init_resource::<Parallelism>();
+        if self.host_schedule.is_some() {
+            app.init_resource::<HostDriven>();
+        }
 
         let mut schedule = Schedule::new(SimulationStep);
         schedule

@@ -4,16 +4,16 @@
 //! One simulation step is one run of the [`SimulationStep`] schedule. It runs on the
 //! single-threaded executor (the multi-threaded one costs more per step than a whole step of a
 //! 100-creature world) with ambiguity detection set to `Error`, so two systems that touch the same
-//! data always run in a declared order. Its sets, chained in this order:
+//! data always run in a declared order. Its sets ([`StickyFeetSystems`]) are chained in their
+//! declaration order: `StepBodies` (holding `Oscillation`, `Friction` and `Integration`),
+//! `GridRebuild`, `Sensing`, `Capture`, `Reproduction`, `Clock`. Which plugin fills each set, and
+//! what each reads and writes, is in one table, docs/architecture.md's (`tests/stages.rs` checks
+//! that it names every set the plugins register).
 //!
-//! | set | filled by | reads | writes |
-//! |---|---|---|---|
-//! | [`StickyFeetSystems::StepBodies`] | [`crate::dynamics::plugin::BodyPassPlugin`] (part of [`crate::sim::plugin::SimulationCorePlugin`]), `refresh_bodies`, then `step_bodies` running the stages that [`crate::dynamics::plugin::OscillationPlugin`], [`crate::dynamics::plugin::FrictionPlugin`] and [`crate::dynamics::plugin::IntegrationPlugin`] switch on | `Segments`, `Sensors`, `SensorReadings`, `Organs`, `Hinges` | `Points`, `Frictions`, `Springs`, `Oscillation`, `GuardMemo`, `OrganPaths`, `Travel`, `Hinges`; `PartsMoved`, `Instability` |
-//! | [`StickyFeetSystems::GridRebuild`] | [`crate::evolution::plugin::GridPlugin`] (added by sensing or capture) | `Organs`, `OrganPaths` | `OrganGrids` |
-//! | [`StickyFeetSystems::Sensing`] | [`crate::evolution::plugin::SensingPlugin`] | `Points`, `Segments`, `Sensors`, `OrganGrids` | `SensorProbes`, `SensorReadings`, `SensorReach` |
-//! | [`StickyFeetSystems::Capture`] | [`crate::evolution::plugin::CapturePlugin`] | `Creature`, `Organs`, `OrganPaths`, `OrganGrids` | `MouthMemo`, [`crate::evolution::capture::Capture`] messages |
-//! | [`StickyFeetSystems::Reproduction`] | [`crate::evolution::plugin::ReproductionPlugin`] | capture messages, every creature's `Points` | despawns the prey, spawns the (mutated) copy |
-//! | [`StickyFeetSystems::Clock`] | [`crate::sim::plugin::SimulationCorePlugin`], [`crate::evolution::plugin::CapturePlugin`] | | advance [`SimClock`] by one step; age capture messages |
+//! The three physics sets are chained with [`crate::base::labels::PhysicsPass::Staged`] (the
+//! default for a host); with [`crate::base::labels::PhysicsPass::Fused`] (the headless runner's
+//! default) one system, `step_bodies`, is in all three and runs them body by body, and a host
+//! system ordered between two of them stops the schedule from building.
 //!
 //! Creatures coming and going reach the stages through component hooks and observers: the
 //! [`crate::body::BodyCount`] kept by [`crate::body::Creature`]'s hooks, the hearts and mouths
