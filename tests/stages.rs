@@ -276,3 +276,45 @@ fn the_golden_hashes_hold_with_the_staged_pass() {
         "f41fd79365ea6972"
     );
 }
+
+/// The names in the first column of the table under `heading` in docs/architecture.md (each
+/// written `` `Name` ``, maybe followed by a note).
+fn table_names(heading_row: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(repo().join("docs/architecture.md")).expect("architecture");
+    let start = text.find(heading_row).expect("the table's heading row");
+    text[start..]
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            let cell = l.trim_start_matches('|').split('|').next().unwrap_or("");
+            cell.split('`').nth(1).unwrap_or("").to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn the_set_table_names_every_set_the_plugins_register() {
+    let mut names = table_names("| set | filled by (plugin; the system's file) | reads | writes |");
+    names.sort();
+    for pass in [PhysicsPass::Staged, PhysicsPass::Fused] {
+        let mut sim =
+            Simulation::from_scenario_with(&scenario("lone_ancestor"), Assembly::with_pass(pass));
+        let mut sets: Vec<String> =
+            sim.world_mut()
+                .schedule_scope(SimulationStep, |world, schedule| {
+                    schedule.initialize(world).expect("the schedule builds");
+                    schedule
+                        .graph()
+                        .system_sets
+                        .iter()
+                        .filter(|(_, set, _)| set.system_type().is_none())
+                        .map(|(_, set, _)| format!("{set:?}"))
+                        // The sets a tuple of systems makes for itself are no part of the table.
+                        .filter(|name| !name.starts_with("AnonymousSet"))
+                        .collect()
+                });
+        sets.sort();
+        assert_eq!(names, sets, "{pass:?}");
+    }
+}
