@@ -205,7 +205,7 @@ Examples:
     },
     /// The same study under several rules (the paper's future work), and a tournament across them.
     #[command(
-        after_help = "Each FILE is a replication file, one arm of the study: its world scenario switches a rule on\n(scenarios/study_energy.ron: the energy model; study_mating.ron: sexual reproduction;\nstudy_torsion.ron: torsional springs) or leaves the paper's world (scenarios/study_paper.ron).\nFor each arm, DIR/<arm>/ holds the whole replication (runs, contests under the paper's contest\nrule, tournament, report/), and its runs' final winners are measured alone (points, segments,\nlive sensors, hinges, speed, sensor turn; the first step at which a kept type turns towards a\nheart). Then every arm's final winners meet in\nDIR/cross/ (the first arm's tournament settings). DIR/report.md and DIR/study.json give each\nfigure with its 95% interval and each arm's difference from the first; DIR/winners.csv one row\nper run. Everything finished is kept, so running it again resumes.\n\nExamples:\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --runs 2 --steps 20000 --contest-steps 5000 --tournament-steps 5000 --out runs/study-small\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study"
+        after_help = "Each FILE is a replication file, one arm of the study: its world scenario switches a rule on\n(scenarios/study_energy.ron: the energy model; study_mating.ron: sexual reproduction;\nstudy_torsion.ron: torsional springs) or leaves the paper's world (scenarios/study_paper.ron).\nFor each arm, DIR/<arm>/ holds the whole replication (runs, contests under the paper's contest\nrule, tournament, report/), and its runs' final winners are measured alone (points, segments,\nlive sensors, hinges, speed, sensor turn; the first step at which a kept type turns towards a\nheart). Then every arm's final winners meet in\nDIR/cross/ (the first arm's tournament settings). DIR/report.md and DIR/study.json give each\nfigure with its 95% interval and each arm's difference from the first (its p-value, and Holm's\ncorrection over the measures); DIR/winners.csv one row per run. Everything finished is kept, so\nrunning it again resumes. Much below 10 runs of 400,000 steps most runs keep their leading type\n(\"same type\" ties, no contest) and the figures are empty: the first example only tries it.\n\nExamples:\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --runs 2 --steps 20000 --contest-steps 5000 --tournament-steps 5000 --out runs/study-small\n  stickyfeet study scenarios/study_paper.ron scenarios/study_energy.ron --out runs/study"
     )]
     Study {
         #[arg(required = true)]
@@ -351,6 +351,17 @@ Examples:
         max_frames: usize,
     },
     /// Watch a world live in a window: run, pause, step, inspect (the `viewer` feature).
+    #[cfg(not(feature = "viewer"))]
+    #[command(
+        disable_help_flag = true,
+        after_help = "This build has no window: build it with the `viewer` feature (it needs OpenGL and a display):\n  cargo build --release --locked --features viewer\nthen ./target/release/stickyfeet view scenarios/lone_ancestor.ron. Without it: render, gallery and\nreplay draw a run (docs/cli.md#stickyfeet-view)."
+    )]
+    View {
+        /// Anything `view` takes; this build only says how to get it.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
+    /// Watch a world live in a window: run, pause, step, inspect (the `viewer` feature).
     #[cfg(feature = "viewer")]
     #[command(
         after_help = "PATH is a scenario (.ron), a checkpoint (.json, going on as run --resume would) or a run\nfolder (its last checkpoint). Frames, worlds and creatures are written to --out, under new names.\nIt needs a display; on a machine without one, run it under Xvfb (xvfb-run).\n\nKeys:\n  space  run / pause          s  single step         f  fast (no drawing between steps)\n      x  sensors              t  trails              d  info overlay\n      p  save a PNG frame     w  write the world (checkpoint and original-format file)\n      r  read creatures       i  back to the initial world\n      e  export the selected creature   c  follow it   0  fit the whole world\n    h ?  help                 q  quit\nClick a creature to select it; drag to pan, wheel to zoom.\n\nExamples:\n  stickyfeet view scenarios/lone_ancestor.ron\n  stickyfeet view runs/lone_ancestor --steps-per-frame 100\n  stickyfeet view scenarios/lone_ancestor.ron --until 5000 --screenshot frame.png"
@@ -423,6 +434,10 @@ Examples:
         files: Vec<PathBuf>,
     },
 }
+
+/// What `view` says in a build without the `viewer` feature.
+#[cfg(not(feature = "viewer"))]
+const VIEW_NOT_BUILT: &str = "`view` is not in this build: it needs the `viewer` feature (eframe, OpenGL, a display). Build it with `cargo build --release --locked --features viewer` and run ./target/release/stickyfeet view PATH; without a window, `render`, `gallery` and `replay` draw a run";
 
 /// `WIDTHxHEIGHT`, both positive.
 #[cfg(feature = "viewer")]
@@ -595,6 +610,8 @@ fn main() -> ExitCode {
             force,
         } => cli::import::import(&file, out, drop_mouth_on_heart, force),
         Command::Export { path, out } => cli::import::export(&path, out),
+        #[cfg(not(feature = "viewer"))]
+        Command::View { .. } => Err(Error::Usage(VIEW_NOT_BUILT.into())),
         #[cfg(feature = "viewer")]
         Command::View {
             path,

@@ -563,3 +563,89 @@ fn every_run_ends_with_a_checkpoint_so_that_it_can_be_drawn_and_resumed() {
             .is_file()
     );
 }
+
+#[test]
+fn a_finished_resume_run_again_says_the_run_is_already_there_and_redoes_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenario = repo().join("scenarios/lone_ancestor.ron");
+    let s = scenario.to_str().expect("utf-8 path");
+    let first = stickyfeet(
+        &[
+            "run",
+            s,
+            "--steps",
+            "2000",
+            "--checkpoint-every",
+            "1000",
+            "--out",
+            "r",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(first.status.success(), "{}", stderr(&first));
+    let ckpt = dir.path().join("r/checkpoints/step_0000001000.json");
+    let summary = dir.path().join("r/summary.json");
+    let before = std::fs::read(&summary).expect("summary");
+    let again = stickyfeet(
+        &[
+            "run",
+            "--resume",
+            ckpt.to_str().expect("utf-8"),
+            "--steps",
+            "2000",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(again.status.code(), Some(2), "{}", stderr(&again));
+    let message = stderr(&again);
+    assert!(
+        message.contains("already at step 2000") && message.contains("--out NEW"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read(&summary).expect("summary"),
+        before,
+        "the run was redone"
+    );
+    // A larger total still extends it.
+    let extend = stickyfeet(
+        &[
+            "run",
+            "--resume",
+            ckpt.to_str().expect("utf-8"),
+            "--steps",
+            "2500",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(extend.status.success(), "{}", stderr(&extend));
+}
+
+#[test]
+fn view_is_listed_in_every_build_and_says_how_to_build_it_without_the_feature() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let help = stickyfeet(&["--help"], dir.path());
+    assert!(
+        String::from_utf8_lossy(&help.stdout).contains("view"),
+        "--help lists view"
+    );
+    if cfg!(feature = "viewer") {
+        return;
+    }
+    for args in [
+        &["view", "scenarios/lone_ancestor.ron"][..],
+        &["view", "--help"][..],
+        &["view"][..],
+    ] {
+        let out = stickyfeet(args, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("--features viewer"),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
+}

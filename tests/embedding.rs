@@ -252,3 +252,125 @@ fn an_unordered_writer_of_a_stages_component_is_refused() {
         "one creature seen per step"
     );
 }
+
+/// The ` ```rust ` blocks of a Markdown file, in order.
+fn rust_blocks(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("markdown");
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        match &mut current {
+            None if line == "```rust" => current = Some(String::new()),
+            Some(block) if line == "```" => {
+                blocks.push(std::mem::take(block));
+                current = None;
+            }
+            Some(block) => {
+                block.push_str(line);
+                block.push('\n');
+            }
+            None => {}
+        }
+    }
+    blocks
+}
+
+#[test]
+fn the_docs_whole_host_is_the_example_and_the_readme_s_lines_are_its_lines() {
+    let example =
+        std::fs::read_to_string(repo().join("examples/minimal_host.rs")).expect("example");
+    let docs = rust_blocks(&repo().join("docs/embedding.md"));
+    assert!(
+        docs.contains(&example),
+        "docs/embedding.md's whole host is not examples/minimal_host.rs as it is"
+    );
+    let lines: Vec<&str> = example.lines().map(str::trim).collect();
+    let readme = rust_blocks(&repo().join("README.md"));
+    assert_eq!(readme.len(), 1, "the README has one Rust snippet");
+    for line in readme[0].lines().map(str::trim) {
+        if line.is_empty() || line.starts_with("//") {
+            continue;
+        }
+        assert!(
+            lines.contains(&line),
+            "the README's line {line:?} is not a line of examples/minimal_host.rs"
+        );
+    }
+}
+
+#[test]
+fn the_whole_host_steps_and_reads_the_heart() {
+    let exe = std::env::current_exe().expect("test binary");
+    let bin = exe
+        .parent()
+        .and_then(std::path::Path::parent)
+        .expect("profile folder")
+        .join("examples/minimal_host");
+    assert!(
+        bin.exists(),
+        "{} is missing: `cargo test` builds it; with `--test embedding` alone, build it first \
+         (`cargo build --example minimal_host`, in the same profile)",
+        bin.display()
+    );
+    let out = std::process::Command::new(&bin)
+        .current_dir(repo())
+        .output()
+        .expect("run the host");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 2,000 updates: the first starts Bevy's clock, each later one steps once.
+    assert!(
+        stdout.starts_with("step 1999: the ancestor's heart at ("),
+        "{stdout}"
+    );
+    let desc = creature("ancestor");
+    let start = Pose::centred(&desc, [35.0, 26.25].into(), 0.3);
+    let (sim, e) = alone(&desc, start, Physics::default());
+    let at_start = sim.points_of(e)[desc.heart as usize].position;
+    assert!(
+        !stdout.contains(&format!("({:.3}, {:.3})", at_start.x, at_start.y)),
+        "the heart has not moved: {stdout}"
+    );
+    // Nothing stalled, so no warning.
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("has not stepped"));
+}
+
+#[test]
+fn a_plain_app_that_never_runs_fixed_update_is_warned_about_once() {
+    use sticky_feet::sim::stall::{STALL_UPDATES, StallWatch};
+    // No TimePlugin: FixedUpdate never runs.
+    let mut app = App::new();
+    app.add_plugins(StickyFeetPlugins::default());
+    for _ in 0..STALL_UPDATES - 1 {
+        app.update();
+    }
+    assert!(!app.world().resource::<StallWatch>().warned);
+    app.update();
+    let watch = *app.world().resource::<StallWatch>();
+    assert!(watch.warned && !watch.moved, "{watch:?}");
+    assert_eq!(app.world().resource::<SimClock>().step, 0);
+
+    // One step per update: the clock moves, and nothing is said.
+    let (mut app, _) = host(StickyFeetPlugins::default());
+    for _ in 0..2 * STALL_UPDATES {
+        app.update();
+    }
+    let watch = *app.world().resource::<StallWatch>();
+    assert!(watch.moved && !watch.warned, "{watch:?}");
+
+    // Paused on purpose: no warning either.
+    let mut app = App::new();
+    app.add_plugins(StickyFeetPlugins::default().in_schedule(Update))
+        .insert_resource(SimulationDriver {
+            paused: true,
+            steps_per_run: 1,
+        });
+    for _ in 0..2 * STALL_UPDATES {
+        app.update();
+    }
+    assert!(!app.world().resource::<StallWatch>().warned);
+}

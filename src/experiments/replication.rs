@@ -27,6 +27,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 
 use crate::base::error::{Error, Result};
+use crate::experiments::against_paper;
 use crate::io::checkpoint::Checkpoint;
 use crate::io::output::write_atomic;
 use crate::io::population::LoadedScenario;
@@ -574,6 +575,9 @@ pub struct Report {
     pub early_step: u64,
     /// Copies of each type in a contest.
     pub contest_copies: u32,
+    /// Steps of a between-generation contest, and the cap of a tournament encounter.
+    pub contest_steps: u64,
+    pub tournament_steps: u64,
     pub later_wins: u64,
     pub earlier_wins: u64,
     pub ties: u64,
@@ -821,6 +825,8 @@ pub fn replicate(
         steps,
         early_step,
         contest_copies: config.contest.copies,
+        contest_steps: config.contest.steps,
+        tournament_steps: config.tournament.steps,
         later_wins: later,
         earlier_wins: earlier,
         ties,
@@ -882,7 +888,7 @@ fn write_report(
 
     let (lo, hi) = report.later_share_95;
     let md = format!(
-        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\n{}Share of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n\nDisk: {} in all: the runs' checkpoints {}, the runs' tables {}, the contests {}, the tournament {}.\n",
+        "# Replication: {}\n\n{} lone-ancestor runs of {} steps; in each, the most numerous type at step {} met the most numerous type at step {} ({} copies each).\n\n| outcome | this replication | the paper |\n|---|---|---|\n| later creature wins | {} | 87 |\n| earlier creature wins | {} | 11 |\n| ties | {} (of which {} same type) | 2 |\n\n{}Share of later wins: {:.2}, 95 % interval (Wilson) {:.2}–{:.2}.\n\nTournament champion: **{}** (see bracket.md).\n\nFigure 5: figure5.svg / figure5.png. Winners' bodies: winners.svg / winners.png. Every contest: contests.csv.\n\nWall time of this invocation (finished runs, contests and encounters found on disk are reused, not rerun): {:.0} s.\n\nDisk: {} in all: the runs' checkpoints {}, the runs' tables {}, the contests {}, the tournament {}.\n\n{}",
         report.name,
         report.runs,
         report.steps,
@@ -914,6 +920,17 @@ fn write_report(
         megabytes(report.disk.run_tables),
         megabytes(report.disk.contests),
         megabytes(report.disk.tournament),
+        against_paper::markdown(
+            against_paper::Outcomes {
+                later: report.later_wins,
+                earlier: report.earlier_wins,
+                ties: report.ties,
+                same_type: report.same_type,
+            },
+            (report.steps, report.early_step),
+            report.contest_steps,
+            report.tournament_steps
+        ),
     );
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
     let json =

@@ -33,6 +33,7 @@ use crate::experiments::replication::{
     Bracket, Entrant, Overrides, Progress, Replication, Report, TournamentSpec, batch_winners,
     replicate, run_tournament,
 };
+use crate::experiments::statistics;
 use crate::io::checkpoint::Checkpoint;
 use crate::io::output::write_atomic;
 
@@ -72,22 +73,9 @@ pub struct Estimate {
     /// The squared standard error of `mean` (what a difference of two means needs).
     #[serde(skip)]
     squared_error: f64,
-}
-
-/// Student's t quantile for a two-sided 95 % interval on `df` degrees of freedom.
-fn t95(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match df {
-        0 => f64::INFINITY,
-        1..=30 => T[df - 1],
-        31..=60 => 2.000,
-        61..=120 => 1.980,
-        _ => 1.960,
-    }
+    /// The degrees of freedom of the interval's t (Welch–Satterthwaite's for a difference).
+    #[serde(skip)]
+    df: f64,
 }
 
 impl Estimate {
@@ -104,17 +92,20 @@ impl Estimate {
             0.0
         };
         let squared_error = var / n as f64;
-        let half = t95(n - 1) * squared_error.sqrt();
+        let df = (n - 1) as f64;
+        let half = statistics::t95(df) * squared_error.sqrt();
         Some(Estimate {
             n,
             mean,
             low: mean - half,
             high: mean + half,
             squared_error,
+            df,
         })
     }
 
-    /// The difference of two means (`self − other`) with Welch's 95 % interval.
+    /// The difference of two means (`self − other`) with Welch's 95 % interval, on
+    /// Welch–Satterthwaite's degrees of freedom (not rounded).
     pub fn minus(&self, other: &Estimate) -> Estimate {
         let (sa, sb) = (self.squared_error, other.squared_error);
         let se = (sa + sb).sqrt();
@@ -122,19 +113,27 @@ impl Estimate {
             let num = (sa + sb).powi(2);
             let den = sa * sa / (self.n as f64 - 1.0).max(1.0)
                 + sb * sb / (other.n as f64 - 1.0).max(1.0);
-            (num / den).floor().max(1.0) as usize
+            num / den
         } else {
-            1
+            1.0
         };
         let d = self.mean - other.mean;
-        let half = t95(df) * se;
+        let half = statistics::t95(df) * se;
         Estimate {
             n: self.n.min(other.n),
             mean: d,
             low: d - half,
             high: d + half,
             squared_error: sa + sb,
+            df,
         }
+    }
+
+    /// The two-sided p-value of the mean against 0 (Student's t on this estimate's degrees of
+    /// freedom); `None` when the values do not vary, so that there is nothing to test.
+    pub fn p_value(&self) -> Option<f64> {
+        let se = self.squared_error.sqrt();
+        (se > 0.0 && self.df > 0.0).then(|| statistics::t_two_sided_p(self.mean / se, self.df))
     }
 
     fn show(&self, digits: usize) -> String {
@@ -404,6 +403,124 @@ fn first_turn(run: &Path, physics: crate::base::physics::Physics) -> Result<Opti
     Ok(None)
 }
 
+/// How a measure is read off a final winner (`None`: the winner has no such value).
+type Pick = fn(&Winner) -> Option<f64>;
+
+/// The measures a study compares: label, how to read it, digits shown.
+fn measures() -> [(&'static str, Pick, usize); 7] {
+    [
+        ("final winner's points", |w| Some(w.points as f64), 1),
+        ("final winner's segments", |w| Some(w.segments as f64), 1),
+        (
+            "final winner's live sensors",
+            |w| Some(w.live_sensors as f64),
+            2,
+        ),
+        (
+            "final winner's speed (per 1,000 steps)",
+            |w| Some(w.speed),
+            2,
+        ),
+        ("final winner's sensor turn (degrees)", |w| w.sensor_turn, 1),
+        ("final winner's hinges", |w| Some(w.hinges as f64), 1),
+        (
+            "first step a kept type turns towards a heart",
+            |w| w.first_turn_step.map(|s| s as f64),
+            0,
+        ),
+    ]
+}
+
+/// One arm's values of a measure.
+fn values(winners: &[Winner], pick: Pick) -> Vec<f64> {
+    winners.iter().filter_map(pick).collect()
+}
+
+/// One arm's row labels and cells of the report's table for its final winners: each measure's
+/// mean with its 95 % interval and its count.
+pub fn mean_cells(winners: &[Winner]) -> Vec<(String, String)> {
+    measures()
+        .iter()
+        .map(|&(label, pick, digits)| {
+            let cell = Estimate::of(&values(winners, pick))
+                .map_or("–".into(), |e| format!("{} n={}", e.show(digits), e.n));
+            (format!("{label}: mean (95 %)"), cell)
+        })
+        .collect()
+}
+
+/// The block "`other` minus `base`": each measure's difference with Welch's 95 % interval, its
+/// p-value, and the p-value after Holm's correction within the block's family (the measures
+/// that vary, so that a test can be made). The verdict follows the corrected p-value. Each arm
+/// is its name and its final winners.
+pub fn differences(other: (&str, &[Winner]), base: (&str, &[Winner])) -> String {
+    let measures = measures();
+    let ((other_name, other), (base_name, base)) = (other, base);
+    let tested: Vec<Option<(Estimate, f64)>> = measures
+        .iter()
+        .map(|&(_, pick, _)| {
+            let (a, b) = (
+                Estimate::of(&values(other, pick))?,
+                Estimate::of(&values(base, pick))?,
+            );
+            if a.n < 2 || b.n < 2 {
+                return None;
+            }
+            let d = a.minus(&b);
+            Some((d, d.p_value()?))
+        })
+        .collect();
+    let family: Vec<f64> = tested.iter().flatten().map(|t| t.1).collect();
+    let mut corrected = statistics::holm(&family).into_iter();
+    let mut s = format!(
+        "\n**{} minus {}** (Welch's 95 % interval and two-sided p-value; Holm's correction over the {} measures tested here; a difference is found when the corrected p is below 0.05):\n\n",
+        other_name,
+        base_name,
+        family.len()
+    );
+    for (&(label, pick, digits), test) in measures.iter().zip(&tested) {
+        let line = match test {
+            Some((d, p)) => {
+                let holm = corrected.next().unwrap_or(1.0);
+                let verdict = match (holm < 0.05, d.mean > 0.0) {
+                    (true, true) => "higher",
+                    (true, false) => "lower",
+                    (false, _) if *p < 0.05 => "no difference found after the correction",
+                    (false, _) => "no difference found",
+                };
+                format!(
+                    "{}, {}, {} — {verdict}",
+                    d.show(digits),
+                    statistics::p_clause("p", *p),
+                    statistics::p_clause("Holm p", holm)
+                )
+            }
+            None => {
+                let (a, b) = (values(other, pick), values(base, pick));
+                if a.len() < 2 || b.len() < 2 {
+                    "too few values".into()
+                } else {
+                    format!(
+                        "{} against {}: the values do not vary, nothing to test",
+                        Estimate::of(&a).map_or(0.0, |e| e.mean),
+                        Estimate::of(&b).map_or(0.0, |e| e.mean)
+                    )
+                }
+            }
+        };
+        s.push_str(&format!("- {label}: {line}\n"));
+    }
+    let turned = |w: &[Winner]| w.iter().filter(|w| w.first_turn_step.is_some()).count();
+    s.push_str(&format!(
+        "- runs in which a kept type turned towards a heart: {} of {} against {} of {}\n",
+        turned(other),
+        other.len(),
+        turned(base),
+        base.len()
+    ));
+    s
+}
+
 impl StudyReport {
     /// `report.md`.
     pub fn markdown(&self) -> String {
@@ -447,72 +564,20 @@ impl StudyReport {
                 format!("{:.2} ({lo:.2} to {hi:.2})", a.report.later_share)
             },
         );
-        type Pick = fn(&Winner) -> Option<f64>;
-        let measures: [(&str, Pick, usize); 7] = [
-            ("final winner's points", |w| Some(w.points as f64), 1),
-            ("final winner's segments", |w| Some(w.segments as f64), 1),
-            (
-                "final winner's live sensors",
-                |w| Some(w.live_sensors as f64),
-                2,
-            ),
-            (
-                "final winner's speed (per 1,000 steps)",
-                |w| Some(w.speed),
-                2,
-            ),
-            ("final winner's sensor turn (degrees)", |w| w.sensor_turn, 1),
-            ("final winner's hinges", |w| Some(w.hinges as f64), 1),
-            (
-                "first step a kept type turns towards a heart",
-                |w| w.first_turn_step.map(|s| s as f64),
-                0,
-            ),
-        ];
-        let values =
-            |a: &Arm, pick: Pick| -> Vec<f64> { a.winners.iter().filter_map(pick).collect() };
-        for (label, pick, digits) in measures {
-            row(&mut s, &format!("{label}: mean (95 %)"), &|a| {
-                Estimate::of(&values(a, pick))
-                    .map_or("–".into(), |e| format!("{} n={}", e.show(digits), e.n))
-            });
+        let cells: Vec<Vec<(String, String)>> =
+            self.arms.iter().map(|a| mean_cells(&a.winners)).collect();
+        for (k, (label, _)) in cells.first().into_iter().flatten().enumerate() {
+            s.push_str(&format!("| {label} |"));
+            for arm in &cells {
+                s.push_str(&format!(" {} |", arm[k].1));
+            }
+            s.push('\n');
         }
         if let Some(base) = self.arms.first() {
             for other in &self.arms[1..] {
-                s.push_str(&format!(
-                    "\n**{} minus {}** (Welch's 95 % interval; an interval that holds 0 is no difference found at this size):\n\n",
-                    other.name, base.name
-                ));
-                for (label, pick, digits) in measures {
-                    let (a, b) = (values(other, pick), values(base, pick));
-                    let line = match (Estimate::of(&a), Estimate::of(&b)) {
-                        (Some(ea), Some(eb)) if ea.n > 1 && eb.n > 1 => {
-                            let d = ea.minus(&eb);
-                            let verdict = if d.low > 0.0 {
-                                "higher"
-                            } else if d.high < 0.0 {
-                                "lower"
-                            } else {
-                                "no difference found"
-                            };
-                            format!("{} — {verdict}", d.show(digits))
-                        }
-                        _ => "too few values".into(),
-                    };
-                    s.push_str(&format!("- {label}: {line}\n"));
-                }
-                let turned = |a: &Arm| {
-                    a.winners
-                        .iter()
-                        .filter(|w| w.first_turn_step.is_some())
-                        .count()
-                };
-                s.push_str(&format!(
-                    "- runs in which a kept type turned towards a heart: {} of {} against {} of {}\n",
-                    turned(other),
-                    other.winners.len(),
-                    turned(base),
-                    base.winners.len()
+                s.push_str(&differences(
+                    (&other.name, &other.winners),
+                    (&base.name, &base.winners),
                 ));
             }
         }
@@ -552,8 +617,8 @@ mod tests {
         // 1, 2, 3: mean 2, standard deviation 1, so the half-width is t(2) / sqrt(3).
         let e = Estimate::of(&[1.0, 2.0, 3.0]).expect("values");
         assert_eq!(e.mean, 2.0);
-        let half = 4.303 / 3f64.sqrt();
-        assert!((e.high - e.mean - half).abs() < 1e-12 && (e.mean - e.low - half).abs() < 1e-12);
+        let half = 4.302_653 / 3f64.sqrt();
+        assert!((e.high - e.mean - half).abs() < 1e-6 && (e.mean - e.low - half).abs() < 1e-6);
         assert!(Estimate::of(&[]).is_none());
         let one = Estimate::of(&[5.0]).expect("a value");
         assert!(one.show(1).contains("one value"));
@@ -567,10 +632,20 @@ mod tests {
         let same = ea.minus(&ea);
         assert!(same.low < 0.0 && same.high > 0.0 && same.mean == 0.0);
         let d = eb.minus(&ea);
-        // Equal variances 5/3 and n = 4: se = sqrt(2 · 5/12), df = 6.
-        let half = 2.447 * (2.0 * 5.0 / 12.0f64).sqrt();
+        // Equal variances 5/3 and n = 4: se = sqrt(2 · 5/12), df = 6, t = 2.446912.
+        let se = (2.0 * 5.0 / 12.0f64).sqrt();
+        let half = 2.446_912 * se;
         assert_eq!(d.mean, 10.0);
-        assert!((d.high - 10.0 - half).abs() < 1e-12, "{d:?}");
+        assert!((d.high - 10.0 - half).abs() < 1e-5, "{d:?}");
         assert!(d.low > 0.0);
+        // t = 10 / se on 6 degrees of freedom.
+        let p = d.p_value().expect("the values vary");
+        let t = 10.0 / se;
+        assert!((p - statistics::t_two_sided_p(t, 6.0)).abs() < 1e-9, "{p}");
+        // 3.4364e-5, by the same integral computed apart (a Python port of the continued fraction).
+        assert!((p - 3.4364e-5).abs() < 1e-8, "{p}");
+        assert_eq!(same.p_value(), Some(1.0));
+        let flat = Estimate::of(&[2.0, 2.0]).expect("values");
+        assert_eq!(flat.minus(&flat).p_value(), None);
     }
 }

@@ -7,3 +7,4 @@ pub mod plugin;
 pub mod resume;
 pub mod run;
 pub mod schedule;
+pub mod stall;

@@ -5,7 +5,7 @@
 //! [`crate::evolution::plugin`]); which set each fills, and what each stage reads and writes, is
 //! in [`crate::sim::schedule`].
 
-use bevy_app::{App, FixedUpdate, Plugin, PluginGroup, PluginGroupBuilder};
+use bevy_app::{App, FixedUpdate, Last, Plugin, PluginGroup, PluginGroupBuilder};
 use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
@@ -23,6 +23,7 @@ use crate::dynamics::plugin::{
 use crate::evolution::plugin::{CapturePlugin, ReproductionPlugin, SensingPlugin};
 use crate::evolution::species::TypeRegistry;
 use crate::sim::schedule::{SimulationDriver, advance_clock, drive_simulation};
+use crate::sim::stall::{StallWatch, warn_if_stalled};
 
 /// Creates the [`SimulationStep`] schedule and its sets, inserts the world resources that are
 /// missing ([`Torus`], [`Physics`], [`SimClock`], [`SimRng`], [`TypeRegistry`]), and, unless
@@ -59,6 +60,9 @@ impl Plugin for SimulationCorePlugin {
 
         if let Some(host) = self.host_schedule {
             app.add_systems(host, drive_simulation);
+            // Says so, once, if the host schedule never runs (src/sim/stall.rs).
+            app.init_resource::<StallWatch>()
+                .add_systems(Last, warn_if_stalled);
         }
     }
 }

@@ -553,6 +553,13 @@ fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &P
         }
         Some(true) => {}
     }
+    if held.steps == Some(scenario.steps) {
+        return Err(Error::Usage(format!(
+            "{}: its run is already at step {}: nothing to do (resuming from step {from} would only redo the last stretch); give a larger --steps to extend it, or resume into a new folder with --out NEW to redo it",
+            dir.display(),
+            scenario.steps
+        )));
+    }
     if let Some(done) = held.steps
         && done > scenario.steps
     {
