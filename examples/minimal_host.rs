@@ -16,14 +16,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The repository's creature files (run from its folder, or give your own paths).
     let ancestor = CreatureDesc::load("assets/creatures/ancestor.ron".as_ref())?;
     let food = CreatureDesc::load("assets/creatures/food.ron".as_ref())?;
-    let hunter = app
-        .world_mut()
-        .resource_mut::<TypeRegistry>()
-        .found(&ancestor, 0);
-    let prey = app
-        .world_mut()
-        .resource_mut::<TypeRegistry>()
-        .found(&food, 0);
+    let mut types = app.world_mut().resource_mut::<TypeRegistry>();
+    let hunter = types.found(&ancestor, 0);
+    let prey = types.found(&food, 0);
     let pose = Pose::centred(&ancestor, [35.0, 26.25].into(), 0.3);
     let me = spawn_creature(app.world_mut(), &ancestor, pose, hunter);
 
