@@ -256,7 +256,7 @@ fn stiff_springs_and_tiny_masses_stay_bounded_with_automatic_substeps() {
                 "{message}"
             );
         } else {
-            assert!(message.contains("dt ≤"), "{integrator:?}: {message}");
+            assert!(message.contains("`dt: "), "{integrator:?}: {message}");
             // The suggested substeps do hold it.
             let suggested: u32 = message
                 .split("substeps: ")
@@ -888,15 +888,16 @@ fn an_undamped_body_is_stopped_as_it_stretches_not_when_it_is_garbage() {
         "the simulation became unstable at step 159: creature 0, point 0: the body's energy is 15.460",
         "in a scene with no damping at all",
         "`integrator: SemiImplicitEuler`",
-        "base_damping ≥",
+        "`base_damping: ",
     ] {
         assert!(message.contains(part), "{message} lacks {part}");
     }
     // The base damping it names holds it (modified Euler is stable while h·ω²/2 < λ).
     let base: f64 = message
-        .split("base_damping ≥ ")
+        .split("`base_damping: ")
         .nth(1)
-        .and_then(|rest| rest.trim_end_matches('.').parse().ok())
+        .and_then(|rest| rest.split('`').next())
+        .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no base damping in {message}"));
     let desc = creature("ancestor");
     let damped = Physics {
@@ -1003,26 +1004,51 @@ fn the_stretch_test_stops_a_segment_past_six_times_the_longest_rest_length() {
 
 #[test]
 fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
-    // Within every limit at the start, so it runs until the guard stops it.
     let dir = tempfile::tempdir().expect("temp dir");
-    let creature = repo().join("assets/creatures/ancestor.ron");
-    std::fs::write(
-        dir.path().join("undamped.ron"),
-        format!(
-            r#"(
-    name: "undamped",
+    let ancestor = repo().join("assets/creatures/ancestor.ron");
+    let scene = |name: &str, creature: &std::path::Path, physics: &str| {
+        std::fs::write(
+            dir.path().join(format!("{name}.ron")),
+            format!(
+                r#"(
+    name: "{name}",
     steps: 2000,
-    physics: (damping: 0.0, friction: 0.0, base_damping: 0.0),
+    physics: {physics},
     population: [(creature: "{}", placement: At(x: 35.0, y: 26.25, angle_degrees: 17.188733853924695))],
     output: (record_every: 1),
 )
 "#,
-            creature.display()
-        ),
-    )
-    .expect("write");
+                creature.display()
+            ),
+        )
+        .expect("write");
+    };
+    // Undamped under modified Euler: it gains energy at any dt, which the preflight predicts
+    // (it ran to step 159 before the guard stopped it).
+    scene(
+        "undamped",
+        &ancestor,
+        "(damping: 0.0, friction: 0.0, base_damping: 0.0)",
+    );
+    let out = stickyfeet(&["run", "undamped.ron", "--out", "u"], dir.path());
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    for part in [
+        "undamped.ron: the simulation would be unstable from step 0",
+        "growth number h·ω_max²/2 over the damping its stiffest vibration is sure of = inf",
+        "`integrator: SemiImplicitEuler`",
+    ] {
+        assert!(err.contains(part), "{err} lacks {part}");
+    }
+    assert!(!dir.path().join("u").exists());
+    // Within every limit at the start, but far from its rest shape (points 1 apart on a
+    // segment of rest length 0.01 to 0.012), so it runs until the guard stops it.
+    let text = std::fs::read_to_string(&ancestor).expect("read");
+    let short = dir.path().join("short.ron");
+    std::fs::write(&short, text.replace("length: 1.0,", "length: 0.01,")).expect("write");
+    scene("far", &short, "()");
     let out = std::process::Command::new(bin())
-        .args(["run", "undamped.ron", "--out", "out"])
+        .args(["run", "far.ron", "--out", "out"])
         .current_dir(dir.path())
         .output()
         .expect("run");
@@ -1030,10 +1056,10 @@ fn an_unstable_run_exits_with_one_clear_error_and_keeps_its_rows() {
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     for part in [
-        "undamped.ron: the simulation became unstable at step 159: creature 0, point 0",
+        "far.ron: the simulation became unstable at step 7: creature 0, point 0: its segment 0 is 0.088 long, beyond the guard's stretch limit of 0.072",
         "dt·√(k_s/μ) = 0.316",
         "ModifiedEuler is stable below h·ω = 2.000",
-        "`integrator: SemiImplicitEuler`",
+        "a body far from its rest shape",
     ] {
         assert!(err.contains(part), "{err} lacks {part}");
     }
@@ -1062,8 +1088,8 @@ fn preflight_of(text: &str) -> Option<sticky_feet::dynamics::stability::Unstable
 
 #[test]
 fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
-    // At dt = 0.2 the ancestor's sticky points damp at (c + k_f)/m = 10.5: h·λ = 2.1, past the
-    // Euler methods' 2. Before the preflight it ran 85 steps, captured and bred from garbage.
+    // At dt = 0.2 the ancestor's sticky points damp at (c + k_f)/m = 10.5 and its segment at
+    // 2k_d/m = 1: h·λ = 2.3, past the Euler methods' 2. Before the preflight it ran 85 steps, captured and bred from garbage.
     let dir = tempfile::tempdir().expect("temp dir");
     let coarse = lone_ancestor_with("(dt: 0.2)");
     std::fs::write(dir.path().join("coarse.ron"), &coarse).expect("write");
@@ -1076,9 +1102,9 @@ fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
     assert_eq!(err.lines().count(), 1, "{err}");
     for part in [
         "coarse.ron: the simulation would be unstable from step 0: creature 0's stability numbers exceed the limits of ModifiedEuler",
-        "h·λ = 2.100 for its strongest damping",
+        "h·λ = 2.300 for its damping (points 2.100 + springs 0.200)",
         "h = dt/substeps = 0.2/1 = 0.2",
-        "Fix: `integrator: SplitExactDamping` with `substeps: 3` or `auto_substeps: true` (or SemiImplicitEuler or VelocityVerlet with `substeps: 3`)",
+        "Fix, any one of these in the scenario's physics: `substeps: 3`; `dt: 0.0666`; `integrator: SplitExactDamping, substeps: 3`; `integrator: SplitExactDamping, auto_substeps: true`; `integrator: SemiImplicitEuler, substeps: 3`",
     ] {
         assert!(err.contains(part), "{err} lacks {part}");
     }
@@ -1089,7 +1115,7 @@ fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
         (0, FaultKind::BeyondLimits)
     );
     assert!(
-        (found.numbers.damping - 2.1).abs() < 1e-12,
+        (found.numbers.damping - 2.3).abs() < 1e-12,
         "{:?}",
         found.numbers
     );
@@ -1144,67 +1170,287 @@ fn a_scene_beyond_its_integrators_limits_is_refused_before_any_output() {
     }
 }
 
-/// Every `dt ≤ X` in `message` with the substeps named after it (`substeps: N`, "with no
-/// substeps", or those used now).
-fn numbers_after(message: &str, prefix: &str) -> Vec<f64> {
-    message
-        .split(prefix)
-        .skip(1)
-        .filter_map(|rest| {
-            let end = rest
-                .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
-                .unwrap_or(rest.len());
-            rest[..end].trim_end_matches('.').parse().ok()
-        })
-        .collect()
+/// `physics` with the fields of one hint (`dt: 0.05, substeps: 3`, as printed) written in.
+fn with_fields(mut physics: Physics, fields: &str) -> Physics {
+    for field in fields.split(", ") {
+        let (key, value) = field.split_once(": ").unwrap_or_else(|| panic!("{fields}"));
+        let number = || {
+            value
+                .parse::<f64>()
+                .unwrap_or_else(|e| panic!("{fields}: {e}"))
+        };
+        match key {
+            "dt" => physics.dt = number(),
+            "base_damping" => physics.base_damping = number(),
+            "substeps" => physics.substeps = number() as u32,
+            "auto_substeps" => physics.auto_substeps = value == "true",
+            "integrator" => {
+                physics.integrator = Integrator::ALL
+                    .into_iter()
+                    .find(|i| i.name() == value)
+                    .unwrap_or_else(|| panic!("{fields}"))
+            }
+            _ => panic!("a hint sets {key}: {fields}"),
+        }
+    }
+    physics
+}
+
+/// The backticked fragments of `text` (each a hint's physics fields).
+fn backticked(text: &str) -> Vec<&str> {
+    text.split('`').skip(1).step_by(2).collect()
+}
+
+/// The hints of a refusal: the fragments of its "Fix, any one of these" sentence.
+fn refusal_hints(message: &str) -> Vec<&str> {
+    let (_, fix) = message
+        .split_once("Fix, any one of these in the scenario's physics:")
+        .unwrap_or_else(|| panic!("no fix in {message}"));
+    backticked(&fix[..fix.find("`.").map_or(fix.len(), |i| i + 1)])
+}
+
+/// The ancestor alone under `physics`: accepted by the preflight (and, under the splitting,
+/// without a note that it is inaccurate), and 1,000 steps run without the guard stopping it.
+fn accepted_and_runs(physics: Physics, label: &str) {
+    let ancestor = creature("ancestor");
+    let pose = original_ancestor_pose(&ancestor);
+    let (mut sim, _) = alone(&ancestor, pose, physics);
+    if let Some(refused) = sim.preflight() {
+        panic!("{label}: refused: {refused}");
+    }
+    if let Some(note) = sim.stiff_damping_note() {
+        panic!("{label}: {note}");
+    }
+    if let Err(stopped) = sim.try_step(1000) {
+        panic!("{label}: {stopped}");
+    }
 }
 
 #[test]
-fn every_hint_can_be_followed_and_every_label_says_what_it_shows() {
-    // k_s = 10¹²: dt·ω ≈ 1.4·10⁵, past what 4,096 substeps can hold.
-    let mut s = segment(0, 1, 1.0);
-    s.stiffness = Some(1e12);
-    let desc = body(&[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)], vec![s]);
-    let pose = Pose::centred(&desc, DVec2::new(35.0, 26.25), 0.0);
-    let refusal = |physics: Physics| {
-        let (mut sim, _) = alone(&desc, pose, physics);
-        sim.preflight().map(|u| u.to_string())
+fn every_hint_the_program_prints_is_accepted_and_runs_1000_steps() {
+    let ancestor = creature("ancestor");
+    let pose = original_ancestor_pose(&ancestor);
+    let scene = |dt, stiffness, damping, integrator, auto_substeps| Physics {
+        dt,
+        stiffness,
+        damping,
+        integrator,
+        auto_substeps,
+        ..Physics::default()
     };
-    for integrator in Integrator::ALL {
-        for auto_substeps in [false, true] {
-            if integrator == Integrator::ModifiedEuler && auto_substeps {
-                continue;
+    use Integrator::*;
+    let mut scenes = Vec::new();
+    // h·λ at and past the Euler kick's 2 (issue 46, item 1): k_d = 97.5 with friction (2.055)
+    // and k_d = 100 alone (2.0).
+    for integrator in [ModifiedEuler, SemiImplicitEuler, VelocityVerlet] {
+        scenes.push(scene(0.01, 5.0, 97.5, integrator, false));
+        scenes.push(Physics {
+            friction: 0.0,
+            base_damping: 0.0,
+            ..scene(0.01, 5.0, 100.0, integrator, false)
+        });
+    }
+    // Modified Euler's own bound at k_s = 1,000 (item 2), and stiff springs with stiff spring
+    // damping, sent to the splitting (item 3).
+    for auto_substeps in [false, true] {
+        scenes.push(scene(0.1, 1000.0, 0.5, ModifiedEuler, auto_substeps));
+    }
+    scenes.push(scene(0.1, 1000.0, 100.0, ModifiedEuler, false));
+    scenes.push(scene(0.1, 1000.0, 100.0, SemiImplicitEuler, false));
+    // k_s = 10¹²: dt·ω ≈ 1.4·10⁵, past what 4,096 substeps can hold, for every integrator
+    // (with and without automatic substeps in turn, to keep the test short).
+    for (integrator, auto_substeps) in [
+        (ModifiedEuler, false),
+        (ModifiedEuler, true),
+        (SemiImplicitEuler, true),
+        (VelocityVerlet, false),
+        (SplitExactDamping, true),
+        (RungeKutta4, false),
+    ] {
+        scenes.push(scene(0.1, 1e12, 0.5, integrator, auto_substeps));
+    }
+    let mut followed = 0;
+    for physics in scenes {
+        let (mut sim, _) = alone(&ancestor, pose, physics);
+        let message = sim
+            .preflight()
+            .unwrap_or_else(|| panic!("{physics:?} is accepted"))
+            .to_string();
+        let hints = refusal_hints(&message);
+        assert!(!hints.is_empty(), "{message}");
+        for hint in hints {
+            if physics.auto_substeps {
+                assert_ne!(hint, "auto_substeps: true", "{message}");
             }
-            let physics = Physics {
-                integrator,
-                auto_substeps,
-                ..Physics::default()
-            };
-            let message = refusal(physics).unwrap_or_else(|| panic!("{integrator:?}"));
-            let substeps = numbers_after(&message, "substeps: ");
-            assert!(
-                substeps.iter().all(|&n| (1.0..=4096.0).contains(&n)),
-                "{message}"
-            );
-            if auto_substeps {
-                assert!(!message.contains("auto_substeps: true"), "{message}");
-            }
-            // The dt it names, with 4,096 substeps, is within the limits.
-            let dts = numbers_after(&message, "dt ≤ ");
-            assert!(!dts.is_empty(), "{message}");
-            let followed = Physics {
-                dt: dts[0],
-                substeps: 4096,
-                integrator: if integrator == Integrator::ModifiedEuler {
-                    Integrator::SplitExactDamping
-                } else {
-                    integrator
-                },
-                ..physics
-            };
-            assert_eq!(refusal(followed), None, "{message}");
+            let label = format!("{hint} (from {message})");
+            accepted_and_runs(with_fields(physics, hint), &label);
+            followed += 1;
         }
     }
+    // The splitting's notes (items 3 and 4): stiff spring damping at dt = 0.01, and masses of
+    // 10⁻⁶ even with automatic substeps, where 4,096 are too few and a dt is named.
+    for physics in [
+        scene(0.01, 1000.0, 100.0, SplitExactDamping, false),
+        Physics {
+            mass: 1e-6,
+            ..scene(0.1, 5.0, 0.5, SplitExactDamping, true)
+        },
+    ] {
+        let (mut sim, _) = alone(&ancestor, pose, physics);
+        assert!(sim.preflight().is_none(), "{physics:?}");
+        let note = sim
+            .stiff_damping_note()
+            .unwrap_or_else(|| panic!("no note for {physics:?}"));
+        let hints = backticked(&note);
+        assert!(!hints.is_empty(), "{note}");
+        for hint in hints {
+            accepted_and_runs(with_fields(physics, hint), &format!("{hint} (from {note})"));
+            followed += 1;
+        }
+    }
+    assert!(followed > 30, "{followed} hints");
+}
+
+#[test]
+fn a_damping_number_at_its_limit_is_refused_and_point_and_spring_damping_add() {
+    let ancestor = creature("ancestor");
+    let pose = original_ancestor_pose(&ancestor);
+    // k_d = 97.5 with the original's friction: (c + k_f)/m = 10.5 and 2k_d/m = 195 add to
+    // h·λ = 2.055 at dt = 0.01 (the larger alone, 1.95, was accepted and blew up at step 2,343).
+    let physics = Physics {
+        dt: 0.01,
+        damping: 97.5,
+        integrator: Integrator::SemiImplicitEuler,
+        ..Physics::default()
+    };
+    let (mut sim, _) = alone(&ancestor, pose, physics);
+    let refused = sim.preflight().expect("refused");
+    assert!(
+        (refused.numbers.damping - 2.055).abs() < 1e-12,
+        "{:?}",
+        refused.numbers
+    );
+    assert!(
+        refused
+            .to_string()
+            .contains("h·λ = 2.055 for its damping (points 0.105 + springs 1.950)"),
+        "{refused}"
+    );
+    // At exactly 2 (k_d = 100 alone) it is refused: 2 is not below 2 (these blew up by step 343).
+    for integrator in [
+        Integrator::ModifiedEuler,
+        Integrator::SemiImplicitEuler,
+        Integrator::VelocityVerlet,
+    ] {
+        let at = |damping| Physics {
+            dt: 0.01,
+            damping,
+            friction: 0.0,
+            base_damping: 0.0,
+            integrator,
+            ..Physics::default()
+        };
+        let (mut sim, _) = alone(&ancestor, pose, at(100.0));
+        let refused = sim.preflight().expect("refused at 2");
+        assert_eq!(refused.numbers.damping, 2.0, "{integrator:?}");
+        // Just below, it is accepted and runs.
+        let (mut sim, _) = alone(&ancestor, pose, at(99.0));
+        assert!(sim.preflight().is_none(), "{integrator:?}");
+        if integrator != Integrator::ModifiedEuler {
+            sim.try_step(3000)
+                .unwrap_or_else(|e| panic!("{integrator:?}: {e}"));
+        }
+    }
+}
+
+#[test]
+fn modified_euler_is_refused_where_its_growth_beats_its_damping() {
+    // k_s = 1,000 with automatic substeps: 5 substeps hold h·ω_max = 0.89 within the kick's
+    // limit, but h·ω²/2 = 20 against a damping of 1.5 (c/m + 2k_d/m): it was accepted and
+    // stopped at step 15.
+    let ancestor = creature("ancestor");
+    let pose = original_ancestor_pose(&ancestor);
+    let physics = Physics {
+        stiffness: 1000.0,
+        auto_substeps: true,
+        ..Physics::default()
+    };
+    let (mut sim, _) = alone(&ancestor, pose, physics);
+    let refused = sim.preflight().expect("refused");
+    assert_eq!(refused.substeps, 5);
+    // 2,000 = ω² of the segment; the damping it is sure of is c/m + (k_d/k_s)·ω² = 1.5.
+    assert!(
+        (refused.numbers.gain - 0.02 * 2000.0 / 2.0 / 1.5).abs() < 1e-9,
+        "{:?}",
+        refused.numbers
+    );
+    // The substeps it names hold it: ⌈0.1 · 2000 / 1.5⌉ = 134 (half the growth number's limit).
+    let message = refused.to_string();
+    assert!(message.contains("`substeps: 134`"), "{message}");
+    let (mut sim, _) = alone(
+        &ancestor,
+        pose,
+        Physics {
+            substeps: 134,
+            ..physics
+        },
+    );
+    assert!(sim.preflight().is_none());
+    sim.try_step(1000).expect("stable");
+    // The paper's scene (k_d/k_s = 0.1 ≥ h/2) is accepted with a small growth number.
+    let (mut sim, _) = alone(&ancestor, pose, Physics::default());
+    assert!(sim.preflight().is_none());
+}
+
+#[test]
+fn the_splittings_automatic_substeps_keep_a_stiffly_damped_spring_accurate() {
+    use sticky_feet::sim::measure::solo_motion;
+    // k_s = 1,000, k_d = 100 at dt = 0.1: 20 substeps (h·λ = 1 of spring damping) crawled 11 %
+    // too slowly, with no word. Its spring damping counts at its own accuracy limit now.
+    let ancestor = creature("ancestor");
+    let at = |integrator, substeps, auto_substeps| Physics {
+        stiffness: 1000.0,
+        damping: 100.0,
+        integrator,
+        substeps,
+        auto_substeps,
+        ..Physics::default()
+    };
+    // Converged: RK4 at h·λ ≈ 0.05 (λ = 10.5 + 200).
+    let reference = solo_motion(&ancestor, at(Integrator::RungeKutta4, 400, false), 2000).speed;
+    let split = solo_motion(&ancestor, at(Integrator::SplitExactDamping, 1, true), 2000).speed;
+    assert!(
+        (split / reference - 1.0).abs() < 0.015,
+        "{split} against {reference}"
+    );
+    // The old count is slow, and said to be.
+    let twenty = solo_motion(
+        &ancestor,
+        at(Integrator::SplitExactDamping, 20, false),
+        2000,
+    )
+    .speed;
+    assert!(twenty / reference < 0.95, "{twenty} against {reference}");
+    let pose = original_ancestor_pose(&ancestor);
+    let (mut sim, _) = alone(
+        &ancestor,
+        pose,
+        at(Integrator::SplitExactDamping, 20, false),
+    );
+    let note = sim.stiff_damping_note().expect("a note");
+    assert!(note.contains("and 1 for spring damping"), "{note}");
+}
+
+#[test]
+fn every_label_says_what_it_shows() {
+    let pose = Pose::centred(
+        &body(
+            &[(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)],
+            vec![segment(0, 1, 1.0)],
+        ),
+        DVec2::new(35.0, 26.25),
+        0.0,
+    );
     // The segment's number is at dt, the body's at h = dt/substeps, each labelled so.
     let mut s = segment(0, 1, 1.0);
     s.stiffness = Some(1e6);
@@ -1220,8 +1466,7 @@ fn every_hint_can_be_followed_and_every_label_says_what_it_shows() {
         "dt·√(k_s/μ) = 141.421",
         "h·ω_max = 14.142 for the whole body",
         "h = dt/substeps = 0.1/10 = 0.01",
-        "Fix: set `substeps: 142` (or `auto_substeps: true`)",
-        "with the 10 substeps used now",
+        "Fix, any one of these in the scenario's physics: `substeps: 142`; `auto_substeps: true`; `dt: 0.00704, substeps: 10`",
     ] {
         assert!(message.contains(part), "{message} lacks {part}");
     }
@@ -1564,7 +1809,8 @@ fn the_record_of_a_world_is_what_its_shape_tests_saw() {
     // The lone-ancestor world, seed 3: its stretch recomputed by brute force after every 8th
     // step (when the guard's shape test runs) is the record's, and its numbers are the
     // ancestor's: mass 1, k_s = 5 on its one segment (h·ω_max = 0.1·√(2·5)) and sticky points
-    // damped at c + k_f = 10.5 (h·λ = 1.05), until a mutation adds segments.
+    // damped at c + k_f = 10.5 with its segment's 2k_d/m = 1 (h·λ = 1.15), until a mutation adds
+    // segments.
     let mut loaded = scenario("lone_ancestor");
     loaded.scenario.seed = 3;
     let mut sim = Simulation::from_scenario(&loaded);
@@ -1587,7 +1833,7 @@ fn the_record_of_a_world_is_what_its_shape_tests_saw() {
         "{record:?}"
     );
     assert!(
-        (record.met.h_lambda - 1.05).abs() < 1e-12,
+        (record.met.h_lambda - 1.15).abs() < 1e-12,
         "{}",
         record.met.h_lambda
     );
@@ -1597,11 +1843,11 @@ fn the_record_of_a_world_is_what_its_shape_tests_saw() {
 
 #[test]
 fn a_run_that_comes_near_a_limit_says_so_at_its_end() {
-    // The lone-ancestor world at dt = 0.16: its sticky points damp at h·λ = 0.16 × 10.5 =
-    // 1.68, 84 % of modified Euler's limit of 2 (the preflight accepts it): a warning. At
-    // dt = 0.15, 0.15 × 10.5 = 1.575 (79 %): none.
+    // The lone-ancestor world at dt = 0.16: its points and segment damp at h·λ = 0.16 × 11.5 =
+    // 1.84, 92 % of modified Euler's limit of 2 (the preflight accepts it): a warning. At
+    // dt = 0.13, 0.13 × 11.5 = 1.495 (75 %): none.
     let dir = tempfile::tempdir().expect("temp dir");
-    for (dt, warns) in [("0.16", true), ("0.15", false)] {
+    for (dt, warns) in [("0.16", true), ("0.13", false)] {
         let file = format!("near_{dt}.ron");
         std::fs::write(
             dir.path().join(&file),
@@ -1622,16 +1868,17 @@ fn a_run_that_comes_near_a_limit_says_so_at_its_end() {
         let n = &summary["numerics"];
         let dt: f64 = dt.parse().expect("dt");
         let h_lambda = n["h_lambda_max"].as_f64().expect("h_lambda_max");
-        assert!((h_lambda - dt * 10.5).abs() < 1e-12, "{n}");
-        assert!((n["h_lambda_of_limit"].as_f64().expect("ratio") - dt * 10.5 / 2.0).abs() < 1e-12);
+        assert!((h_lambda - dt * 11.5).abs() < 1e-12, "{n}");
+        assert!((n["h_lambda_of_limit"].as_f64().expect("ratio") - dt * 11.5 / 2.0).abs() < 1e-12);
         assert_eq!(n["h_lambda_limit"], 2.0);
+        assert_eq!(n["h_lambda_limit_is"], "stability");
         assert_eq!(n["steps_checked"], 400);
         assert_eq!(n["shape_checks"], 50);
         assert_eq!(n["warn_from"], 0.8);
         if warns {
             assert!(
                 text.contains(&format!(
-                    "warning: {file}: the run came within 80 % of a limit: h·λ reached 1.68 (84 % of the stability limit 2)"
+                    "warning: {file}: the run came within 80 % of a limit: h·λ reached 1.84 (92 % of the stability limit 2)"
                 )),
                 "{text}"
             );

@@ -262,7 +262,11 @@ fn a_huge_time_step_fails_with_a_short_line() {
         "{err}"
     );
     assert!(err.contains("1e300"), "{err}");
-    assert!(err.contains("Fix: a smaller dt, dt ≤ 9.524e-2"), "{err}");
+    assert!(
+        err.contains("Fix, any one of these in the scenario's physics: ")
+            && err.contains("`dt: 0.0869`"),
+        "{err}"
+    );
     assert!(!dir.path().join("o").exists(), "{err}");
     assert!(longest_digits(&err) <= 12, "{err}");
     assert!(err.len() < 1000, "{} characters: {err}", err.len());

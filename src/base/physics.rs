@@ -81,6 +81,39 @@ impl Integrator {
         }
     }
 
+    /// The largest stable h·ω of a vibration damped at up to h·λ = `h_lambda`, from the method's
+    /// stability region for x'' = −ω²x − λx' (one step of it is a 2×2 map whose eigenvalues must
+    /// lie within the unit circle): semi-implicit Euler needs (h·ω)² + 2h·λ < 4; velocity
+    /// Verlet (a' at the predicted velocity) (h·ω)² < 3 + (h·λ − 1)² and
+    /// (h·ω)² < 8/(h·λ) − 4 + 2h·λ, taken at the worst h·λ up to `h_lambda` (its region narrows
+    /// to √3 at h·λ = 1 and widens again, and a body's vibrations are damped at any rate up to its
+    /// bound). The others: [`Self::spring_limit`] (modified Euler's own bound is its growth
+    /// number, in [`crate::dynamics::stability::euler_gain`]).
+    pub fn spring_limit_at(self, h_lambda: f64) -> f64 {
+        let b = h_lambda.max(0.0);
+        let squared = match self {
+            Integrator::SemiImplicitEuler => 4.0 - 2.0 * b,
+            Integrator::VelocityVerlet => {
+                let narrowest = if b >= 1.0 {
+                    3.0
+                } else {
+                    3.0 + (b - 1.0) * (b - 1.0)
+                };
+                let closing = if b > 0.0 {
+                    8.0 / b - 4.0 + 2.0 * b
+                } else {
+                    f64::INFINITY
+                };
+                narrowest.min(closing)
+            }
+            _ => return self.spring_limit(),
+        };
+        if squared.is_nan() {
+            return f64::NAN;
+        }
+        squared.clamp(0.0, 4.0).sqrt()
+    }
+
     /// The largest h·λ at which this method's damping stays accurate: its stability limit, but
     /// 2 for [`Integrator::SplitExactDamping`]. Solving damping exactly is stable at any h·λ, but
     /// far past 1 it wipes the velocity every step, so that the step's move shrinks to F·h²/2m
@@ -92,6 +125,29 @@ impl Integrator {
             Integrator::SplitExactDamping => 2.0,
             _ => self.damping_limit(),
         }
+    }
+
+    /// The largest h·λ of spring damping (λ = the segments' part of the body's damping rate) at
+    /// which this method stays accurate: its stability limit, but 0.6 for
+    /// [`Integrator::SplitExactDamping`]. The splitting integrates point friction exactly, but a
+    /// stiff, heavily damped spring's slow relaxation only to first order in h·λ: the ancestor at
+    /// k_s = 1,000 and k_d = 100 crawls 35 % too slowly at h·λ = 2, 11 % at 1, 3 % at 0.5,
+    /// 0.8 % at 0.25 (about 11 %·(h·λ)², so 4 % at this limit and 1 % at half of it, as point
+    /// damping at h·λ = 2 and 1).
+    pub fn spring_damping_accuracy_limit(self) -> f64 {
+        match self {
+            Integrator::SplitExactDamping => 0.6,
+            _ => self.damping_limit(),
+        }
+    }
+
+    /// How much of its damping limits a step uses with h·λ of point damping `point` and of
+    /// spring damping `spring`: `point` over [`Self::damping_accuracy_limit`] plus `spring` over
+    /// [`Self::spring_damping_accuracy_limit`]. For the explicit methods, whose two limits are the
+    /// stability limit, the whole h·λ over it; for the splitting, a measure of its accuracy (1:
+    /// about 4 % slow).
+    pub fn damping_use(self, point: f64, spring: f64) -> f64 {
+        point / self.damping_accuracy_limit() + spring / self.spring_damping_accuracy_limit()
     }
 
     /// The largest stable h·λ for a linear damping of rate λ = c/m, or infinity when the method

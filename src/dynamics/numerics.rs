@@ -158,10 +158,15 @@ pub struct NumericsSummary {
     pub h_omega_max: f64,
     pub h_omega_limit: f64,
     pub h_omega_of_limit: f64,
-    /// Largest h·λ met, the integrator's limit (none for `SplitExactDamping`, which solves
-    /// damping exactly), and their ratio.
+    /// Largest h·λ met (point and spring damping added), the integrator's limit and their
+    /// ratio. The limit is the stability limit of the explicit methods, and for
+    /// `SplitExactDamping`, which is stable at any damping, its accuracy limit
+    /// ([`Integrator::damping_accuracy_limit`]: past it bodies crawl too slowly); which of the
+    /// two, in `h_lambda_limit_is` (`"stability"` or `"accuracy"`). `None` only for a method with
+    /// neither.
     pub h_lambda_max: f64,
     pub h_lambda_limit: Option<f64>,
+    pub h_lambda_limit_is: &'static str,
     pub h_lambda_of_limit: f64,
     /// Longest segment met in its body's longest rest lengths, the guard's limit in that unit
     /// ([`STRETCH_LIMIT`]), and the longest over the limit the guard applied (which is a
@@ -182,7 +187,12 @@ impl NumericsSummary {
     /// The record of a run by `integrator`.
     pub fn of(record: &NumericsRecord, integrator: Integrator) -> NumericsSummary {
         let m = &record.met;
-        let damping_limit = integrator.damping_limit();
+        let damping_limit = integrator.damping_accuracy_limit();
+        let limit_is = if integrator.damping_limit().is_finite() {
+            "stability"
+        } else {
+            "accuracy"
+        };
         let e = &record.estimates;
         NumericsSummary {
             since_step: record.since,
@@ -195,6 +205,7 @@ impl NumericsSummary {
             h_omega_of_limit: m.h_omega / integrator.spring_limit(),
             h_lambda_max: m.h_lambda,
             h_lambda_limit: damping_limit.is_finite().then_some(damping_limit),
+            h_lambda_limit_is: limit_is,
             h_lambda_of_limit: m.h_lambda / damping_limit,
             stretch_max: m.stretch,
             stretch_limit: STRETCH_LIMIT,
@@ -222,10 +233,16 @@ impl NumericsSummary {
             && self.h_lambda_of_limit >= NEAR_LIMIT
         {
             out.push(format!(
-                "h·λ reached {} ({} of the stability limit {})",
+                "h·λ reached {} ({} of the {} limit {}{})",
                 short(self.h_lambda_max),
                 percent(self.h_lambda_of_limit),
-                short(limit)
+                self.h_lambda_limit_is,
+                short(limit),
+                if self.h_lambda_limit_is == "accuracy" {
+                    ": stable, but damping this stiff for the step makes bodies crawl too slowly"
+                } else {
+                    ""
+                }
             ));
         }
         if self.stretch_of_limit >= NEAR_LIMIT {
@@ -244,9 +261,9 @@ impl NumericsSummary {
         let near = self.warnings();
         (!near.is_empty()).then(|| {
             format!(
-                "the run came within {:.0} % of a limit: {}; its results may be inaccurate, and a \
-                 little more would stop it (a smaller dt, more substeps or `auto_substeps: \
-                 true` keep it further off)",
+                "the run came within {:.0} % of a limit: {}; its results may be inaccurate, and \
+                 past a stability limit the guard stops a run (a smaller dt, more substeps or \
+                 `auto_substeps: true` keep it further off)",
                 100.0 * NEAR_LIMIT,
                 near.join("; ")
             )

@@ -6,11 +6,15 @@
 //! mass; an explicit method is stable while h·ω stays below its limit
 //! ([`Integrator::spring_limit`]: 2 for the Euler kick and Verlet, 2√2 for RK4), h the time step
 //! or substep. A point joined to several segments oscillates faster: the body's bound is
-//! ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin). Damping gives rates λ = (c + k_f)/mᵢ and
-//! 2 Σ k_d / mᵢ, which explicit methods need below their damping limit
-//! ([`Integrator::damping_limit`]); [`Integrator::SplitExactDamping`] solves damping exactly and
-//! has none. Modified Euler (the original's) is given the kick's limit of 2, but without damping
-//! it gains a factor √(1 + h²ω²/2) of amplitude per step at any h.
+//! ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin). Damping gives a rate λ, the point
+//! damping's (c + k_f)/m over the lightest point plus the springs' (at most D_a/m_a + D_b/m_b
+//! over the segments a–b, D the k_d summed at a point: [`Rates`]), which explicit methods need
+//! strictly below their damping limit ([`Integrator::damping_limit`]);
+//! [`Integrator::SplitExactDamping`] solves damping exactly and has none, but counts it for
+//! accuracy ([`Integrator::damping_use`], [`stiff_damping_note`]). Modified Euler (the
+//! original's) is given the kick's limit of 2 and, since it gains a factor √(1 + h²ω²/2) of
+//! amplitude per step on an undamped vibration, a growth number too ([`euler_gain`]): h·ω²/2
+//! below the damping rate the stiffest vibration is sure of.
 //!
 //! **The guard.** The integrators check every point after every step ([`Fault::check`]): a
 //! non-finite position or velocity, or a move of more than a quarter of the world's shorter side
@@ -23,8 +27,9 @@
 //! it names holds the body within the limits).
 //!
 //! **The preflight.** Before a fresh run's first step, [`preflight`] computes the numbers of
-//! every founding body at the substeps it would use and refuses the scene if one exceeds the
-//! integrator's limits, with the same message.
+//! every founding body at the substeps it would use and refuses the scene if one reaches the
+//! integrator's limits, with the same message; its fixes ([`Unstable::hints`]) are each checked
+//! against the body before they are printed.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -295,8 +300,14 @@ pub struct Numbers {
     pub worst_segment: Option<(usize, f64)>,
     /// h·ω_max by the body's bound.
     pub body_spring: f64,
-    /// h·λ of the strongest damping (point friction at full stickiness, or spring damping).
+    /// h·λ of the body's damping by its bound: `point_damping` + `spring_damping`.
     pub damping: f64,
+    /// h·λ of its point damping (base damping and point friction at full stickiness, over the
+    /// lightest mass) and of its springs' damping (by the bound of [`Rates`]).
+    pub point_damping: f64,
+    pub spring_damping: f64,
+    /// Modified Euler's growth number ([`euler_gain`]): that method is stable below 1.
+    pub gain: f64,
     /// The substep h the numbers are for.
     pub h: f64,
 }
@@ -344,27 +355,92 @@ impl Numbers {
                 worst = Some((k, number));
             }
         }
-        let (body_spring, damping) = body_numbers(
-            physics,
+        let rates = Rates::of(
+            physics.base_damping + friction,
             points,
             segments,
             hinges,
-            substeps,
-            friction,
             &mut Vec::new(),
         );
         Numbers {
             worst_segment: worst,
-            body_spring,
-            damping,
+            body_spring: h * rates.spring.sqrt(),
+            damping: h * rates.damping(),
+            point_damping: h * rates.point,
+            spring_damping: h * rates.spring_damping,
+            gain: euler_gain(
+                physics.base_damping,
+                points,
+                segments,
+                hinges,
+                h,
+                rates.spring,
+            ),
             h,
         }
     }
 
-    /// Whether these numbers are within `integrator`'s limits (NaN is not).
+    /// Whether these numbers are below `integrator`'s limits (NaN is not; a number at its limit
+    /// is not below it): h·ω_max below its limit at this h·λ
+    /// ([`Integrator::spring_limit_at`]), h·λ below its limit, and for modified Euler its growth
+    /// number below 1.
     pub fn within(&self, integrator: Integrator) -> bool {
-        self.body_spring <= integrator.spring_limit() && self.damping <= integrator.damping_limit()
+        self.body_spring < integrator.spring_limit_at(self.damping)
+            && self.damping < integrator.damping_limit()
+            && (integrator != Integrator::ModifiedEuler || self.gain < 1.0)
     }
+
+    /// The largest of the numbers over their limits under `integrator` (1: at a limit).
+    pub fn of_limits(&self, integrator: Integrator) -> f64 {
+        let spring = self.body_spring / integrator.spring_limit_at(self.damping);
+        let damping = self.damping / integrator.damping_limit();
+        let gain = if integrator == Integrator::ModifiedEuler {
+            self.gain
+        } else {
+            0.0
+        };
+        if spring.is_nan() || damping.is_nan() || gain.is_nan() {
+            return f64::NAN;
+        }
+        spring.max(damping).max(gain)
+    }
+}
+
+/// Modified Euler's growth number of a body at substep `h`, with `omega_squared` the bound on
+/// its ω² ([`Rates::spring`]): h·ω²/2 over the damping rate its stiffest vibration is sure of.
+/// The method is stable on a vibration of frequency ω damped at rate λ while h·ω²/2 < λ
+/// (docs/numerics.md), so below 1. The damping a vibration of frequency ω is sure of is the base
+/// damping over the heaviest mass (friction damps only a sticking point) plus ρ·ω², ρ the
+/// smallest k_d/k_s of the body's segments and c_t/k_t of its hinges: a segment damps its
+/// stretching at k_d/k_s times the rate its stiffness restores it. Since
+/// h·ω²/2 < c/M + ρ·ω² holds for every ω up to the bound once it holds at the bound, the bound
+/// is used. 0 for a body without stiffness; infinite when nothing damps its vibrations.
+pub fn euler_gain(
+    base_damping: f64,
+    points: &[PointState],
+    segments: &[Spring],
+    hinges: &[Hinge],
+    h: f64,
+    omega_squared: f64,
+) -> f64 {
+    if omega_squared == 0.0 {
+        return 0.0;
+    }
+    let heaviest = points.iter().map(|p| p.mass).fold(0.0, f64::max);
+    let ratio = segments
+        .iter()
+        .filter(|s| s.stiffness > 0.0)
+        .map(|s| s.damping / s.stiffness)
+        .chain(
+            hinges
+                .iter()
+                .filter(|h| h.stiffness > 0.0)
+                .map(|h| h.damping / h.stiffness),
+        )
+        .fold(f64::INFINITY, f64::min);
+    let ratio = if ratio.is_finite() { ratio } else { 0.0 };
+    let sure = base_damping / heaviest + ratio * omega_squared;
+    0.5 * h * omega_squared / sure
 }
 
 /// A body's h·ω_max by its bound and the h·λ of its strongest damping, with h = dt/`substeps`
@@ -515,10 +591,73 @@ impl GuardMemo {
     }
 }
 
-/// A body's bound ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin) and its strongest damping
-/// rate, maxᵢ of 2 Σ k_d / mᵢ and `point_damping` / mᵢ (c + k_f: base damping and full
-/// friction; `load` is scratch). What both the guard's numbers and the automatic substeps are
-/// computed from.
+/// A body's bound on ω² and on its damping rate: what both the guard's numbers and the
+/// automatic substeps are computed from ([`Rates::of`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Rates {
+    /// ω_max² ≤ maxᵢ 2 Σ_{k at i} k_s / mᵢ (Gershgorin), a hinge's rows included.
+    pub spring: f64,
+    /// The point damping's rate: c + k_f over the lightest mass.
+    pub point: f64,
+    /// The springs' damping rate: at most the largest D_a/m_a + D_b/m_b over the segments a–b,
+    /// D the k_d summed at a point (Gershgorin on the segments' damping taken segment by segment,
+    /// exact for one segment); for a body with hinges, maxᵢ 2 Σ k_d / mᵢ with their rows.
+    pub spring_damping: f64,
+}
+
+impl Rates {
+    /// The body's damping rate: the point damping's and the springs' added (the largest rate of
+    /// the sum of two dampings is at most the sum of their largest).
+    pub fn damping(&self) -> f64 {
+        self.point + self.spring_damping
+    }
+
+    /// The rates of a body with point damping `point_damping` (c + k_f: base damping and full
+    /// friction, or base damping alone; `load` is scratch).
+    pub fn of(
+        point_damping: f64,
+        points: &[PointState],
+        segments: &[Spring],
+        hinges: &[Hinge],
+        load: &mut Vec<[f64; 2]>,
+    ) -> Rates {
+        let n = points.len();
+        load.clear();
+        load.resize(n, [0.0; 2]);
+        for s in segments {
+            let (a, b) = (s.a as usize, s.b as usize);
+            if a < n && b < n {
+                for i in [a, b] {
+                    load[i][0] += s.stiffness;
+                    load[i][1] += s.damping;
+                }
+            }
+        }
+        if !hinges.is_empty() {
+            crate::dynamics::torsion::load(hinges, segments, load);
+        }
+        let mut rates = Rates::default();
+        for (p, [k, d]) in points.iter().zip(load.iter()) {
+            rates.spring = rates.spring.max(2.0 * k / p.mass);
+            rates.point = rates.point.max(point_damping / p.mass);
+            if !hinges.is_empty() {
+                rates.spring_damping = rates.spring_damping.max(2.0 * d / p.mass);
+            }
+        }
+        if hinges.is_empty() {
+            for s in segments {
+                let (a, b) = (s.a as usize, s.b as usize);
+                if a < n && b < n {
+                    let rate = load[a][1] / points[a].mass + load[b][1] / points[b].mass;
+                    rates.spring_damping = rates.spring_damping.max(rate);
+                }
+            }
+        }
+        rates
+    }
+}
+
+/// [`Rates::of`] as (the bound on ω², the damping rate): what [`GuardMemo`] keeps.
 fn body_rates(
     point_damping: f64,
     points: &[PointState],
@@ -526,32 +665,15 @@ fn body_rates(
     hinges: &[Hinge],
     load: &mut Vec<[f64; 2]>,
 ) -> (f64, f64) {
-    let n = points.len();
-    load.clear();
-    load.resize(n, [0.0; 2]);
-    for s in segments {
-        let (a, b) = (s.a as usize, s.b as usize);
-        if a < n && b < n {
-            for i in [a, b] {
-                load[i][0] += s.stiffness;
-                load[i][1] += s.damping;
-            }
-        }
-    }
-    if !hinges.is_empty() {
-        crate::dynamics::torsion::load(hinges, segments, load);
-    }
-    let mut spring: f64 = 0.0;
-    let mut damping: f64 = 0.0;
-    for (p, [k, d]) in points.iter().zip(load.iter()) {
-        spring = spring.max(2.0 * k / p.mass);
-        damping = damping.max((2.0 * d).max(point_damping) / p.mass);
-    }
-    (spring, damping)
+    let rates = Rates::of(point_damping, points, segments, hinges, load);
+    (rates.spring, rates.damping())
 }
 
 /// The substeps a body needs each step to keep its stability numbers below the integrator's
-/// limits (with [`AUTO_SUBSTEP_MARGIN`]), from 1 to [`MAX_SUBSTEPS`] (`load` is scratch).
+/// limits, and the splitting's damping within its accuracy limits ([`Integrator::damping_use`]),
+/// with [`AUTO_SUBSTEP_MARGIN`], from 1 to [`MAX_SUBSTEPS`] (`load` is scratch). Modified
+/// Euler's growth number ([`euler_gain`]) is not counted: the preflight refuses a body that
+/// needs more for it, naming the count.
 pub fn substeps_needed(
     physics: &Physics,
     points: &[PointState],
@@ -559,23 +681,32 @@ pub fn substeps_needed(
     hinges: &[Hinge],
     load: &mut Vec<[f64; 2]>,
 ) -> u32 {
-    let (spring, damping) = body_rates(
+    let rates = Rates::of(
         physics.base_damping + physics.friction,
         points,
         segments,
         hinges,
         load,
     );
-    let integrator = physics.integrator;
-    let dt = physics.dt;
-    let need_spring = dt * spring.sqrt() / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
-    let need_damping = dt * damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_accuracy_limit());
-    let need = need_spring.max(need_damping).ceil();
+    let need = substeps_for(physics, &rates).ceil();
     if need.is_nan() || need >= f64::from(MAX_SUBSTEPS) {
         MAX_SUBSTEPS
     } else {
         (need as u32).max(1)
     }
+}
+
+/// The substeps (uncounted, not rounded) that keep a body of `rates` within
+/// [`AUTO_SUBSTEP_MARGIN`] of `physics.integrator`'s spring limit and of its damping limits
+/// ([`Integrator::damping_use`]) at `physics.dt`. The point damping in `rates` is the whole of
+/// it; the springs' is told apart for the splitting's accuracy.
+fn substeps_for(physics: &Physics, rates: &Rates) -> f64 {
+    let integrator = physics.integrator;
+    let dt = physics.dt;
+    let need_spring = dt * rates.spring.sqrt() / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
+    let need_damping =
+        integrator.damping_use(dt * rates.point, dt * rates.spring_damping) / AUTO_SUBSTEP_MARGIN;
+    need_spring.max(need_damping)
 }
 
 /// A run stopped by the guard, or refused by the [`preflight`]: where, what, and what to change.
@@ -596,6 +727,11 @@ pub struct Unstable {
     pub segment: Option<(u16, u16, f64, f64, f64, f64)>,
     /// The body's heaviest point mass (for the base damping that would hold modified Euler).
     pub heaviest: f64,
+    /// Whether its numbers count point friction (a body none of whose points can stick is
+    /// judged without it).
+    pub sticks: bool,
+    /// The body as judged: its points, springs and hinges (to check a hint against).
+    pub body: Box<(Vec<PointState>, Vec<Spring>, Vec<Hinge>)>,
 }
 
 impl Unstable {
@@ -614,11 +750,20 @@ impl Unstable {
     ) -> Unstable {
         let numbers = Numbers::of(physics, points, segments, hinges, substeps);
         Unstable::with_numbers(
-            step, creature, entity, fault, physics, substeps, points, segments, numbers,
+            step,
+            creature,
+            entity,
+            fault,
+            physics,
+            substeps,
+            (points, segments, hinges),
+            true,
+            numbers,
         )
     }
 
-    /// As [`Unstable::new`], with the body's `numbers` given.
+    /// As [`Unstable::new`], with the body's `numbers` given (counting point friction if
+    /// `sticks`).
     #[allow(clippy::too_many_arguments)]
     pub fn with_numbers(
         step: u64,
@@ -627,8 +772,8 @@ impl Unstable {
         fault: Fault,
         physics: &Physics,
         substeps: u32,
-        points: &[PointState],
-        segments: &[Spring],
+        (points, segments, hinges): (&[PointState], &[Spring], &[Hinge]),
+        sticks: bool,
         numbers: Numbers,
     ) -> Unstable {
         let segment = numbers.worst_segment.and_then(|(k, _)| {
@@ -647,127 +792,206 @@ impl Unstable {
             numbers,
             segment,
             heaviest: points.iter().map(|p| p.mass).fold(0.0, f64::max),
+            sticks,
+            body: Box::new((points.to_vec(), segments.to_vec(), hinges.to_vec())),
         }
     }
 
     /// The substeps of a step of dt that `integrator` needs to keep this body's numbers within
-    /// [`AUTO_SUBSTEP_MARGIN`] of its limits (the count `auto_substeps` would choose, uncapped;
-    /// infinite or NaN for numbers that are).
+    /// [`AUTO_SUBSTEP_MARGIN`] of its limits (for the splitting, of its accuracy limits; for
+    /// modified Euler, its growth number too); uncapped, infinite or NaN for numbers that are.
     fn needed(&self, integrator: Integrator) -> f64 {
-        let substeps = f64::from(self.substeps.max(1));
-        let spring = self.numbers.body_spring * substeps;
-        let damping = self.numbers.damping * substeps;
-        let need_spring = spring / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
-        let need_damping = damping / (AUTO_SUBSTEP_MARGIN * integrator.damping_accuracy_limit());
-        need_spring.max(need_damping).ceil().max(1.0)
+        let s = f64::from(self.substeps.max(1));
+        let n = &self.numbers;
+        let need_spring = n.body_spring * s / (AUTO_SUBSTEP_MARGIN * integrator.spring_limit());
+        let need_damping =
+            integrator.damping_use(n.point_damping * s, n.spring_damping * s) / AUTO_SUBSTEP_MARGIN;
+        let need_gain = if integrator == Integrator::ModifiedEuler {
+            n.gain * s / AUTO_SUBSTEP_MARGIN
+        } else {
+            0.0
+        };
+        if need_spring.is_nan() || need_damping.is_nan() || need_gain.is_nan() {
+            return f64::NAN;
+        }
+        need_spring.max(need_damping).max(need_gain).ceil().max(1.0)
     }
 
-    /// What to change, for numbers beyond the limits (`ratio`: the larger of the two numbers
-    /// over its limit; `damping_bound`: the damping number is the larger): every count it
-    /// names is within 1 to [`MAX_SUBSTEPS`] and holds the body within the limits.
-    fn fix_beyond(
-        &self,
-        f: &mut std::fmt::Formatter<'_>,
-        ratio: f64,
-        damping_bound: bool,
-    ) -> std::fmt::Result {
-        let p = &self.physics;
+    /// Whether the body, under `hinted`, is within its integrator's limits at the substeps it
+    /// would be stepped with, as the [`preflight`] judges it, and, under the splitting, within
+    /// its accuracy limits (no [`stiff_damping_note`]).
+    pub fn holds(&self, hinted: &Physics) -> bool {
+        let (points, springs, hinges) = (&self.body.0, &self.body.1, &self.body.2);
+        let mut load = Vec::new();
+        let substeps = if hinted.auto_substeps {
+            hinted
+                .substeps
+                .max(1)
+                .max(substeps_needed(hinted, points, springs, hinges, &mut load))
+        } else {
+            hinted.substeps.max(1)
+        };
+        let friction = if self.sticks { hinted.friction } else { 0.0 };
+        let numbers = Numbers::with_friction(hinted, points, springs, hinges, substeps, friction);
+        let integrator = hinted.integrator;
+        numbers.within(integrator)
+            && (integrator != Integrator::SplitExactDamping
+                || integrator.damping_use(numbers.point_damping, numbers.spring_damping) <= 1.0)
+    }
+
+    /// The changes to the scene's physics that hold the body ([`Unstable::holds`]), each as the
+    /// fields to write in the scenario's physics and the physics it gives: more substeps, a
+    /// smaller dt (with at most [`MAX_SUBSTEPS`] substeps), another integrator (the splitting
+    /// for stiff damping; for modified Euler, also the other Euler and Verlet), or for modified
+    /// Euler more base damping. Every one printed is one [`Unstable::holds`] accepts.
+    pub fn hints(&self) -> Vec<(String, Physics)> {
+        let p = self.physics;
         let integrator = p.integrator;
         let most = f64::from(MAX_SUBSTEPS);
-        // The dt at which `substeps` substeps hold `integrator` within the margin.
-        let dt_for =
-            |integrator: Integrator, substeps: f64| p.dt * substeps / self.needed(integrator);
-        let auto = if p.auto_substeps {
-            ""
-        } else {
-            " (or `auto_substeps: true`)"
+        let s = self.substeps.max(1);
+        let mut candidates: Vec<(String, Physics)> = Vec::new();
+        // At dt·`substeps`/`need`, `substeps` substeps hold `integrator` within the margin.
+        let smaller_dt = |name: &str, j: Integrator, substeps: u32, need: f64| {
+            let dt = round_down(p.dt * f64::from(substeps) / need);
+            let mut text = format!("{name}dt: {}", short(dt));
+            if substeps > 1 || p.auto_substeps {
+                text += &format!(", substeps: {substeps}");
+            }
+            let physics = Physics {
+                dt: short(dt).parse().unwrap_or(dt),
+                integrator: j,
+                substeps,
+                ..p
+            };
+            (text, physics)
         };
+        let mut alternatives = vec![integrator];
         if integrator == Integrator::ModifiedEuler {
-            let split = self.needed(Integrator::SplitExactDamping);
-            let semi = self.needed(Integrator::SemiImplicitEuler);
-            if split <= most {
-                write!(f, " Fix: `integrator: SplitExactDamping`")?;
-                if split > 1.0 {
-                    write!(f, " with `substeps: {split}`")?;
-                    if !p.auto_substeps {
-                        write!(f, " or `auto_substeps: true`")?;
-                    }
-                }
-                if semi <= most {
-                    write!(
-                        f,
-                        " (or SemiImplicitEuler or VelocityVerlet with `substeps: {semi}`)"
-                    )?;
-                }
-                write!(f, " in the scenario's physics;")?;
-            } else {
-                write!(
-                    f,
-                    " Fix: a smaller dt, dt ≤ {:.3e} (or dt ≤ {:.3e} with `integrator: \
-                     SplitExactDamping` and `substeps: {MAX_SUBSTEPS}`): even {MAX_SUBSTEPS} \
-                     substeps, the most, are too few at dt = {};",
-                    dt_for(integrator, f64::from(self.substeps.max(1))),
-                    dt_for(Integrator::SplitExactDamping, most),
-                    short(p.dt),
-                )?;
-            }
-            return write!(
-                f,
-                " modified Euler gains a factor √(1 + (h·ω)²/2) of amplitude per substep on any \
-                 vibration that damping does not outweigh, so substeps alone rarely save it."
-            );
+            alternatives.extend([
+                Integrator::SplitExactDamping,
+                Integrator::SemiImplicitEuler,
+                Integrator::VelocityVerlet,
+            ]);
+        } else if integrator != Integrator::SplitExactDamping {
+            alternatives.push(Integrator::SplitExactDamping);
         }
-        let need = self.needed(integrator);
-        if need <= most {
-            write!(
-                f,
-                " Fix: set `substeps: {need}`{auto} in the scenario's physics, or dt ≤ {:.3e}",
-                p.dt * AUTO_SUBSTEP_MARGIN / ratio,
-            )?;
-            if self.substeps > 1 {
-                write!(f, " with the {} substeps used now", self.substeps)?;
+        for j in alternatives {
+            let need = self.needed(j);
+            if !need.is_finite() {
+                continue;
             }
-        } else if p.auto_substeps {
+            let name = if j == integrator {
+                String::new()
+            } else {
+                format!("integrator: {}, ", j.name())
+            };
+            if need <= most {
+                let n = need as u32;
+                if n > p.substeps.max(1) {
+                    candidates.push((
+                        format!("{name}substeps: {n}"),
+                        Physics {
+                            integrator: j,
+                            substeps: n,
+                            ..p
+                        },
+                    ));
+                } else {
+                    candidates.push((
+                        name.trim_end_matches(", ").to_string(),
+                        Physics { integrator: j, ..p },
+                    ));
+                }
+                if j != Integrator::ModifiedEuler && !p.auto_substeps && n > p.substeps.max(1) {
+                    candidates.push((
+                        format!("{name}auto_substeps: true"),
+                        Physics {
+                            integrator: j,
+                            auto_substeps: true,
+                            ..p
+                        },
+                    ));
+                }
+            } else {
+                candidates.push(smaller_dt(&name, j, MAX_SUBSTEPS, need));
+            }
+            if j == integrator {
+                candidates.push(smaller_dt("", j, s, need));
+            }
+        }
+        if let Some(base) = self.euler_base_damping() {
+            candidates.push((
+                format!("base_damping: {}", short(base)),
+                Physics {
+                    base_damping: base,
+                    ..p
+                },
+            ));
+        }
+        let mut hints: Vec<(String, Physics)> = Vec::new();
+        for (text, physics) in candidates {
+            if !text.is_empty() && !hints.iter().any(|(t, _)| *t == text) && self.holds(&physics) {
+                hints.push((text, physics));
+            }
+        }
+        hints
+    }
+
+    /// For modified Euler, the base damping that brings its growth number to half at the
+    /// substeps used (rounded up to two digits), if it has a growth number to bring down.
+    fn euler_base_damping(&self) -> Option<f64> {
+        let n = &self.numbers;
+        if self.physics.integrator != Integrator::ModifiedEuler || !(n.gain > 0.0) {
+            return None;
+        }
+        let omega_squared = (n.body_spring / n.h).powi(2);
+        // gain = h·ω²/2 over the sure damping; half of it needs a sure damping of h·ω².
+        let sure = if n.gain.is_finite() {
+            0.5 * n.h * omega_squared / n.gain
+        } else {
+            0.0
+        };
+        let more = self.heaviest * (n.h * omega_squared - sure);
+        let base: f64 = short_up(self.physics.base_damping + more).parse().ok()?;
+        base.is_finite().then_some(base)
+    }
+
+    /// What to change, for numbers beyond the limits: the [`Unstable::hints`], each one that
+    /// holds the body.
+    fn fix_beyond(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let hints = self.hints();
+        if hints.is_empty() {
             write!(
                 f,
-                " Fix: a smaller dt, dt ≤ {:.3e}, for which automatic substeps (at most \
-                 {MAX_SUBSTEPS}) suffice: even {MAX_SUBSTEPS} substeps, the most, are too few at \
-                 dt = {}",
-                dt_for(integrator, most),
-                short(p.dt),
+                " No change of substeps (at most {MAX_SUBSTEPS}), dt or integrator found holds it: \
+                 check the creature's masses, stiffness and damping."
             )?;
         } else {
-            write!(
-                f,
-                " Fix: a smaller dt, dt ≤ {:.3e} with `substeps: {MAX_SUBSTEPS}` (dt ≤ {:.3e} \
-                 with {} as now): even {MAX_SUBSTEPS} substeps, the most, are too few at dt = {}",
-                dt_for(integrator, most),
-                dt_for(integrator, f64::from(self.substeps.max(1))),
-                if self.substeps > 1 {
-                    format!("{} substeps", self.substeps)
-                } else {
-                    "no substeps".to_string()
-                },
-                short(p.dt),
-            )?;
-        }
-        if damping_bound && integrator != Integrator::SplitExactDamping {
-            let split = self.needed(Integrator::SplitExactDamping);
-            if split <= 1.0 {
-                write!(
-                    f,
-                    ", or `integrator: SplitExactDamping`, which is stable for any damping"
-                )?;
-            } else if split <= most {
-                write!(
-                    f,
-                    ", or `integrator: SplitExactDamping` (stable for any damping) with \
-                     `substeps: {split}`"
-                )?;
+            write!(f, " Fix, any one of these in the scenario's physics:")?;
+            for (k, (text, _)) in hints.iter().enumerate() {
+                let sep = match k {
+                    0 => " ",
+                    k if k + 1 == hints.len() => "; or ",
+                    _ => "; ",
+                };
+                write!(f, "{sep}`{text}`")?;
             }
+            write!(f, ".")?;
         }
-        write!(f, ".")
+        Ok(())
     }
+}
+
+/// `x` rounded down to three significant digits (a bound stays a bound).
+fn round_down(x: f64) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return x;
+    }
+    let scale = 10f64.powf(x.log10().floor() - 2.0);
+    let down = (x / scale).floor() * scale;
+    // The printed form must not exceed x.
+    let printed: f64 = short(down).parse().unwrap_or(down);
+    if printed > x { down - scale } else { down }
 }
 
 impl std::fmt::Display for Unstable {
@@ -852,23 +1076,48 @@ impl std::fmt::Display for Unstable {
         let h = self.numbers.h;
         write!(
             f,
-            " h·ω_max = {} for the whole body (by its bound) and h·λ = {} for its strongest \
-             damping, with h = dt/substeps = {}/{} = {}; {} is stable below h·ω = {} and h·λ = \
-             {}.",
+            " h·ω_max = {} for the whole body (by its bound) and h·λ = {} for its damping \
+             (points {} + springs {}), with h = dt/substeps = {}/{} = {}",
             fixed(self.numbers.body_spring, 3),
             fixed(self.numbers.damping, 3),
+            fixed(self.numbers.point_damping, 3),
+            fixed(self.numbers.spring_damping, 3),
             short(p.dt),
             self.substeps,
             short(h),
-            integrator.name(),
-            fixed(integrator.spring_limit(), 3),
-            fixed(integrator.damping_limit(), 3),
         )?;
-        let spring_ratio = self.numbers.body_spring / integrator.spring_limit();
-        let damping_ratio = self.numbers.damping / integrator.damping_limit();
-        let ratio = spring_ratio.max(damping_ratio);
-        if ratio.is_finite() && ratio >= 1.0 {
-            self.fix_beyond(f, ratio, damping_ratio >= spring_ratio)
+        if integrator == Integrator::ModifiedEuler {
+            write!(
+                f,
+                ", and modified Euler's growth number h·ω_max²/2 over the damping its stiffest \
+                 vibration is sure of = {}",
+                fixed(self.numbers.gain, 3)
+            )?;
+        }
+        let at = integrator.spring_limit_at(self.numbers.damping);
+        write!(
+            f,
+            "; {} is stable below h·ω = {}{} and h·λ = {}{}.",
+            integrator.name(),
+            fixed(at, 3),
+            if at == integrator.spring_limit() {
+                String::new()
+            } else {
+                format!(
+                    " at this h·λ ({} undamped)",
+                    fixed(integrator.spring_limit(), 3)
+                )
+            },
+            fixed(integrator.damping_limit(), 3),
+            if integrator == Integrator::ModifiedEuler {
+                " with a growth number below 1"
+            } else {
+                ""
+            }
+        )?;
+        let ratio = self.numbers.of_limits(integrator);
+        if ratio >= 1.0 {
+            self.fix_beyond(f)
         } else if integrator == Integrator::ModifiedEuler && p.base_damping == 0.0 {
             // Modified Euler on a vibration of frequency ω damped at rate λ is stable while
             // h·ω²/2 < λ; twice that base damping on the heaviest point, by the body's bound.
@@ -941,9 +1190,11 @@ fn founding_substeps(
 }
 
 /// A note for a world whose founding bodies the splitting runs stable but inaccurate: under
-/// [`Integrator::SplitExactDamping`], the largest h·λ of any body beyond the method's
-/// [`Integrator::damping_accuracy_limit`], with the creature and the substeps that would hold
-/// it; `None` otherwise.
+/// [`Integrator::SplitExactDamping`], the body that uses most of the method's damping accuracy
+/// limits ([`Integrator::damping_use`], past 1: about 4 % too slow a crawl or worse), with its
+/// creature, its h·λ of point and of spring damping, and a change that holds it within half of
+/// them: the substeps, or where even [`MAX_SUBSTEPS`] are too few, a smaller dt; `None` if none is
+/// past its limits.
 pub fn stiff_damping_note(world: &mut World) -> Option<String> {
     use crate::body::{Creature, Points, Segments};
     let physics = *world.get_resource::<Physics>()?;
@@ -951,10 +1202,9 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
     if integrator != Integrator::SplitExactDamping {
         return None;
     }
-    let limit = integrator.damping_accuracy_limit();
     let mut query = world.query::<(&Creature, &Points, &Segments, Option<&Hinges>)>();
     let (mut springs, mut load) = (Vec::new(), Vec::new());
-    let mut worst: Option<(f64, u64, u32)> = None;
+    let mut worst: Option<(f64, u64, Numbers, f64)> = None;
     for (creature, points, segments, hinges) in query.iter(world) {
         let hinges = Hinges::of(hinges);
         let substeps = founding_substeps(
@@ -966,20 +1216,39 @@ pub fn stiff_damping_note(world: &mut World) -> Option<String> {
             &mut load,
         );
         let numbers = Numbers::of(&physics, &points.0, &springs, hinges, substeps);
-        if numbers.damping > limit && worst.is_none_or(|w| numbers.damping > w.0) {
-            let accurate = Physics {
-                auto_substeps: true,
-                ..physics
-            };
-            let need = substeps_needed(&accurate, &points.0, &springs, hinges, &mut load);
-            worst = Some((numbers.damping, creature.id, need));
+        let used = integrator.damping_use(numbers.point_damping, numbers.spring_damping);
+        if used > 1.0 && worst.is_none_or(|w| used > w.0) {
+            let rates = Rates::of(
+                physics.base_damping + physics.friction,
+                &points.0,
+                &springs,
+                hinges,
+                &mut load,
+            );
+            worst = Some((used, creature.id, numbers, substeps_for(&physics, &rates)));
         }
     }
-    let (h_lambda, creature, need) = worst?;
+    let (_, creature, numbers, need) = worst?;
+    let fix = if need.ceil() <= f64::from(MAX_SUBSTEPS) {
+        let need = need.ceil().max(1.0) as u32;
+        if physics.auto_substeps {
+            format!("`substeps: {need}`")
+        } else {
+            format!("`auto_substeps: true`, which would use {need} substeps, or `substeps: {need}`")
+        }
+    } else {
+        let dt = short(round_down(physics.dt * f64::from(MAX_SUBSTEPS) / need));
+        format!(
+            "even {MAX_SUBSTEPS} substeps, the most, are too few at dt = {}: `dt: {dt}, auto_substeps: true`",
+            short(physics.dt)
+        )
+    };
     Some(format!(
-        "SplitExactDamping at h·λ = {} (creature {creature}) is stable but inaccurate: damping this stiff wipes the velocity every step, so bodies crawl too slowly (keep h·λ within {}: `auto_substeps: true`, which would use {need} substeps, or `substeps: {need}`)",
-        short(h_lambda),
-        short(limit / 2.0)
+        "SplitExactDamping at h·λ = {} for point damping and {} for spring damping (creature {creature}) is stable but inaccurate: damping this stiff for the step wipes the velocity every step (point damping) or slows a spring's relaxation (spring damping), so bodies crawl too slowly (keep h·λ of point damping over {} plus h·λ of spring damping over {} within 1, as automatic substeps do: {fix})",
+        short(numbers.point_damping),
+        short(numbers.spring_damping),
+        short(integrator.damping_accuracy_limit() * AUTO_SUBSTEP_MARGIN),
+        short(integrator.spring_damping_accuracy_limit() * AUTO_SUBSTEP_MARGIN),
     ))
 }
 
@@ -1033,8 +1302,8 @@ pub fn preflight(world: &mut World) -> Option<Unstable> {
                 },
                 &physics,
                 substeps,
-                &points.0,
-                &springs,
+                (&points.0, &springs, hinges),
+                sticks,
                 numbers,
             ));
         }
