@@ -754,9 +754,13 @@ impl Plan {
         }
         loaded.scenario.steps = steps;
         loaded.scenario.output.checkpoint_every = Some(early_step);
-        let Some(last) = config.first_seed.checked_add(config.runs - 1) else {
+        let Some(last) = config
+            .runs
+            .checked_sub(1)
+            .and_then(|n| config.first_seed.checked_add(n))
+        else {
             return Err(Error::Usage(format!(
-                "first_seed {} and runs {}: the seeds would pass 2^64 - 1; choose a smaller first_seed",
+                "first_seed {} and runs {}: runs must be at least 1, and the seeds must not pass 2^64 - 1 (choose a smaller first_seed)",
                 config.first_seed, config.runs
             )));
         };
