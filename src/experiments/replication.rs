@@ -725,6 +725,9 @@ pub fn replicate(
     crate::experiments::phase::run_all(&plan, jobs, progress)
 }
 
+/// A run's most numerous type with a mouth at a checkpoint: (type, name, count), if any.
+type Top = Option<(u32, String, u64)>;
+
 /// A replication laid out: its runs' scenario (steps and checkpoints set), seeds and folders.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -800,7 +803,7 @@ impl Plan {
 
     /// The most numerous types with a mouth of the finished run of `seed`: at the early step and
     /// at the end.
-    fn tops(&self, seed: u64) -> Result<(Option<(u32, String, u64)>, Option<(u32, String, u64)>)> {
+    fn tops(&self, seed: u64) -> Result<(Top, Top)> {
         let run = self.run_dir(seed);
         let early = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.early_step))?);
         let late = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.steps))?);
