@@ -758,6 +758,9 @@ pub fn replicate(
     crate::experiments::phase::run_all(&plan, jobs, progress)
 }
 
+/// A run's most numerous type with a mouth at a checkpoint: (type, name, count), if any.
+type Top = Option<(u32, String, u64)>;
+
 /// A replication laid out: its runs' scenario (steps and checkpoints set), seeds and folders.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -800,9 +803,13 @@ impl Plan {
         }
         loaded.scenario.steps = steps;
         loaded.scenario.output.checkpoint_every = Some(early_step);
-        let Some(last) = config.first_seed.checked_add(config.runs - 1) else {
+        let Some(last) = config
+            .runs
+            .checked_sub(1)
+            .and_then(|n| config.first_seed.checked_add(n))
+        else {
             return Err(Error::Usage(format!(
-                "first_seed {} and runs {}: the seeds would pass 2^64 - 1; choose a smaller first_seed",
+                "first_seed {} and runs {}: runs must be at least 1, and the seeds must not pass 2^64 - 1 (choose a smaller first_seed)",
                 config.first_seed, config.runs
             )));
         };
@@ -842,7 +849,7 @@ impl Plan {
 
     /// The most numerous types with a mouth of the finished run of `seed`: at the early step and
     /// at the end.
-    fn tops(&self, seed: u64) -> Result<(Option<(u32, String, u64)>, Option<(u32, String, u64)>)> {
+    fn tops(&self, seed: u64) -> Result<(Top, Top)> {
         let run = self.run_dir(seed);
         let early = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.early_step))?);
         let late = most_numerous(&Checkpoint::load(&checkpoint_path(&run, self.steps))?);
