@@ -414,6 +414,16 @@ impl RunFolder {
                 dir.display()
             )));
         }
+        // A run killed while it wrote its marker, before anything else: nothing of it to keep.
+        let marker_partial = partial_name(&dir.join(MARKER));
+        if !dir.join(MARKER).exists()
+            && !dir.join(SUMMARY).exists()
+            && marker_partial.is_file()
+            && run_entries(dir, false) == [marker_partial.clone()]
+        {
+            std::fs::remove_file(&marker_partial)
+                .map_err(|e| Error::io(&marker_partial, "remove", e))?;
+        }
         let existing = run_entries(dir, false);
         let staging = if existing.is_empty() {
             std::fs::create_dir_all(dir)
