@@ -565,7 +565,7 @@ fn every_run_ends_with_a_checkpoint_so_that_it_can_be_drawn_and_resumed() {
 }
 
 #[test]
-fn a_finished_resume_run_again_says_the_run_is_already_there_and_redoes_nothing() {
+fn a_finished_resume_run_again_says_the_run_is_already_there() {
     let dir = tempfile::tempdir().expect("temp dir");
     let scenario = repo().join("scenarios/lone_ancestor.ron");
     let s = scenario.to_str().expect("utf-8 path");
@@ -598,16 +598,21 @@ fn a_finished_resume_run_again_says_the_run_is_already_there_and_redoes_nothing(
         ],
         dir.path(),
     );
-    assert_eq!(again.status.code(), Some(2), "{}", stderr(&again));
+    assert!(again.status.success(), "{}", stderr(&again));
     let message = stderr(&again);
     assert!(
-        message.contains("already at step 2000") && message.contains("--out NEW"),
+        message.contains("already at step 2000") && message.contains("run again"),
         "{message}"
     );
+    // Redone to the same state: the hash is the first run's.
+    let hash = |b: &[u8]| {
+        let v: serde_json::Value = serde_json::from_slice(b).expect("json");
+        v["state_hash"].as_str().expect("hash").to_string()
+    };
     assert_eq!(
-        std::fs::read(&summary).expect("summary"),
-        before,
-        "the run was redone"
+        hash(&std::fs::read(&summary).expect("summary")),
+        hash(&before),
+        "the redone run differs"
     );
     // A larger total still extends it.
     let extend = stickyfeet(

@@ -543,7 +543,8 @@ fn a_checkpoint_that_captures_without_reproducing_or_counts_near_wrapping_is_ref
     ok(&command(&run_args("cp"), root.path(), None));
     let cp = last_checkpoint(&root.path().join("cp"));
     let text = std::fs::read_to_string(&cp).expect("checkpoint");
-    let edits: [(&str, &dyn Fn(&mut serde_json::Value)); 3] = [
+    type Edit<'a> = &'a dyn Fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 3] = [
         ("capture", &|v| v["stages"]["capture"] = false.into()),
         ("next_id", &|v| v["next_id"] = u64::MAX.into()),
         ("counters.captures", &|v| {

@@ -311,15 +311,16 @@ fn an_unfinished_run_is_not_replaced_without_force() {
 
 #[test]
 fn a_run_the_guard_stops_keeps_its_captures() {
-    // The lone-ancestor world with one more creature: an undamped, frictionless spring
-    // (k_s = 8) started 1 % stretched, which modified Euler's growth (h·ω²/2 = 0.8 against
-    // base damping 0.5) takes past the guard's stretch limit at step 4703, after the
-    // ancestor's first captures (steps 195 and 1880). Within every limit at the start, so the
-    // preflight lets it run. (The world at dt = 0.2 that this test ran before is refused now.)
+    // The lone-ancestor world with one more creature, a damped spring (k_s = 8, k_d = 2) that
+    // the preflight accepts. After 3,000 steps (the ancestor's first captures are at steps 195
+    // and 1880) its damping is taken out of the checkpoint, which a resume does not preflight:
+    // modified Euler's growth (h·ω²/2 = 0.8 against base damping 0.5) then takes the spring
+    // past the guard's limits, and the resumed run is stopped with the captures it saw. (The
+    // preflight refuses such a spring in a scenario: numerics round 3.)
     let dir = tempfile::tempdir().expect("temp dir");
     std::fs::write(
         dir.path().join("wobbly.ron"),
-        "(name: \"wobbly\", points: [(x: 0.0, y: 0.0), (x: 1.01, y: 0.0)],\n segments: [(a: 0, b: 1, length: 1.0, stiffness: 8.0, damping: 0.0)], heart: 0)\n",
+        "(name: \"wobbly\", points: [(x: 0.0, y: 0.0), (x: 1.01, y: 0.0)],\n segments: [(a: 0, b: 1, length: 1.0, stiffness: 8.0, damping: 2.0)], heart: 0)\n",
     )
     .expect("write");
     let text = std::fs::read_to_string(scenario_file("lone_ancestor.ron")).expect("read");
@@ -336,12 +337,46 @@ fn a_run_the_guard_stops_keeps_its_captures() {
         .replace("../assets", &repo().join("assets").display().to_string());
     std::fs::write(dir.path().join("wobbly_world.ron"), text).expect("write");
     let o = stickyfeet(
-        &["run", "wobbly_world.ron", "--seed", "1", "--out", "o"],
+        &[
+            "run",
+            "wobbly_world.ron",
+            "--seed",
+            "1",
+            "--steps",
+            "3000",
+            "--out",
+            "o",
+            "--no-pictures",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cp = dir.path().join("o/checkpoints/step_0000003000.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cp).expect("checkpoint")).expect("json");
+    v["scenario"]["steps"] = 30_000.into();
+    let wobbly = v["creatures"]
+        .as_array_mut()
+        .expect("creatures")
+        .iter_mut()
+        .find(|c| c["id"] == 100)
+        .expect("creature 100");
+    wobbly["segments"][0]["segment"]["damping"] = 0.0.into();
+    // And a kick: a spring damped to rest would stay at rest.
+    wobbly["points"][1]["point"]["velocity"][0] = 0.1.into();
+    std::fs::write(&cp, v.to_string()).expect("write");
+    let o = stickyfeet(
+        &[
+            "run",
+            "--resume",
+            cp.to_str().expect("utf-8"),
+            "--no-pictures",
+        ],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("unstable at step 4703: creature 100, point 0: its segment 0 is"),
+        stderr(&o).contains("creature 100") && stderr(&o).contains("unstable at step"),
         "{}",
         stderr(&o)
     );
@@ -474,12 +509,20 @@ fn a_full_disk_leaves_no_temporary_files_and_loses_nothing() {
     assert!(stderr(&r).contains("cannot write"), "{}", stderr(&r));
     assert_eq!(snapshot(dir.path()), before);
     assert_eq!(leftovers(dir.path()), Vec::<PathBuf>::new());
-    // Into a new folder: what failed is removed, nothing half-written stays.
+    // Into a new folder: nothing half-written under a final name; the tables' rows stay under
+    // their temporary names, for a resume once there is room (tests/recovery.rs).
     let mut fresh = args.to_vec();
     fresh.push("n");
     let r = with_file_limit(256, &fresh, dir.path());
     assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
-    assert_eq!(leftovers(dir.path()), Vec::<PathBuf>::new());
+    let left = leftovers(dir.path());
+    assert!(
+        left.iter()
+            .all(|p| p.parent() == Some(&dir.path().join("n"))
+                && p.to_string_lossy().ends_with(".partial")
+                && !p.to_string_lossy().contains("summary")),
+        "{left:?}"
+    );
     assert!(!dir.path().join("n/summary.json").exists());
 }
 

@@ -125,7 +125,7 @@ pub fn resume(
         .or_else(|| checkpoint.parent()?.parent().map(PathBuf::from))
         .unwrap_or_else(|| PathBuf::from("."));
     let start = Start::Resume {
-        checkpoint: saved,
+        checkpoint: Box::new(saved),
         path: checkpoint,
     };
     execute_json(py, start, options(out, overwrite, threads))
@@ -268,7 +268,8 @@ pub fn replicate(
     jobs: usize,
     callback: Option<Bound<'_, PyAny>>,
 ) -> PyResult<String> {
-    use sticky_feet::experiments::replication::{Overrides, Replication, replicate};
+    use sticky_feet::experiments::phase::replicate;
+    use sticky_feet::experiments::replication::{Overrides, Replication};
     let mut config = Replication::load(&file).map_err(to_py)?;
     Overrides {
         runs,

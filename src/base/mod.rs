@@ -5,6 +5,7 @@ pub mod bounds;
 pub mod clock;
 pub mod error;
 pub mod faults;
+pub mod input;
 pub mod labels;
 pub mod parallel;
 pub mod physics;

@@ -196,7 +196,7 @@ impl CreatureDesc {
 
     /// Reads and validates a creature file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = crate::io::input::read_text(path, "read the creature file")?;
+        let text = crate::base::input::read_text(path, "read the creature file")?;
         Self::from_ron(&text, path)
     }
 

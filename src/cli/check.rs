@@ -33,7 +33,7 @@ pub fn check_one(file: &std::path::Path) -> Result<()> {
         return check_run(file);
     }
     {
-        let text = sticky_feet::io::input::read_text(file, "read")?;
+        let text = sticky_feet::base::input::read_text(file, "read")?;
         if text.contains("tournament:") && text.contains("contest:") {
             let r = sticky_feet::experiments::replication::Replication::load(file)?;
             let world = file

@@ -13,7 +13,7 @@ pub fn import(
     force: bool,
 ) -> Result<()> {
     use sticky_feet::io::original::{MouthOnHeart, OriginalFile};
-    let text = sticky_feet::io::input::read_text(file, "read")?;
+    let text = sticky_feet::base::input::read_text(file, "read")?;
     // The scenario an import writes says `preset: Original`, which takes a mouth on the heart
     // as the original does.
     let rule = if drop_mouth {

@@ -100,7 +100,13 @@ pub fn run(
             let out = out
                 .or_else(|| path.parent()?.parent().map(PathBuf::from))
                 .unwrap_or_else(|| PathBuf::from("."));
-            (Start::Resume { checkpoint, path }, out)
+            (
+                Start::Resume {
+                    checkpoint: Box::new(checkpoint),
+                    path,
+                },
+                out,
+            )
         }
         (Some(path), None) => {
             let mut loaded = LoadedScenario::load(&path)?;

@@ -8,7 +8,7 @@ use sticky_feet::io::checkpoint::Checkpoint;
 fn creatures(path: &std::path::Path, original: bool, steps: u64) -> Result<()> {
     use sticky_feet::base::physics::Physics;
     let (physics, rows): (Physics, Vec<(u64, String, CreatureDesc)>) = if original {
-        let text = sticky_feet::io::input::read_text(path, "read the creature file")?;
+        let text = sticky_feet::base::input::read_text(path, "read the creature file")?;
         let file = sticky_feet::io::original::OriginalFile::parse_with(&text, path, true)?;
         let rows = file
             .bodies()
@@ -99,7 +99,7 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool)
     }
     // A lone creature file has no count alive: its column is left blank.
     if !path.is_dir() {
-        sticky_feet::io::input::check_regular(path)?;
+        sticky_feet::base::input::check_regular(path)?;
     }
     let mut counted = true;
     if per_creature {
@@ -117,7 +117,7 @@ pub fn speed(path: &std::path::Path, steps: u64, top: usize, per_creature: bool)
     }
     let (physics, types): (Physics, Vec<(u32, TypeInfo)>) = if path.is_dir() {
         let summary_path = path.join("summary.json");
-        let text = sticky_feet::io::input::read_text(&summary_path, "read the run's summary")?;
+        let text = sticky_feet::base::input::read_text(&summary_path, "read the run's summary")?;
         #[derive(serde::Deserialize)]
         struct Head {
             physics: Physics,

@@ -941,7 +941,9 @@ impl Unstable {
     /// substeps used (rounded up to two digits), if it has a growth number to bring down.
     fn euler_base_damping(&self) -> Option<f64> {
         let n = &self.numbers;
-        if self.physics.integrator != Integrator::ModifiedEuler || !(n.gain > 0.0) {
+        // (A NaN gain has nothing to bring down either.)
+        if self.physics.integrator != Integrator::ModifiedEuler || n.gain.is_nan() || n.gain <= 0.0
+        {
             return None;
         }
         let omega_squared = (n.body_spring / n.h).powi(2);

@@ -200,7 +200,7 @@ pub fn merge(out: &Path, loaded: &LoadedScenario) -> Result<usize> {
             continue; // unfinished
         }
         let summary = path.join("summary.json");
-        let text = crate::io::input::read_text(&summary, "read")?;
+        let text = crate::base::input::read_text(&summary, "read")?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| Error::input(&summary, Some((e.line(), e.column())), e.to_string()))?;
         let top = &v["most_numerous"];

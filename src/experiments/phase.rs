@@ -533,3 +533,16 @@ fn tournament_status(plan: &Plan, runs_done: bool) -> Result<PhaseStatus> {
     }
     Ok(s)
 }
+
+/// Runs the whole study of `config` (`file` is its path, for the world scenario) into `out`:
+/// every phase still missing, in order.
+pub fn replicate(
+    config: &crate::experiments::replication::Replication,
+    file: &Path,
+    out: &Path,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<Report> {
+    let plan = Plan::new(config, file, out)?;
+    run_all(&plan, jobs, progress)
+}

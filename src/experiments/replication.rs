@@ -88,7 +88,7 @@ pub struct TournamentSpec {
 impl Replication {
     /// Reads a replication file; one error naming the file and the line if it is not one.
     pub fn load(path: &Path) -> Result<Replication> {
-        let text = crate::io::input::read_text(path, "read the replication file")?;
+        let text = crate::base::input::read_text(path, "read the replication file")?;
         Replication::from_ron(&text, path)
     }
 
@@ -298,7 +298,7 @@ fn read_result(path: &Path) -> Result<ContestRecord> {
     struct S {
         contest: Option<ContestRecord>,
     }
-    let text = crate::io::input::read_text(path, "read the summary")?;
+    let text = crate::base::input::read_text(path, "read the summary")?;
     let s: S = serde_json::from_str(&text)
         .map_err(|e| Error::Usage(format!("{}: not a contest summary: {e}", path.display())))?;
     s.contest
@@ -743,19 +743,6 @@ fn megabytes(bytes: u64) -> String {
 pub trait Progress: Sync {
     fn stage(&self, name: &str, total: u64);
     fn tick(&self);
-}
-
-/// Runs the whole study of `config` (`file` is its path, for the world scenario) into `out`:
-/// every phase still missing, in order ([`crate::experiments::phase`]).
-pub fn replicate(
-    config: &Replication,
-    file: &Path,
-    out: &Path,
-    jobs: usize,
-    progress: &dyn Progress,
-) -> Result<Report> {
-    let plan = Plan::new(config, file, out)?;
-    crate::experiments::phase::run_all(&plan, jobs, progress)
 }
 
 /// A run's most numerous type with a mouth at a checkpoint: (type, name, count), if any.

@@ -3,7 +3,7 @@
 //! `scenarios/study_energy.ron`, …) whose world scenario switches the rule on or leaves it off.
 //!
 //! For each arm, in `OUT/<arm name>/`:
-//! - the whole replication ([`crate::experiments::replication::replicate`]): its runs, the
+//! - the whole replication ([`crate::experiments::phase::replicate`]): its runs, the
 //!   later-versus-earlier contest of each run (under the paper's contest rule, so that every arm's
 //!   creatures are judged alike), its tournament, its report;
 //! - the final winner of each run (its most numerous type with a mouth at the end), measured
@@ -30,10 +30,10 @@ use serde::Serialize;
 use crate::base::error::{Error, Result};
 use crate::body::creature::CreatureDesc;
 use crate::experiments::batch::Shard;
-use crate::experiments::phase::{Phase, play_tournament, read_tournament, run_phase};
+use crate::experiments::phase::{Phase, play_tournament, read_tournament, replicate, run_phase};
 use crate::experiments::replication::{
     Bracket, Entrant, Overrides, Plan, Progress, Replication, Report, TournamentSpec,
-    batch_winners, replicate, run_tournament,
+    batch_winners, run_tournament,
 };
 use crate::experiments::statistics;
 use crate::io::checkpoint::Checkpoint;

@@ -172,7 +172,7 @@ pub fn audit(dir: &Path) -> Result<Audit> {
     // Temporary files: expected while a run is unfinished, never after.
     let leftovers: Vec<String> = RUN_FILES
         .iter()
-        .flat_map(|f| crate::io::table::temporary_forms(&dir.join(f)))
+        .flat_map(|f| crate::io::output::temporary_forms(&dir.join(f)))
         .chain([dir.join(".run.partial"), dir.join(".run.old")])
         .filter(|p| p.symlink_metadata().is_ok())
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
@@ -197,7 +197,7 @@ fn read_summary_steps(dir: &Path) -> Result<Option<u64>> {
     if !path.is_file() {
         return Ok(None);
     }
-    let text = crate::io::input::read_text(&path, "read the summary")?;
+    let text = crate::base::input::read_text(&path, "read the summary")?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| Error::input(&path, Some((e.line(), e.column())), e.to_string()))?;
     Ok(Some(v["steps"].as_u64().ok_or_else(|| {

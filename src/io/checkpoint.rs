@@ -154,7 +154,7 @@ impl Checkpoint {
 
     /// Reads a checkpoint, refusing one of another format version.
     pub fn load(path: &Path) -> Result<Checkpoint> {
-        let text = crate::io::input::read_text(path, "read the checkpoint")?;
+        let text = crate::base::input::read_text(path, "read the checkpoint")?;
         Checkpoint::from_json(&text, path)
     }
 

@@ -245,7 +245,7 @@ fn read_bodies(path: &Path, types: &mut TypeTable) -> Result<()> {
 
 /// Reads an earlier version's `types.ron` (every type, with its body).
 pub fn load_types_ron(path: &Path) -> Result<TypeTable> {
-    let text = crate::io::input::read_text(path, "read the types")?;
+    let text = crate::base::input::read_text(path, "read the types")?;
     let map: BTreeMap<u32, TypeInfo> = crate::body::creature::ron_options()
         .from_str(&text)
         .map_err(|e| Error::ron(path, &e))?;

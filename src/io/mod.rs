@@ -5,7 +5,6 @@ pub mod audit;
 pub mod checkpoint;
 pub mod history;
 pub mod import;
-pub mod input;
 pub mod lock;
 pub mod original;
 pub mod output;

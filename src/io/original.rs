@@ -124,7 +124,7 @@ impl OriginalFile {
 
     /// Reads a file; every problem is an error naming its line.
     pub fn load(path: &Path) -> Result<OriginalFile> {
-        let text = crate::io::input::read_text(path, "read the creature file")?;
+        let text = crate::base::input::read_text(path, "read the creature file")?;
         OriginalFile::parse(&text, path)
     }
 

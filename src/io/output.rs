@@ -139,6 +139,19 @@ pub fn partial_name(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// The forms a table's file takes on the way to its name, besides [`partial_name`]'s: what a
+/// resume copies into (`.copy`), what the compression writes (`.zipping`), and what an earlier
+/// version moved aside while it resumed (`.resume`). Replacing a run removes them with it.
+pub fn temporary_forms(path: &Path) -> [PathBuf; 4] {
+    let tmp = partial_name(path);
+    [
+        tmp.with_extension("copy"),
+        tmp.with_extension("zipping"),
+        tmp.with_extension("resume"),
+        tmp,
+    ]
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename; a failed write leaves no
 /// temporary file behind.
 ///
@@ -191,7 +204,7 @@ pub fn check_output_file(out: &Path, inputs: &[&Path]) -> Result<()> {
         RUN_FILES.iter().any(|f| {
             let file = dir.join(f);
             *f == name
-                || crate::io::table::temporary_forms(&file)
+                || temporary_forms(&file)
                     .iter()
                     .any(|t| t.file_name().is_some_and(|n| n.to_string_lossy() == name))
         })
@@ -360,7 +373,7 @@ fn run_entries(dir: &Path, pictures: bool) -> Vec<PathBuf> {
         .chain(summary)
         .flat_map(|name| {
             let path = dir.join(name);
-            let mut forms = crate::io::table::temporary_forms(&path).to_vec();
+            let mut forms = temporary_forms(&path).to_vec();
             forms.push(path);
             forms
         })

@@ -33,7 +33,7 @@ impl LoadedScenario {
     /// Reads a scenario file and every creature file it names, and checks them all. Nothing is
     /// written.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = crate::io::input::read_text(path, "read the scenario file")?;
+        let text = crate::base::input::read_text(path, "read the scenario file")?;
         Self::from_ron(&text, path)
     }
 
@@ -176,7 +176,7 @@ impl LoadedScenario {
                         ),
                     ));
                 }
-                let text = crate::io::input::read_text(&file, "read the creature file")?;
+                let text = crate::base::input::read_text(&file, "read the creature file")?;
                 if OriginalFile::recognise(&text) {
                     if entry.count.is_some() || entry.placement != Placement::default() {
                         return Err(Error::input(

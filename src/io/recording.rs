@@ -237,23 +237,7 @@ fn founders_of(scenario_file: &str) -> Result<TypeTable> {
 }
 
 fn list_checkpoints(dir: &Path) -> Vec<(u64, PathBuf)> {
-    let Ok(entries) = std::fs::read_dir(dir.join("checkpoints")) else {
-        return Vec::new();
-    };
-    let mut found: Vec<(u64, PathBuf)> = entries
-        .flatten()
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let step = name
-                .strip_prefix("step_")?
-                .strip_suffix(".json")?
-                .parse()
-                .ok()?;
-            Some((step, e.path()))
-        })
-        .collect();
-    found.sort();
-    found
+    crate::io::audit::checkpoints(dir)
 }
 
 /// One point of a recorded creature.

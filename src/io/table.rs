@@ -55,7 +55,7 @@ fn is_gzip(path: &Path) -> bool {
 /// The reader of a table file, decompressed if its name ends in `.gz` (a killed run's
 /// temporary forms, `….gz.partial`, are plain text).
 fn open(path: &Path) -> Result<Box<dyn BufRead>> {
-    let file = crate::io::input::open_file(path, "read")?;
+    let file = crate::base::input::open_file(path, "read")?;
     Ok(if is_gzip(path) {
         Box::new(BufReader::new(MultiGzDecoder::new(BufReader::new(file))))
     } else {
@@ -84,19 +84,6 @@ pub fn whole_lines(path: &Path) -> Result<impl Iterator<Item = std::io::Result<S
             Err(e) => Some(Err(e)),
         }
     }))
-}
-
-/// The forms a table's file takes on the way to its name, besides [`partial_name`]'s: what a
-/// resume copies into (`.copy`), what the compression writes (`.zipping`), and what an earlier
-/// version moved aside while it resumed (`.resume`). Replacing a run removes them with it.
-pub fn temporary_forms(path: &Path) -> [PathBuf; 4] {
-    let tmp = partial_name(path);
-    [
-        tmp.with_extension("copy"),
-        tmp.with_extension("zipping"),
-        tmp.with_extension("resume"),
-        tmp,
-    ]
 }
 
 /// How a resumed table continues the run it resumes: which rows to keep, and how many rows the

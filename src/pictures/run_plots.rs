@@ -462,7 +462,7 @@ fn csv_columns<T: std::str::FromStr + Copy + Default, const N: usize>(
     names: [&str; N],
     not_a_row: &str,
 ) -> Result<Vec<[T; N]>> {
-    let text = crate::io::input::read_text(path, reading)?;
+    let text = crate::base::input::read_text(path, reading)?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let mut columns = [0; N];

@@ -43,11 +43,12 @@ use crate::io::scenario::Scenario;
 use crate::io::table::{Continue, Table, csv_step};
 use crate::sim::headless::{CreatureReport, Simulation};
 
-/// Where a run starts.
+/// Where a run starts. (Made once a run: the size of its variants does not matter.)
+#[allow(clippy::large_enum_variant)]
 pub enum Start {
     Fresh(LoadedScenario),
     Resume {
-        checkpoint: Checkpoint,
+        checkpoint: Box<Checkpoint>,
         path: PathBuf,
     },
 }
@@ -565,12 +566,15 @@ fn check_resume_in_place(cp_path: &Path, scenario: &Scenario, from: u64, dir: &P
         }
         Some(true) => {}
     }
-    if held.steps == Some(scenario.steps) {
-        return Err(Error::Usage(format!(
-            "{}: its run is already at step {}: nothing to do (resuming from step {from} would only redo the last stretch); give a larger --steps to extend it, or resume into a new folder with --out NEW to redo it",
+    if held.steps == Some(scenario.steps) && from < scenario.steps {
+        // Allowed (it gives the same rows and state: tests/history.rs goes back into a finished
+        // run this way), but said, since it is more often a finished command run twice.
+        eprintln!(
+            "note: {}: its run is already at step {}; steps {from} to {} are run again, giving the same rows and state (give a larger --steps to extend it)",
             dir.display(),
+            scenario.steps,
             scenario.steps
-        )));
+        );
     }
     if let Some(done) = held.steps
         && done > scenario.steps
