@@ -627,10 +627,8 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
                 .and_then(Path::parent)
                 .is_some_and(|run| same_dir(run, &options.out));
             // The folder is locked before it is read: what it holds cannot change under us.
-            crate::io::output::check_run_folder(&options.out, options.overwrite && !in_place)?;
-            lock = Some(FolderLock::acquire(&options.out)?);
+            lock = Some(take_folder(&options.out, options.overwrite && !in_place)?);
             if in_place {
-                RunFolder::recover(&options.out)?;
                 check_resume_in_place(&path, &checkpoint.scenario, checkpoint.step, &options.out)?;
             }
             // A run killed after its last step, before its summary (while its pictures were
@@ -662,9 +660,7 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
     };
     sim.set_threads(options.threads);
     if lock.is_none() {
-        crate::io::output::check_run_folder(&options.out, options.overwrite)?;
-        lock = Some(FolderLock::acquire(&options.out)?);
-        RunFolder::recover(&options.out)?;
+        lock = Some(take_folder(&options.out, options.overwrite)?);
     }
     let folder = if resuming_in_place {
         RunFolder::in_place(&options.out)
@@ -935,6 +931,15 @@ fn execute_in(start: Start, options: &RunOptions) -> Result<Summary> {
         lock.release()?;
     }
     Ok(summary)
+}
+
+/// Takes the run folder `out` for this command: refuses one no run may be written into, locks
+/// it, and puts right a `--force` killed while it swapped a run in there ([`RunFolder::recover`]).
+fn take_folder(out: &Path, overwrite: bool) -> Result<FolderLock> {
+    crate::io::output::check_run_folder(out, overwrite)?;
+    let lock = FolderLock::acquire(out)?;
+    RunFolder::recover(out)?;
+    Ok(lock)
 }
 
 /// Writes the state as `checkpoints/step_NNNNNNNNNN.json`; returns it.
